@@ -1,0 +1,67 @@
+//! `travlab synth`: synthetic off-road scene sets.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use clap::Args;
+use travlab_core::synth::{self, SynthConfig};
+
+#[derive(Debug, Args)]
+pub struct SynthArgs {
+    /// Folder to write the scene set into (created if missing).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Seed: the same seed gives the same scenes, on every machine.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Points per scene.
+    #[arg(long, default_value_t = 4_000_000)]
+    pub points: usize,
+    /// Number of query scenes (self-supervised: where the robot drove).
+    #[arg(long, default_value_t = 8)]
+    pub query: usize,
+    /// Number of support scenes (evident regions brushed positive / negative).
+    #[arg(long, default_value_t = 2)]
+    pub support: usize,
+    /// Number of eval scenes (full ground truth).
+    #[arg(long, default_value_t = 2)]
+    pub eval: usize,
+}
+
+pub fn run(args: &SynthArgs) -> Result<()> {
+    if args.points == 0 {
+        bail!("--points must be at least 1");
+    }
+    if args.points > travlab_core::io::ply::MAX_POINTS {
+        bail!("--points {} is more than a scene may hold", args.points);
+    }
+    let config = SynthConfig {
+        seed: args.seed,
+        points: args.points,
+        query: args.query,
+        support: args.support,
+        eval: args.eval,
+        ..SynthConfig::default()
+    };
+    let start = Instant::now();
+    let mut last = Instant::now();
+    synth::write_set(&args.out, &config, |_, _, path| {
+        println!(
+            "wrote {} in {:.1} s",
+            path.display(),
+            last.elapsed().as_secs_f32()
+        );
+        last = Instant::now();
+    })?;
+    println!(
+        "scene set {} ({} query, {} support, {} eval, {} points each) in {:.1} s",
+        args.out.display(),
+        args.query,
+        args.support,
+        args.eval,
+        args.points,
+        start.elapsed().as_secs_f32()
+    );
+    Ok(())
+}

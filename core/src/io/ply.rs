@@ -1,0 +1,696 @@
+//! PLY read (ASCII, binary little- and big-endian) and write (binary
+//! little-endian).
+//!
+//! The header is parsed by ply-rs (its maintained fork ply-rs-bw). Payloads
+//! whose elements up to `vertex` hold only scalar properties, the layout of
+//! every LiDAR tool we know of, are decoded by a column loop over the raw
+//! bytes: ply-rs's per-property callbacks top out near 15 M points/s, the
+//! column loop runs at memory speed. Everything else (ASCII, list properties
+//! before or in `vertex`) goes through ply-rs's own payload parser.
+
+use std::io::{Cursor, Write};
+
+use ply_rs_bw::parser::Parser;
+use ply_rs_bw::ply::{
+    ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType, ScalarType,
+};
+
+use super::FormatError;
+use crate::scene::{Label, Scene};
+
+/// Most points one scene may hold; indices elsewhere are `u32`.
+pub const MAX_POINTS: usize = 1 << 31;
+
+/// What a PLY file held, for `travlab info`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlyInfo {
+    /// `ascii`, `binary_little_endian` or `binary_big_endian`.
+    pub encoding: &'static str,
+    /// Every vertex property with its PLY type, known or not.
+    pub properties: Vec<(String, String)>,
+    /// Whether the file had a `label` property.
+    pub has_labels: bool,
+    /// Whether the column fast path decoded the payload.
+    pub fast_path: bool,
+}
+
+/// The vertex properties travlab reads; others are skipped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Known {
+    X,
+    Y,
+    Z,
+    Intensity,
+    Label,
+    Traversability,
+    Class,
+}
+
+impl Known {
+    fn from_name(name: &str) -> Option<Known> {
+        Some(match name {
+            "x" => Known::X,
+            "y" => Known::Y,
+            "z" => Known::Z,
+            "intensity" | "scalar_intensity" | "remission" => Known::Intensity,
+            "label" => Known::Label,
+            "traversability" => Known::Traversability,
+            "class" => Known::Class,
+            _ => return None,
+        })
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Known::X => "x",
+            Known::Y => "y",
+            Known::Z => "z",
+            Known::Intensity => "intensity",
+            Known::Label => "label",
+            Known::Traversability => "traversability",
+            Known::Class => "class",
+        }
+    }
+
+    fn accepts(self, ty: &ScalarType) -> bool {
+        let float = matches!(ty, ScalarType::Float | ScalarType::Double);
+        match self {
+            Known::X | Known::Y | Known::Z | Known::Traversability => float,
+            Known::Label | Known::Class => !float,
+            Known::Intensity => true,
+        }
+    }
+
+    fn expected(self) -> &'static str {
+        match self {
+            Known::X | Known::Y | Known::Z | Known::Traversability => "float or double",
+            Known::Label | Known::Class => "an integer type",
+            Known::Intensity => "a scalar",
+        }
+    }
+}
+
+fn scalar_name(ty: &ScalarType) -> &'static str {
+    match ty {
+        ScalarType::Char => "char",
+        ScalarType::UChar => "uchar",
+        ScalarType::Short => "short",
+        ScalarType::UShort => "ushort",
+        ScalarType::Int => "int",
+        ScalarType::UInt => "uint",
+        ScalarType::Float => "float",
+        ScalarType::Double => "double",
+    }
+}
+
+fn scalar_size(ty: &ScalarType) -> usize {
+    match ty {
+        ScalarType::Char | ScalarType::UChar => 1,
+        ScalarType::Short | ScalarType::UShort => 2,
+        ScalarType::Int | ScalarType::UInt | ScalarType::Float => 4,
+        ScalarType::Double => 8,
+    }
+}
+
+fn type_name(ty: &PropertyType) -> String {
+    match ty {
+        PropertyType::Scalar(s) => scalar_name(s).to_string(),
+        PropertyType::List(i, s) => format!("list {} {}", scalar_name(i), scalar_name(s)),
+    }
+}
+
+/// Bytes of one row of `element`, `None` if it has a list property.
+fn fixed_row_size(element: &ElementDef) -> Option<usize> {
+    element
+        .properties
+        .values()
+        .map(|p| match &p.data_type {
+            PropertyType::Scalar(s) => Some(scalar_size(s)),
+            PropertyType::List(..) => None,
+        })
+        .sum()
+}
+
+/// Collapses a multi-line message into one line.
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// The known vertex properties found in the header, by slot of `KNOWN`.
+struct Layout {
+    /// Scalar type of each known property that is present.
+    types: [Option<ScalarType>; 7],
+    info: PlyInfo,
+}
+
+fn vertex_layout(header: &Header) -> Result<Layout, FormatError> {
+    let vertex = header
+        .elements
+        .get("vertex")
+        .ok_or_else(|| FormatError::new("no 'vertex' element in the PLY header"))?;
+    let mut types: [Option<ScalarType>; 7] = Default::default();
+    let mut properties = Vec::new();
+    for (name, def) in &vertex.properties {
+        properties.push((name.clone(), type_name(&def.data_type)));
+        let Some(known) = Known::from_name(name) else {
+            continue;
+        };
+        let slot = known as usize;
+        if types[slot].is_some() {
+            return Err(FormatError::new(format!(
+                "vertex property '{}' appears twice (as '{name}')",
+                known.name()
+            )));
+        }
+        match &def.data_type {
+            PropertyType::Scalar(s) if known.accepts(s) => types[slot] = Some(s.clone()),
+            other => {
+                return Err(FormatError::new(format!(
+                    "wrong property type: vertex property '{name}' is {}, expected {}",
+                    type_name(other),
+                    known.expected()
+                )));
+            }
+        }
+    }
+    for axis in [Known::X, Known::Y, Known::Z] {
+        if types[axis as usize].is_none() {
+            return Err(FormatError::new(format!(
+                "vertex has no '{}' property",
+                axis.name()
+            )));
+        }
+    }
+    let encoding = match header.encoding {
+        Encoding::Ascii => "ascii",
+        Encoding::BinaryLittleEndian => "binary_little_endian",
+        Encoding::BinaryBigEndian => "binary_big_endian",
+    };
+    let has_labels = types[Known::Label as usize].is_some();
+    Ok(Layout {
+        types,
+        info: PlyInfo {
+            encoding,
+            properties,
+            has_labels,
+            fast_path: false,
+        },
+    })
+}
+
+/// A source of vertex values by known property: the raw byte columns or
+/// ply-rs's parsed rows.
+trait Columns {
+    fn for_each<F: FnMut(usize, f64) -> Result<(), FormatError>>(
+        &self,
+        known: Known,
+        f: F,
+    ) -> Result<(), FormatError>;
+}
+
+/// Vertex rows packed at a fixed stride in a binary payload.
+struct ByteColumns<'a> {
+    data: &'a [u8],
+    rows: usize,
+    stride: usize,
+    /// Byte offset and type of each known property within a row.
+    fields: [Option<(usize, ScalarType)>; 7],
+    big_endian: bool,
+}
+
+macro_rules! decode_loop {
+    ($self:ident, $off:ident, $f:ident, $t:ty, $size:expr) => {{
+        let from = if $self.big_endian {
+            <$t>::from_be_bytes
+        } else {
+            <$t>::from_le_bytes
+        };
+        for (i, row) in $self
+            .data
+            .chunks_exact($self.stride)
+            .take($self.rows)
+            .enumerate()
+        {
+            let bytes: [u8; $size] = row[$off..$off + $size].try_into().expect("size checked");
+            $f(i, from(bytes) as f64)?;
+        }
+    }};
+}
+
+impl Columns for ByteColumns<'_> {
+    fn for_each<F: FnMut(usize, f64) -> Result<(), FormatError>>(
+        &self,
+        known: Known,
+        mut f: F,
+    ) -> Result<(), FormatError> {
+        let Some((off, ty)) = &self.fields[known as usize] else {
+            return Ok(());
+        };
+        let off = *off;
+        match ty {
+            ScalarType::Char => decode_loop!(self, off, f, i8, 1),
+            ScalarType::UChar => decode_loop!(self, off, f, u8, 1),
+            ScalarType::Short => decode_loop!(self, off, f, i16, 2),
+            ScalarType::UShort => decode_loop!(self, off, f, u16, 2),
+            ScalarType::Int => decode_loop!(self, off, f, i32, 4),
+            ScalarType::UInt => decode_loop!(self, off, f, u32, 4),
+            ScalarType::Float => decode_loop!(self, off, f, f32, 4),
+            ScalarType::Double => decode_loop!(self, off, f, f64, 8),
+        }
+        Ok(())
+    }
+}
+
+/// One vertex as parsed by ply-rs: the known properties, NaN where absent.
+struct VertexRow([f64; 7]);
+
+impl PropertyAccess for VertexRow {
+    fn new() -> Self {
+        VertexRow([f64::NAN; 7])
+    }
+
+    fn set_property(&mut self, name: &str, property: Property) {
+        let Some(known) = Known::from_name(name) else {
+            return;
+        };
+        let value = match property {
+            Property::Char(v) => v as f64,
+            Property::UChar(v) => v as f64,
+            Property::Short(v) => v as f64,
+            Property::UShort(v) => v as f64,
+            Property::Int(v) => v as f64,
+            Property::UInt(v) => v as f64,
+            Property::Float(v) => v as f64,
+            Property::Double(v) => v,
+            _ => return,
+        };
+        self.0[known as usize] = value;
+    }
+}
+
+struct RowColumns {
+    rows: Vec<VertexRow>,
+}
+
+impl Columns for RowColumns {
+    fn for_each<F: FnMut(usize, f64) -> Result<(), FormatError>>(
+        &self,
+        known: Known,
+        mut f: F,
+    ) -> Result<(), FormatError> {
+        for (i, row) in self.rows.iter().enumerate() {
+            f(i, row.0[known as usize])?;
+        }
+        Ok(())
+    }
+}
+
+/// Reads a PLY file held in memory.
+pub fn read_ply(bytes: &[u8]) -> Result<(Scene, PlyInfo), FormatError> {
+    read_ply_with(bytes, true)
+}
+
+/// Reads a PLY file through ply-rs's payload parser alone (for benchmarks
+/// and as the reference in tests of the fast path).
+pub fn read_ply_generic(bytes: &[u8]) -> Result<(Scene, PlyInfo), FormatError> {
+    read_ply_with(bytes, false)
+}
+
+fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), FormatError> {
+    let mut cursor = Cursor::new(bytes);
+    let parser = Parser::<VertexRow>::new();
+    let header = parser
+        .read_header(&mut cursor)
+        .map_err(|e| FormatError::new(format!("bad PLY header: {}", one_line(&e.to_string()))))?;
+    let mut layout = vertex_layout(&header)?;
+    let payload_start = cursor.position() as usize;
+    let payload = &bytes[payload_start..];
+    let vertex = &header.elements["vertex"];
+    let rows = vertex.count;
+    if rows == 0 {
+        return Err(FormatError::new(
+            "empty scene: the PLY header declares 0 vertices",
+        ));
+    }
+    if rows > MAX_POINTS {
+        return Err(FormatError::new(format!(
+            "header declares {rows} vertices, more than the {MAX_POINTS} a scene may hold"
+        )));
+    }
+    let binary = header.encoding != Encoding::Ascii;
+    // Refuse counts the file cannot hold before anything is allocated.
+    let min_row_bytes = if binary {
+        vertex
+            .properties
+            .values()
+            .map(|p| match &p.data_type {
+                PropertyType::Scalar(s) => scalar_size(s),
+                PropertyType::List(i, _) => scalar_size(i),
+            })
+            .sum::<usize>()
+    } else {
+        2 * vertex.properties.len()
+    };
+    let needed = rows.saturating_mul(min_row_bytes);
+    if needed > payload.len() {
+        return Err(FormatError::new(format!(
+            "truncated: the header declares {rows} vertices, which need at least {needed} bytes, but only {} follow the header",
+            payload.len()
+        )));
+    }
+
+    // Byte offset of the vertex rows, if every element before them has fixed-size rows.
+    let mut vertex_offset = Some(0usize);
+    for (name, element) in &header.elements {
+        if name == "vertex" {
+            break;
+        }
+        vertex_offset = match (vertex_offset, fixed_row_size(element)) {
+            (Some(off), Some(size)) => {
+                off.checked_add(size.checked_mul(element.count).unwrap_or(usize::MAX))
+            }
+            _ => None,
+        };
+    }
+    let fast = allow_fast && binary;
+    if let (true, Some(offset), Some(stride)) = (fast, vertex_offset, fixed_row_size(vertex)) {
+        let end = offset.checked_add(rows * stride);
+        if end.is_none_or(|end| end > payload.len()) {
+            return Err(FormatError::new(format!(
+                "truncated: {rows} vertices of {stride} bytes do not fit in the {} bytes after the header",
+                payload.len()
+            )));
+        }
+        let mut fields: [Option<(usize, ScalarType)>; 7] = Default::default();
+        let mut at = 0;
+        for (name, def) in &vertex.properties {
+            let PropertyType::Scalar(s) = &def.data_type else {
+                unreachable!("fixed_row_size refused lists")
+            };
+            if let Some(k) = Known::from_name(name) {
+                fields[k as usize] = Some((at, s.clone()));
+            }
+            at += scalar_size(s);
+        }
+        let columns = ByteColumns {
+            data: &payload[offset..],
+            rows,
+            stride,
+            fields,
+            big_endian: header.encoding == Encoding::BinaryBigEndian,
+        };
+        layout.info.fast_path = true;
+        let scene = build_scene(&columns, rows, &layout)?;
+        return Ok((scene, layout.info));
+    }
+
+    let mut reader = Cursor::new(payload);
+    let mut vertex_rows = None;
+    for (name, element) in &header.elements {
+        let parsed = parser
+            .read_payload_for_element(&mut reader, element, &header)
+            .map_err(|e| {
+                FormatError::new(format!("element '{name}': {}", one_line(&e.to_string())))
+            })?;
+        if name == "vertex" {
+            vertex_rows = Some(parsed);
+            break;
+        }
+    }
+    let rows_parsed = vertex_rows.expect("vertex element exists");
+    let columns = RowColumns { rows: rows_parsed };
+    let scene = build_scene(&columns, rows, &layout)?;
+    Ok((scene, layout.info))
+}
+
+fn build_scene<C: Columns>(
+    columns: &C,
+    rows: usize,
+    layout: &Layout,
+) -> Result<Scene, FormatError> {
+    let present = |k: Known| layout.types[k as usize].is_some();
+    let mut scene = Scene::from_positions(vec![[0.0; 3]; rows]);
+    for (axis, known) in [Known::X, Known::Y, Known::Z].into_iter().enumerate() {
+        // Double coordinates are often georeferenced: keep them relative to
+        // the first point, rounded, so f32 keeps their precision.
+        let double = layout.types[known as usize] == Some(ScalarType::Double);
+        let mut origin = 0.0f64;
+        let positions = &mut scene.positions_m;
+        columns.for_each(known, |i, v| {
+            if !v.is_finite() {
+                return Err(FormatError::new(format!(
+                    "vertex {i}: coordinate {} is {v}",
+                    known.name()
+                )));
+            }
+            if i == 0 && double {
+                origin = v.round();
+            }
+            positions[i][axis] = (v - origin) as f32;
+            Ok(())
+        })?;
+        scene.origin_m[axis] = origin;
+    }
+    if present(Known::Intensity) {
+        let mut out = vec![0.0f32; rows];
+        columns.for_each(Known::Intensity, |i, v| {
+            if !v.is_finite() {
+                return Err(FormatError::new(format!("vertex {i}: intensity is {v}")));
+            }
+            out[i] = v as f32;
+            Ok(())
+        })?;
+        scene.intensity = Some(out);
+    }
+    if present(Known::Label) {
+        let labels = &mut scene.labels;
+        columns.for_each(Known::Label, |i, v| {
+            let label = (v >= 0.0 && v <= 255.0)
+                .then(|| Label::from_u8(v as u8))
+                .flatten();
+            labels[i] = label.ok_or_else(|| {
+                FormatError::new(format!(
+                    "vertex {i}: unknown label value {v} (0 unlabeled, 1 positive, 2 negative)"
+                ))
+            })?;
+            Ok(())
+        })?;
+    }
+    if present(Known::Traversability) {
+        let mut out = vec![0.0f32; rows];
+        columns.for_each(Known::Traversability, |i, v| {
+            if v.is_infinite() || !(v.is_nan() || (0.0..=1.0).contains(&v)) {
+                return Err(FormatError::new(format!(
+                    "vertex {i}: traversability {v} is outside [0, 1] (NaN marks unknown)"
+                )));
+            }
+            out[i] = v as f32;
+            Ok(())
+        })?;
+        scene.traversability = Some(out);
+    }
+    if present(Known::Class) {
+        let mut out = vec![0u16; rows];
+        columns.for_each(Known::Class, |i, v| {
+            if !(0.0..=65535.0).contains(&v) {
+                return Err(FormatError::new(format!(
+                    "vertex {i}: class id {v} is outside 0..=65535"
+                )));
+            }
+            out[i] = v as u16;
+            Ok(())
+        })?;
+        scene.class_ids = Some(out);
+    }
+    Ok(scene)
+}
+
+/// Per-point values of an extra vertex property to write.
+#[derive(Clone, Copy, Debug)]
+pub enum ColumnData<'a> {
+    F32(&'a [f32]),
+    U8(&'a [u8]),
+    I32(&'a [i32]),
+}
+
+/// An extra vertex property (predictions, say) written after the scene's own.
+#[derive(Clone, Copy, Debug)]
+pub struct Column<'a> {
+    pub name: &'a str,
+    pub data: ColumnData<'a>,
+}
+
+enum Field<'a> {
+    Position(usize, bool),
+    F32(&'a [f32]),
+    U8(&'a [u8]),
+    U16(&'a [u16]),
+    I32(&'a [i32]),
+    Labels(&'a [Label]),
+}
+
+impl Field<'_> {
+    fn ply_type(&self) -> &'static str {
+        match self {
+            Field::Position(_, true) => "double",
+            Field::Position(_, false) | Field::F32(_) => "float",
+            Field::U8(_) | Field::Labels(_) => "uchar",
+            Field::U16(_) => "ushort",
+            Field::I32(_) => "int",
+        }
+    }
+
+    fn size(&self) -> usize {
+        match self {
+            Field::Position(_, true) => 8,
+            Field::Position(_, false) | Field::F32(_) | Field::I32(_) => 4,
+            Field::U8(_) | Field::Labels(_) => 1,
+            Field::U16(_) => 2,
+        }
+    }
+}
+
+fn put<const N: usize>(
+    payload: &mut [u8],
+    stride: usize,
+    off: usize,
+    values: impl Iterator<Item = [u8; N]>,
+) {
+    for (row, v) in payload.chunks_exact_mut(stride).zip(values) {
+        row[off..off + N].copy_from_slice(&v);
+    }
+}
+
+/// Writes `scene` (plus `extra` properties) as binary little-endian PLY.
+///
+/// Coordinates are written as float, or as double (world coordinates) when
+/// the scene has a non-zero origin.
+pub fn write_ply<W: Write + ?Sized>(
+    scene: &Scene,
+    extra: &[Column],
+    out: &mut W,
+) -> Result<(), FormatError> {
+    scene.check_lengths().map_err(FormatError::new)?;
+    let n = scene.len();
+    let double = scene.origin_m != [0.0; 3];
+    let mut fields: Vec<(&str, Field)> = vec![
+        ("x", Field::Position(0, double)),
+        ("y", Field::Position(1, double)),
+        ("z", Field::Position(2, double)),
+    ];
+    if let Some(v) = &scene.intensity {
+        fields.push(("intensity", Field::F32(v)));
+    }
+    fields.push(("label", Field::Labels(&scene.labels)));
+    if let Some(v) = &scene.traversability {
+        fields.push(("traversability", Field::F32(v)));
+    }
+    if let Some(v) = &scene.class_ids {
+        fields.push(("class", Field::U16(v)));
+    }
+    for c in extra {
+        let len = match c.data {
+            ColumnData::F32(v) => v.len(),
+            ColumnData::U8(v) => v.len(),
+            ColumnData::I32(v) => v.len(),
+        };
+        if len != n {
+            return Err(FormatError::new(format!(
+                "column '{}' has {len} entries for {n} points",
+                c.name
+            )));
+        }
+        fields.push((
+            c.name,
+            match c.data {
+                ColumnData::F32(v) => Field::F32(v),
+                ColumnData::U8(v) => Field::U8(v),
+                ColumnData::I32(v) => Field::I32(v),
+            },
+        ));
+    }
+
+    let mut header =
+        String::from("ply\nformat binary_little_endian 1.0\ncomment written by travlab\n");
+    header.push_str(&format!("element vertex {n}\n"));
+    for (name, f) in &fields {
+        header.push_str(&format!("property {} {name}\n", f.ply_type()));
+    }
+    header.push_str("end_header\n");
+
+    let stride: usize = fields.iter().map(|(_, f)| f.size()).sum();
+    let mut payload = vec![0u8; n * stride];
+    let mut off = 0;
+    for (_, f) in &fields {
+        match f {
+            Field::Position(a, true) => {
+                let o = scene.origin_m[*a];
+                put(
+                    &mut payload,
+                    stride,
+                    off,
+                    scene
+                        .positions_m
+                        .iter()
+                        .map(|p| (o + p[*a] as f64).to_le_bytes()),
+                )
+            }
+            Field::Position(a, false) => put(
+                &mut payload,
+                stride,
+                off,
+                scene.positions_m.iter().map(|p| p[*a].to_le_bytes()),
+            ),
+            Field::F32(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
+            Field::U8(v) => put(&mut payload, stride, off, v.iter().map(|x| [*x])),
+            Field::U16(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
+            Field::I32(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
+            Field::Labels(v) => put(&mut payload, stride, off, v.iter().map(|l| [*l as u8])),
+        }
+        off += f.size();
+    }
+    out.write_all(header.as_bytes()).map_err(FormatError::io)?;
+    out.write_all(&payload).map_err(FormatError::io)?;
+    Ok(())
+}
+
+/// Writes `scene` as ASCII PLY (small files, tests, hand inspection).
+pub fn write_ply_ascii<W: Write + ?Sized>(scene: &Scene, out: &mut W) -> Result<(), FormatError> {
+    scene.check_lengths().map_err(FormatError::new)?;
+    let mut text = String::from("ply\nformat ascii 1.0\n");
+    text.push_str(&format!("element vertex {}\n", scene.len()));
+    text.push_str("property double x\nproperty double y\nproperty double z\n");
+    if scene.intensity.is_some() {
+        text.push_str("property float intensity\n");
+    }
+    text.push_str("property uchar label\n");
+    if scene.traversability.is_some() {
+        text.push_str("property float traversability\n");
+    }
+    if scene.class_ids.is_some() {
+        text.push_str("property ushort class\n");
+    }
+    text.push_str("end_header\n");
+    for i in 0..scene.len() {
+        let p = scene.positions_m[i];
+        let o = scene.origin_m;
+        text.push_str(&format!(
+            "{} {} {}",
+            o[0] + p[0] as f64,
+            o[1] + p[1] as f64,
+            o[2] + p[2] as f64
+        ));
+        if let Some(v) = &scene.intensity {
+            text.push_str(&format!(" {}", v[i]));
+        }
+        text.push_str(&format!(" {}", scene.labels[i] as u8));
+        if let Some(v) = &scene.traversability {
+            text.push_str(&format!(" {}", v[i]));
+        }
+        if let Some(v) = &scene.class_ids {
+            text.push_str(&format!(" {}", v[i]));
+        }
+        text.push('\n');
+    }
+    out.write_all(text.as_bytes()).map_err(FormatError::io)
+}

@@ -1,0 +1,205 @@
+//! Scene sets: a folder whose `scenes.toml` names query, support and eval
+//! scenes.
+//!
+//! ```toml
+//! # paths relative to this file; globs allowed; .ply or SemanticKITTI .bin
+//! query   = ["query/*.ply"]
+//! support = ["support/*.ply"]
+//! eval    = ["eval/*.ply"]
+//!
+//! [class_map]      # optional, for scans whose labels are dataset class ids
+//! positive       = [40, 44, 48, 49, 60, 72]
+//! ignore         = [0, 1]
+//! query_positive = [40, 60]
+//! ```
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::classmap::ClassMap;
+use crate::io::{self, IoError, SceneFile};
+
+/// The part a scene plays in training and evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    Query,
+    Support,
+    Eval,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Query, Role::Support, Role::Eval];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Query => "query",
+            Role::Support => "support",
+            Role::Eval => "eval",
+        }
+    }
+}
+
+/// `scenes.toml` as written.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SceneSetFile {
+    #[serde(default)]
+    pub query: Vec<String>,
+    #[serde(default)]
+    pub support: Vec<String>,
+    #[serde(default)]
+    pub eval: Vec<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub class_map: Option<ClassMap>,
+}
+
+/// A scene set with its patterns resolved to files.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SceneSet {
+    /// The `scenes.toml` file.
+    pub path: PathBuf,
+    pub file: SceneSetFile,
+    pub query: Vec<PathBuf>,
+    pub support: Vec<PathBuf>,
+    pub eval: Vec<PathBuf>,
+    pub class_map: ClassMap,
+}
+
+/// The name of a scene set's description file.
+pub const SCENES_TOML: &str = "scenes.toml";
+
+impl SceneSet {
+    /// Opens a scene set from its folder or its `scenes.toml`.
+    pub fn open(path: &Path) -> Result<SceneSet, IoError> {
+        let toml_path = if path.is_dir() {
+            path.join(SCENES_TOML)
+        } else {
+            path.to_path_buf()
+        };
+        let text = fs::read_to_string(&toml_path).map_err(|e| IoError::io(&toml_path, e))?;
+        let file: SceneSetFile = toml::from_str(&text)
+            .map_err(|e| IoError::format(&toml_path, one_line(&e.to_string())))?;
+        let base = toml_path.parent().unwrap_or(Path::new("")).to_path_buf();
+        let resolve = |patterns: &[String]| -> Result<Vec<PathBuf>, IoError> {
+            let mut out = Vec::new();
+            for pattern in patterns {
+                let found = expand(&base, pattern).map_err(|m| IoError::format(&toml_path, m))?;
+                if found.is_empty() {
+                    return Err(IoError::format(
+                        &toml_path,
+                        format!("'{pattern}' matches no scene file"),
+                    ));
+                }
+                out.extend(found);
+            }
+            Ok(out)
+        };
+        Ok(SceneSet {
+            query: resolve(&file.query)?,
+            support: resolve(&file.support)?,
+            eval: resolve(&file.eval)?,
+            class_map: file.class_map.clone().unwrap_or_default(),
+            path: toml_path,
+            file,
+        })
+    }
+
+    /// The folder holding `scenes.toml`.
+    pub fn dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new(""))
+    }
+
+    pub fn scenes(&self, role: Role) -> &[PathBuf] {
+        match role {
+            Role::Query => &self.query,
+            Role::Support => &self.support,
+            Role::Eval => &self.eval,
+        }
+    }
+
+    /// Reads one scene of the set, labelled for its role.
+    pub fn load(&self, path: &Path, role: Role) -> Result<SceneFile, IoError> {
+        io::read_scene_with(path, &self.class_map, role)
+    }
+}
+
+impl SceneSetFile {
+    /// Writes `scenes.toml` into `dir`, atomically.
+    pub fn write(&self, dir: &Path) -> Result<PathBuf, IoError> {
+        let path = dir.join(SCENES_TOML);
+        let body = toml::to_string(self).map_err(|e| IoError::format(&path, e))?;
+        let text = format!(
+            "# paths relative to this file; globs allowed; .ply or SemanticKITTI .bin\n{body}"
+        );
+        io::write_atomic(&path, |w| {
+            w.write_all(text.as_bytes())
+                .map_err(|e| io::FormatError::new(e.to_string()))
+        })?;
+        Ok(path)
+    }
+}
+
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
+/// Scene files matching `pattern` (relative to `base`), sorted.
+fn expand(base: &Path, pattern: &str) -> Result<Vec<PathBuf>, String> {
+    let full = base.join(pattern);
+    let full = full.to_string_lossy();
+    let paths = glob::glob(&full).map_err(|e| format!("bad pattern '{pattern}': {e}"))?;
+    let mut out: Vec<PathBuf> = paths
+        .filter_map(Result::ok)
+        .filter(|p| p.is_file() && io::is_scene_path(p))
+        .collect();
+    out.sort();
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parses_the_documented_schema() {
+        let text = r#"
+            query   = ["query/*.ply"]
+            support = ["support/*.ply"]
+            eval    = ["eval/*.ply"]
+            [class_map]
+            positive       = [40, 44, 48, 49, 60, 72]
+            ignore         = [0, 1]
+            query_positive = [40, 60]
+        "#;
+        let f: SceneSetFile = toml::from_str(text).unwrap();
+        assert_eq!(f.query, vec!["query/*.ply"]);
+        assert_eq!(f.class_map, Some(ClassMap::default()));
+    }
+
+    #[test]
+    fn refuses_unknown_keys() {
+        let err = toml::from_str::<SceneSetFile>("queries = []").unwrap_err();
+        assert!(err.to_string().contains("unknown field"));
+    }
+
+    #[test]
+    fn resolves_globs_relative_to_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        fs::create_dir_all(dir.path().join("q")).unwrap();
+        fs::write(dir.path().join("q/b.ply"), "x").unwrap();
+        fs::write(dir.path().join("q/a.ply"), "x").unwrap();
+        fs::write(dir.path().join("q/notes.txt"), "x").unwrap();
+        fs::write(dir.path().join("scenes.toml"), "query = [\"q/*\"]").unwrap();
+        let set = SceneSet::open(dir.path()).unwrap();
+        assert_eq!(
+            set.query,
+            vec![dir.path().join("q/a.ply"), dir.path().join("q/b.ply")]
+        );
+        fs::write(dir.path().join("scenes.toml"), "eval = [\"none/*.ply\"]").unwrap();
+        let err = SceneSet::open(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("matches no scene file"), "{err}");
+    }
+}

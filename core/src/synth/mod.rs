@@ -1,0 +1,340 @@
+//! Synthetic off-road scene sets: a tracked robot on a mountain trail.
+//!
+//! Each scene is its own world ([`world`]): hilly terrain with a trail,
+//! ditches, rough patches and steep banks; rocks of all sizes, trees whose
+//! canopies may hang over the trail, bushes, tall grass and fallen logs.
+//! The robot ([`robot`]) drives the trail; three LiDARs ([`lidar`]) scan
+//! from poses along its path and the scans are accumulated, so density,
+//! occlusion and range noise are those of a real accumulated scan
+//! ([`raycast`]). Labels follow the scene's role:
+//!
+//! - query: points under the robot's footprint are positive, with
+//!   traversability `a` from the vertical acceleration it felt; the rest is
+//!   unlabeled;
+//! - support: evident regions brushed positive / negative ([`truth`]);
+//! - eval: every point's ground truth from the robot's limits (slope,
+//!   clearance, height), `a` where the robot drove.
+//!
+//! The `class` property keeps each point's [`Material`].
+
+pub mod lidar;
+pub mod noise;
+pub mod raycast;
+pub mod robot;
+pub mod shapes;
+pub mod truth;
+pub mod world;
+
+use std::fs;
+use std::path::Path;
+
+use rand::seq::index::sample;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::io::{self, IoError};
+use crate::morton::morton_order;
+use crate::scene::{Label, Scene};
+use crate::sceneset::{Role, SceneSetFile};
+pub use robot::RobotLimits;
+pub use shapes::Material;
+
+use lidar::{apply, beam_in_sensor, compose, robot_rig, rotation};
+use noise::unit;
+use robot::Drive;
+use world::World;
+
+/// The name of a synthetic scene's class id.
+pub fn class_name(id: u16) -> Option<&'static str> {
+    Material::ALL
+        .iter()
+        .find(|m| **m as u16 == id)
+        .map(|m| m.name())
+}
+
+/// Spacing of the scan poses along the robot's path.
+const SCAN_SPACING_M: f32 = 0.5;
+
+/// What `travlab synth` makes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SynthConfig {
+    pub seed: u64,
+    /// Points per scene.
+    pub points: usize,
+    pub query: usize,
+    pub support: usize,
+    pub eval: usize,
+    pub robot: RobotLimits,
+}
+
+impl Default for SynthConfig {
+    fn default() -> SynthConfig {
+        SynthConfig {
+            seed: 0,
+            points: 4_000_000,
+            query: 8,
+            support: 2,
+            eval: 2,
+            robot: RobotLimits::default(),
+        }
+    }
+}
+
+/// The seed of scene `index` of `role`: growing `--query` keeps the first scenes.
+pub fn scene_seed(seed: u64, role: Role, index: usize) -> u64 {
+    let r = role as u64 + 1;
+    (unit(seed ^ r.wrapping_mul(0x9e37_79b9)) as f64 * 4.0e9) as u64
+        ^ (index as u64).wrapping_mul(0x2545_f491_4f6c_dd1d)
+        ^ seed.rotate_left(17)
+        ^ r << 56
+}
+
+struct Hit {
+    pos: [f32; 3],
+    material: Material,
+    intensity: f32,
+}
+
+/// Gaussian draw (Box-Muller) from two keyed uniforms.
+fn gauss(key: u64) -> f32 {
+    let u1 = unit(key ^ 0xa1).max(1e-7);
+    let u2 = unit(key ^ 0xb2);
+    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
+}
+
+/// Accumulated scans along the drive: `azimuths` rays per beam per pose.
+fn scan(world: &World, drive: &Drive, azimuths: usize, seed: u64) -> Vec<Hit> {
+    let rig = robot_rig();
+    let beams: Vec<(usize, f32)> = rig
+        .iter()
+        .enumerate()
+        .flat_map(|(s, l)| l.elevations_rad.iter().map(move |&e| (s, e)))
+        .collect();
+    let step = ((SCAN_SPACING_M / Drive::STEP_M) as usize).max(1);
+    let poses: Vec<usize> = (0..drive.samples.len()).step_by(step).collect();
+    let per_pose = beams.len() * azimuths;
+    let mounts: Vec<_> = rig
+        .iter()
+        .map(|l| rotation(l.mount_ypr_rad[0], l.mount_ypr_rad[1], l.mount_ypr_rad[2]))
+        .collect();
+    (0..poses.len() * per_pose)
+        .into_par_iter()
+        .filter_map(|r| {
+            let pose = &drive.samples[poses[r / per_pose]];
+            let (beam, az) = ((r % per_pose) / azimuths, r % azimuths);
+            let (s, elevation) = beams[beam];
+            let lidar = &rig[s];
+            let key = seed ^ (r as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15);
+            // Each scan starts at its own azimuth, as a spinning sensor does.
+            let start = unit(seed ^ (r / per_pose * 3 + s) as u64);
+            let azimuth = (az as f32 + start) / azimuths as f32 * std::f32::consts::TAU;
+            let body = rotation(pose.yaw_rad, pose.pitch_rad, pose.roll_rad);
+            let m = lidar.mount_in_body_m;
+            let off = apply(&body, m);
+            let o = [pose.xy[0] + off[0], pose.xy[1] + off[1], pose.z_m + off[2]];
+            let d = apply(
+                &compose(&body, &mounts[s]),
+                beam_in_sensor(elevation, azimuth),
+            );
+            let hit = raycast::cast(world, o, d, lidar.max_range_m, key)?;
+            if hit.t_m < 0.4 {
+                return None;
+            }
+            let range = hit.t_m + lidar.range_noise_m * gauss(key);
+            let pos = [
+                o[0] + range * d[0],
+                o[1] + range * d[1],
+                o[2] + range * d[2],
+            ];
+            let cos = -(d[0] * hit.normal[0] + d[1] * hit.normal[1] + d[2] * hit.normal[2]);
+            let intensity = hit.material.reflectivity() * (0.35 + 0.65 * cos.abs())
+                / (1.0 + hit.t_m / 60.0)
+                + 0.03 * gauss(key ^ 0x77);
+            Some(Hit {
+                pos,
+                material: hit.material,
+                intensity: intensity.clamp(0.0, 1.0),
+            })
+        })
+        .collect()
+}
+
+/// Generates one scene of `points` points (exactly, unless the world cannot
+/// return that many hits) labelled for `role`.
+pub fn synth_scene(seed: u64, points: usize, role: Role, limits: &RobotLimits) -> Scene {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let world = World::generate(&mut rng);
+    let drive = Drive::along_trail(&world, limits, rng.random());
+    let poses = drive
+        .samples
+        .len()
+        .div_ceil((SCAN_SPACING_M / Drive::STEP_M) as usize);
+    // About half the rays come back; cast more if they fall short.
+    let mut azimuths = (points as f64 / (poses as f64 * 64.0 * 0.5))
+        .ceil()
+        .max(2.0) as usize;
+    let mut hits = scan(&world, &drive, azimuths, seed);
+    for _ in 0..6 {
+        if hits.len() >= points || hits.is_empty() {
+            break;
+        }
+        azimuths = (azimuths as f64 * points as f64 / hits.len() as f64 * 1.05).ceil() as usize;
+        hits = scan(&world, &drive, azimuths, seed);
+    }
+    let mut keep: Vec<usize> = if hits.len() > points {
+        sample(&mut rng, hits.len(), points).into_vec()
+    } else {
+        (0..hits.len()).collect()
+    };
+    keep.sort_unstable();
+    let positions: Vec<[f32; 3]> = keep.iter().map(|&i| hits[i].pos).collect();
+    let order = morton_order(&positions, 0.1);
+    let hits: Vec<&Hit> = order.iter().map(|&k| &hits[keep[k]]).collect();
+
+    let half_width = limits.width_m / 2.0;
+    let (truth, under_robot): (Vec<Label>, Vec<f32>) = hits
+        .par_iter()
+        .map(|h| {
+            let p = h.pos;
+            let ground_like = matches!(
+                h.material,
+                Material::Terrain | Material::Trail | Material::Grass | Material::Pebble
+            );
+            let driven = ground_like && p[2] - world.height.sample(p[0], p[1]) < 0.9;
+            let a = driven
+                .then(|| drive.nearest(p[0], p[1], half_width))
+                .flatten()
+                .map_or(f32::NAN, |(k, _)| drive.samples[k].traversability);
+            // Where the robot drove is traversable, by definition.
+            let label = if a.is_nan() {
+                truth::ground_truth(&world, limits, h.material, p)
+            } else {
+                Label::Positive
+            };
+            (label, a)
+        })
+        .unzip();
+
+    let mut scene = Scene::from_positions(hits.iter().map(|h| h.pos).collect());
+    scene.intensity = Some(hits.iter().map(|h| h.intensity).collect());
+    scene.class_ids = Some(hits.iter().map(|h| h.material as u16).collect());
+    match role {
+        Role::Query => {
+            scene.labels = under_robot
+                .iter()
+                .map(|a| {
+                    if a.is_nan() {
+                        Label::Unlabeled
+                    } else {
+                        Label::Positive
+                    }
+                })
+                .collect();
+            scene.traversability = Some(under_robot);
+        }
+        Role::Support => {
+            scene.labels = truth::brush_support(&scene.positions_m, &truth, &mut rng);
+        }
+        Role::Eval => {
+            scene.labels = truth;
+            scene.traversability = Some(under_robot);
+        }
+    }
+    scene
+}
+
+/// Writes a scene set to `out`: `scenes.toml` and `query/`, `support/`,
+/// `eval/`. `progress` hears of each scene as it is written.
+pub fn write_set(
+    out: &Path,
+    config: &SynthConfig,
+    mut progress: impl FnMut(Role, usize, &Path),
+) -> Result<SceneSetFile, IoError> {
+    fs::create_dir_all(out).map_err(|e| IoError::io(out, e))?;
+    let mut set = SceneSetFile::default();
+    for (role, count) in [
+        (Role::Query, config.query),
+        (Role::Support, config.support),
+        (Role::Eval, config.eval),
+    ] {
+        if count == 0 {
+            continue;
+        }
+        let dir = out.join(role.name());
+        fs::create_dir_all(&dir).map_err(|e| IoError::io(&dir, e))?;
+        for i in 0..count {
+            let scene = synth_scene(
+                scene_seed(config.seed, role, i),
+                config.points,
+                role,
+                &config.robot,
+            );
+            let path = dir.join(format!("{}_{i:03}.ply", role.name()));
+            io::write_scene(&path, &scene)?;
+            progress(role, i, &path);
+        }
+        let pattern = vec![format!("{}/*.ply", role.name())];
+        match role {
+            Role::Query => set.query = pattern,
+            Role::Support => set.support = pattern,
+            Role::Eval => set.eval = pattern,
+        }
+    }
+    set.write(out)?;
+    Ok(set)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scenes_are_deterministic_and_exact_in_size() {
+        let limits = RobotLimits::default();
+        let a = synth_scene(7, 20_000, Role::Eval, &limits);
+        let b = synth_scene(7, 20_000, Role::Eval, &limits);
+        assert!(a == b, "same seed, different scenes");
+        assert_eq!(a.len(), 20_000);
+        assert!(a.check_lengths().is_ok());
+        let c = synth_scene(8, 20_000, Role::Eval, &limits);
+        assert_ne!(a.positions_m, c.positions_m);
+    }
+
+    #[test]
+    fn roles_label_as_documented() {
+        let limits = RobotLimits::default();
+        let q = synth_scene(3, 30_000, Role::Query, &limits);
+        let [u, p, n] = q.label_counts();
+        assert_eq!(n, 0, "query scenes have no negatives");
+        assert!(p > 100 && u > p, "query: {p} positive, {u} unlabeled");
+        let t = q.traversability.as_ref().unwrap();
+        for (l, a) in q.labels.iter().zip(t) {
+            assert_eq!(*l == Label::Positive, !a.is_nan());
+        }
+        let e = synth_scene(3, 30_000, Role::Eval, &limits);
+        let [u, p, n] = e.label_counts();
+        assert_eq!(u, 0);
+        assert!(p > 3000 && n > 3000, "eval: {p} positive, {n} negative");
+        let s = synth_scene(3, 30_000, Role::Support, &limits);
+        let [u, p, n] = s.label_counts();
+        assert!(
+            p > 500 && n > 500 && u > 0,
+            "support: {p} positive, {n} negative, {u} unlabeled"
+        );
+        // Support labels agree with the ground truth where they are set.
+        let truth = synth_scene(3, 30_000, Role::Eval, &limits).labels;
+        for (l, t) in s.labels.iter().zip(&truth) {
+            assert!(*l == Label::Unlabeled || l == t);
+        }
+    }
+
+    #[test]
+    fn every_material_shows_up() {
+        let s = synth_scene(11, 60_000, Role::Eval, &RobotLimits::default());
+        let ids = s.class_ids.unwrap();
+        for m in Material::ALL {
+            assert!(ids.contains(&(m as u16)), "no {} points", m.name());
+        }
+    }
+}

@@ -1,0 +1,105 @@
+//! Helpers for the end-to-end tests: run the `travlab` binary as a user
+//! does, and find the shared real scans.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The `travlab` binary of this build (`cargo build -p travlab-app` first;
+/// the README's test command does), or `$TRAVLAB_BIN`.
+pub fn travlab_bin() -> PathBuf {
+    if let Some(p) = std::env::var_os("TRAVLAB_BIN") {
+        return PathBuf::from(p);
+    }
+    // The test executable lives in target/<profile>/deps/.
+    let exe = std::env::current_exe().expect("test executable path");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>");
+    let bin = profile_dir.join(format!("travlab{}", std::env::consts::EXE_SUFFIX));
+    assert!(
+        bin.is_file(),
+        "{} is missing: run `cargo build -p travlab-app` before the end-to-end tests (tests/run.sh does)",
+        bin.display()
+    );
+    bin
+}
+
+/// Runs `travlab ARGS...` and returns its output.
+pub fn travlab(args: &[&str]) -> Output {
+    Command::new(travlab_bin())
+        .args(args)
+        .output()
+        .expect("travlab runs")
+}
+
+/// Runs `travlab ARGS...`, asserting success; returns stdout.
+pub fn travlab_ok(args: &[&str]) -> String {
+    let out = travlab(args);
+    assert!(
+        out.status.success(),
+        "travlab {args:?} failed: {}\n{}",
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    );
+    String::from_utf8(out.stdout).expect("utf-8 output")
+}
+
+/// Runs `travlab ARGS...`, asserting a clean failure: non-zero exit, one
+/// line on stderr, no panic. Returns that line.
+pub fn travlab_err(args: &[&str]) -> String {
+    let out = travlab(args);
+    let stderr = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(
+        !out.status.success(),
+        "travlab {args:?} should fail; stdout: {}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "travlab {args:?} exit code (101 is a panic): {stderr}"
+    );
+    assert!(
+        !stderr.contains("panicked"),
+        "travlab {args:?} panicked: {stderr}"
+    );
+    assert_eq!(
+        stderr.trim_end().lines().count(),
+        1,
+        "travlab {args:?}: not one line: {stderr}"
+    );
+    stderr.trim_end().to_string()
+}
+
+/// The repository root.
+pub fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("repo root")
+        .to_path_buf()
+}
+
+/// `../shared/real_scans/semantickitti/sequences/00` beside the repository
+/// (or `$TRAVLAB_REAL_SCANS`).
+pub fn kitti_sequence() -> PathBuf {
+    if let Some(p) = std::env::var_os("TRAVLAB_REAL_SCANS") {
+        return PathBuf::from(p).join("semantickitti/sequences/00");
+    }
+    let root = repo_root();
+    let shared = root
+        .parent()
+        .expect("parent of repo")
+        .join("shared/real_scans/semantickitti/sequences/00");
+    assert!(
+        shared.is_dir(),
+        "real scans not found at {}",
+        shared.display()
+    );
+    shared
+}
+
+/// Path as &str for command lines.
+pub fn s(p: &Path) -> &str {
+    p.to_str().expect("utf-8 path")
+}
