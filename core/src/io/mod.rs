@@ -236,3 +236,6 @@ pub fn write_scene(path: &Path, scene: &Scene) -> Result<Vec<PathBuf>, IoError> 
         ))
     }
 }
+
+#[cfg(test)]
+mod ply_tests;

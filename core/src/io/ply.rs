@@ -404,6 +404,20 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
         return Ok((scene, layout.info));
     }
 
+    if let (true, false, Some(skip), Some(_)) = (
+        allow_fast,
+        binary,
+        ascii_lines_before(&header),
+        fixed_row_size(vertex),
+    ) {
+        let columns = RowColumns {
+            rows: ascii_rows(payload, skip, vertex)?,
+        };
+        layout.info.fast_path = true;
+        let scene = build_scene(&columns, rows, &layout)?;
+        return Ok((scene, layout.info));
+    }
+
     let mut reader = Cursor::new(payload);
     let mut vertex_rows = None;
     for (name, element) in &header.elements {
@@ -421,6 +435,62 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
     let columns = RowColumns { rows: rows_parsed };
     let scene = build_scene(&columns, rows, &layout)?;
     Ok((scene, layout.info))
+}
+
+/// Lines of ASCII payload before the vertex rows (one per element row).
+fn ascii_lines_before(header: &Header) -> Option<usize> {
+    let mut lines = 0usize;
+    for (name, element) in &header.elements {
+        if name == "vertex" {
+            return Some(lines);
+        }
+        lines = lines.checked_add(element.count)?;
+    }
+    None
+}
+
+/// Parses ASCII vertex rows of scalar properties. Rust's float parser takes
+/// `nan` and `inf`, which ply-rs's grammar refuses; NaN marks unknown
+/// traversability.
+fn ascii_rows(
+    payload: &[u8],
+    skip: usize,
+    vertex: &ElementDef,
+) -> Result<Vec<VertexRow>, FormatError> {
+    let text = std::str::from_utf8(payload)
+        .map_err(|e| FormatError::new(format!("ASCII payload is not text: {e}")))?;
+    let slots: Vec<Option<Known>> = vertex
+        .properties
+        .keys()
+        .map(|n| Known::from_name(n))
+        .collect();
+    let mut lines = text.lines().filter(|l| !l.trim().is_empty()).skip(skip);
+    let mut rows = Vec::with_capacity(vertex.count.min(payload.len() / 2));
+    for i in 0..vertex.count {
+        let line = lines.next().ok_or_else(|| {
+            FormatError::new(format!(
+                "truncated: {} vertices declared, {i} found",
+                vertex.count
+            ))
+        })?;
+        let mut row = VertexRow::new();
+        let mut values = line.split_ascii_whitespace();
+        for (slot, name) in slots.iter().zip(vertex.properties.keys()) {
+            let token = values
+                .next()
+                .ok_or_else(|| FormatError::new(format!("vertex {i}: no value for '{name}'")))?;
+            let v: f64 = token.parse().map_err(|_| {
+                FormatError::new(format!(
+                    "vertex {i}: '{token}' for '{name}' is not a number"
+                ))
+            })?;
+            if let Some(k) = slot {
+                row.0[*k as usize] = v;
+            }
+        }
+        rows.push(row);
+    }
+    Ok(rows)
 }
 
 fn build_scene<C: Columns>(

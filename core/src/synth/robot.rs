@@ -32,7 +32,7 @@ impl Default for RobotLimits {
             width_m: 0.9,
             length_m: 1.1,
             speed_mps: 1.2,
-            max_accel_mps2: 3.0,
+            max_accel_mps2: 2.5,
         }
     }
 }

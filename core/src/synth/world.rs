@@ -226,8 +226,8 @@ impl World {
             // across, with ruts and stretches of bumps along it.
             let cx = trail_ref.center_y(x);
             let w = 1.0 - smoothstep(hw, hw + 1.6, lat.abs());
-            let bumpy = smoothstep(0.05, 0.5, value(x / 9.0, 0.5, seed ^ 5));
-            let bumps = bumpy * 0.07 * fbm(x, y, 0.45, 2, 0.5, seed ^ 6);
+            let bumpy = smoothstep(-0.2, 0.5, value(x / 8.0, 0.5, seed ^ 5));
+            let bumps = bumpy * 0.12 * fbm(x, y, 0.6, 2, 0.5, seed ^ 6);
             let ruts = -0.05 * (-((lat.abs() - 0.55) / 0.18).powi(2)).exp();
             let trail_h = low(x, cx) + 0.3 * detail + bumps + ruts;
             let mut h = natural + (trail_h - natural) * w;
