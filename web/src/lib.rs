@@ -13,7 +13,7 @@ mod web {
 
     impl eframe::App for WebApp {
         fn ui(&mut self, ui: &mut eframe::egui::Ui, _frame: &mut eframe::Frame) {
-            eframe::egui::CentralPanel::default().show_inside(ui, |ui| {
+            eframe::egui::CentralPanel::default().show(ui, |ui| {
                 ui.heading("travlab");
             });
         }

@@ -17,7 +17,7 @@ pub fn read_scan(bytes: &[u8]) -> Result<Scene, FormatError> {
     if bytes.is_empty() {
         return Err(FormatError::new("empty scene: the scan has no points"));
     }
-    if bytes.len() % POINT_BYTES != 0 {
+    if !bytes.len().is_multiple_of(POINT_BYTES) {
         return Err(FormatError::new(format!(
             "truncated: {} bytes is not a whole number of 16-byte points (x, y, z, remission as f32)",
             bytes.len()
@@ -53,7 +53,7 @@ pub fn read_scan(bytes: &[u8]) -> Result<Scene, FormatError> {
 /// Reads a `.label` file for a scan of `points` points: the semantic class
 /// id of each point, each checked against SemanticKITTI's classes.
 pub fn read_labels(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError> {
-    if bytes.len() % 4 != 0 {
+    if !bytes.len().is_multiple_of(4) {
         return Err(FormatError::new(format!(
             "truncated: {} bytes is not a whole number of u32 labels",
             bytes.len()

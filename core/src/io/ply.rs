@@ -366,9 +366,7 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
             break;
         }
         vertex_offset = match (vertex_offset, fixed_row_size(element)) {
-            (Some(off), Some(size)) => {
-                off.checked_add(size.checked_mul(element.count).unwrap_or(usize::MAX))
-            }
+            (Some(off), Some(size)) => off.checked_add(size.saturating_mul(element.count)),
             _ => None,
         };
     }
@@ -516,7 +514,14 @@ fn build_scene<C: Columns>(
             if i == 0 && double {
                 origin = v.round();
             }
-            positions[i][axis] = (v - origin) as f32;
+            let local = (v - origin) as f32;
+            if !local.is_finite() {
+                return Err(FormatError::new(format!(
+                    "vertex {i}: coordinate {} {v:e} is too far from the scene origin {origin:e} for f32",
+                    known.name()
+                )));
+            }
+            positions[i][axis] = local;
             Ok(())
         })?;
         scene.origin_m[axis] = origin;
@@ -535,7 +540,8 @@ fn build_scene<C: Columns>(
     if present(Known::Label) {
         let labels = &mut scene.labels;
         columns.for_each(Known::Label, |i, v| {
-            let label = (v >= 0.0 && v <= 255.0)
+            let label = (0.0..=255.0)
+                .contains(&v)
                 .then(|| Label::from_u8(v as u8))
                 .flatten();
             labels[i] = label.ok_or_else(|| {

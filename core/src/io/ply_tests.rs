@@ -177,3 +177,11 @@ fn bad_files_give_clear_errors() {
     let short_ascii = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n4 5 6 7 8 9\n";
     assert!(err(short_ascii).contains("truncated"));
 }
+
+#[test]
+fn coordinates_beyond_f32_range_are_refused() {
+    // Found by fuzzing: a finite double that no f32 offset can hold.
+    let mut bytes = b"ply\nformat ascii 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\nend_header\n".to_vec();
+    bytes.extend(b"352000 5600000 100\n0 0 1e300\n");
+    assert!(err(&bytes).contains("vertex 1: coordinate z 1e300 is too far from the scene origin"));
+}

@@ -89,6 +89,7 @@ mod tests {
     use super::*;
 
     #[test]
+    #[allow(clippy::needless_range_loop)] // matrix indices read clearer
     fn rotation_is_orthonormal_and_yaw_turns_x_to_y() {
         let r = rotation(std::f32::consts::FRAC_PI_2, 0.0, 0.0);
         let v = apply(&r, [1.0, 0.0, 0.0]);

@@ -131,11 +131,11 @@ impl Drive {
             })
             .collect();
         let half = 2;
-        for i in 0..n {
+        for (i, sample) in samples.iter_mut().enumerate() {
             let (lo, hi) = (i.saturating_sub(half), (i + half).min(n - 1));
             let acc = raw[lo..=hi].iter().sum::<f32>() / (hi - lo + 1) as f32;
-            samples[i].accel_z_mps2 = acc;
-            samples[i].traversability = (1.0 - acc.abs() / limits.max_accel_mps2).clamp(0.0, 1.0);
+            sample.accel_z_mps2 = acc;
+            sample.traversability = (1.0 - acc.abs() / limits.max_accel_mps2).clamp(0.0, 1.0);
         }
 
         let grid_min = [world.min_xy[0], world.min_xy[1]];

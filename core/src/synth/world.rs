@@ -329,7 +329,7 @@ impl World {
             });
         }
         // Rocks of all sizes: many pebbles (some on the trail), fewer boulders.
-        let mut rock = |rng: &mut ChaCha8Rng, r: f32, objects: &mut Vec<Object>| {
+        let rock = |rng: &mut ChaCha8Rng, r: f32, objects: &mut Vec<Object>| {
             let rz = r * rng.random_range(0.45..0.85);
             let sink = rz * rng.random_range(0.25..0.5);
             let pebble = rz - sink <= PEBBLE_MAX_M;
@@ -382,10 +382,10 @@ impl World {
         let ground_max = height.data.iter().copied().fold(f32::MIN, f32::max);
         let object_max = objects
             .iter()
-            .filter_map(|o| match &o.shape {
-                Shape::Ellipsoid { center, radii } => Some(center[2] + radii[2]),
-                Shape::Cylinder { z1, .. } => Some(*z1),
-                Shape::Capsule { a, b, radius } => Some(a[2].max(b[2]) + radius),
+            .map(|o| match &o.shape {
+                Shape::Ellipsoid { center, radii } => center[2] + radii[2],
+                Shape::Cylinder { z1, .. } => *z1,
+                Shape::Capsule { a, b, radius } => a[2].max(b[2]) + radius,
             })
             .fold(f32::MIN, f32::max);
         World {
@@ -409,10 +409,10 @@ impl World {
         let mut h = self.height.sample(x, y);
         for &k in self.object_grid.at(x, y) {
             let o = &self.objects[k as usize];
-            if o.material == Material::Pebble {
-                if let Some((_, top)) = o.shape.vertical_span(x, y) {
-                    h = h.max(top);
-                }
+            if o.material == Material::Pebble
+                && let Some((_, top)) = o.shape.vertical_span(x, y)
+            {
+                h = h.max(top);
             }
         }
         h
