@@ -2,6 +2,20 @@
 //! off-road scenes. No UI, no logging sinks, no filesystem assumptions beyond
 //! the convenience functions that take a path; everything parses from bytes,
 //! so it runs in a browser too.
+//!
+//! ```
+//! use travlab_core::io::ply::{read_ply, write_ply};
+//! use travlab_core::{Label, Scene};
+//!
+//! let mut scene = Scene::from_positions(vec![[0.0, 0.0, 0.0], [1.0, 2.0, 0.5]]);
+//! scene.labels[1] = Label::Negative;
+//! let mut bytes = Vec::new();
+//! write_ply(&scene, &[], &mut bytes).unwrap();
+//! let (back, info) = read_ply(&bytes).unwrap();
+//! assert_eq!(back, scene);
+//! assert_eq!(info.encoding, "binary_little_endian");
+//! assert_eq!(back.label_counts(), [1, 0, 1]);
+//! ```
 
 pub mod classmap;
 pub mod describe;

@@ -20,15 +20,9 @@ pub fn morton_code(x: u32, y: u32, z: u32) -> u64 {
 
 /// Indices of `positions_m` in Z-order at cells of `cell_m` metres.
 pub fn morton_order(positions_m: &[[f32; 3]], cell_m: f32) -> Vec<usize> {
-    let Some(first) = positions_m.first() else {
+    let Some((lo, _)) = crate::scene::bounds(positions_m) else {
         return Vec::new();
     };
-    let mut lo = *first;
-    for p in positions_m {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-        }
-    }
     let cell = |v: f32, lo: f32| (((v - lo) / cell_m) as u32).min((1 << 21) - 1);
     let mut keyed: Vec<(u64, u32)> = positions_m
         .iter()

@@ -59,6 +59,19 @@ pub struct Scene {
     pub class_ids: Option<Vec<u16>>,
 }
 
+/// Axis-aligned bounds of `positions`, `None` when empty.
+pub fn bounds(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
+    let first = *positions.first()?;
+    let (mut lo, mut hi) = (first, first);
+    for p in positions {
+        for a in 0..3 {
+            lo[a] = lo[a].min(p[a]);
+            hi[a] = hi[a].max(p[a]);
+        }
+    }
+    Some((lo, hi))
+}
+
 /// Equal when every value is; NaN traversability (unknown) equals NaN.
 impl PartialEq for Scene {
     fn eq(&self, other: &Scene) -> bool {
@@ -104,16 +117,7 @@ impl Scene {
 
     /// Axis-aligned bounds of the local positions, `None` when empty.
     pub fn bounds_m(&self) -> Option<([f32; 3], [f32; 3])> {
-        let first = *self.positions_m.first()?;
-        let mut lo = first;
-        let mut hi = first;
-        for p in &self.positions_m {
-            for a in 0..3 {
-                lo[a] = lo[a].min(p[a]);
-                hi[a] = hi[a].max(p[a]);
-            }
-        }
-        Some((lo, hi))
+        bounds(&self.positions_m)
     }
 
     /// Number of points per label, indexed by the label's stored value.

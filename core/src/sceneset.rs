@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::classmap::ClassMap;
-use crate::io::{self, IoError, SceneFile};
+use crate::io::{self, IoError, SceneFile, one_line};
 
 /// The part a scene plays in training and evaluation.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -140,10 +140,6 @@ impl SceneSetFile {
         })?;
         Ok(path)
     }
-}
-
-fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// Scene files matching `pattern` (relative to `base`), sorted.

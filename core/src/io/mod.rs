@@ -38,6 +38,11 @@ impl fmt::Display for FormatError {
 
 impl std::error::Error for FormatError {}
 
+/// Collapses a multi-line message (ply-rs's, toml's) into one line.
+pub(crate) fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}
+
 /// A failure to read or write a scene file, naming the file.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {

@@ -15,7 +15,7 @@ use ply_rs_bw::ply::{
     ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType, ScalarType,
 };
 
-use super::FormatError;
+use super::{FormatError, one_line};
 use crate::scene::{Label, Scene};
 
 /// Most points one scene may hold; indices elsewhere are `u32`.
@@ -129,11 +129,6 @@ fn fixed_row_size(element: &ElementDef) -> Option<usize> {
             PropertyType::List(..) => None,
         })
         .sum()
-}
-
-/// Collapses a multi-line message into one line.
-fn one_line(message: &str) -> String {
-    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The known vertex properties found in the header, by slot of `KNOWN`.

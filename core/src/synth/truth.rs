@@ -50,16 +50,9 @@ const EVIDENT_CELLS: i32 = 2;
 
 /// Points whose neighbourhood (about 0.8 m) holds only their own class.
 pub fn evident(positions: &[[f32; 3]], truth: &[Label]) -> Vec<bool> {
-    let Some(first) = positions.first() else {
+    let Some((lo, hi)) = crate::scene::bounds(positions) else {
         return Vec::new();
     };
-    let (mut lo, mut hi) = (*first, *first);
-    for p in positions {
-        for a in 0..3 {
-            lo[a] = lo[a].min(p[a]);
-            hi[a] = hi[a].max(p[a]);
-        }
-    }
     // A dense grid of class masks; cells grow if the scene is huge.
     let mut cell = EVIDENT_CELL_M;
     let dims = |cell: f32| [0, 1, 2].map(|a| ((hi[a] - lo[a]) / cell) as usize + 1);
