@@ -100,8 +100,31 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
         goal: Some(">= 40 M points/s".into()),
         ok: Some(mpts(write) >= 40.0),
     });
+    let encode = time(repeat, || {
+        let mut out = Vec::new();
+        ply::write_ply(&scene, &[], &mut out)?;
+        Ok(out)
+    })?;
+    rows.push(Row {
+        what: "  stream to memory (1 thread)",
+        secs: encode.as_secs_f64(),
+        goal: None,
+        ok: None,
+    });
+    let plain = time(repeat, || {
+        let mut w = std::io::BufWriter::new(fs::File::create(dir.join("plain.ply"))?);
+        ply::write_ply(&scene, &[], &mut w)?;
+        Ok(w.into_inner().map_err(|e| e.into_error())?)
+    })?;
+    rows.push(Row {
+        what: "  stream to file (1 thread)",
+        secs: plain.as_secs_f64(),
+        goal: None,
+        ok: None,
+    });
+    let _ = fs::remove_file(dir.join("plain.ply"));
     let read_fast = time(repeat, || {
-        let bytes = fs::read(&ply_path)?;
+        let bytes = io::read_file(&ply_path)?;
         Ok(ply::read_ply(&bytes)?)
     })?;
     rows.push(Row {
@@ -109,6 +132,21 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
         secs: read_fast.as_secs_f64(),
         goal: Some(">= 40 M points/s".into()),
         ok: Some(mpts(read_fast) >= 40.0),
+    });
+    let raw = time(repeat, || Ok(io::read_file(&ply_path)?))?;
+    rows.push(Row {
+        what: "  of which reading the file",
+        secs: raw.as_secs_f64(),
+        goal: None,
+        ok: None,
+    });
+    let bytes = fs::read(&ply_path)?;
+    let decode = time(repeat, || Ok(ply::read_ply(&bytes)?))?;
+    rows.push(Row {
+        what: "  of which decoding",
+        secs: decode.as_secs_f64(),
+        goal: None,
+        ok: None,
     });
     let read_plyrs = time(repeat.min(3), || {
         let bytes = fs::read(&ply_path)?;
@@ -126,7 +164,7 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
     let bin_path = dir.join("bench.bin");
     io::write_atomic(&bin_path, |w| kitti::write_scan(&scene, w))?;
     let read_kitti = time(repeat, || {
-        let bytes = fs::read(&bin_path)?;
+        let bytes = io::read_file(&bin_path)?;
         Ok(kitti::read_scan(&bytes)?)
     })?;
     rows.push(Row {
@@ -137,9 +175,9 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
     });
 
     println!(
-        "PLY file: {:.1} MB ({} B/point)",
+        "PLY file: {:.1} MB ({:.1} B/point)",
         size as f64 / 1e6,
-        (size as usize).saturating_sub(200) / points
+        size as f64 / points as f64
     );
     println!("{:<30} {:>9} {:>14}  goal", "step", "seconds", "M points/s");
     for r in rows {

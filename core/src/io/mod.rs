@@ -6,6 +6,7 @@
 
 pub mod kitti;
 pub mod ply;
+pub mod ply_write;
 
 use std::fmt;
 use std::fs;
@@ -137,7 +138,7 @@ pub fn read_scene_with(path: &Path, map: &ClassMap, role: Role) -> Result<SceneF
             "unknown scene format: expected a .ply file or a SemanticKITTI .bin scan",
         ));
     }
-    let bytes = fs::read(path).map_err(|e| IoError::io(path, e))?;
+    let bytes = read_file(path).map_err(|e| IoError::io(path, e))?;
     let mut file = if is_kitti_path(path) {
         let mut scene = kitti::read_scan(&bytes).map_err(|e| IoError::format(path, e))?;
         let label_path = kitti::label_path_for(path);
@@ -180,12 +181,46 @@ pub fn read_scene_with(path: &Path, map: &ClassMap, role: Role) -> Result<SceneF
     Ok(file)
 }
 
+/// Reads a whole file. On unix, large files are read by all cores at once
+/// (each `pread`s its own part): copying out of the page cache and faulting
+/// in the fresh buffer is what a read of a warm file costs.
+pub fn read_file(path: &Path) -> std::io::Result<Vec<u8>> {
+    #[cfg(unix)]
+    {
+        use rayon::prelude::*;
+        use std::os::unix::fs::FileExt;
+        const PART: usize = 8 << 20;
+        let file = fs::File::open(path)?;
+        let len = file.metadata()?.len() as usize;
+        if len > 2 * PART {
+            let mut buf = vec![0u8; len];
+            buf.par_chunks_mut(PART)
+                .enumerate()
+                .try_for_each(|(k, part)| file.read_exact_at(part, (k * PART) as u64))?;
+            return Ok(buf);
+        }
+    }
+    fs::read(path)
+}
+
 /// Writes `path` atomically: into a temporary file in the same folder, then
 /// renamed over the target, so a failed or interrupted write never leaves a
 /// half-written file where a good one was.
 pub fn write_atomic(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> Result<(), FormatError>,
+) -> Result<(), IoError> {
+    write_atomic_file(path, |file| {
+        let mut w = BufWriter::with_capacity(1 << 20, file);
+        write(&mut w)?;
+        w.flush().map_err(FormatError::io)
+    })
+}
+
+/// [`write_atomic`] for writers that want the file itself (positioned writes).
+pub fn write_atomic_file(
+    path: &Path,
+    write: impl FnOnce(&fs::File) -> Result<(), FormatError>,
 ) -> Result<(), IoError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -198,11 +233,7 @@ pub fn write_atomic(
     let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(|e| IoError::io(path, e))?;
-        let mut w = BufWriter::with_capacity(1 << 20, file);
-        write(&mut w).map_err(|e| IoError::format(path, e))?;
-        let file = w
-            .into_inner()
-            .map_err(|e| IoError::io(path, e.into_error()))?;
+        write(&file).map_err(|e| IoError::format(path, e))?;
         file.sync_all().map_err(|e| IoError::io(path, e))?;
         fs::rename(&tmp, path).map_err(|e| IoError::io(path, e))
     })();
@@ -232,7 +263,7 @@ pub fn write_scene(path: &Path, scene: &Scene) -> Result<Vec<PathBuf>, IoError> 
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
     {
-        write_atomic(path, |w| ply::write_ply(scene, &[], w))?;
+        write_atomic_file(path, |f| ply::write_ply_file(scene, &[], f))?;
         Ok(vec![path.to_path_buf()])
     } else {
         Err(IoError::format(

@@ -5,10 +5,10 @@
 //! whose elements up to `vertex` hold only scalar properties, the layout of
 //! every LiDAR tool we know of, are decoded by a column loop over the raw
 //! bytes: ply-rs's per-property callbacks top out near 15 M points/s, the
-//! column loop runs at memory speed. Everything else (ASCII, list properties
+//! column loop runs at memory speed. Writing lives in [`super::ply_write`]. Everything else (ASCII, list properties
 //! before or in `vertex`) goes through ply-rs's own payload parser.
 
-use std::io::{Cursor, Write};
+use std::io::Cursor;
 
 use ply_rs_bw::parser::Parser;
 use ply_rs_bw::ply::{
@@ -20,6 +20,8 @@ use crate::scene::{Label, Scene};
 
 /// Most points one scene may hold; indices elsewhere are `u32`.
 pub const MAX_POINTS: usize = 1 << 31;
+
+pub use super::ply_write::{Column, ColumnData, write_ply, write_ply_ascii, write_ply_file};
 
 /// What a PLY file held, for `travlab info`.
 #[derive(Clone, Debug, PartialEq)]
@@ -393,7 +395,7 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
             big_endian: header.encoding == Encoding::BinaryBigEndian,
         };
         layout.info.fast_path = true;
-        let scene = build_scene(&columns, rows, &layout)?;
+        let scene = decode_rows(&columns, &layout)?;
         return Ok((scene, layout.info));
     }
 
@@ -428,6 +430,224 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
     let columns = RowColumns { rows: rows_parsed };
     let scene = build_scene(&columns, rows, &layout)?;
     Ok((scene, layout.info))
+}
+
+/// A scalar type as a `Copy` value for the row loop.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Ty {
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    F32,
+    F64,
+}
+
+impl From<&ScalarType> for Ty {
+    fn from(t: &ScalarType) -> Ty {
+        match t {
+            ScalarType::Char => Ty::I8,
+            ScalarType::UChar => Ty::U8,
+            ScalarType::Short => Ty::I16,
+            ScalarType::UShort => Ty::U16,
+            ScalarType::Int => Ty::I32,
+            ScalarType::UInt => Ty::U32,
+            ScalarType::Float => Ty::F32,
+            ScalarType::Double => Ty::F64,
+        }
+    }
+}
+
+#[inline(always)]
+fn get<const BIG: bool>(row: &[u8], (off, ty): (usize, Ty)) -> f64 {
+    macro_rules! rd {
+        ($t:ty, $n:expr) => {{
+            let b: [u8; $n] = row[off..off + $n].try_into().expect("row size checked");
+            if BIG {
+                <$t>::from_be_bytes(b) as f64
+            } else {
+                <$t>::from_le_bytes(b) as f64
+            }
+        }};
+    }
+    match ty {
+        Ty::I8 => rd!(i8, 1),
+        Ty::U8 => rd!(u8, 1),
+        Ty::I16 => rd!(i16, 2),
+        Ty::U16 => rd!(u16, 2),
+        Ty::I32 => rd!(i32, 4),
+        Ty::U32 => rd!(u32, 4),
+        Ty::F32 => rd!(f32, 4),
+        Ty::F64 => rd!(f64, 8),
+    }
+}
+
+/// Where the known properties sit in a binary row.
+struct RowFields {
+    axes: [(usize, Ty); 3],
+    origin: [f64; 3],
+    intensity: Option<(usize, Ty)>,
+    label: Option<(usize, Ty)>,
+    traversability: Option<(usize, Ty)>,
+    class: Option<(usize, Ty)>,
+}
+
+/// One chunk's slices of the output columns.
+struct RowOut<'a> {
+    pos: &'a mut [[f32; 3]],
+    lab: &'a mut [Label],
+    int: Option<&'a mut [f32]>,
+    trav: Option<&'a mut [f32]>,
+    class: Option<&'a mut [u16]>,
+}
+
+#[inline(always)]
+fn coord<const BIG: bool, const F32: bool>(row: &[u8], off: usize) -> f64 {
+    if F32 {
+        let b: [u8; 4] = row[off..off + 4].try_into().expect("row size checked");
+        (if BIG {
+            f32::from_be_bytes(b)
+        } else {
+            f32::from_le_bytes(b)
+        }) as f64
+    } else {
+        let b: [u8; 8] = row[off..off + 8].try_into().expect("row size checked");
+        if BIG {
+            f64::from_be_bytes(b)
+        } else {
+            f64::from_le_bytes(b)
+        }
+    }
+}
+
+/// Decodes the rows of one chunk; false if any value is invalid.
+fn fill_rows<const BIG: bool, const F32: bool>(
+    bytes: &[u8],
+    stride: usize,
+    f: &RowFields,
+    mut out: RowOut,
+) -> bool {
+    let mut ok = true;
+    let [(ox, _), (oy, _), (oz, _)] = f.axes;
+    for (i, row) in bytes.chunks_exact(stride).enumerate() {
+        let x = (coord::<BIG, F32>(row, ox) - f.origin[0]) as f32;
+        let y = (coord::<BIG, F32>(row, oy) - f.origin[1]) as f32;
+        let z = (coord::<BIG, F32>(row, oz) - f.origin[2]) as f32;
+        ok &= x.is_finite() & y.is_finite() & z.is_finite();
+        out.pos[i] = [x, y, z];
+        if let (Some(field), Some(o)) = (f.intensity, out.int.as_deref_mut()) {
+            let v = get::<BIG>(row, field) as f32;
+            ok &= v.is_finite();
+            o[i] = v;
+        }
+        if let Some(field) = f.label {
+            let v = get::<BIG>(row, field);
+            ok &= (0.0..=2.0).contains(&v);
+            out.lab[i] = match v as u8 {
+                1 => Label::Positive,
+                2 => Label::Negative,
+                _ => Label::Unlabeled,
+            };
+        }
+        if let (Some(field), Some(o)) = (f.traversability, out.trav.as_deref_mut()) {
+            let v = get::<BIG>(row, field) as f32;
+            ok &= v.is_nan() | (0.0..=1.0).contains(&v);
+            o[i] = v;
+        }
+        if let (Some(field), Some(o)) = (f.class, out.class.as_deref_mut()) {
+            let v = get::<BIG>(row, field);
+            ok &= (0.0..=65535.0).contains(&v);
+            o[i] = v as u16;
+        }
+    }
+    ok
+}
+
+/// Decodes binary rows in one pass over the bytes, in parallel chunks.
+/// Validity is tracked as one flag; when it trips, the column builder runs
+/// to name the first fault.
+fn decode_rows(c: &ByteColumns, layout: &Layout) -> Result<Scene, FormatError> {
+    use rayon::prelude::*;
+    const CHUNK: usize = 1 << 16;
+    let n = c.rows;
+    let field = |k: Known| {
+        c.fields[k as usize]
+            .as_ref()
+            .map(|(o, t)| (*o, Ty::from(t)))
+    };
+    let axes = [Known::X, Known::Y, Known::Z].map(|k| field(k).expect("xyz checked"));
+    let big = c.big_endian;
+    let first = &c.data[..c.stride];
+    let origin = axes.map(|f| match (f.1, big) {
+        (Ty::F64, false) => get::<false>(first, f).round(),
+        (Ty::F64, true) => get::<true>(first, f).round(),
+        _ => 0.0,
+    });
+    let fields = RowFields {
+        axes,
+        origin,
+        intensity: field(Known::Intensity),
+        label: field(Known::Label),
+        traversability: field(Known::Traversability),
+        class: field(Known::Class),
+    };
+    // Zeroed allocations come straight from the OS; the pages are touched
+    // (and faulted in) by the threads that fill them.
+    let mut positions = vec![[0.0f32; 3]; n];
+    let mut intensity = fields.intensity.map(|_| vec![0.0f32; n]);
+    let mut labels = vec![Label::Unlabeled; n];
+    let mut traversability = fields.traversability.map(|_| vec![0.0f32; n]);
+    let mut class_ids = fields.class.map(|_| vec![0u16; n]);
+    fn split<T>(v: &mut Option<Vec<T>>, n: usize) -> Vec<Option<&mut [T]>> {
+        match v {
+            Some(v) => v.chunks_mut(CHUNK).map(Some).collect(),
+            None => (0..n.div_ceil(CHUNK)).map(|_| None).collect(),
+        }
+    }
+    let jobs: Vec<_> = c.data[..n * c.stride]
+        .chunks(CHUNK * c.stride)
+        .zip(positions.chunks_mut(CHUNK))
+        .zip(labels.chunks_mut(CHUNK))
+        .zip(split(&mut intensity, n))
+        .zip(split(&mut traversability, n))
+        .zip(split(&mut class_ids, n))
+        .map(|(((((bytes, pos), lab), int), trav), class)| {
+            (
+                bytes,
+                RowOut {
+                    pos,
+                    lab,
+                    int,
+                    trav,
+                    class,
+                },
+            )
+        })
+        .collect();
+    let f32_xyz = axes.iter().all(|a| a.1 == Ty::F32);
+    // Monomorphised by byte order and coordinate type: the hot layouts run
+    // without a dispatch per coordinate.
+    let ok = jobs
+        .into_par_iter()
+        .all(|(bytes, out)| match (big, f32_xyz) {
+            (false, true) => fill_rows::<false, true>(bytes, c.stride, &fields, out),
+            (false, false) => fill_rows::<false, false>(bytes, c.stride, &fields, out),
+            (true, true) => fill_rows::<true, true>(bytes, c.stride, &fields, out),
+            (true, false) => fill_rows::<true, false>(bytes, c.stride, &fields, out),
+        });
+    if !ok {
+        return build_scene(c, n, layout);
+    }
+    Ok(Scene {
+        origin_m: origin,
+        positions_m: positions,
+        intensity,
+        labels,
+        traversability,
+        class_ids,
+    })
 }
 
 /// Lines of ASCII payload before the vertex rows (one per element row).
@@ -574,194 +794,4 @@ fn build_scene<C: Columns>(
         scene.class_ids = Some(out);
     }
     Ok(scene)
-}
-
-/// Per-point values of an extra vertex property to write.
-#[derive(Clone, Copy, Debug)]
-pub enum ColumnData<'a> {
-    F32(&'a [f32]),
-    U8(&'a [u8]),
-    I32(&'a [i32]),
-}
-
-/// An extra vertex property (predictions, say) written after the scene's own.
-#[derive(Clone, Copy, Debug)]
-pub struct Column<'a> {
-    pub name: &'a str,
-    pub data: ColumnData<'a>,
-}
-
-enum Field<'a> {
-    Position(usize, bool),
-    F32(&'a [f32]),
-    U8(&'a [u8]),
-    U16(&'a [u16]),
-    I32(&'a [i32]),
-    Labels(&'a [Label]),
-}
-
-impl Field<'_> {
-    fn ply_type(&self) -> &'static str {
-        match self {
-            Field::Position(_, true) => "double",
-            Field::Position(_, false) | Field::F32(_) => "float",
-            Field::U8(_) | Field::Labels(_) => "uchar",
-            Field::U16(_) => "ushort",
-            Field::I32(_) => "int",
-        }
-    }
-
-    fn size(&self) -> usize {
-        match self {
-            Field::Position(_, true) => 8,
-            Field::Position(_, false) | Field::F32(_) | Field::I32(_) => 4,
-            Field::U8(_) | Field::Labels(_) => 1,
-            Field::U16(_) => 2,
-        }
-    }
-}
-
-fn put<const N: usize>(
-    payload: &mut [u8],
-    stride: usize,
-    off: usize,
-    values: impl Iterator<Item = [u8; N]>,
-) {
-    for (row, v) in payload.chunks_exact_mut(stride).zip(values) {
-        row[off..off + N].copy_from_slice(&v);
-    }
-}
-
-/// Writes `scene` (plus `extra` properties) as binary little-endian PLY.
-///
-/// Coordinates are written as float, or as double (world coordinates) when
-/// the scene has a non-zero origin.
-pub fn write_ply<W: Write + ?Sized>(
-    scene: &Scene,
-    extra: &[Column],
-    out: &mut W,
-) -> Result<(), FormatError> {
-    scene.check_lengths().map_err(FormatError::new)?;
-    let n = scene.len();
-    let double = scene.origin_m != [0.0; 3];
-    let mut fields: Vec<(&str, Field)> = vec![
-        ("x", Field::Position(0, double)),
-        ("y", Field::Position(1, double)),
-        ("z", Field::Position(2, double)),
-    ];
-    if let Some(v) = &scene.intensity {
-        fields.push(("intensity", Field::F32(v)));
-    }
-    fields.push(("label", Field::Labels(&scene.labels)));
-    if let Some(v) = &scene.traversability {
-        fields.push(("traversability", Field::F32(v)));
-    }
-    if let Some(v) = &scene.class_ids {
-        fields.push(("class", Field::U16(v)));
-    }
-    for c in extra {
-        let len = match c.data {
-            ColumnData::F32(v) => v.len(),
-            ColumnData::U8(v) => v.len(),
-            ColumnData::I32(v) => v.len(),
-        };
-        if len != n {
-            return Err(FormatError::new(format!(
-                "column '{}' has {len} entries for {n} points",
-                c.name
-            )));
-        }
-        fields.push((
-            c.name,
-            match c.data {
-                ColumnData::F32(v) => Field::F32(v),
-                ColumnData::U8(v) => Field::U8(v),
-                ColumnData::I32(v) => Field::I32(v),
-            },
-        ));
-    }
-
-    let mut header =
-        String::from("ply\nformat binary_little_endian 1.0\ncomment written by travlab\n");
-    header.push_str(&format!("element vertex {n}\n"));
-    for (name, f) in &fields {
-        header.push_str(&format!("property {} {name}\n", f.ply_type()));
-    }
-    header.push_str("end_header\n");
-
-    let stride: usize = fields.iter().map(|(_, f)| f.size()).sum();
-    let mut payload = vec![0u8; n * stride];
-    let mut off = 0;
-    for (_, f) in &fields {
-        match f {
-            Field::Position(a, true) => {
-                let o = scene.origin_m[*a];
-                put(
-                    &mut payload,
-                    stride,
-                    off,
-                    scene
-                        .positions_m
-                        .iter()
-                        .map(|p| (o + p[*a] as f64).to_le_bytes()),
-                )
-            }
-            Field::Position(a, false) => put(
-                &mut payload,
-                stride,
-                off,
-                scene.positions_m.iter().map(|p| p[*a].to_le_bytes()),
-            ),
-            Field::F32(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
-            Field::U8(v) => put(&mut payload, stride, off, v.iter().map(|x| [*x])),
-            Field::U16(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
-            Field::I32(v) => put(&mut payload, stride, off, v.iter().map(|x| x.to_le_bytes())),
-            Field::Labels(v) => put(&mut payload, stride, off, v.iter().map(|l| [*l as u8])),
-        }
-        off += f.size();
-    }
-    out.write_all(header.as_bytes()).map_err(FormatError::io)?;
-    out.write_all(&payload).map_err(FormatError::io)?;
-    Ok(())
-}
-
-/// Writes `scene` as ASCII PLY (small files, tests, hand inspection).
-pub fn write_ply_ascii<W: Write + ?Sized>(scene: &Scene, out: &mut W) -> Result<(), FormatError> {
-    scene.check_lengths().map_err(FormatError::new)?;
-    let mut text = String::from("ply\nformat ascii 1.0\n");
-    text.push_str(&format!("element vertex {}\n", scene.len()));
-    text.push_str("property double x\nproperty double y\nproperty double z\n");
-    if scene.intensity.is_some() {
-        text.push_str("property float intensity\n");
-    }
-    text.push_str("property uchar label\n");
-    if scene.traversability.is_some() {
-        text.push_str("property float traversability\n");
-    }
-    if scene.class_ids.is_some() {
-        text.push_str("property ushort class\n");
-    }
-    text.push_str("end_header\n");
-    for i in 0..scene.len() {
-        let p = scene.positions_m[i];
-        let o = scene.origin_m;
-        text.push_str(&format!(
-            "{} {} {}",
-            o[0] + p[0] as f64,
-            o[1] + p[1] as f64,
-            o[2] + p[2] as f64
-        ));
-        if let Some(v) = &scene.intensity {
-            text.push_str(&format!(" {}", v[i]));
-        }
-        text.push_str(&format!(" {}", scene.labels[i] as u8));
-        if let Some(v) = &scene.traversability {
-            text.push_str(&format!(" {}", v[i]));
-        }
-        if let Some(v) = &scene.class_ids {
-            text.push_str(&format!(" {}", v[i]));
-        }
-        text.push('\n');
-    }
-    out.write_all(text.as_bytes()).map_err(FormatError::io)
 }

@@ -185,3 +185,45 @@ fn coordinates_beyond_f32_range_are_refused() {
     bytes.extend(b"352000 5600000 100\n0 0 1e300\n");
     assert!(err(&bytes).contains("vertex 1: coordinate z 1e300 is too far from the scene origin"));
 }
+
+#[test]
+fn parallel_file_writer_matches_the_stream_writer() {
+    // More points than one encoding chunk, with an origin (double xyz).
+    let n = 100_003;
+    let mut s = Scene::from_positions(
+        (0..n)
+            .map(|i| [i as f32 * 0.01, (i % 97) as f32, -(i as f32)])
+            .collect(),
+    );
+    s.origin_m = [352_000.0, 5_600_000.0, 100.0];
+    s.labels = (0..n).map(|i| Label::ALL[i % 3]).collect();
+    s.traversability = Some(
+        (0..n)
+            .map(|i| if i % 5 == 0 { f32::NAN } else { 0.5 })
+            .collect(),
+    );
+    let mut streamed = Vec::new();
+    write_ply(&s, &[], &mut streamed).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("s.ply");
+    crate::io::write_atomic_file(&path, |f| super::ply::write_ply_file(&s, &[], f)).unwrap();
+    assert!(std::fs::read(&path).unwrap() == streamed);
+    let (back, _) = read_ply(&streamed).unwrap();
+    assert_eq!(back, s);
+}
+
+#[test]
+fn a_failed_atomic_write_leaves_the_old_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("keep.ply");
+    std::fs::write(&path, b"old").unwrap();
+    let err = crate::io::write_atomic(&path, |_| Err(super::FormatError::new("disk on fire")))
+        .unwrap_err();
+    assert!(err.to_string().contains("keep.ply") && err.to_string().contains("disk on fire"));
+    assert_eq!(std::fs::read(&path).unwrap(), b"old");
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        1,
+        "no temporary file is left"
+    );
+}
