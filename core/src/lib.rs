@@ -17,9 +17,11 @@
 //! assert_eq!(back.label_counts(), [1, 0, 1]);
 //! ```
 
+pub mod baseline;
 pub mod classmap;
 pub mod describe;
 pub mod io;
+pub mod metrics;
 pub mod morton;
 pub mod scene;
 pub mod sceneset;

@@ -2,6 +2,7 @@
 
 mod bench;
 mod convert;
+mod eval;
 mod info;
 mod synth;
 
@@ -37,6 +38,18 @@ pub enum Command {
         /// Output scene: .ply (binary little-endian) or .bin (writes the .label too when there are class ids).
         output: PathBuf,
     },
+    /// Evaluate on a scene set's eval scenes: mIoU, IoU per class, TPE.
+    Eval {
+        /// The scene set (folder or scenes.toml).
+        #[arg(long)]
+        scenes: PathBuf,
+        /// Evaluate the geometric baseline (height above ground, slope).
+        #[arg(long)]
+        heuristic: bool,
+        /// Print one JSON object: miou, iou_positive, iou_negative, tpe, points, scenes.
+        #[arg(long)]
+        json: bool,
+    },
     /// Generate a synthetic off-road scene set (a tracked robot on a mountain trail).
     Synth(synth::SynthArgs),
     /// Measure travlab's speed on this machine.
@@ -50,6 +63,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Command::Info { path, json } => info::run(&path, json),
         Command::Convert { input, output } => convert::run(&input, &output),
+        Command::Eval {
+            scenes,
+            heuristic,
+            json,
+        } => eval::run(&scenes, heuristic, json),
         Command::Synth(args) => synth::run(&args),
         Command::Bench { what } => bench::run(what),
     }

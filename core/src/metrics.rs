@@ -1,0 +1,161 @@
+//! Segmentation and traversability metrics over labelled points: IoU per
+//! class, mIoU and the Traversability Precision Error (DESIGN.md, decisions
+//! 2 and 3). Pure functions over slices; points without ground truth
+//! (`Unlabeled`) are left out.
+
+use serde::Serialize;
+
+use crate::scene::Label;
+
+/// Counts for the traversable (positive) class, plus the traversability
+/// predicted on its false positives.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Confusion {
+    /// Positive predicted positive.
+    pub tp: u64,
+    /// Negative predicted positive.
+    pub fp: u64,
+    /// Positive predicted negative.
+    pub fn_: u64,
+    /// Negative predicted negative.
+    pub tn: u64,
+    /// Sum of the predicted traversability `t` over the false positives.
+    pub fp_traversability: f64,
+}
+
+impl Confusion {
+    /// Adds the points of one scene. `predicted_positive[i]` is `s_i`;
+    /// `traversability[i]` is the predicted `t_i` (used on false positives).
+    pub fn add(&mut self, truth: &[Label], predicted_positive: &[bool], traversability: &[f32]) {
+        assert_eq!(
+            truth.len(),
+            predicted_positive.len(),
+            "one prediction per point"
+        );
+        assert_eq!(
+            truth.len(),
+            traversability.len(),
+            "one traversability per point"
+        );
+        for ((&y, &s), &t) in truth.iter().zip(predicted_positive).zip(traversability) {
+            match (y, s) {
+                (Label::Unlabeled, _) => {}
+                (Label::Positive, true) => self.tp += 1,
+                (Label::Positive, false) => self.fn_ += 1,
+                (Label::Negative, true) => {
+                    self.fp += 1;
+                    self.fp_traversability += t.clamp(0.0, 1.0) as f64;
+                }
+                (Label::Negative, false) => self.tn += 1,
+            }
+        }
+    }
+
+    /// Points with ground truth.
+    pub fn points(&self) -> u64 {
+        self.tp + self.fp + self.fn_ + self.tn
+    }
+
+    /// IoU of the traversable class: TP / (TP + FP + FN).
+    pub fn iou_positive(&self) -> f64 {
+        ratio(self.tp as f64, (self.tp + self.fp + self.fn_) as f64)
+    }
+
+    /// IoU of the non-traversable class: TN / (TN + FN + FP).
+    pub fn iou_negative(&self) -> f64 {
+        ratio(self.tn as f64, (self.tn + self.fn_ + self.fp) as f64)
+    }
+
+    /// Mean of the two classes' IoU.
+    pub fn miou(&self) -> f64 {
+        0.5 * (self.iou_positive() + self.iou_negative())
+    }
+
+    /// TPE = TP / (TP + sum over false positives of t_i + FN): a false
+    /// positive predicted as less traversable costs less.
+    pub fn tpe(&self) -> f64 {
+        ratio(
+            self.tp as f64,
+            self.tp as f64 + self.fp_traversability + self.fn_ as f64,
+        )
+    }
+}
+
+/// 0/0 counts as a perfect score: nothing to get wrong.
+fn ratio(num: f64, den: f64) -> f64 {
+    if den == 0.0 { 1.0 } else { num / den }
+}
+
+/// What `travlab eval --json` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Metrics {
+    pub miou: f64,
+    pub iou_positive: f64,
+    pub iou_negative: f64,
+    /// `None` (JSON `null`) when the set carries no traversability.
+    pub tpe: Option<f64>,
+    pub points: u64,
+    pub scenes: usize,
+}
+
+impl Metrics {
+    pub fn new(confusion: &Confusion, scenes: usize, with_traversability: bool) -> Metrics {
+        Metrics {
+            miou: confusion.miou(),
+            iou_positive: confusion.iou_positive(),
+            iou_negative: confusion.iou_negative(),
+            tpe: with_traversability.then(|| confusion.tpe()),
+            points: confusion.points(),
+            scenes,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use Label::{Negative as N, Positive as P, Unlabeled as U};
+
+    #[test]
+    fn hand_computed_case() {
+        // truth:     P P P P N N N U
+        // predicted: + + + - + - - +
+        let truth = [P, P, P, P, N, N, N, U];
+        let pred = [true, true, true, false, true, false, false, true];
+        let t = [0.9, 0.8, 0.7, 0.1, 0.25, 0.5, 0.5, 1.0];
+        let mut c = Confusion::default();
+        c.add(&truth, &pred, &t);
+        assert_eq!((c.tp, c.fp, c.fn_, c.tn), (3, 1, 1, 2));
+        assert_eq!(c.points(), 7, "the unlabeled point is left out");
+        // IoU+ = 3 / (3 + 1 + 1), IoU- = 2 / (2 + 1 + 1).
+        assert!((c.iou_positive() - 0.6).abs() < 1e-12);
+        assert!((c.iou_negative() - 0.5).abs() < 1e-12);
+        assert!((c.miou() - 0.55).abs() < 1e-12);
+        // TPE = 3 / (3 + 0.25 + 1).
+        assert!((c.tpe() - 3.0 / 4.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_less_traversable_false_positive_costs_less() {
+        let truth = [P, N];
+        let pred = [true, true];
+        let (mut hard, mut soft) = (Confusion::default(), Confusion::default());
+        hard.add(&truth, &pred, &[1.0, 1.0]);
+        soft.add(&truth, &pred, &[1.0, 0.1]);
+        assert!((hard.tpe() - 0.5).abs() < 1e-12);
+        assert!((soft.tpe() - 1.0 / 1.1).abs() < 1e-6);
+        // IoU does not see t.
+        assert_eq!(hard.miou(), soft.miou());
+    }
+
+    #[test]
+    fn sums_over_scenes_and_perfect_prediction() {
+        let mut c = Confusion::default();
+        c.add(&[P, N], &[true, false], &[1.0, 0.0]);
+        c.add(&[N, P, P], &[false, true, true], &[0.0, 0.3, 0.2]);
+        assert_eq!((c.tp, c.tn), (3, 2));
+        let m = Metrics::new(&c, 2, true);
+        assert_eq!((m.miou, m.tpe, m.points, m.scenes), (1.0, Some(1.0), 5, 2));
+        assert_eq!(Metrics::new(&c, 2, false).tpe, None);
+    }
+}
