@@ -25,6 +25,7 @@ pub mod metrics;
 pub mod morton;
 pub mod scene;
 pub mod sceneset;
+pub mod spatial;
 pub mod synth;
 
 pub use classmap::ClassMap;

@@ -25,6 +25,14 @@ pub enum BenchCommand {
         #[arg(long)]
         dir: Option<PathBuf>,
     },
+    /// Neighbour search: the 16 nearest neighbours of every point of a
+    /// synthetic scene (tree build and query).
+    Knn {
+        #[arg(long, default_value_t = 4_000_000)]
+        points: usize,
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
 }
 
 pub fn run(what: BenchCommand) -> Result<()> {
@@ -34,7 +42,52 @@ pub fn run(what: BenchCommand) -> Result<()> {
             repeat,
             dir,
         } => io_bench(points, repeat.max(1), dir),
+        BenchCommand::Knn { points, repeat } => knn_bench(points, repeat.max(1)),
     }
+}
+
+/// The 16 neighbours of every point of a synthetic scene (Morton-ordered,
+/// as synth writes it), and of the same points in random order.
+fn knn_bench(points: usize, repeat: usize) -> Result<()> {
+    use rand::SeedableRng;
+    use rand::seq::SliceRandom;
+    use travlab_core::spatial::{K, knn, tree};
+    let threads = rayon::current_num_threads();
+    println!(
+        "travlab bench knn: {points} points, k = {K}, median of {repeat} runs, {threads} threads"
+    );
+    let scene = synth_scene(1, points, Role::Eval, &RobotLimits::default());
+    let mut shuffled = scene.positions_m.clone();
+    shuffled.shuffle(&mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+    println!(
+        "{:<34} {:>9} {:>9} {:>9}  goal",
+        "points", "build s", "query s", "total s"
+    );
+    for (name, pts) in [
+        ("scene order (Morton, as written)", &scene.positions_m),
+        ("random order", &shuffled),
+    ] {
+        let build = time(repeat, || Ok(tree(pts)))?;
+        let t = tree(pts);
+        let query = time(repeat, || Ok(knn(&t, pts, K)))?;
+        let total = build + query;
+        let goal = if name.starts_with("scene") {
+            let per_4m = total.as_secs_f64() * 4.0e6 / points as f64;
+            format!(
+                "< 5 s per 4M points ({per_4m:.2} s per 4M){}",
+                if per_4m < 5.0 { " (met)" } else { " (MISSED)" }
+            )
+        } else {
+            String::new()
+        };
+        println!(
+            "{name:<34} {:>9.3} {:>9.3} {:>9.3}  {goal}",
+            build.as_secs_f64(),
+            query.as_secs_f64(),
+            total.as_secs_f64()
+        );
+    }
+    Ok(())
 }
 
 fn median(mut runs: Vec<Duration>) -> Duration {

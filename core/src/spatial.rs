@@ -1,0 +1,258 @@
+//! Neighbourhoods for the backbone, computed outside autograd: k nearest
+//! neighbours (kiddo), random down-sampling, nearest up-sampling, patches
+//! (the N nearest points of a seed) and grid sub-sampling.
+
+use std::num::NonZeroUsize;
+use std::sync::atomic::{AtomicU32, Ordering};
+
+use kiddo::SquaredEuclidean;
+use rand::Rng;
+use rand::seq::SliceRandom;
+
+/// The k-d tree travlab uses everywhere: f32 points, u32 indices.
+pub type Tree = kiddo::ImmutableKdTree<f32, 3>;
+
+/// Neighbours per point at every layer (RandLA-Net's k).
+pub const K: usize = 16;
+
+/// A k-d tree over `points` (indices are positions in `points`).
+pub fn tree(points: &[[f32; 3]]) -> Tree {
+    Tree::new_from_slice(points).expect("scenes hold fewer than 2^32 points")
+}
+
+/// The `k` nearest points of `tree` to each query, nearest first, as a flat
+/// row-major `queries.len() * k` table. A tree with fewer than `k` points
+/// repeats its farthest neighbour. Queries run in parallel.
+pub fn knn(tree: &Tree, queries: &[[f32; 3]], k: usize) -> Vec<u32> {
+    let k = k.max(1);
+    let out: Vec<AtomicU32> = (0..queries.len() * k).map(|_| AtomicU32::new(0)).collect();
+    tree.query_batch(queries)
+        .nearest_n::<SquaredEuclidean<f32>>(NonZeroUsize::new(k).expect("k >= 1"))
+        .for_each(|i, found| {
+            let row = &out[i * k..(i + 1) * k];
+            let last = found.last().map_or(0, |r| r.item);
+            for (j, slot) in row.iter().enumerate() {
+                slot.store(found.get(j).map_or(last, |r| r.item), Ordering::Relaxed);
+            }
+        });
+    out.into_iter().map(AtomicU32::into_inner).collect()
+}
+
+/// The nearest point of `tree` to each query (nearest up-sampling).
+pub fn nearest(tree: &Tree, queries: &[[f32; 3]]) -> Vec<u32> {
+    knn(tree, queries, 1)
+}
+
+/// The indices of the `n` points nearest to `seed` (a training patch),
+/// nearest first.
+pub fn patch(tree: &Tree, seed: [f32; 3], n: usize) -> Vec<u32> {
+    let Some(n) = NonZeroUsize::new(n) else {
+        return Vec::new();
+    };
+    tree.query(&seed)
+        .nearest_n::<SquaredEuclidean<f32>>(n)
+        .execute()
+        .into_iter()
+        .map(|r| r.item)
+        .collect()
+}
+
+/// One point per occupied cell of `cell_m` (the first in input order), as
+/// indices into `positions`, in input order.
+pub fn grid_subsample(positions: &[[f32; 3]], cell_m: f32) -> Vec<u32> {
+    let mut keyed: Vec<(u64, u32)> = positions
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let c =
+                p.map(|v| ((v / cell_m).floor() as i64 + (1 << 20)).clamp(0, (1 << 21) - 1) as u32);
+            (crate::morton::morton_code(c[0], c[1], c[2]), i as u32)
+        })
+        .collect();
+    keyed.sort_unstable();
+    keyed.dedup_by_key(|(code, _)| *code);
+    let mut kept: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+    kept.sort_unstable();
+    kept
+}
+
+/// The points of one layer of the backbone and the indices that connect it
+/// to the next: RandLA-Net's `neigh_idx`, `sub_idx` and `interp_idx`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layer {
+    pub points: Vec<[f32; 3]>,
+    /// `points.len() * K`: neighbours of each point within this layer.
+    pub neighbours: Vec<u32>,
+    /// `next.len() * K`: neighbours in this layer of each point of the next
+    /// (the pooling neighbourhood).
+    pub pool: Vec<u32>,
+    /// `points.len()`: nearest point of the next layer (up-sampling).
+    pub up: Vec<u32>,
+}
+
+/// Neighbourhoods of a patch at every layer: the points are shuffled once,
+/// so each layer is a random subset (a prefix) of the one before.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pyramid {
+    /// The patch's points in shuffled order; `order[j]` is the input index
+    /// of shuffled point `j`.
+    pub order: Vec<u32>,
+    pub layers: Vec<Layer>,
+    /// The coarsest points, with their neighbours.
+    pub bottom: Vec<[f32; 3]>,
+    pub bottom_neighbours: Vec<u32>,
+}
+
+impl Pyramid {
+    /// `ratios[l]` divides the points from layer `l` to `l + 1`.
+    pub fn new(points: &[[f32; 3]], ratios: &[usize], rng: &mut impl Rng) -> Pyramid {
+        let mut order: Vec<u32> = (0..points.len() as u32).collect();
+        order.shuffle(rng);
+        let mut current: Vec<[f32; 3]> = order.iter().map(|&i| points[i as usize]).collect();
+        let mut current_tree = tree(&current);
+        let mut current_neighbours = knn(&current_tree, &current, K);
+        let mut layers = Vec::with_capacity(ratios.len());
+        for &ratio in ratios {
+            let next_len = (current.len() / ratio.max(1)).max(1);
+            let next: Vec<[f32; 3]> = current[..next_len].to_vec();
+            let next_tree = tree(&next);
+            // The next layer is a prefix: its pooling neighbourhoods are the
+            // first rows of this layer's table.
+            let pool = current_neighbours[..next_len * K].to_vec();
+            let up = nearest(&next_tree, &current);
+            let next_neighbours = knn(&next_tree, &next, K);
+            layers.push(Layer {
+                points: std::mem::replace(&mut current, next),
+                neighbours: std::mem::replace(&mut current_neighbours, next_neighbours),
+                pool,
+                up,
+            });
+            current_tree = next_tree;
+        }
+        drop(current_tree);
+        Pyramid {
+            order,
+            layers,
+            bottom: current,
+            bottom_neighbours: current_neighbours,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn grid_points(n: usize) -> Vec<[f32; 3]> {
+        (0..n * n)
+            .map(|i| [(i % n) as f32, (i / n) as f32, 0.0])
+            .collect()
+    }
+
+    /// Brute force, for checking.
+    fn brute_knn(points: &[[f32; 3]], q: [f32; 3], k: usize) -> Vec<f32> {
+        let mut d: Vec<f32> = points
+            .iter()
+            .map(|p| (0..3).map(|a| (p[a] - q[a]).powi(2)).sum())
+            .collect();
+        d.sort_by(f32::total_cmp);
+        d.truncate(k);
+        d
+    }
+
+    #[test]
+    fn knn_matches_brute_force() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let pts: Vec<[f32; 3]> = (0..2000)
+            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.2])
+            .collect();
+        let t = tree(&pts);
+        let nn = knn(&t, &pts, K);
+        assert_eq!(nn.len(), pts.len() * K);
+        for i in [0, 17, 1999] {
+            assert_eq!(nn[i * K], i as u32, "a point is its own nearest neighbour");
+            let got: Vec<f32> = nn[i * K..(i + 1) * K]
+                .iter()
+                .map(|&j| {
+                    (0..3)
+                        .map(|a| (pts[j as usize][a] - pts[i][a]).powi(2))
+                        .sum()
+                })
+                .collect();
+            let want = brute_knn(&pts, pts[i], K);
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() < 1e-6, "{got:?} vs {want:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn fewer_points_than_k_repeat_the_farthest() {
+        let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [3.0, 0.0, 0.0]];
+        let nn = knn(&tree(&pts), &pts[..1], 5);
+        assert_eq!(nn, vec![0, 1, 2, 2, 2]);
+    }
+
+    #[test]
+    fn patches_are_the_nearest_points() {
+        let pts = grid_points(50);
+        let p = patch(&tree(&pts), [10.2, 10.1, 0.0], 9);
+        let mut xy: Vec<(i32, i32)> = p
+            .iter()
+            .map(|&i| (pts[i as usize][0] as i32, pts[i as usize][1] as i32))
+            .collect();
+        xy.sort();
+        let want: Vec<(i32, i32)> = (9..=11)
+            .flat_map(|x| (9..=11).map(move |y| (x, y)))
+            .collect();
+        assert_eq!(xy, want);
+    }
+
+    #[test]
+    fn grid_subsample_keeps_one_point_per_cell() {
+        let pts = vec![
+            [0.01, 0.01, 0.0],
+            [0.02, 0.03, 0.0],
+            [0.5, 0.0, 0.0],
+            [-0.01, 0.0, 0.0],
+        ];
+        assert_eq!(grid_subsample(&pts, 0.1), vec![0, 2, 3]);
+    }
+
+    #[test]
+    fn pyramid_layers_shrink_by_their_ratio_and_link_up() {
+        let pts = grid_points(64);
+        let p = Pyramid::new(&pts, &[4, 4], &mut ChaCha8Rng::seed_from_u64(3));
+        assert_eq!(p.layers.len(), 2);
+        assert_eq!(p.layers[0].points.len(), 4096);
+        assert_eq!(p.layers[1].points.len(), 1024);
+        assert_eq!(p.bottom.len(), 256);
+        for (l, layer) in p.layers.iter().enumerate() {
+            let next_len = if l + 1 < p.layers.len() {
+                p.layers[l + 1].points.len()
+            } else {
+                p.bottom.len()
+            };
+            assert_eq!(layer.neighbours.len(), layer.points.len() * K);
+            assert_eq!(layer.pool.len(), next_len * K);
+            assert_eq!(layer.up.len(), layer.points.len());
+            assert!(layer.up.iter().all(|&u| (u as usize) < next_len));
+            // The next layer's points are this layer's first points.
+            let next = if l + 1 < p.layers.len() {
+                &p.layers[l + 1].points
+            } else {
+                &p.bottom
+            };
+            assert_eq!(&layer.points[..next_len], &next[..]);
+            // A point that survives up-samples to itself.
+            assert_eq!(layer.up[0], 0);
+        }
+        // The order is a permutation of the input.
+        let mut o = p.order.clone();
+        o.sort();
+        assert_eq!(o, (0..4096).collect::<Vec<u32>>());
+        assert_eq!(p.layers[0].points[5], pts[p.order[5] as usize]);
+    }
+}
