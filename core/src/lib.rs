@@ -23,6 +23,7 @@ pub mod describe;
 pub mod io;
 pub mod metrics;
 pub mod morton;
+pub mod proxy;
 pub mod scene;
 pub mod sceneset;
 pub mod spatial;
