@@ -20,6 +20,7 @@
 pub mod baseline;
 pub mod classmap;
 pub mod describe;
+pub mod em;
 pub mod io;
 pub mod metrics;
 pub mod morton;
