@@ -67,8 +67,8 @@ pub fn fit(
             .min_by(|&a, &b| best_sim[a].total_cmp(&best_sim[b]))
             .expect("n > 0");
         chosen.push(next);
-        for i in 0..n {
-            best_sim[i] = best_sim[i].max(dot(row(i), row(next)));
+        for (i, s) in best_sim.iter_mut().enumerate() {
+            *s = s.max(dot(row(i), row(next)));
         }
     }
     let mut centres: Vec<f32> = (0..m)
