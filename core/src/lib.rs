@@ -23,6 +23,7 @@ pub mod describe;
 pub mod em;
 pub mod io;
 pub mod metrics;
+pub mod model;
 pub mod morton;
 pub mod proxy;
 pub mod scene;

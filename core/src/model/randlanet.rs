@@ -1,0 +1,229 @@
+//! RandLA-Net: encoder of dilated residual blocks with random
+//! down-sampling, decoder with nearest up-sampling and skip connections,
+//! and an l2-normalised embedding per point.
+
+use candle_core::{D, Device, ModuleT, Result, Tensor};
+use candle_nn::VarBuilder;
+
+use super::BackboneConfig;
+use super::layers::{DilatedResidualBlock, SharedMlp, gather};
+use crate::proxy::l2_normalize;
+use crate::spatial::{K, Pyramid};
+
+/// A patch's neighbourhoods as index tensors (u32), one entry per encoder
+/// layer, from a [`Pyramid`].
+#[derive(Clone, Debug)]
+pub struct Neighbourhoods {
+    /// Points of each layer, `(n_l, 3)`, plus the coarsest.
+    pub xyz: Vec<Tensor>,
+    /// `(n_l * K)` neighbours within layer `l`.
+    pub neighbours: Vec<Tensor>,
+    /// `(n_{l+1} * K)` neighbours in layer `l` of the points of layer `l + 1`.
+    pub pool: Vec<Tensor>,
+    /// `(n_l)` nearest point of layer `l + 1`.
+    pub up: Vec<Tensor>,
+}
+
+impl Neighbourhoods {
+    pub fn new(pyramid: &Pyramid, device: &Device) -> Result<Neighbourhoods> {
+        let points = |p: &[[f32; 3]]| {
+            Tensor::from_iter(p.iter().flatten().copied(), device)?.reshape(((), 3))
+        };
+        let idx = |v: &[u32]| Tensor::from_slice(v, v.len(), device);
+        let mut xyz = Vec::new();
+        let (mut neighbours, mut pool, mut up) = (Vec::new(), Vec::new(), Vec::new());
+        for layer in &pyramid.layers {
+            xyz.push(points(&layer.points)?);
+            neighbours.push(idx(&layer.neighbours)?);
+            pool.push(idx(&layer.pool)?);
+            up.push(idx(&layer.up)?);
+        }
+        xyz.push(points(&pyramid.bottom)?);
+        Ok(Neighbourhoods {
+            xyz,
+            neighbours,
+            pool,
+            up,
+        })
+    }
+}
+
+/// The backbone `f`: per-point features of the patch's first layer in,
+/// unit embeddings `(n, d)` out (in the pyramid's shuffled order).
+#[derive(Clone, Debug)]
+pub struct RandLaNet {
+    input: SharedMlp,
+    encoder: Vec<DilatedResidualBlock>,
+    middle: SharedMlp,
+    decoder: Vec<SharedMlp>,
+    fc1: SharedMlp,
+    fc2: SharedMlp,
+    embed: SharedMlp,
+}
+
+impl RandLaNet {
+    pub fn new(config: &BackboneConfig, vb: VarBuilder) -> Result<RandLaNet> {
+        let slope = config.leaky_slope;
+        let input = SharedMlp::new(config.input_channels, 8, true, Some(slope), vb.pp("input"))?;
+        let mut encoder = Vec::new();
+        // Channels of the skip connections: the first block's output at
+        // full resolution, then each down-sampled output.
+        let mut skips = Vec::new();
+        let mut c = 8;
+        for (i, &d_out) in config.widths.iter().enumerate() {
+            encoder.push(DilatedResidualBlock::new(
+                c,
+                d_out,
+                config.encoding,
+                slope,
+                vb.pp("encoder").pp(i),
+            )?);
+            c = 2 * d_out;
+            if i == 0 {
+                skips.push(c);
+            }
+            skips.push(c);
+        }
+        let middle = SharedMlp::new(c, c, true, Some(slope), vb.pp("middle"))?;
+        let mut decoder = Vec::new();
+        for j in 0..config.widths.len() {
+            let skip = skips[skips.len() - j - 2];
+            decoder.push(SharedMlp::new(
+                skip + c,
+                skip,
+                true,
+                Some(slope),
+                vb.pp("decoder").pp(j),
+            )?);
+            c = skip;
+        }
+        Ok(RandLaNet {
+            input,
+            encoder,
+            middle,
+            decoder,
+            fc1: SharedMlp::new(c, 64, true, Some(slope), vb.pp("fc1"))?,
+            fc2: SharedMlp::new(64, 32, true, Some(slope), vb.pp("fc2"))?,
+            embed: SharedMlp::new(32, config.embedding_dim, false, None, vb.pp("embed"))?,
+        })
+    }
+
+    /// `features (n_0, c_in)` -> unit embeddings `(n_0, d)`.
+    pub fn forward_t(&self, features: &Tensor, nh: &Neighbourhoods, train: bool) -> Result<Tensor> {
+        let mut f = self.input.forward_t(features, train)?;
+        let mut skips = Vec::new();
+        for (l, block) in self.encoder.iter().enumerate() {
+            let encoded = block.forward_t(&f, &nh.xyz[l], &nh.neighbours[l], K, train)?;
+            // Random down-sampling: max over each kept point's neighbourhood.
+            let sampled = gather(&encoded, &nh.pool[l], K)?.max(1)?;
+            if l == 0 {
+                skips.push(encoded);
+            }
+            skips.push(sampled.clone());
+            f = sampled;
+        }
+        f = self.middle.forward_t(&f, train)?;
+        let layers = self.encoder.len();
+        for (j, mlp) in self.decoder.iter().enumerate() {
+            // Nearest up-sampling to layer `layers - j - 1`, then the skip.
+            let up = f.index_select(&nh.up[layers - j - 1], 0)?;
+            let skip = &skips[skips.len() - j - 2];
+            f = mlp.forward_t(&Tensor::cat(&[skip, &up], D::Minus1)?, train)?;
+        }
+        let f = self.fc2.forward_t(&self.fc1.forward_t(&f, train)?, train)?;
+        l2_normalize(&self.embed.forward_t(&f, train)?)
+    }
+}
+
+/// A head on the embeddings: an MLP to one value, through a sigmoid
+/// (`h`: traversability; `g`: the supervised baseline's segmentation).
+#[derive(Clone, Debug)]
+pub struct Head {
+    hidden: SharedMlp,
+    out: SharedMlp,
+}
+
+impl Head {
+    pub fn new(embedding_dim: usize, vb: VarBuilder) -> Result<Head> {
+        Ok(Head {
+            hidden: SharedMlp::new(embedding_dim, 32, false, Some(0.2), vb.pp("hidden"))?,
+            out: SharedMlp::new(32, 1, false, None, vb.pp("out"))?,
+        })
+    }
+
+    /// The logit before the sigmoid, `(n)`.
+    pub fn logit(&self, x: &Tensor) -> Result<Tensor> {
+        self.out
+            .forward_t(&self.hidden.forward_t(x, false)?, false)?
+            .squeeze(1)
+    }
+
+    /// `sigmoid(logit)`, `(n)` in [0, 1].
+    pub fn forward(&self, x: &Tensor) -> Result<Tensor> {
+        candle_nn::ops::sigmoid(&self.logit(x)?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Encoding;
+    use candle_core::DType;
+    use candle_nn::VarMap;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    fn patch(n: usize) -> Vec<[f32; 3]> {
+        let side = (n as f32).sqrt() as usize;
+        (0..n)
+            .map(|i| {
+                [
+                    (i % side) as f32 * 0.1,
+                    (i / side) as f32 * 0.1,
+                    ((i * 7) % 5) as f32 * 0.02,
+                ]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn shapes_through_the_network() {
+        for encoding in [Encoding::Relative, Encoding::WithGlobal] {
+            let config = BackboneConfig {
+                encoding,
+                ..BackboneConfig::default()
+            };
+            let pts = patch(1024);
+            let pyramid = Pyramid::new(&pts, &config.ratios, &mut ChaCha8Rng::seed_from_u64(1));
+            let dev = Device::Cpu;
+            let nh = Neighbourhoods::new(&pyramid, &dev).unwrap();
+            assert_eq!(nh.xyz[2].dims(), &[64, 3]);
+            let vm = VarMap::new();
+            let vb = VarBuilder::from_varmap(&vm, DType::F32, &dev);
+            let net = RandLaNet::new(&config, vb.pp("backbone")).unwrap();
+            let head = Head::new(config.embedding_dim, vb.pp("h")).unwrap();
+            let features = nh.xyz[0].clone();
+            let emb = net.forward_t(&features, &nh, true).unwrap();
+            assert_eq!(emb.dims(), &[1024, 32]);
+            let norms = emb.sqr().unwrap().sum(1).unwrap().to_vec1::<f32>().unwrap();
+            assert!(
+                norms.iter().all(|n| (n - 1.0).abs() < 1e-4),
+                "unit embeddings"
+            );
+            let t = head.forward(&emb).unwrap().to_vec1::<f32>().unwrap();
+            assert_eq!(t.len(), 1024);
+            assert!(t.iter().all(|v| (0.0..=1.0).contains(v)));
+            // Every trainable weight gets a gradient.
+            let loss = head.forward(&emb).unwrap().mean_all().unwrap();
+            let grads = loss.backward().unwrap();
+            let data = vm.data().lock().unwrap();
+            let missing: Vec<&String> = data
+                .iter()
+                .filter(|(name, _)| !name.contains("running"))
+                .filter(|(_, v)| grads.get(v.as_tensor()).is_none())
+                .map(|(name, _)| name)
+                .collect();
+            assert!(missing.is_empty(), "no gradient for {missing:?}");
+        }
+    }
+}
