@@ -30,6 +30,7 @@ pub mod scene;
 pub mod sceneset;
 pub mod spatial;
 pub mod synth;
+pub mod train;
 
 pub use classmap::ClassMap;
 pub use io::{IoError, SceneFile};

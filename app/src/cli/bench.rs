@@ -25,6 +25,15 @@ pub enum BenchCommand {
         #[arg(long)]
         dir: Option<PathBuf>,
     },
+    /// The network: one training step (forward, backward, Adam) on a patch
+    /// of a synthetic scene, and inference throughput.
+    Step {
+        /// Points per patch (the paper's backbone uses 45,056).
+        #[arg(long, default_value_t = 45_056)]
+        points: usize,
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
+    },
     /// Neighbour search: the 16 nearest neighbours of every point of a
     /// synthetic scene (tree build and query).
     Knn {
@@ -43,6 +52,7 @@ pub fn run(what: BenchCommand) -> Result<()> {
             dir,
         } => io_bench(points, repeat.max(1), dir),
         BenchCommand::Knn { points, repeat } => knn_bench(points, repeat.max(1)),
+        BenchCommand::Step { points, repeat } => step_bench(points, repeat.max(1)),
     }
 }
 
@@ -87,6 +97,100 @@ fn knn_bench(points: usize, repeat: usize) -> Result<()> {
             total.as_secs_f64()
         );
     }
+    Ok(())
+}
+
+/// One training step of the backbone, regression head and proxy bank on a
+/// patch, then forward passes alone.
+fn step_bench(points: usize, repeat: usize) -> Result<()> {
+    use candle_core::{DType, Device, Tensor};
+    use candle_nn::{AdamW, Optimizer, ParamsAdamW, VarBuilder, VarMap};
+    use rand::SeedableRng;
+    use travlab_core::model::{BackboneConfig, Head, Neighbourhoods, RandLaNet};
+    use travlab_core::proxy::{ProxyBank, ProxyConfig, soft_triple_loss};
+    use travlab_core::spatial::{Pyramid, patch, tree};
+
+    let threads = rayon::current_num_threads();
+    println!(
+        "travlab bench step: patch of {points} points, median of {repeat} runs, {threads} threads"
+    );
+    let scene = synth_scene(
+        2,
+        points.max(50_000) * 2,
+        Role::Eval,
+        &RobotLimits::default(),
+    );
+    let t = tree(&scene.positions_m);
+    let seed = scene.positions_m[scene.len() / 2];
+    let idx = patch(&t, seed, points);
+    let pts: Vec<[f32; 3]> = idx
+        .iter()
+        .map(|&i| {
+            let p = scene.positions_m[i as usize];
+            [p[0] - seed[0], p[1] - seed[1], p[2] - seed[2]]
+        })
+        .collect();
+    let config = BackboneConfig::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let start = Instant::now();
+    let pyramid = Pyramid::new(&pts, &config.ratios, &mut rng);
+    let pyramid_secs = start.elapsed().as_secs_f64();
+    let dev = Device::Cpu;
+    let nh = Neighbourhoods::new(&pyramid, &dev)?;
+    let vm = VarMap::new();
+    let vb = VarBuilder::from_varmap(&vm, DType::F32, &dev);
+    let net = RandLaNet::new(&config, vb.pp("backbone"))?;
+    let head = Head::new(config.embedding_dim, vb.pp("h"))?;
+    let bank = ProxyBank::new(ProxyConfig::default(), vb.pp("bank"))?;
+    let labels: Vec<f32> = pyramid
+        .order
+        .iter()
+        .map(|&i| {
+            (scene.labels[idx[i as usize] as usize] == travlab_core::Label::Positive) as u8 as f32
+        })
+        .collect();
+    let y = Tensor::from_slice(&labels, labels.len(), &dev)?;
+    let vars: Vec<_> = vm
+        .data()
+        .lock()
+        .expect("varmap")
+        .iter()
+        .filter(|(n, _)| !n.contains("running"))
+        .map(|(_, v)| v.clone())
+        .collect();
+    let mut adam = AdamW::new(
+        vars,
+        ParamsAdamW {
+            lr: 1e-4,
+            weight_decay: 0.0,
+            ..ParamsAdamW::default()
+        },
+    )?;
+    let step = time(repeat, || {
+        let emb = net.forward_t(&nh.xyz[0], &nh, true)?;
+        let logits = bank.logits(&emb)?;
+        let sim = bank.similarity(&logits)?;
+        let seg = soft_triple_loss(&sim, &y, 0.01, 20.0)?.mean_all()?;
+        let reg = (head.forward(&emb)? - 0.5)?.sqr()?.mean_all()?;
+        let loss = (seg + reg)?;
+        adam.backward_step(&loss)?;
+        Ok(loss.to_scalar::<f32>()?)
+    })?;
+    let infer = time(repeat, || {
+        let emb = net.forward_t(&nh.xyz[0], &nh, false)?;
+        let sim = bank.similarity(&bank.logits(&emb)?)?;
+        Ok((head.forward(&emb)?.to_vec1::<f32>()?, sim.to_vec2::<f32>()?))
+    })?;
+    println!("neighbourhoods (pyramid)      {pyramid_secs:>8.3} s");
+    println!(
+        "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (1.3 to 3 s)",
+        step.as_secs_f64()
+    );
+    println!(
+        "inference (forward)           {:>8.3} s   {:.0} points/s",
+        infer.as_secs_f64(),
+        points as f64 / infer.as_secs_f64()
+    );
     Ok(())
 }
 

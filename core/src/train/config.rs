@@ -1,0 +1,124 @@
+//! The training configuration: the paper's defaults in one serde struct
+//! (a TOML file overrides any field).
+
+use serde::{Deserialize, Serialize};
+
+use crate::model::BackboneConfig;
+use crate::proxy::ProxyConfig;
+
+/// The four objectives of the paper's table, by name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Objective {
+    /// Regression + BCE on query positives, BCE on support.
+    Supervised,
+    /// Regression + SoftTriple on query positives, SoftTriple on support.
+    Proxy,
+    /// `proxy` plus the unlabeled query loss, no re-initialisation.
+    TraverseNoReinit,
+    /// The method: `proxy` plus the unlabeled query loss, with re-initialisation.
+    Traverse,
+}
+
+impl Objective {
+    pub const ALL: [Objective; 4] = [
+        Objective::Supervised,
+        Objective::Proxy,
+        Objective::TraverseNoReinit,
+        Objective::Traverse,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Objective::Supervised => "supervised",
+            Objective::Proxy => "proxy",
+            Objective::TraverseNoReinit => "traverse-no-reinit",
+            Objective::Traverse => "traverse",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Objective> {
+        Objective::ALL.into_iter().find(|o| o.name() == name)
+    }
+
+    /// Whether segmentation goes through the proxy bank (else the BCE head `g`).
+    pub fn uses_bank(self) -> bool {
+        self != Objective::Supervised
+    }
+
+    pub fn uses_unlabeled(self) -> bool {
+        matches!(self, Objective::TraverseNoReinit | Objective::Traverse)
+    }
+
+    pub fn reinitialises(self) -> bool {
+        self == Objective::Traverse
+    }
+}
+
+/// Everything a training run depends on.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TrainConfig {
+    pub objective: Objective,
+    pub epochs: usize,
+    pub seed: u64,
+    /// Adam's initial learning rate.
+    pub learning_rate: f64,
+    /// Exponential decay: the rate is multiplied by this after each epoch.
+    pub learning_rate_decay: f64,
+    /// Epochs at the start in which only the proxy bank is optimised.
+    pub warmup_epochs: usize,
+    /// Points per patch (the k nearest of a random seed point).
+    pub patch_points: usize,
+    /// Mixture components per class for re-initialisation (DESIGN.md: 16).
+    pub em_components: usize,
+    pub em_iterations: usize,
+    /// vMF concentration of the EM components.
+    pub em_concentration: f32,
+    /// Perturbation of a re-initialised proxy.
+    pub reinit_sigma: f32,
+    pub backbone: BackboneConfig,
+    pub proxy: ProxyConfig,
+}
+
+impl Default for TrainConfig {
+    fn default() -> TrainConfig {
+        TrainConfig {
+            objective: Objective::Traverse,
+            epochs: 50,
+            seed: 0,
+            learning_rate: 1e-4,
+            learning_rate_decay: 0.95,
+            warmup_epochs: 5,
+            patch_points: 45_056,
+            em_components: 16,
+            em_iterations: 20,
+            em_concentration: 20.0,
+            reinit_sigma: 0.01,
+            backbone: BackboneConfig::default(),
+            proxy: ProxyConfig::default(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_round_trip_and_toml_overrides() {
+        for o in Objective::ALL {
+            assert_eq!(Objective::from_name(o.name()), Some(o));
+        }
+        assert_eq!(Objective::from_name("nope"), None);
+        let c: TrainConfig =
+            toml::from_str("objective = \"proxy\"\nepochs = 3\n[proxy]\nper_class = 8\n").unwrap();
+        assert_eq!(c.objective, Objective::Proxy);
+        assert_eq!((c.epochs, c.proxy.per_class, c.proxy.dim), (3, 8, 32));
+        assert_eq!(c.learning_rate, 1e-4);
+        assert!(
+            toml::from_str::<TrainConfig>("epoch = 3").is_err(),
+            "unknown keys are refused"
+        );
+    }
+}

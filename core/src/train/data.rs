@@ -1,0 +1,157 @@
+//! Training data in memory, and the patches an episode samples from it.
+
+use rand::Rng;
+
+use crate::scene::{Label, Scene};
+use crate::spatial::{Tree, patch, tree};
+
+/// One scene ready for sampling: positions, labels, traversability and a
+/// k-d tree over them.
+pub struct SceneData {
+    pub positions: Vec<[f32; 3]>,
+    pub labels: Vec<Label>,
+    /// `a` per point, NaN where unknown (or none at all).
+    pub traversability: Option<Vec<f32>>,
+    pub tree: Tree,
+    /// Indices of labelled points (seeds for balanced support patches).
+    labelled: Vec<u32>,
+}
+
+/// A patch: the `n` nearest points of a seed, centred on the seed.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Patch {
+    pub points: Vec<[f32; 3]>,
+    pub labels: Vec<Label>,
+    pub traversability: Vec<f32>,
+    /// Indices into the scene.
+    pub indices: Vec<u32>,
+}
+
+impl Patch {
+    pub fn count(&self, label: Label) -> usize {
+        self.labels.iter().filter(|&&l| l == label).count()
+    }
+}
+
+impl SceneData {
+    pub fn new(scene: &Scene) -> SceneData {
+        let labelled = (0..scene.len() as u32)
+            .filter(|&i| scene.labels[i as usize] != Label::Unlabeled)
+            .collect();
+        SceneData {
+            positions: scene.positions_m.clone(),
+            labels: scene.labels.clone(),
+            traversability: scene.traversability.clone(),
+            tree: tree(&scene.positions_m),
+            labelled,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.positions.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positions.is_empty()
+    }
+
+    /// The `n` points nearest to point `seed`.
+    pub fn patch_at(&self, seed: usize, n: usize) -> Patch {
+        let centre = self.positions[seed];
+        let indices = patch(&self.tree, centre, n.min(self.len()));
+        let points = indices
+            .iter()
+            .map(|&i| {
+                let p = self.positions[i as usize];
+                [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]
+            })
+            .collect();
+        Patch {
+            points,
+            labels: indices.iter().map(|&i| self.labels[i as usize]).collect(),
+            traversability: indices
+                .iter()
+                .map(|&i| {
+                    self.traversability
+                        .as_ref()
+                        .map_or(f32::NAN, |t| t[i as usize])
+                })
+                .collect(),
+            indices,
+        }
+    }
+
+    /// A patch around a random point (query scenes).
+    pub fn random_patch(&self, n: usize, rng: &mut impl Rng) -> Patch {
+        self.patch_at(rng.random_range(0..self.len()), n)
+    }
+
+    /// A patch around a labelled point whose positive and negative counts
+    /// are the most even of up to 16 tries, the first at least 1:3 (support
+    /// scenes).
+    pub fn balanced_patch(&self, n: usize, rng: &mut impl Rng) -> Patch {
+        if self.labelled.is_empty() {
+            return self.random_patch(n, rng);
+        }
+        let mut best: Option<(f32, Patch)> = None;
+        for _ in 0..16 {
+            let seed = self.labelled[rng.random_range(0..self.labelled.len())] as usize;
+            let p = self.patch_at(seed, n);
+            let (pos, neg) = (
+                p.count(Label::Positive) as f32,
+                p.count(Label::Negative) as f32,
+            );
+            let balance = pos.min(neg) / (pos + neg).max(1.0);
+            if best.as_ref().is_none_or(|(b, _)| balance > *b) {
+                best = Some((balance, p));
+            }
+            if balance >= 0.25 {
+                break;
+            }
+        }
+        best.expect("tried at least once").1
+    }
+}
+
+/// The scenes of a training run.
+pub struct TrainData {
+    pub query: Vec<SceneData>,
+    pub support: Vec<SceneData>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn patches_are_centred_and_balanced() {
+        // Stripes four points wide, positive and negative in turn.
+        let mut scene = Scene::from_positions(
+            (0..400)
+                .map(|i| [(i % 20) as f32, (i / 20) as f32, 0.0])
+                .collect(),
+        );
+        for (i, l) in scene.labels.iter_mut().enumerate() {
+            *l = if (i % 20) / 4 % 2 == 0 {
+                Label::Positive
+            } else {
+                Label::Negative
+            };
+        }
+        let data = SceneData::new(&scene);
+        let p = data.patch_at(0, 9);
+        assert_eq!(p.points[0], [0.0, 0.0, 0.0]);
+        assert_eq!(p.indices.len(), 9);
+        assert!(p.traversability.iter().all(|t| t.is_nan()));
+        let b = data.balanced_patch(40, &mut ChaCha8Rng::seed_from_u64(1));
+        let (pos, neg) = (b.count(Label::Positive), b.count(Label::Negative));
+        assert!(pos >= 10 && neg >= 10, "balanced: {pos} / {neg}");
+        assert_eq!(
+            data.patch_at(5, 10_000).indices.len(),
+            400,
+            "a small scene gives all its points"
+        );
+    }
+}

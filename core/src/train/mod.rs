@@ -1,0 +1,13 @@
+//! Training: the trainer is a value you step, not a loop you call.
+//! `Trainer::new(config, data)?`, then `step()` until `done()`; each step
+//! returns a [`StepReport`]. It never logs, sleeps or spawns: the CLI and the
+//! app call `step` and show the reports.
+
+pub mod config;
+pub mod data;
+pub mod init;
+pub mod trainer;
+
+pub use config::{Objective, TrainConfig};
+pub use data::{SceneData, TrainData};
+pub use trainer::{StepReport, Trainer};

@@ -1,0 +1,569 @@
+//! The trainer: episodes of a query patch and a support patch, the chosen
+//! objective, Adam with exponential decay, the proxies-only warm-up, and
+//! re-initialisation of empty proxies at the end of each epoch.
+
+use candle_core::{DType, Device, Result, Tensor, Var, bail};
+use candle_nn::{AdamW, Optimizer, ParamsAdamW, VarBuilder, VarMap};
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+use super::config::TrainConfig;
+use super::data::{Patch, TrainData};
+use super::init::seeded_init;
+use crate::em;
+use crate::model::{Head, Neighbourhoods, RandLaNet};
+use crate::proxy::{ProxyBank, membership, nearest_proxy, pseudo_labels, soft_triple_loss};
+use crate::scene::Label;
+use crate::spatial::Pyramid;
+
+/// What one step did: every loss term, the schedule, the bank's occupancy.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct StepReport {
+    /// Steps done so far, this one included.
+    pub step: usize,
+    /// The epoch this step belonged to (from 0).
+    pub epoch: usize,
+    pub epoch_end: bool,
+    pub learning_rate: f64,
+    pub loss: f64,
+    /// `Lreg` over the query positives.
+    pub regression: f64,
+    /// Segmentation (SoftTriple or BCE) over query positives and support.
+    pub segmentation: f64,
+    /// `Lu` over the unlabeled query points (0 unless the objective uses it).
+    pub unlabeled: f64,
+    pub regulariser: f64,
+    /// Only the bank was optimised (warm-up).
+    pub warmup: bool,
+    /// Proxies no point took this epoch (reported at the epoch's end).
+    pub empty_proxies: usize,
+    /// Proxies re-initialised at the epoch's end.
+    pub reinitialised: usize,
+}
+
+/// A training run you step.
+pub struct Trainer {
+    pub config: TrainConfig,
+    pub varmap: VarMap,
+    device: Device,
+    backbone: RandLaNet,
+    regression: Head,
+    classifier: Option<Head>,
+    bank: Option<ProxyBank>,
+    network_vars: Vec<Var>,
+    bank_var: Option<Var>,
+    adam_network: AdamW,
+    adam_bank: Option<AdamW>,
+    data: TrainData,
+    rng: ChaCha8Rng,
+    order: Vec<usize>,
+    position: usize,
+    epoch: usize,
+    step: usize,
+    learning_rate: f64,
+    counts: Vec<u64>,
+}
+
+fn softplus(z: &Tensor) -> Result<Tensor> {
+    z.relu()? + (z.abs()?.neg()?.exp()? + 1.0)?.log()?
+}
+
+/// Binary cross-entropy of `sigmoid(z)` against `y`, per point, stable.
+pub fn bce_with_logits(z: &Tensor, y: &Tensor) -> Result<Tensor> {
+    softplus(z)? - (z * y)?
+}
+
+/// Mean of `values` at `idx`, or zero when there are none.
+fn mean_at(values: &Tensor, idx: &[u32]) -> Result<Tensor> {
+    if idx.is_empty() {
+        return Tensor::zeros((), values.dtype(), values.device());
+    }
+    values
+        .index_select(&Tensor::from_slice(idx, idx.len(), values.device())?, 0)?
+        .mean_all()
+}
+
+/// A patch as the network sees it: neighbourhoods, and the labels in the
+/// pyramid's shuffled order.
+struct Prepared {
+    nh: Neighbourhoods,
+    labels: Vec<Label>,
+    traversability: Vec<f32>,
+}
+
+impl Prepared {
+    fn new(
+        patch: &Patch,
+        ratios: &[usize],
+        rng: &mut ChaCha8Rng,
+        device: &Device,
+    ) -> Result<Prepared> {
+        let pyramid = Pyramid::new(&patch.points, ratios, rng);
+        let labels = pyramid
+            .order
+            .iter()
+            .map(|&i| patch.labels[i as usize])
+            .collect();
+        let traversability = pyramid
+            .order
+            .iter()
+            .map(|&i| patch.traversability[i as usize])
+            .collect();
+        Ok(Prepared {
+            nh: Neighbourhoods::new(&pyramid, device)?,
+            labels,
+            traversability,
+        })
+    }
+
+    fn indices(&self, keep: impl Fn(usize) -> bool) -> Vec<u32> {
+        (0..self.labels.len() as u32)
+            .filter(|&i| keep(i as usize))
+            .collect()
+    }
+}
+
+impl Trainer {
+    pub fn new(config: TrainConfig, data: TrainData) -> Result<Trainer> {
+        if data.query.is_empty() {
+            bail!("no query scenes to train on");
+        }
+        if data.support.is_empty() {
+            bail!("no support scenes to train on");
+        }
+        let device = Device::Cpu;
+        let varmap = VarMap::new();
+        let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
+        let backbone = RandLaNet::new(&config.backbone, vb.pp("backbone"))?;
+        let regression = Head::new(config.backbone.embedding_dim, vb.pp("regression"))?;
+        let objective = config.objective;
+        let classifier = if objective.uses_bank() {
+            None
+        } else {
+            Some(Head::new(
+                config.backbone.embedding_dim,
+                vb.pp("classifier"),
+            )?)
+        };
+        let proxy_config = crate::proxy::ProxyConfig {
+            dim: config.backbone.embedding_dim,
+            ..config.proxy.clone()
+        };
+        let bank = if objective.uses_bank() {
+            Some(ProxyBank::new(proxy_config, vb.pp("bank"))?)
+        } else {
+            None
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
+        seeded_init(&varmap, &mut rng)?;
+        let (network_vars, bank_var) = {
+            let vars = varmap.data().lock().expect("varmap lock");
+            let mut names: Vec<&String> = vars.keys().collect();
+            names.sort();
+            // Batch-norm statistics are updated by the forward pass, not by Adam.
+            let network = names
+                .iter()
+                .filter(|n| !n.starts_with("bank.") && !n.contains("running_"))
+                .map(|n| vars[*n].clone())
+                .collect::<Vec<_>>();
+            (network, vars.get("bank.proxies").cloned())
+        };
+        let params = ParamsAdamW {
+            lr: config.learning_rate,
+            weight_decay: 0.0,
+            ..ParamsAdamW::default()
+        };
+        let adam_network = AdamW::new(network_vars.clone(), params.clone())?;
+        let adam_bank = bank_var
+            .as_ref()
+            .map(|v| AdamW::new(vec![v.clone()], params))
+            .transpose()?;
+        let mut order: Vec<usize> = (0..data.query.len()).collect();
+        order.shuffle(&mut rng);
+        let proxies = 2 * config.proxy.per_class;
+        Ok(Trainer {
+            learning_rate: config.learning_rate,
+            config,
+            varmap,
+            device,
+            backbone,
+            regression,
+            classifier,
+            bank,
+            network_vars,
+            bank_var,
+            adam_network,
+            adam_bank,
+            data,
+            rng,
+            order,
+            position: 0,
+            epoch: 0,
+            step: 0,
+            counts: vec![0; proxies],
+        })
+    }
+
+    pub fn epoch(&self) -> usize {
+        self.epoch
+    }
+
+    pub fn steps_per_epoch(&self) -> usize {
+        self.order.len()
+    }
+
+    pub fn done(&self) -> bool {
+        self.epoch >= self.config.epochs
+    }
+
+    /// One episode: a query patch and a support patch, forward, loss, Adam.
+    pub fn step(&mut self) -> Result<StepReport> {
+        if self.done() {
+            bail!("training is done: {} epochs", self.config.epochs);
+        }
+        let objective = self.config.objective;
+        let n = self.config.patch_points;
+        let ratios = self.config.backbone.ratios.clone();
+        let query_patch = self.data.query[self.order[self.position]].random_patch(n, &mut self.rng);
+        let support_index = rand::Rng::random_range(&mut self.rng, 0..self.data.support.len());
+        let support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
+        let query = Prepared::new(&query_patch, &ratios, &mut self.rng, &self.device)?;
+        let support = Prepared::new(&support_patch, &ratios, &mut self.rng, &self.device)?;
+        let emb_q = self.backbone.forward_t(&query.nh.xyz[0], &query.nh, true)?;
+        let emb_s = self
+            .backbone
+            .forward_t(&support.nh.xyz[0], &support.nh, true)?;
+
+        let q_pos = query.indices(|i| query.labels[i] == Label::Positive);
+        let q_pos_known: Vec<u32> = q_pos
+            .iter()
+            .copied()
+            .filter(|&i| !query.traversability[i as usize].is_nan())
+            .collect();
+        let q_unl = query.indices(|i| query.labels[i] == Label::Unlabeled);
+        let s_lab = support.indices(|i| support.labels[i] != Label::Unlabeled);
+        let y_s: Vec<f32> = support
+            .labels
+            .iter()
+            .map(|&l| (l == Label::Positive) as u8 as f32)
+            .collect();
+        let y_s = Tensor::from_vec(y_s, support.labels.len(), &self.device)?;
+        let ones_q = Tensor::ones(query.labels.len(), DType::F32, &self.device)?;
+
+        // Lreg over query positives with a known `a`.
+        let a = Tensor::from_slice(&query.traversability, query.labels.len(), &self.device)?;
+        let t = self.regression.forward(&emb_q)?;
+        let regression = if q_pos_known.is_empty() {
+            Tensor::zeros((), DType::F32, &self.device)?
+        } else {
+            let idx = Tensor::from_slice(&q_pos_known, q_pos_known.len(), &self.device)?;
+            (t.index_select(&idx, 0)? - a.index_select(&idx, 0)?)?
+                .sqr()?
+                .mean_all()?
+        };
+        let zero = Tensor::zeros((), DType::F32, &self.device)?;
+        let (segmentation, unlabeled, regulariser) = match (&self.bank, &self.classifier) {
+            (Some(bank), _) => {
+                let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
+                let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
+                let (margin, scale) = (bank.config.margin, bank.config.scale);
+                let seg_q = mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
+                let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
+                let pseudo = pseudo_labels(&sim_q)?;
+                let unlabeled = if objective.uses_unlabeled() {
+                    mean_at(&soft_triple_loss(&sim_q, &pseudo, margin, scale)?, &q_unl)?
+                } else {
+                    zero.clone()
+                };
+                // Membership: every point with a label or a pseudo-label.
+                let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
+                let nearest_s = nearest_proxy(&ls)?;
+                for (c, q) in self.counts.iter_mut().zip(counts_q) {
+                    *c += q;
+                }
+                for &i in &s_lab {
+                    self.counts[nearest_s[i as usize] as usize] += 1;
+                }
+                ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
+            }
+            (None, Some(g)) => {
+                let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
+                let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
+                ((bce_q + bce_s)?, zero.clone(), zero.clone())
+            }
+            (None, None) => unreachable!("a bank or a classifier"),
+        };
+        let loss = (((&regression + &segmentation)? + &unlabeled)? + &regulariser)?;
+        let value = loss.to_scalar::<f32>()? as f64;
+        if !value.is_finite() {
+            bail!(
+                "the loss became {value} at step {} (epoch {}): stopped, the last good checkpoint is kept",
+                self.step + 1,
+                self.epoch
+            );
+        }
+        let grads = loss.backward()?;
+        let warmup = objective.uses_bank() && self.epoch < self.config.warmup_epochs;
+        if let Some(adam) = &mut self.adam_bank {
+            adam.step(&grads)?;
+        }
+        if !warmup {
+            self.adam_network.step(&grads)?;
+        }
+        let mut report = StepReport {
+            step: self.step + 1,
+            epoch: self.epoch,
+            epoch_end: false,
+            learning_rate: self.learning_rate,
+            loss: value,
+            regression: regression.to_scalar::<f32>()? as f64,
+            segmentation: segmentation.to_scalar::<f32>()? as f64,
+            unlabeled: unlabeled.to_scalar::<f32>()? as f64,
+            regulariser: regulariser.to_scalar::<f32>()? as f64,
+            warmup,
+            empty_proxies: 0,
+            reinitialised: 0,
+        };
+        self.step += 1;
+        self.position += 1;
+        if self.position == self.order.len() {
+            report.epoch_end = true;
+            if self.bank.is_some() {
+                report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
+                if objective.reinitialises() && report.empty_proxies > 0 {
+                    report.reinitialised = self.reinitialise()?;
+                }
+            }
+            self.counts.iter_mut().for_each(|c| *c = 0);
+            self.position = 0;
+            self.epoch += 1;
+            self.order.shuffle(&mut self.rng);
+            self.learning_rate *= self.config.learning_rate_decay;
+            self.adam_network.set_learning_rate(self.learning_rate);
+            if let Some(adam) = &mut self.adam_bank {
+                adam.set_learning_rate(self.learning_rate);
+            }
+        }
+        Ok(report)
+    }
+
+    /// Embeds a patch of every support scene, fits EM per class, and moves
+    /// each empty proxy to a perturbed centre of its class.
+    fn reinitialise(&mut self) -> Result<usize> {
+        let dim = self.config.backbone.embedding_dim;
+        let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
+        for s in 0..self.data.support.len() {
+            let patch =
+                self.data.support[s].balanced_patch(self.config.patch_points, &mut self.rng);
+            let prepared = Prepared::new(
+                &patch,
+                &self.config.backbone.ratios,
+                &mut self.rng,
+                &self.device,
+            )?;
+            let emb = self
+                .backbone
+                .forward_t(&prepared.nh.xyz[0], &prepared.nh, false)?
+                .to_vec2::<f32>()?;
+            for (row, label) in emb.iter().zip(&prepared.labels) {
+                match label {
+                    Label::Positive => by_class[0].extend(row),
+                    Label::Negative => by_class[1].extend(row),
+                    Label::Unlabeled => {}
+                }
+            }
+        }
+        let (m, iters, kappa) = (
+            self.config.em_components,
+            self.config.em_iterations,
+            self.config.em_concentration,
+        );
+        let pos = em::fit(&by_class[0], dim, m, iters, kappa, &mut self.rng);
+        let neg = em::fit(&by_class[1], dim, m, iters, kappa, &mut self.rng);
+        let var = self
+            .bank_var
+            .as_ref()
+            .expect("metric objectives have a bank");
+        let mut proxies = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
+        let changed = em::reinit_empty(
+            &mut proxies,
+            &self.counts,
+            [&pos, &neg],
+            self.config.reinit_sigma,
+            &mut self.rng,
+        );
+        var.set(&Tensor::from_vec(proxies, var.shape(), &self.device)?)?;
+        Ok(changed.len())
+    }
+
+    /// Trainable variables other than the bank (for tests and inspection).
+    pub fn network_vars(&self) -> &[Var] {
+        &self.network_vars
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+    use crate::train::Objective;
+    use crate::train::data::SceneData;
+
+    /// A small world: flat ground (positive) with boxes (negative).
+    fn scene(seed: u64, role_query: bool) -> Scene {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut pts = Vec::new();
+        let mut labels = Vec::new();
+        for i in 0..1600 {
+            let (x, y) = ((i % 40) as f32 * 0.2, (i / 40) as f32 * 0.2);
+            let on_box = ((x / 2.0) as i32 + (y / 2.0) as i32) % 3 == 0;
+            let z = if on_box {
+                0.6 + rand::Rng::random_range(&mut rng, 0.0..0.4)
+            } else {
+                0.0
+            };
+            pts.push([x, y, z]);
+            labels.push(if on_box {
+                Label::Negative
+            } else {
+                Label::Positive
+            });
+        }
+        let mut s = Scene::from_positions(pts);
+        if role_query {
+            s.traversability = Some(
+                labels
+                    .iter()
+                    .map(|&l| if l == Label::Positive { 0.7 } else { f32::NAN })
+                    .collect(),
+            );
+            s.labels = labels
+                .iter()
+                .map(|&l| {
+                    if l == Label::Positive {
+                        Label::Positive
+                    } else {
+                        Label::Unlabeled
+                    }
+                })
+                .collect();
+        } else {
+            s.labels = labels;
+        }
+        s
+    }
+
+    fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
+        let config = TrainConfig {
+            objective,
+            epochs,
+            seed,
+            learning_rate: 1e-2,
+            warmup_epochs: 1,
+            patch_points: 512,
+            em_components: 4,
+            proxy: crate::proxy::ProxyConfig {
+                per_class: 8,
+                ..Default::default()
+            },
+            ..TrainConfig::default()
+        };
+        let data = TrainData {
+            query: vec![
+                SceneData::new(&scene(1, true)),
+                SceneData::new(&scene(2, true)),
+            ],
+            support: vec![SceneData::new(&scene(3, false))],
+        };
+        Trainer::new(config, data).unwrap()
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_losses() {
+        let run = |seed| {
+            let mut t = tiny(Objective::Traverse, 2, seed);
+            (0..4).map(|_| t.step().unwrap().loss).collect::<Vec<_>>()
+        };
+        assert_eq!(run(5), run(5));
+        assert_ne!(run(5), run(6));
+    }
+
+    #[test]
+    fn every_objective_steps_and_reports_its_terms() {
+        for objective in Objective::ALL {
+            let mut t = tiny(objective, 2, 1);
+            let mut reports = Vec::new();
+            while !t.done() {
+                reports.push(t.step().unwrap());
+            }
+            assert_eq!(
+                reports.len(),
+                4,
+                "{objective:?}: 2 epochs of 2 query scenes"
+            );
+            assert!(reports[1].epoch_end && reports[3].epoch_end);
+            assert!(
+                reports
+                    .iter()
+                    .all(|r| r.loss.is_finite() && r.regression > 0.0)
+            );
+            assert_eq!(
+                reports.iter().any(|r| r.unlabeled > 0.0),
+                objective.uses_unlabeled(),
+                "{objective:?}"
+            );
+            assert_eq!(
+                reports[0].warmup,
+                objective.uses_bank(),
+                "{objective:?}: warm-up in epoch 0"
+            );
+            assert!(!reports[2].warmup);
+            assert!(
+                reports[2].learning_rate < reports[0].learning_rate,
+                "exponential decay"
+            );
+            if objective != Objective::Traverse {
+                assert!(reports.iter().all(|r| r.reinitialised == 0));
+            }
+            assert!(t.step().is_err(), "a finished run refuses more steps");
+        }
+    }
+
+    #[test]
+    fn warmup_moves_only_the_proxies() {
+        let mut t = tiny(Objective::Proxy, 2, 3);
+        let before: Vec<Vec<f32>> = t
+            .network_vars()
+            .iter()
+            .map(|v| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
+            .collect();
+        let proxies_before = t
+            .bank_var
+            .as_ref()
+            .unwrap()
+            .as_tensor()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        t.step().unwrap();
+        let after: Vec<Vec<f32>> = t
+            .network_vars()
+            .iter()
+            .map(|v| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
+            .collect();
+        let proxies_after = t
+            .bank_var
+            .as_ref()
+            .unwrap()
+            .as_tensor()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        assert_eq!(before, after, "backbone and heads frozen during warm-up");
+        assert_ne!(proxies_before, proxies_after);
+    }
+}
