@@ -5,11 +5,13 @@
 
 pub mod layers;
 pub mod randlanet;
+pub mod saved;
 
 use serde::{Deserialize, Serialize};
 
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
 pub use randlanet::{Head, Neighbourhoods, RandLaNet};
+pub use saved::{FORMAT_VERSION, Model, ModelInfo};
 
 /// What the local spatial encoding sees of a neighbourhood.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

@@ -3,7 +3,7 @@
 //! re-initialisation of empty proxies at the end of each epoch.
 
 use candle_core::{DType, Device, Result, Tensor, Var, bail};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW, VarBuilder, VarMap};
+use candle_nn::{AdamW, Optimizer, ParamsAdamW};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -13,8 +13,8 @@ use super::config::TrainConfig;
 use super::data::{Patch, TrainData};
 use super::init::seeded_init;
 use crate::em;
-use crate::model::{Head, Neighbourhoods, RandLaNet};
-use crate::proxy::{ProxyBank, membership, nearest_proxy, pseudo_labels, soft_triple_loss};
+use crate::model::{Model, Neighbourhoods};
+use crate::proxy::{membership, nearest_proxy, pseudo_labels, soft_triple_loss};
 use crate::scene::Label;
 use crate::spatial::Pyramid;
 
@@ -46,12 +46,9 @@ pub struct StepReport {
 /// A training run you step.
 pub struct Trainer {
     pub config: TrainConfig,
-    pub varmap: VarMap,
+    /// The networks being trained.
+    pub model: Model,
     device: Device,
-    backbone: RandLaNet,
-    regression: Head,
-    classifier: Option<Head>,
-    bank: Option<ProxyBank>,
     network_vars: Vec<Var>,
     bank_var: Option<Var>,
     adam_network: AdamW,
@@ -133,33 +130,12 @@ impl Trainer {
         if data.support.is_empty() {
             bail!("no support scenes to train on");
         }
-        let device = Device::Cpu;
-        let varmap = VarMap::new();
-        let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);
-        let backbone = RandLaNet::new(&config.backbone, vb.pp("backbone"))?;
-        let regression = Head::new(config.backbone.embedding_dim, vb.pp("regression"))?;
-        let objective = config.objective;
-        let classifier = if objective.uses_bank() {
-            None
-        } else {
-            Some(Head::new(
-                config.backbone.embedding_dim,
-                vb.pp("classifier"),
-            )?)
-        };
-        let proxy_config = crate::proxy::ProxyConfig {
-            dim: config.backbone.embedding_dim,
-            ..config.proxy.clone()
-        };
-        let bank = if objective.uses_bank() {
-            Some(ProxyBank::new(proxy_config, vb.pp("bank"))?)
-        } else {
-            None
-        };
+        let model = Model::new(config.clone())?;
+        let device = model.device.clone();
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
-        seeded_init(&varmap, &mut rng)?;
+        seeded_init(&model.varmap, &mut rng)?;
         let (network_vars, bank_var) = {
-            let vars = varmap.data().lock().expect("varmap lock");
+            let vars = model.varmap.data().lock().expect("varmap lock");
             let mut names: Vec<&String> = vars.keys().collect();
             names.sort();
             // Batch-norm statistics are updated by the forward pass, not by Adam.
@@ -186,12 +162,8 @@ impl Trainer {
         Ok(Trainer {
             learning_rate: config.learning_rate,
             config,
-            varmap,
+            model,
             device,
-            backbone,
-            regression,
-            classifier,
-            bank,
             network_vars,
             bank_var,
             adam_network,
@@ -231,8 +203,12 @@ impl Trainer {
         let support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
         let query = Prepared::new(&query_patch, &ratios, &mut self.rng, &self.device)?;
         let support = Prepared::new(&support_patch, &ratios, &mut self.rng, &self.device)?;
-        let emb_q = self.backbone.forward_t(&query.nh.xyz[0], &query.nh, true)?;
+        let emb_q = self
+            .model
+            .backbone
+            .forward_t(&query.nh.xyz[0], &query.nh, true)?;
         let emb_s = self
+            .model
             .backbone
             .forward_t(&support.nh.xyz[0], &support.nh, true)?;
 
@@ -254,7 +230,7 @@ impl Trainer {
 
         // Lreg over query positives with a known `a`.
         let a = Tensor::from_slice(&query.traversability, query.labels.len(), &self.device)?;
-        let t = self.regression.forward(&emb_q)?;
+        let t = self.model.regression.forward(&emb_q)?;
         let regression = if q_pos_known.is_empty() {
             Tensor::zeros((), DType::F32, &self.device)?
         } else {
@@ -264,37 +240,39 @@ impl Trainer {
                 .mean_all()?
         };
         let zero = Tensor::zeros((), DType::F32, &self.device)?;
-        let (segmentation, unlabeled, regulariser) = match (&self.bank, &self.classifier) {
-            (Some(bank), _) => {
-                let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
-                let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
-                let (margin, scale) = (bank.config.margin, bank.config.scale);
-                let seg_q = mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
-                let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
-                let pseudo = pseudo_labels(&sim_q)?;
-                let unlabeled = if objective.uses_unlabeled() {
-                    mean_at(&soft_triple_loss(&sim_q, &pseudo, margin, scale)?, &q_unl)?
-                } else {
-                    zero.clone()
-                };
-                // Membership: every point with a label or a pseudo-label.
-                let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
-                let nearest_s = nearest_proxy(&ls)?;
-                for (c, q) in self.counts.iter_mut().zip(counts_q) {
-                    *c += q;
+        let (segmentation, unlabeled, regulariser) =
+            match (&self.model.bank, &self.model.classifier) {
+                (Some(bank), _) => {
+                    let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
+                    let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
+                    let (margin, scale) = (bank.config.margin, bank.config.scale);
+                    let seg_q =
+                        mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
+                    let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
+                    let pseudo = pseudo_labels(&sim_q)?;
+                    let unlabeled = if objective.uses_unlabeled() {
+                        mean_at(&soft_triple_loss(&sim_q, &pseudo, margin, scale)?, &q_unl)?
+                    } else {
+                        zero.clone()
+                    };
+                    // Membership: every point with a label or a pseudo-label.
+                    let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
+                    let nearest_s = nearest_proxy(&ls)?;
+                    for (c, q) in self.counts.iter_mut().zip(counts_q) {
+                        *c += q;
+                    }
+                    for &i in &s_lab {
+                        self.counts[nearest_s[i as usize] as usize] += 1;
+                    }
+                    ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
                 }
-                for &i in &s_lab {
-                    self.counts[nearest_s[i as usize] as usize] += 1;
+                (None, Some(g)) => {
+                    let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
+                    let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
+                    ((bce_q + bce_s)?, zero.clone(), zero.clone())
                 }
-                ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
-            }
-            (None, Some(g)) => {
-                let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
-                let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
-                ((bce_q + bce_s)?, zero.clone(), zero.clone())
-            }
-            (None, None) => unreachable!("a bank or a classifier"),
-        };
+                (None, None) => unreachable!("a bank or a classifier"),
+            };
         let loss = (((&regression + &segmentation)? + &unlabeled)? + &regulariser)?;
         let value = loss.to_scalar::<f32>()? as f64;
         if !value.is_finite() {
@@ -330,7 +308,7 @@ impl Trainer {
         self.position += 1;
         if self.position == self.order.len() {
             report.epoch_end = true;
-            if self.bank.is_some() {
+            if self.model.bank.is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 if objective.reinitialises() && report.empty_proxies > 0 {
                     report.reinitialised = self.reinitialise()?;
@@ -364,6 +342,7 @@ impl Trainer {
                 &self.device,
             )?;
             let emb = self
+                .model
                 .backbone
                 .forward_t(&prepared.nh.xyz[0], &prepared.nh, false)?
                 .to_vec2::<f32>()?;
