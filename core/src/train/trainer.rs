@@ -511,6 +511,44 @@ mod tests {
     }
 
     #[test]
+    fn a_tiny_scene_is_overfitted() {
+        let mut t = tiny(Objective::Traverse, 40, 4);
+        t.config.warmup_epochs = 0;
+        let mut last = Vec::new();
+        while !t.done() {
+            last.push(t.step().unwrap().loss);
+        }
+        // Accuracy of the segmentation on a patch of the support scene.
+        let patch = t.data.support[0].balanced_patch(512, &mut t.rng);
+        let prepared = Prepared::new(&patch, &[4, 4], &mut t.rng, &t.device).unwrap();
+        let emb = t
+            .model
+            .backbone
+            .forward_t(&prepared.nh.xyz[0], &prepared.nh, false)
+            .unwrap();
+        let bank = t.model.bank.as_ref().unwrap();
+        let sim = bank
+            .similarity(&bank.logits(&emb).unwrap())
+            .unwrap()
+            .to_vec2::<f32>()
+            .unwrap();
+        let (mut right, mut total) = (0, 0);
+        for (s, l) in sim.iter().zip(&prepared.labels) {
+            if *l != Label::Unlabeled {
+                total += 1;
+                right += ((s[0] > s[1]) == (*l == Label::Positive)) as usize;
+            }
+        }
+        let accuracy = right as f64 / total as f64;
+        eprintln!(
+            "accuracy {accuracy} first loss {} last {}",
+            last[0],
+            last[last.len() - 1]
+        );
+        assert!(accuracy > 0.95, "accuracy {accuracy}");
+    }
+
+    #[test]
     fn warmup_moves_only_the_proxies() {
         let mut t = tiny(Objective::Proxy, 2, 3);
         let before: Vec<Vec<f32>> = t
