@@ -60,3 +60,26 @@ fn eval_needs_something_to_evaluate() {
     let e = travlab_err(&["eval", "--scenes", s(dir.path()), "--heuristic"]);
     assert!(e.contains("no eval scenes"), "{e}");
 }
+
+#[test]
+fn the_bundled_model_beats_the_heuristic() {
+    let set = repo_root().join("sample_scenes");
+    let model = set.join("model");
+    let size: u64 = ["model.safetensors", "model.json"]
+        .iter()
+        .map(|f| fs::metadata(model.join(f)).unwrap().len())
+        .sum();
+    assert!(size < 5_000_000, "the bundled model is {size} bytes");
+    let eval = |what: &[&str]| -> Value {
+        let mut args = vec!["eval", "--scenes", s(&set), "--json"];
+        args.extend(what);
+        serde_json::from_str(&travlab_ok(&args)).unwrap()
+    };
+    let learned = eval(&["--model", s(&model)]);
+    let floor = eval(&["--heuristic"]);
+    for key in ["miou", "tpe"] {
+        let (a, b) = (learned[key].as_f64().unwrap(), floor[key].as_f64().unwrap());
+        assert!(a > b, "{key}: model {a} vs heuristic {b}");
+    }
+    assert_eq!(learned["points"], floor["points"]);
+}

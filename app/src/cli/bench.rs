@@ -34,6 +34,19 @@ pub enum BenchCommand {
         #[arg(long, default_value_t = 3)]
         repeat: usize,
     },
+    /// Whole-scene inference (grid sub-sampling, neighbourhoods, network,
+    /// projection back to every point) of a synthetic scene: time and peak memory.
+    Infer {
+        #[arg(long, default_value_t = 4_000_000)]
+        points: usize,
+        /// A trained model folder (default: freshly initialised weights of
+        /// the default architecture, which cost the same).
+        #[arg(long)]
+        model: Option<PathBuf>,
+        /// A scene file to infer instead of a synthetic one.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+    },
     /// Neighbour search: the 16 nearest neighbours of every point of a
     /// synthetic scene (tree build and query).
     Knn {
@@ -53,7 +66,76 @@ pub fn run(what: BenchCommand) -> Result<()> {
         } => io_bench(points, repeat.max(1), dir),
         BenchCommand::Knn { points, repeat } => knn_bench(points, repeat.max(1)),
         BenchCommand::Step { points, repeat } => step_bench(points, repeat.max(1)),
+        BenchCommand::Infer {
+            points,
+            model,
+            scene,
+        } => infer_bench(points, model, scene),
     }
+}
+
+/// Peak resident memory of this process since the last reset, in bytes.
+fn peak_rss() -> Option<u64> {
+    let status = fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Resets the peak so it counts only what follows (Linux: clear_refs 5).
+fn reset_peak_rss() -> bool {
+    fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+fn infer_bench(points: usize, model: Option<PathBuf>, scene: Option<PathBuf>) -> Result<()> {
+    use rand::SeedableRng;
+    use travlab_core::infer::predict;
+    use travlab_core::model::Model;
+    use travlab_core::train::TrainConfig;
+    use travlab_core::train::init::seeded_init;
+
+    let threads = rayon::current_num_threads();
+    let model = match &model {
+        Some(dir) => Model::load(dir)?,
+        None => {
+            let m = Model::new(TrainConfig::default())?;
+            seeded_init(&m.varmap, &mut rand_chacha::ChaCha8Rng::seed_from_u64(1))?;
+            m
+        }
+    };
+    let scene = match &scene {
+        Some(path) => io::read_scene(path)?.scene,
+        None => synth_scene(3, points, Role::Eval, &RobotLimits::default()),
+    };
+    println!(
+        "travlab bench infer: {} points, {} objective, patches of {}, grid {} m, {threads} threads",
+        scene.len(),
+        model.config.objective.name(),
+        model.config.patch_points,
+        model.config.grid_m
+    );
+    let measured_peak = reset_peak_rss();
+    let base = peak_rss().unwrap_or(0);
+    let start = Instant::now();
+    let pred = predict(&model, &scene.positions_m, scene.intensity.as_deref())?;
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "sub-sampled points            {:>10}  ({} patches)",
+        pred.subsampled, pred.patches
+    );
+    println!(
+        "whole-scene inference         {secs:>10.2} s   {:.0} points/s   goal: 4M points under 20 s",
+        scene.len() as f64 / secs
+    );
+    match (measured_peak, peak_rss()) {
+        (true, Some(peak)) => println!(
+            "peak memory                   {:>10.2} GB (the scene itself included: {:.2} GB before)   goal: under 6 GB",
+            peak as f64 / 1e9,
+            base as f64 / 1e9
+        ),
+        _ => println!("peak memory                   not measurable here (needs Linux /proc)"),
+    }
+    Ok(())
 }
 
 /// The 16 neighbours of every point of a synthetic scene (Morton-ordered,
@@ -104,11 +186,12 @@ fn knn_bench(points: usize, repeat: usize) -> Result<()> {
 /// patch, then forward passes alone.
 fn step_bench(points: usize, repeat: usize) -> Result<()> {
     use candle_core::{DType, Device, Tensor};
-    use candle_nn::{AdamW, Optimizer, ParamsAdamW, VarBuilder, VarMap};
+    use candle_nn::{VarBuilder, VarMap};
     use rand::SeedableRng;
     use travlab_core::model::{BackboneConfig, Head, Neighbourhoods, RandLaNet};
     use travlab_core::proxy::{ProxyBank, ProxyConfig, soft_triple_loss};
     use travlab_core::spatial::{Pyramid, patch, tree};
+    use travlab_core::train::adam::Adam;
 
     let threads = rayon::current_num_threads();
     println!(
@@ -156,16 +239,9 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         .expect("varmap")
         .iter()
         .filter(|(n, _)| !n.contains("running"))
-        .map(|(_, v)| v.clone())
+        .map(|(n, v)| (n.clone(), v.clone()))
         .collect();
-    let mut adam = AdamW::new(
-        vars,
-        ParamsAdamW {
-            lr: 1e-4,
-            weight_decay: 0.0,
-            ..ParamsAdamW::default()
-        },
-    )?;
+    let mut adam = Adam::new(vars, 1e-4)?;
     let step = time(repeat, || {
         let emb = net.forward_t(&nh.xyz[0], &nh, true)?;
         let logits = bank.logits(&emb)?;
@@ -173,7 +249,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         let seg = soft_triple_loss(&sim, &y, 0.01, 20.0)?.mean_all()?;
         let reg = (head.forward(&emb)? - 0.5)?.sqr()?.mean_all()?;
         let loss = (seg + reg)?;
-        adam.backward_step(&loss)?;
+        adam.step(&loss.backward()?)?;
         Ok(loss.to_scalar::<f32>()?)
     })?;
     let infer = time(repeat, || {

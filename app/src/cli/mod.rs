@@ -3,8 +3,10 @@
 mod bench;
 mod convert;
 mod eval;
+mod infer;
 mod info;
 mod synth;
+mod train;
 
 use std::path::PathBuf;
 
@@ -43,12 +45,29 @@ pub enum Command {
         /// The scene set (folder or scenes.toml).
         #[arg(long)]
         scenes: PathBuf,
+        /// Evaluate a trained model folder.
+        #[arg(long)]
+        model: Option<PathBuf>,
         /// Evaluate the geometric baseline (height above ground, slope).
         #[arg(long)]
         heuristic: bool,
         /// Print one JSON object: miou, iou_positive, iou_negative, tpe, points, scenes.
         #[arg(long)]
         json: bool,
+    },
+    /// Train a model on a scene set's query and support scenes.
+    Train(train::TrainArgs),
+    /// Predict scenes with a trained model; writes PLY with pred_* properties.
+    Infer {
+        /// The model folder (model.safetensors + model.json).
+        #[arg(long)]
+        model: PathBuf,
+        /// Output folder (or one .ply for one scene).
+        #[arg(long)]
+        out: PathBuf,
+        /// Scenes to predict (.ply or SemanticKITTI .bin).
+        #[arg(required = true)]
+        scenes: Vec<PathBuf>,
     },
     /// Generate a synthetic off-road scene set (a tracked robot on a mountain trail).
     Synth(synth::SynthArgs),
@@ -65,9 +84,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Convert { input, output } => convert::run(&input, &output),
         Command::Eval {
             scenes,
+            model,
             heuristic,
             json,
-        } => eval::run(&scenes, heuristic, json),
+        } => eval::run(&scenes, model.as_deref(), heuristic, json),
+        Command::Train(args) => train::run(&args),
+        Command::Infer { model, out, scenes } => infer::run(&model, &out, &scenes),
         Command::Synth(args) => synth::run(&args),
         Command::Bench { what } => bench::run(what),
     }

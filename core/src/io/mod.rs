@@ -40,7 +40,7 @@ impl fmt::Display for FormatError {
 impl std::error::Error for FormatError {}
 
 /// Collapses a multi-line message (ply-rs's, toml's) into one line.
-pub(crate) fn one_line(message: &str) -> String {
+pub fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 

@@ -10,7 +10,7 @@ pub mod saved;
 use serde::{Deserialize, Serialize};
 
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
-pub use randlanet::{Head, Neighbourhoods, RandLaNet};
+pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features};
 pub use saved::{FORMAT_VERSION, Model, ModelInfo};
 
 /// What the local spatial encoding sees of a neighbourhood.

@@ -48,6 +48,29 @@ impl Neighbourhoods {
     }
 }
 
+/// The backbone's input: xyz relative to the patch centre, plus intensity
+/// when the backbone takes 4 channels. `order[j]` is the patch index of the
+/// pyramid's point `j`; intensity is indexed by patch point.
+pub fn input_features(
+    nh: &Neighbourhoods,
+    order: &[u32],
+    intensity: Option<&[f32]>,
+    channels: usize,
+) -> Result<Tensor> {
+    match (channels, intensity) {
+        (3, _) => Ok(nh.xyz[0].clone()),
+        (4, Some(v)) => {
+            let column: Vec<f32> = order.iter().map(|&i| v[i as usize]).collect();
+            let column = Tensor::from_vec(column, (order.len(), 1), nh.xyz[0].device())?;
+            Tensor::cat(&[&nh.xyz[0], &column], 1)
+        }
+        (4, None) => candle_core::bail!(
+            "the model takes intensity (4 input channels) and this scene has none"
+        ),
+        (c, _) => candle_core::bail!("{c} input channels: 3 (xyz) or 4 (xyz, intensity)"),
+    }
+}
+
 /// The backbone `f`: per-point features of the patch's first layer in,
 /// unit embeddings `(n, d)` out (in the pyramid's shuffled order).
 #[derive(Clone, Debug)]

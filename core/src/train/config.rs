@@ -70,6 +70,9 @@ pub struct TrainConfig {
     pub warmup_epochs: usize,
     /// Points per patch (the k nearest of a random seed point).
     pub patch_points: usize,
+    /// Grid sub-sampling cell of every scene, in training and inference
+    /// (RandLA-Net's 0.06 m); 0 keeps every point.
+    pub grid_m: f32,
     /// Mixture components per class for re-initialisation (DESIGN.md: 16).
     pub em_components: usize,
     pub em_iterations: usize,
@@ -91,6 +94,7 @@ impl Default for TrainConfig {
             learning_rate_decay: 0.95,
             warmup_epochs: 5,
             patch_points: 45_056,
+            grid_m: 0.06,
             em_components: 16,
             em_iterations: 20,
             em_concentration: 20.0,

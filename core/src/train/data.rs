@@ -3,7 +3,7 @@
 use rand::Rng;
 
 use crate::scene::{Label, Scene};
-use crate::spatial::{Tree, patch, tree};
+use crate::spatial::{Tree, grid_subsample, patch, tree};
 
 /// One scene ready for sampling: positions, labels, traversability and a
 /// k-d tree over them.
@@ -12,6 +12,7 @@ pub struct SceneData {
     pub labels: Vec<Label>,
     /// `a` per point, NaN where unknown (or none at all).
     pub traversability: Option<Vec<f32>>,
+    pub intensity: Option<Vec<f32>>,
     pub tree: Tree,
     /// Indices of labelled points (seeds for balanced support patches).
     labelled: Vec<u32>,
@@ -23,6 +24,8 @@ pub struct Patch {
     pub points: Vec<[f32; 3]>,
     pub labels: Vec<Label>,
     pub traversability: Vec<f32>,
+    /// Intensity per point, when the scene has it.
+    pub intensity: Option<Vec<f32>>,
     /// Indices into the scene.
     pub indices: Vec<u32>,
 }
@@ -42,8 +45,23 @@ impl SceneData {
             positions: scene.positions_m.clone(),
             labels: scene.labels.clone(),
             traversability: scene.traversability.clone(),
+            intensity: scene.intensity.clone(),
             tree: tree(&scene.positions_m),
             labelled,
+        }
+    }
+
+    /// `scene` grid sub-sampled at `cell_m` (0: every point), as training
+    /// and inference both see it.
+    pub fn subsampled(scene: &Scene, cell_m: f32) -> SceneData {
+        if cell_m > 0.0 {
+            let kept: Vec<usize> = grid_subsample(&scene.positions_m, cell_m)
+                .into_iter()
+                .map(|i| i as usize)
+                .collect();
+            SceneData::new(&scene.select(&kept))
+        } else {
+            SceneData::new(scene)
         }
     }
 
@@ -77,6 +95,10 @@ impl SceneData {
                         .map_or(f32::NAN, |t| t[i as usize])
                 })
                 .collect(),
+            intensity: self
+                .intensity
+                .as_ref()
+                .map(|v| indices.iter().map(|&i| v[i as usize]).collect()),
             indices,
         }
     }

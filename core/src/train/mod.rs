@@ -3,11 +3,14 @@
 //! returns a [`StepReport`]. It never logs, sleeps or spawns: the CLI and the
 //! app call `step` and show the reports.
 
+pub mod adam;
+pub mod checkpoint;
 pub mod config;
 pub mod data;
 pub mod init;
 pub mod trainer;
 
+pub use checkpoint::find_checkpoint;
 pub use config::{Objective, TrainConfig};
 pub use data::{SceneData, TrainData};
 pub use trainer::{StepReport, Trainer};

@@ -3,17 +3,17 @@
 //! re-initialisation of empty proxies at the end of each epoch.
 
 use candle_core::{DType, Device, Result, Tensor, Var, bail};
-use candle_nn::{AdamW, Optimizer, ParamsAdamW};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use super::adam::Adam;
 use super::config::TrainConfig;
 use super::data::{Patch, TrainData};
 use super::init::seeded_init;
 use crate::em;
-use crate::model::{Model, Neighbourhoods};
+use crate::model::{BackboneConfig, Model, Neighbourhoods, input_features};
 use crate::proxy::{membership, nearest_proxy, pseudo_labels, soft_triple_loss};
 use crate::scene::Label;
 use crate::spatial::Pyramid;
@@ -48,19 +48,18 @@ pub struct Trainer {
     pub config: TrainConfig,
     /// The networks being trained.
     pub model: Model,
-    device: Device,
-    network_vars: Vec<Var>,
-    bank_var: Option<Var>,
-    adam_network: AdamW,
-    adam_bank: Option<AdamW>,
-    data: TrainData,
-    rng: ChaCha8Rng,
-    order: Vec<usize>,
-    position: usize,
-    epoch: usize,
-    step: usize,
-    learning_rate: f64,
-    counts: Vec<u64>,
+    pub(super) device: Device,
+    pub(super) bank_var: Option<Var>,
+    pub(super) adam_network: Adam,
+    pub(super) adam_bank: Option<Adam>,
+    pub(super) data: TrainData,
+    pub(super) rng: ChaCha8Rng,
+    pub(super) order: Vec<usize>,
+    pub(super) position: usize,
+    pub(super) epoch: usize,
+    pub(super) step: usize,
+    pub(super) learning_rate: f64,
+    pub(super) counts: Vec<u64>,
 }
 
 fn softplus(z: &Tensor) -> Result<Tensor> {
@@ -86,6 +85,7 @@ fn mean_at(values: &Tensor, idx: &[u32]) -> Result<Tensor> {
 /// pyramid's shuffled order.
 struct Prepared {
     nh: Neighbourhoods,
+    features: Tensor,
     labels: Vec<Label>,
     traversability: Vec<f32>,
 }
@@ -93,11 +93,11 @@ struct Prepared {
 impl Prepared {
     fn new(
         patch: &Patch,
-        ratios: &[usize],
+        backbone: &BackboneConfig,
         rng: &mut ChaCha8Rng,
         device: &Device,
     ) -> Result<Prepared> {
-        let pyramid = Pyramid::new(&patch.points, ratios, rng);
+        let pyramid = Pyramid::new(&patch.points, &backbone.ratios, rng);
         let labels = pyramid
             .order
             .iter()
@@ -108,8 +108,16 @@ impl Prepared {
             .iter()
             .map(|&i| patch.traversability[i as usize])
             .collect();
+        let nh = Neighbourhoods::new(&pyramid, device)?;
+        let features = input_features(
+            &nh,
+            &pyramid.order,
+            patch.intensity.as_deref(),
+            backbone.input_channels,
+        )?;
         Ok(Prepared {
-            nh: Neighbourhoods::new(&pyramid, device)?,
+            nh,
+            features,
             labels,
             traversability,
         })
@@ -124,16 +132,25 @@ impl Prepared {
 
 impl Trainer {
     pub fn new(config: TrainConfig, data: TrainData) -> Result<Trainer> {
-        if data.query.is_empty() {
-            bail!("no query scenes to train on");
-        }
-        if data.support.is_empty() {
-            bail!("no support scenes to train on");
-        }
+        check_data(&data)?;
         let model = Model::new(config.clone())?;
-        let device = model.device.clone();
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         seeded_init(&model.varmap, &mut rng)?;
+        let mut order: Vec<usize> = (0..data.query.len()).collect();
+        order.shuffle(&mut rng);
+        Trainer::assemble(model, data, rng, order)
+    }
+
+    /// A trainer at the start of an epoch around `model`; the caller
+    /// restores any saved progress.
+    pub(super) fn assemble(
+        model: Model,
+        data: TrainData,
+        rng: ChaCha8Rng,
+        order: Vec<usize>,
+    ) -> Result<Trainer> {
+        let config = model.config.clone();
+        let device = model.device.clone();
         let (network_vars, bank_var) = {
             let vars = model.varmap.data().lock().expect("varmap lock");
             let mut names: Vec<&String> = vars.keys().collect();
@@ -142,29 +159,26 @@ impl Trainer {
             let network = names
                 .iter()
                 .filter(|n| !n.starts_with("bank.") && !n.contains("running_"))
-                .map(|n| vars[*n].clone())
+                .map(|n| ((*n).clone(), vars[*n].clone()))
                 .collect::<Vec<_>>();
             (network, vars.get("bank.proxies").cloned())
         };
-        let params = ParamsAdamW {
-            lr: config.learning_rate,
-            weight_decay: 0.0,
-            ..ParamsAdamW::default()
-        };
-        let adam_network = AdamW::new(network_vars.clone(), params.clone())?;
+        let adam_network = Adam::new(network_vars, config.learning_rate)?;
         let adam_bank = bank_var
             .as_ref()
-            .map(|v| AdamW::new(vec![v.clone()], params))
+            .map(|v| {
+                Adam::new(
+                    vec![("bank.proxies".into(), v.clone())],
+                    config.learning_rate,
+                )
+            })
             .transpose()?;
-        let mut order: Vec<usize> = (0..data.query.len()).collect();
-        order.shuffle(&mut rng);
         let proxies = 2 * config.proxy.per_class;
         Ok(Trainer {
             learning_rate: config.learning_rate,
             config,
             model,
             device,
-            network_vars,
             bank_var,
             adam_network,
             adam_bank,
@@ -186,6 +200,16 @@ impl Trainer {
         self.order.len()
     }
 
+    /// Steps done so far.
+    pub fn steps_done(&self) -> usize {
+        self.step
+    }
+
+    /// Steps of the whole run.
+    pub fn total_steps(&self) -> usize {
+        self.config.epochs * self.order.len()
+    }
+
     pub fn done(&self) -> bool {
         self.epoch >= self.config.epochs
     }
@@ -197,20 +221,20 @@ impl Trainer {
         }
         let objective = self.config.objective;
         let n = self.config.patch_points;
-        let ratios = self.config.backbone.ratios.clone();
+        let backbone = self.config.backbone.clone();
         let query_patch = self.data.query[self.order[self.position]].random_patch(n, &mut self.rng);
         let support_index = rand::Rng::random_range(&mut self.rng, 0..self.data.support.len());
         let support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
-        let query = Prepared::new(&query_patch, &ratios, &mut self.rng, &self.device)?;
-        let support = Prepared::new(&support_patch, &ratios, &mut self.rng, &self.device)?;
+        let query = Prepared::new(&query_patch, &backbone, &mut self.rng, &self.device)?;
+        let support = Prepared::new(&support_patch, &backbone, &mut self.rng, &self.device)?;
         let emb_q = self
             .model
             .backbone
-            .forward_t(&query.nh.xyz[0], &query.nh, true)?;
+            .forward_t(&query.features, &query.nh, true)?;
         let emb_s = self
             .model
             .backbone
-            .forward_t(&support.nh.xyz[0], &support.nh, true)?;
+            .forward_t(&support.features, &support.nh, true)?;
 
         let q_pos = query.indices(|i| query.labels[i] == Label::Positive);
         let q_pos_known: Vec<u32> = q_pos
@@ -319,9 +343,9 @@ impl Trainer {
             self.epoch += 1;
             self.order.shuffle(&mut self.rng);
             self.learning_rate *= self.config.learning_rate_decay;
-            self.adam_network.set_learning_rate(self.learning_rate);
+            self.adam_network.learning_rate = self.learning_rate;
             if let Some(adam) = &mut self.adam_bank {
-                adam.set_learning_rate(self.learning_rate);
+                adam.learning_rate = self.learning_rate;
             }
         }
         Ok(report)
@@ -335,16 +359,12 @@ impl Trainer {
         for s in 0..self.data.support.len() {
             let patch =
                 self.data.support[s].balanced_patch(self.config.patch_points, &mut self.rng);
-            let prepared = Prepared::new(
-                &patch,
-                &self.config.backbone.ratios,
-                &mut self.rng,
-                &self.device,
-            )?;
+            let prepared =
+                Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
             let emb = self
                 .model
                 .backbone
-                .forward_t(&prepared.nh.xyz[0], &prepared.nh, false)?
+                .forward_t(&prepared.features, &prepared.nh, false)?
                 .to_vec2::<f32>()?;
             for (row, label) in emb.iter().zip(&prepared.labels) {
                 match label {
@@ -378,9 +398,20 @@ impl Trainer {
     }
 
     /// Trainable variables other than the bank (for tests and inspection).
-    pub fn network_vars(&self) -> &[Var] {
-        &self.network_vars
+    pub fn network_vars(&self) -> Vec<Var> {
+        self.adam_network.vars().map(|(_, v)| v.clone()).collect()
     }
+}
+
+/// Training needs both kinds of scene.
+pub(super) fn check_data(data: &TrainData) -> Result<()> {
+    if data.query.is_empty() {
+        bail!("no query scenes to train on");
+    }
+    if data.support.is_empty() {
+        bail!("no support scenes to train on");
+    }
+    Ok(())
 }
 
 #[cfg(test)]
@@ -434,8 +465,8 @@ mod tests {
         s
     }
 
-    fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
-        let config = TrainConfig {
+    fn tiny_config(objective: Objective, epochs: usize, seed: u64) -> TrainConfig {
+        TrainConfig {
             objective,
             epochs,
             seed,
@@ -448,15 +479,58 @@ mod tests {
                 ..Default::default()
             },
             ..TrainConfig::default()
-        };
-        let data = TrainData {
+        }
+    }
+
+    fn tiny_data() -> TrainData {
+        TrainData {
             query: vec![
                 SceneData::new(&scene(1, true)),
                 SceneData::new(&scene(2, true)),
             ],
             support: vec![SceneData::new(&scene(3, false))],
+        }
+    }
+
+    fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
+        Trainer::new(tiny_config(objective, epochs, seed), tiny_data()).unwrap()
+    }
+
+    #[test]
+    fn a_resumed_run_continues_exactly() {
+        let straight: Vec<StepReport> = {
+            let mut t = tiny(Objective::Traverse, 3, 7);
+            (0..6).map(|_| t.step().unwrap()).collect()
         };
-        Trainer::new(config, data).unwrap()
+        let dir = tempfile::tempdir().unwrap();
+        let mut first = tiny(Objective::Traverse, 3, 7);
+        let mut resumed: Vec<StepReport> = (0..2).map(|_| first.step().unwrap()).collect();
+        first.save_checkpoint(dir.path()).unwrap();
+        // A second save replaces the first in place.
+        first.save_checkpoint(dir.path()).unwrap();
+        drop(first);
+        let mut second = Trainer::resume(dir.path(), tiny_data(), None).unwrap();
+        while !second.done() {
+            resumed.push(second.step().unwrap());
+        }
+        assert_eq!(
+            straight, resumed,
+            "the same reports as an uninterrupted run"
+        );
+        let other = TrainData {
+            query: vec![SceneData::new(&scene(1, true))],
+            support: vec![SceneData::new(&scene(3, false))],
+        };
+        let e = Trainer::resume(dir.path(), other, None)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("not the one this run was started on"), "{e}");
+        let e = Trainer::resume(&dir.path().join("nothing"), tiny_data(), None)
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("no checkpoint"), "{e}");
     }
 
     #[test]
@@ -520,11 +594,11 @@ mod tests {
         }
         // Accuracy of the segmentation on a patch of the support scene.
         let patch = t.data.support[0].balanced_patch(512, &mut t.rng);
-        let prepared = Prepared::new(&patch, &[4, 4], &mut t.rng, &t.device).unwrap();
+        let prepared = Prepared::new(&patch, &t.config.backbone, &mut t.rng, &t.device).unwrap();
         let emb = t
             .model
             .backbone
-            .forward_t(&prepared.nh.xyz[0], &prepared.nh, false)
+            .forward_t(&prepared.features, &prepared.nh, false)
             .unwrap();
         let bank = t.model.bank.as_ref().unwrap();
         let sim = bank

@@ -1,0 +1,125 @@
+//! `travlab infer`: predicts every point of each scene and writes it as PLY
+//! with its own properties plus the `pred_*` columns.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use travlab_core::infer::{Prediction, predict};
+use travlab_core::io::ply::{Column, ColumnData, write_ply_file};
+use travlab_core::io::{read_scene, write_atomic_file};
+use travlab_core::model::Model;
+
+/// Loads a model folder, or says what is wrong with it.
+pub fn load_model(dir: &Path) -> Result<Model> {
+    Ok(Model::load(dir)?)
+}
+
+/// `pred_label` as PLY stores it: 1 positive, 2 negative.
+fn pred_labels(pred: &Prediction) -> Vec<u8> {
+    pred.positive
+        .iter()
+        .map(|&p| if p { 1 } else { 2 })
+        .collect()
+}
+
+/// Where scene `input` goes: `out` itself when it names one `.ply` for one
+/// scene, else `out/NAME.ply`.
+fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
+    let is_file = out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
+    if is_file {
+        if !single {
+            bail!(
+                "{}: several scenes need an output folder, not one .ply",
+                out.display()
+            );
+        }
+        return Ok(out.to_path_buf());
+    }
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    Ok(out.join(format!("{stem}.ply")))
+}
+
+pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
+    if scenes.is_empty() {
+        bail!("name at least one scene to predict");
+    }
+    let model = load_model(model_dir)?;
+    let single = scenes.len() == 1;
+    let mut targets = Vec::new();
+    for input in scenes {
+        let target = output_path(out, input, single)?;
+        let same = match (target.canonicalize(), input.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => false,
+        };
+        if same {
+            bail!(
+                "{}: the output would overwrite its input scene; choose another --out",
+                target.display()
+            );
+        }
+        if targets.contains(&target) {
+            bail!(
+                "{}: two scenes would be written to the same file",
+                target.display()
+            );
+        }
+        targets.push(target);
+    }
+    if !single || out.extension().is_none() {
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("{}: cannot create", out.display()))?;
+    }
+    for (input, target) in scenes.iter().zip(&targets) {
+        let started = Instant::now();
+        let file = read_scene(input)?;
+        let pred = predict(
+            &model,
+            &file.scene.positions_m,
+            file.scene.intensity.as_deref(),
+        )
+        .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", input.display()))?;
+        let labels = pred_labels(&pred);
+        let columns = [
+            Column {
+                name: "pred_label",
+                data: ColumnData::U8(&labels),
+            },
+            Column {
+                name: "pred_traversability",
+                data: ColumnData::F32(&pred.traversability),
+            },
+            Column {
+                name: "pred_masked_traversability",
+                data: ColumnData::F32(&pred.masked),
+            },
+            Column {
+                name: "pred_margin",
+                data: ColumnData::F32(&pred.margin),
+            },
+            Column {
+                name: "pred_proxy",
+                data: ColumnData::I32(&pred.proxy),
+            },
+        ];
+        write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
+        let positive = pred.positive.iter().filter(|&&p| p).count();
+        println!(
+            "{} -> {}: {} points ({} after grid sub-sampling, {} patches), {:.1} % traversable, {:.1} s",
+            input.display(),
+            target.display(),
+            pred.len(),
+            pred.subsampled,
+            pred.patches,
+            100.0 * positive as f64 / pred.len().max(1) as f64,
+            started.elapsed().as_secs_f64()
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,317 @@
+//! `travlab train`: trains a model on a scene set's query and support
+//! scenes, with a progress bar, a checkpoint each epoch and `--resume`.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use travlab_core::model::ModelInfo;
+use travlab_core::train::{
+    Objective, SceneData, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
+};
+use travlab_core::{Role, SceneSet};
+
+#[derive(Debug, Args)]
+pub struct TrainArgs {
+    /// The scene set (folder or scenes.toml): its query and support scenes are trained on.
+    #[arg(long)]
+    pub scenes: PathBuf,
+    /// Model folder to write (model.safetensors, model.json, checkpoint/, reports.jsonl).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// supervised, proxy, traverse-no-reinit or traverse (the method; the default).
+    #[arg(long)]
+    pub objective: Option<String>,
+    /// Epochs (the paper: 50).
+    #[arg(long)]
+    pub epochs: Option<usize>,
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// A TOML file overriding any field of the training configuration.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Go on from the last checkpoint in --out (its configuration; --epochs may lengthen the run).
+    #[arg(long)]
+    pub resume: bool,
+}
+
+/// The configuration a fresh run trains with: defaults, then the file,
+/// then the flags.
+fn fresh_config(args: &TrainArgs) -> Result<TrainConfig> {
+    let mut config = match &args.config {
+        Some(path) => {
+            let text = fs::read_to_string(path)
+                .with_context(|| format!("{}: cannot read", path.display()))?;
+            toml::from_str::<TrainConfig>(&text).map_err(|e| {
+                anyhow::anyhow!(
+                    "{}: {}",
+                    path.display(),
+                    travlab_core::io::one_line(&e.to_string())
+                )
+            })?
+        }
+        None => TrainConfig::default(),
+    };
+    if let Some(name) = &args.objective {
+        config.objective = objective(name)?;
+    }
+    if let Some(e) = args.epochs {
+        config.epochs = e;
+    }
+    if let Some(s) = args.seed {
+        config.seed = s;
+    }
+    check(&config)?;
+    Ok(config)
+}
+
+pub fn objective(name: &str) -> Result<Objective> {
+    Objective::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Objective::ALL.iter().map(|o| o.name()).collect();
+        anyhow::anyhow!(
+            "unknown objective '{name}': use one of {}",
+            names.join(", ")
+        )
+    })
+}
+
+fn check(config: &TrainConfig) -> Result<()> {
+    if config.epochs == 0 {
+        bail!("epochs must be at least 1");
+    }
+    if config.patch_points < 64 {
+        bail!("patch_points must be at least 64");
+    }
+    if !(config.grid_m >= 0.0 && config.grid_m.is_finite()) {
+        bail!("grid_m must be 0 (no sub-sampling) or a positive size in metres");
+    }
+    if !matches!(config.backbone.input_channels, 3 | 4) {
+        bail!("backbone.input_channels must be 3 (xyz) or 4 (xyz and intensity)");
+    }
+    if config.proxy.per_class == 0 || config.em_components == 0 {
+        bail!("the bank needs at least one proxy and one EM component per class");
+    }
+    if !(config.learning_rate > 0.0 && config.learning_rate.is_finite()) {
+        bail!("learning_rate must be positive");
+    }
+    Ok(())
+}
+
+/// The configuration of the run checkpointed in `out`.
+fn checkpoint_config(out: &Path) -> Result<TrainConfig> {
+    let Some(dir) = find_checkpoint(out) else {
+        bail!(
+            "{}: no checkpoint to resume (train without --resume to start a run here)",
+            out.display()
+        );
+    };
+    let path = dir.join("model.json");
+    let text =
+        fs::read_to_string(&path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let info: ModelInfo =
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    Ok(info.config)
+}
+
+/// The query and support scenes of `set`, grid sub-sampled as `config` says.
+pub fn load_data(set: &SceneSet, config: &TrainConfig) -> Result<TrainData> {
+    let load = |role: Role| -> Result<Vec<SceneData>> {
+        set.scenes(role)
+            .iter()
+            .map(|p| {
+                let file = set.load(p, role)?;
+                if config.backbone.input_channels == 4 && file.scene.intensity.is_none() {
+                    bail!(
+                        "{}: no intensity, and the configuration's backbone takes it (backbone.input_channels = 4; use 3 for xyz only)",
+                        p.display()
+                    );
+                }
+                Ok(SceneData::subsampled(&file.scene, config.grid_m))
+            })
+            .collect()
+    };
+    let data = TrainData {
+        query: load(Role::Query)?,
+        support: load(Role::Support)?,
+    };
+    if data.query.is_empty() {
+        bail!("{}: the scene set has no query scenes", set.path.display());
+    }
+    if data.support.is_empty() {
+        bail!(
+            "{}: the scene set has no support scenes",
+            set.path.display()
+        );
+    }
+    Ok(data)
+}
+
+/// Means of the reports of one epoch.
+#[derive(Default)]
+struct EpochSums {
+    steps: usize,
+    loss: f64,
+    regression: f64,
+    segmentation: f64,
+    unlabeled: f64,
+}
+
+impl EpochSums {
+    fn add(&mut self, r: &StepReport) {
+        self.steps += 1;
+        self.loss += r.loss;
+        self.regression += r.regression;
+        self.segmentation += r.segmentation;
+        self.unlabeled += r.unlabeled;
+    }
+
+    fn line(&self, r: &StepReport, epochs: usize, seconds: f64) -> String {
+        let n = self.steps.max(1) as f64;
+        format!(
+            "epoch {:>3}/{epochs}  loss {:.4}  reg {:.4}  seg {:.4}  unl {:.4}  lr {:.2e}  empty proxies {}{}{}  {:.0} s",
+            r.epoch + 1,
+            self.loss / n,
+            self.regression / n,
+            self.segmentation / n,
+            self.unlabeled / n,
+            r.learning_rate,
+            r.empty_proxies,
+            if r.reinitialised > 0 {
+                format!(" (re-initialised {})", r.reinitialised)
+            } else {
+                String::new()
+            },
+            if r.warmup { "  warm-up" } else { "" },
+            seconds,
+        )
+    }
+}
+
+pub fn run(args: &TrainArgs) -> Result<()> {
+    let set = SceneSet::open(&args.scenes)?;
+    let out = &args.out;
+    let mut trainer = if args.resume {
+        let saved = checkpoint_config(out)?;
+        if let Some(name) = &args.objective
+            && objective(name)? != saved.objective
+        {
+            bail!(
+                "--objective {name} differs from the checkpoint's ({}): resume keeps the run's configuration",
+                saved.objective.name()
+            );
+        }
+        if args.seed.is_some_and(|s| s != saved.seed) || args.config.is_some() {
+            bail!(
+                "--seed and --config cannot change a run being resumed: it keeps its configuration"
+            );
+        }
+        let data = load_data(&set, &saved)?;
+        Trainer::resume(out, data, args.epochs)?
+    } else {
+        let config = fresh_config(args)?;
+        let data = load_data(&set, &config)?;
+        if find_checkpoint(out).is_some() {
+            eprintln!(
+                "{}: replacing the run there (pass --resume to continue it)",
+                out.display()
+            );
+        }
+        fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+        let _ = fs::remove_file(out.join("reports.jsonl"));
+        Trainer::new(config, data)?
+    };
+    if trainer.done() {
+        bail!(
+            "{}: the run has done all its {} epochs (pass a larger --epochs to go on)",
+            out.display(),
+            trainer.config.epochs
+        );
+    }
+    let config = trainer.config.clone();
+    eprintln!(
+        "training {} on {} ({} query, {} support scenes), {} epochs of {} steps, patches of {} points, grid {} m",
+        config.objective.name(),
+        set.path.display(),
+        set.query.len(),
+        set.support.len(),
+        config.epochs,
+        trainer.steps_per_epoch(),
+        config.patch_points,
+        config.grid_m
+    );
+    let reports_path = out.join("reports.jsonl");
+    let mut reports = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(&reports_path)
+        .with_context(|| format!("{}: cannot open", reports_path.display()))?;
+    let bar = ProgressBar::with_draw_target(
+        Some(trainer.total_steps() as u64),
+        ProgressDrawTarget::stderr_with_hz(4),
+    );
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{bar:30} {pos}/{len} steps  epoch {prefix}  {msg}  {elapsed_precise} ETA {eta}",
+        )
+        .expect("a valid template"),
+    );
+    bar.set_position(trainer.steps_done() as u64);
+    bar.reset_eta();
+    let started = Instant::now();
+    let mut epoch_started = Instant::now();
+    let mut sums = EpochSums::default();
+    while !trainer.done() {
+        bar.set_prefix(format!("{}/{}", trainer.epoch() + 1, config.epochs));
+        let report = match trainer.step() {
+            Ok(r) => r,
+            Err(e) => {
+                bar.abandon();
+                bail!(
+                    "training stopped: {e} (the last good checkpoint is in {})",
+                    out.join("checkpoint").display()
+                );
+            }
+        };
+        sums.add(&report);
+        writeln!(reports, "{}", serde_json::to_string(&report)?)
+            .with_context(|| format!("{}: cannot write", reports_path.display()))?;
+        bar.set_message(format!(
+            "loss {:.4} (reg {:.4} seg {:.4} unl {:.4})",
+            report.loss, report.regression, report.segmentation, report.unlabeled
+        ));
+        bar.inc(1);
+        if report.epoch_end {
+            trainer.save_checkpoint(out)?;
+            let line = sums.line(
+                &report,
+                config.epochs,
+                epoch_started.elapsed().as_secs_f64(),
+            );
+            if bar.is_hidden() {
+                eprintln!("{line}");
+            } else {
+                bar.println(line);
+            }
+            sums = EpochSums::default();
+            epoch_started = Instant::now();
+        }
+    }
+    bar.finish_and_clear();
+    trainer.model.save(out)?;
+    eprintln!(
+        "trained in {:.1} s; model in {}",
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    // What the annotator or researcher wants next: how good is it?
+    if !set.eval.is_empty() {
+        let metrics = super::eval::evaluate(&set, Some(&trainer.model))?;
+        let what = format!("model {} ({})", out.display(), config.objective.name());
+        super::eval::print_metrics(&metrics, &what, &set);
+    }
+    Ok(())
+}

@@ -1,0 +1,359 @@
+//! Whole-scene inference: the scene is grid sub-sampled as in training,
+//! patches cover every sub-sampled point, each point keeps the prediction
+//! of the patch whose seed lay nearest to it (the most context), and every
+//! original point takes the prediction of its nearest sub-sampled point.
+
+use candle_core::{D, Result};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::model::{Model, Neighbourhoods, input_features};
+use crate::proxy::nearest_proxy;
+use crate::spatial::{Pyramid, grid_subsample, nearest, patch, tree};
+
+/// Per-point outputs of a model on one scene (plain data for the CLI, the
+/// app and Rerun).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Prediction {
+    /// `s`: segmented traversable.
+    pub positive: Vec<bool>,
+    /// `t = h(x)` in [0, 1].
+    pub traversability: Vec<f32>,
+    /// `T = t * s`.
+    pub masked: Vec<f32>,
+    /// `S_pos - S_neg` (the supervised baseline: the logit of `g`).
+    pub margin: Vec<f32>,
+    /// The most similar of the 2K proxies (`0..K` positive); -1 without a bank.
+    pub proxy: Vec<i32>,
+    /// Patches the scene took.
+    pub patches: usize,
+    /// Points after grid sub-sampling.
+    pub subsampled: usize,
+}
+
+impl Prediction {
+    fn filled(n: usize) -> Prediction {
+        Prediction {
+            positive: vec![false; n],
+            traversability: vec![f32::NAN; n],
+            masked: vec![f32::NAN; n],
+            margin: vec![f32::NAN; n],
+            proxy: vec![-1; n],
+            patches: 0,
+            subsampled: n,
+        }
+    }
+
+    pub fn len(&self) -> usize {
+        self.positive.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.positive.is_empty()
+    }
+
+    fn gather(&self, from: &[u32]) -> Prediction {
+        let pick = |v: &[f32]| from.iter().map(|&i| v[i as usize]).collect();
+        Prediction {
+            positive: from.iter().map(|&i| self.positive[i as usize]).collect(),
+            traversability: pick(&self.traversability),
+            masked: pick(&self.masked),
+            margin: pick(&self.margin),
+            proxy: from.iter().map(|&i| self.proxy[i as usize]).collect(),
+            patches: self.patches,
+            subsampled: self.subsampled,
+        }
+    }
+}
+
+/// One patch's outputs, in the order of its points.
+struct PatchOutput {
+    traversability: Vec<f32>,
+    margin: Vec<f32>,
+    proxy: Vec<i32>,
+}
+
+fn run_patch(
+    model: &Model,
+    points: &[[f32; 3]],
+    intensity: Option<&[f32]>,
+    rng: &mut ChaCha8Rng,
+) -> Result<PatchOutput> {
+    let pyramid = Pyramid::new(points, &model.config.backbone.ratios, rng);
+    let nh = Neighbourhoods::new(&pyramid, &model.device)?;
+    let features = input_features(
+        &nh,
+        &pyramid.order,
+        intensity,
+        model.config.backbone.input_channels,
+    )?;
+    let emb = model.backbone.forward_t(&features, &nh, false)?;
+    let t = model.regression.forward(&emb)?.to_vec1::<f32>()?;
+    let (margin, proxy) = match (&model.bank, &model.classifier) {
+        (Some(bank), _) => {
+            let logits = bank.logits(&emb)?;
+            let sim = bank.similarity(&logits)?;
+            let margin = (sim.narrow(D::Minus1, 0, 1)? - sim.narrow(D::Minus1, 1, 1)?)?
+                .flatten_all()?
+                .to_vec1::<f32>()?;
+            let proxy = nearest_proxy(&logits)?
+                .into_iter()
+                .map(|p| p as i32)
+                .collect();
+            (margin, proxy)
+        }
+        (None, Some(g)) => (
+            g.logit(&emb)?.flatten_all()?.to_vec1::<f32>()?,
+            vec![-1; points.len()],
+        ),
+        (None, None) => candle_core::bail!("a model has a bank or a classifier"),
+    };
+    // Back from the pyramid's shuffled order to the patch's.
+    let mut out = PatchOutput {
+        traversability: vec![0.0; points.len()],
+        margin: vec![0.0; points.len()],
+        proxy: vec![-1; points.len()],
+    };
+    for (j, &i) in pyramid.order.iter().enumerate() {
+        let i = i as usize;
+        out.traversability[i] = t[j];
+        out.margin[i] = margin[j];
+        out.proxy[i] = proxy[j];
+    }
+    Ok(out)
+}
+
+/// Seeds for patches of `n` points: one per square of a grid in x, y whose
+/// side is sqrt(2) times the radius a patch of `n` points has at the
+/// scene's mean density (so the patch's disc holds the square), the point
+/// nearest each square's centroid, squares in Morton order.
+fn tiling_seeds(points: &[[f32; 3]], n: usize) -> Vec<usize> {
+    use std::collections::HashMap;
+    let cell_of =
+        |p: &[f32; 3], side: f32| ((p[0] / side).floor() as i32, (p[1] / side).floor() as i32);
+    // Mean density over the occupied square metres.
+    let occupied: std::collections::HashSet<(i32, i32)> =
+        points.iter().map(|p| cell_of(p, 1.0)).collect();
+    let density = points.len() as f32 / occupied.len().max(1) as f32;
+    let radius = (n as f32 / (std::f32::consts::PI * density)).sqrt();
+    let side = (radius * std::f32::consts::SQRT_2).max(1.0);
+    let mut sums: HashMap<(i32, i32), ([f64; 2], usize)> = HashMap::new();
+    for p in points {
+        let e = sums.entry(cell_of(p, side)).or_insert(([0.0; 2], 0));
+        e.0[0] += p[0] as f64;
+        e.0[1] += p[1] as f64;
+        e.1 += 1;
+    }
+    let mut best: HashMap<(i32, i32), (f32, usize)> = HashMap::new();
+    for (i, p) in points.iter().enumerate() {
+        let key = cell_of(p, side);
+        let (sum, count) = sums[&key];
+        let (cx, cy) = (
+            (sum[0] / count as f64) as f32,
+            (sum[1] / count as f64) as f32,
+        );
+        let d2 = (p[0] - cx).powi(2) + (p[1] - cy).powi(2);
+        let e = best.entry(key).or_insert((f32::INFINITY, i));
+        if d2 < e.0 {
+            *e = (d2, i);
+        }
+    }
+    let mut seeds: Vec<((i32, i32), usize)> = best.into_iter().map(|(k, (_, i))| (k, i)).collect();
+    let morton = |(x, y): (i32, i32)| {
+        crate::morton::morton_code((x + (1 << 20)) as u32, (y + (1 << 20)) as u32, 0)
+    };
+    seeds.sort_unstable_by_key(|&(k, _)| morton(k));
+    seeds.into_iter().map(|(_, i)| i).collect()
+}
+
+/// Predicts every point of a scene (`intensity` per point, used when the
+/// model takes it). Deterministic: the random down-sampling inside each
+/// patch draws from a fixed seed.
+pub fn predict(
+    model: &Model,
+    positions: &[[f32; 3]],
+    intensity: Option<&[f32]>,
+) -> Result<Prediction> {
+    let grid = model.config.grid_m;
+    let kept: Option<Vec<u32>> = (grid > 0.0).then(|| grid_subsample(positions, grid));
+    let sub: Vec<[f32; 3]> = match &kept {
+        Some(k) => k.iter().map(|&i| positions[i as usize]).collect(),
+        None => positions.to_vec(),
+    };
+    let sub_intensity: Option<Vec<f32>> = intensity.map(|v| match &kept {
+        Some(k) => k.iter().map(|&i| v[i as usize]).collect(),
+        None => v.to_vec(),
+    });
+    let mut pred = Prediction::filled(sub.len());
+    if sub.is_empty() {
+        return Ok(pred);
+    }
+    let sub_tree = tree(&sub);
+    let n = model.config.patch_points.min(sub.len()).max(1);
+    let mut rng = ChaCha8Rng::seed_from_u64(0);
+    let mut best = vec![f32::INFINITY; sub.len()];
+    // First a tiling of seeds that patches of `n` points cover with little
+    // overlap, then any point still uncovered seeds a patch of its own.
+    let tiling = tiling_seeds(&sub, n);
+    let mut sweep = 0;
+    let mut tiles = tiling.into_iter();
+    loop {
+        let seed = match tiles.by_ref().find(|&i| !best[i].is_finite()) {
+            Some(i) => i,
+            None => {
+                while sweep < sub.len() && best[sweep].is_finite() {
+                    sweep += 1;
+                }
+                if sweep == sub.len() {
+                    break;
+                }
+                // Centre the patch on the uncovered points around this one,
+                // not on the edge of what is covered.
+                let around = patch(&sub_tree, sub[sweep], n);
+                let open: Vec<u32> = around
+                    .into_iter()
+                    .filter(|&i| !best[i as usize].is_finite())
+                    .collect();
+                let mut c = [0.0f32; 3];
+                for &i in &open {
+                    for (a, v) in c.iter_mut().zip(sub[i as usize]) {
+                        *a += v / open.len() as f32;
+                    }
+                }
+                let d2 = |i: u32| {
+                    let p = sub[i as usize];
+                    (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)
+                };
+                open.into_iter()
+                    .min_by(|&a, &b| d2(a).total_cmp(&d2(b)))
+                    .map_or(sweep, |i| i as usize)
+            }
+        };
+        let centre = sub[seed];
+        let indices = patch(&sub_tree, centre, n);
+        let local: Vec<[f32; 3]> = indices
+            .iter()
+            .map(|&i| {
+                let p = sub[i as usize];
+                [p[0] - centre[0], p[1] - centre[1], p[2] - centre[2]]
+            })
+            .collect();
+        let patch_intensity: Option<Vec<f32>> = sub_intensity
+            .as_ref()
+            .map(|v| indices.iter().map(|&i| v[i as usize]).collect());
+        let out = run_patch(model, &local, patch_intensity.as_deref(), &mut rng)?;
+        pred.patches += 1;
+        for (j, &i) in indices.iter().enumerate() {
+            let i = i as usize;
+            let d2 = local[j].iter().map(|v| v * v).sum::<f32>();
+            if d2 < best[i] {
+                best[i] = d2;
+                pred.traversability[i] = out.traversability[j];
+                pred.margin[i] = out.margin[j];
+                pred.proxy[i] = out.proxy[j];
+            }
+        }
+        // More than `n` points at the seed's spot: it takes its twin's output.
+        if !best[seed].is_finite() {
+            let twin = indices[0] as usize;
+            best[seed] = 0.0;
+            pred.traversability[seed] = pred.traversability[twin];
+            pred.margin[seed] = pred.margin[twin];
+            pred.proxy[seed] = pred.proxy[twin];
+        }
+    }
+    for i in 0..sub.len() {
+        pred.positive[i] = pred.margin[i] > 0.0;
+        pred.masked[i] = if pred.positive[i] {
+            pred.traversability[i]
+        } else {
+            0.0
+        };
+    }
+    Ok(match kept {
+        Some(_) => {
+            let from = nearest(&sub_tree, positions);
+            pred.gather(&from)
+        }
+        None => pred,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Model;
+    use crate::train::TrainConfig;
+    use crate::train::init::seeded_init;
+
+    fn model(grid_m: f32, patch_points: usize) -> Model {
+        let config = TrainConfig {
+            grid_m,
+            patch_points,
+            proxy: crate::proxy::ProxyConfig {
+                per_class: 4,
+                ..Default::default()
+            },
+            ..TrainConfig::default()
+        };
+        let m = Model::new(config).unwrap();
+        seeded_init(&m.varmap, &mut ChaCha8Rng::seed_from_u64(3)).unwrap();
+        m
+    }
+
+    fn scene(n: usize) -> Vec<[f32; 3]> {
+        (0..n)
+            .map(|i| {
+                let (x, y) = ((i % 60) as f32 * 0.05, (i / 60) as f32 * 0.05);
+                [x, y, (x * 3.0).sin() * 0.2]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn every_point_is_predicted() {
+        let pts = scene(3000);
+        for (grid, n) in [(0.0, 256), (0.12, 200), (0.0, 10_000)] {
+            let pred = predict(&model(grid, n), &pts, None).unwrap();
+            assert_eq!(pred.len(), pts.len());
+            assert!(pred.traversability.iter().all(|t| (0.0..=1.0).contains(t)));
+            assert!(pred.margin.iter().all(|m| m.is_finite()));
+            assert!(pred.proxy.iter().all(|&p| (0..8).contains(&p)));
+            for i in 0..pts.len() {
+                let expect = if pred.positive[i] {
+                    pred.traversability[i]
+                } else {
+                    0.0
+                };
+                assert_eq!(pred.masked[i], expect);
+                assert_eq!(pred.positive[i], pred.margin[i] > 0.0);
+            }
+            if grid > 0.0 {
+                assert!(pred.subsampled < pts.len() / 3, "{}", pred.subsampled);
+            }
+            if n < pts.len() {
+                assert!(
+                    pred.patches > pts.len().min(pred.subsampled) / n,
+                    "{}",
+                    pred.patches
+                );
+            } else {
+                assert_eq!(pred.patches, 1);
+            }
+        }
+    }
+
+    #[test]
+    fn a_reloaded_model_predicts_identically() {
+        let pts = scene(2000);
+        let m = model(0.0, 500);
+        let dir = tempfile::tempdir().unwrap();
+        m.save(dir.path()).unwrap();
+        let back = Model::load(dir.path()).unwrap();
+        assert_eq!(
+            predict(&m, &pts, None).unwrap(),
+            predict(&back, &pts, None).unwrap()
+        );
+        assert!(predict(&m, &[], None).unwrap().is_empty());
+    }
+}

@@ -1,0 +1,265 @@
+//! `travlab train`, `infer` and `eval --model` as a user runs them, on a
+//! small synthetic set with a small configuration.
+
+use std::fs;
+use std::path::Path;
+
+use serde_json::Value;
+use travlab_core::io::read_scene;
+use travlab_tests::{repo_root, s, travlab_err, travlab_ok};
+
+const SMALL: &str = "patch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
+
+fn small_set(dir: &Path) -> std::path::PathBuf {
+    let set = dir.join("set");
+    travlab_ok(&[
+        "synth",
+        "--out",
+        s(&set),
+        "--seed",
+        "3",
+        "--points",
+        "6000",
+        "--query",
+        "2",
+        "--support",
+        "1",
+        "--eval",
+        "1",
+    ]);
+    fs::write(dir.join("small.toml"), SMALL).unwrap();
+    set
+}
+
+fn report_lines(model: &Path) -> Vec<Value> {
+    fs::read_to_string(model.join("reports.jsonl"))
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+#[test]
+fn train_resume_infer_and_eval() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = small_set(dir.path());
+    let model = dir.path().join("model");
+    let config = dir.path().join("small.toml");
+    travlab_ok(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&model),
+        "--config",
+        s(&config),
+        "--epochs",
+        "2",
+        "--seed",
+        "5",
+    ]);
+    for f in ["model.safetensors", "model.json", "checkpoint/trainer.json"] {
+        assert!(model.join(f).is_file(), "{f}");
+    }
+    let reports = report_lines(&model);
+    assert_eq!(reports.len(), 4, "2 epochs of 2 query scenes");
+    assert!(
+        reports
+            .iter()
+            .all(|r| r["loss"].as_f64().unwrap().is_finite())
+    );
+    assert_eq!(reports[0]["warmup"], true);
+    assert_eq!(reports[3]["epoch_end"], true);
+
+    // A finished run says so; --epochs lengthens it.
+    let e = travlab_err(&["train", "--scenes", s(&set), "--out", s(&model), "--resume"]);
+    assert!(e.contains("all its 2 epochs"), "{e}");
+    travlab_ok(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&model),
+        "--resume",
+        "--epochs",
+        "3",
+    ]);
+    let reports = report_lines(&model);
+    assert_eq!(reports.len(), 6);
+    assert_eq!(reports[5]["step"], 6);
+    assert_eq!(reports[5]["epoch"], 2);
+    let info: Value =
+        serde_json::from_str(&fs::read_to_string(model.join("model.json")).unwrap()).unwrap();
+    assert_eq!(info["config"]["objective"], "traverse");
+    assert_eq!(info["config"]["patch_points"], 1024);
+    assert_eq!(info["config"]["epochs"], 3);
+
+    // Inference writes the scene's own properties plus pred_*.
+    let eval_scene = set.join("eval/eval_000.ply");
+    let out = dir.path().join("pred");
+    travlab_ok(&[
+        "infer",
+        "--model",
+        s(&model),
+        "--out",
+        s(&out),
+        s(&eval_scene),
+    ]);
+    let original = read_scene(&eval_scene).unwrap();
+    let predicted = read_scene(&out.join("eval_000.ply")).unwrap();
+    assert_eq!(predicted.scene.positions_m, original.scene.positions_m);
+    assert_eq!(predicted.scene.labels, original.scene.labels);
+    let names: Vec<&str> = predicted
+        .properties
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect();
+    for (name, ty) in [
+        ("pred_label", "uchar"),
+        ("pred_traversability", "float"),
+        ("pred_masked_traversability", "float"),
+        ("pred_margin", "float"),
+        ("pred_proxy", "int"),
+    ] {
+        assert!(
+            predicted
+                .properties
+                .contains(&(name.to_string(), ty.to_string())),
+            "{name} {ty} in {names:?}"
+        );
+    }
+    // The same model predicts the same file twice.
+    let again = dir.path().join("again.ply");
+    travlab_ok(&[
+        "infer",
+        "--model",
+        s(&model),
+        "--out",
+        s(&again),
+        s(&eval_scene),
+    ]);
+    assert_eq!(
+        fs::read(&again).unwrap(),
+        fs::read(out.join("eval_000.ply")).unwrap()
+    );
+
+    let m: Value = serde_json::from_str(&travlab_ok(&[
+        "eval",
+        "--scenes",
+        s(&set),
+        "--model",
+        s(&model),
+        "--json",
+    ]))
+    .unwrap();
+    for key in ["miou", "iou_positive", "iou_negative", "tpe"] {
+        let v = m[key].as_f64().unwrap_or_else(|| panic!("{key} in {m}"));
+        assert!((0.0..=1.0).contains(&v), "{key} = {v}");
+    }
+    assert_eq!(m["scenes"], 1);
+    let text = travlab_ok(&["eval", "--scenes", s(&set), "--model", s(&model)]);
+    assert!(text.contains("traverse") && text.contains("mIoU"), "{text}");
+}
+
+#[test]
+fn the_supervised_baseline_trains_and_predicts() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = small_set(dir.path());
+    let model = dir.path().join("model");
+    travlab_ok(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&model),
+        "--config",
+        s(&dir.path().join("small.toml")),
+        "--epochs",
+        "1",
+        "--objective",
+        "supervised",
+    ]);
+    let out = dir.path().join("p.ply");
+    travlab_ok(&[
+        "infer",
+        "--model",
+        s(&model),
+        "--out",
+        s(&out),
+        s(&set.join("eval/eval_000.ply")),
+    ]);
+    let pred = read_scene(&out).unwrap();
+    assert!(pred.properties.iter().any(|(n, _)| n == "pred_proxy"));
+}
+
+#[test]
+fn training_and_inference_errors_are_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = repo_root().join("sample_scenes");
+    let out = dir.path().join("m");
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&out),
+        "--objective",
+        "best",
+    ]);
+    assert!(
+        e.contains("unknown objective 'best'") && e.contains("traverse-no-reinit"),
+        "{e}"
+    );
+    let bad = dir.path().join("bad.toml");
+    fs::write(&bad, "epoch = 3\n").unwrap();
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&out),
+        "--config",
+        s(&bad),
+    ]);
+    assert!(e.contains("bad.toml") && e.contains("epoch"), "{e}");
+    fs::write(&bad, "epochs = 0\n").unwrap();
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&out),
+        "--config",
+        s(&bad),
+    ]);
+    assert!(e.contains("epochs"), "{e}");
+    let e = travlab_err(&["train", "--scenes", s(&set), "--out", s(&out), "--resume"]);
+    assert!(e.contains("no checkpoint"), "{e}");
+    let empty = dir.path().join("empty");
+    fs::create_dir(&empty).unwrap();
+    fs::write(empty.join("scenes.toml"), "").unwrap();
+    let e = travlab_err(&["train", "--scenes", s(&empty), "--out", s(&out)]);
+    assert!(e.contains("no query scenes"), "{e}");
+
+    let scene = set.join("eval/eval_000.ply");
+    let e = travlab_err(&[
+        "infer",
+        "--model",
+        s(&out),
+        "--out",
+        s(dir.path()),
+        s(&scene),
+    ]);
+    assert!(e.contains("model.json"), "{e}");
+    let e = travlab_err(&["eval", "--scenes", s(&set), "--model", s(&out)]);
+    assert!(e.contains("model.json"), "{e}");
+    let e = travlab_err(&[
+        "eval",
+        "--scenes",
+        s(&set),
+        "--model",
+        s(&out),
+        "--heuristic",
+    ]);
+    assert!(e.contains("not both"), "{e}");
+}
