@@ -1,7 +1,9 @@
 //! Whole-scene inference: the scene is grid sub-sampled as in training,
-//! patches cover every sub-sampled point, each point keeps the prediction
-//! of the patch whose seed lay nearest to it (the most context), and every
-//! original point takes the prediction of its nearest sub-sampled point.
+//! patches cover every sub-sampled point, each point's margin and
+//! traversability are the votes of every patch that held it, weighted by
+//! nearness to the patch centre (its proxy is that of the nearest centre),
+//! and every original point takes the prediction of its nearest
+//! sub-sampled point.
 
 use candle_core::{D, Result};
 use rand::SeedableRng;
@@ -123,49 +125,6 @@ fn run_patch(
     Ok(out)
 }
 
-/// Seeds for patches of `n` points: one per square of a grid in x, y whose
-/// side is sqrt(2) times the radius a patch of `n` points has at the
-/// scene's mean density (so the patch's disc holds the square), the point
-/// nearest each square's centroid, squares in Morton order.
-fn tiling_seeds(points: &[[f32; 3]], n: usize) -> Vec<usize> {
-    use std::collections::HashMap;
-    let cell_of =
-        |p: &[f32; 3], side: f32| ((p[0] / side).floor() as i32, (p[1] / side).floor() as i32);
-    // Mean density over the occupied square metres.
-    let occupied: std::collections::HashSet<(i32, i32)> =
-        points.iter().map(|p| cell_of(p, 1.0)).collect();
-    let density = points.len() as f32 / occupied.len().max(1) as f32;
-    let radius = (n as f32 / (std::f32::consts::PI * density)).sqrt();
-    let side = (radius * std::f32::consts::SQRT_2).max(1.0);
-    let mut sums: HashMap<(i32, i32), ([f64; 2], usize)> = HashMap::new();
-    for p in points {
-        let e = sums.entry(cell_of(p, side)).or_insert(([0.0; 2], 0));
-        e.0[0] += p[0] as f64;
-        e.0[1] += p[1] as f64;
-        e.1 += 1;
-    }
-    let mut best: HashMap<(i32, i32), (f32, usize)> = HashMap::new();
-    for (i, p) in points.iter().enumerate() {
-        let key = cell_of(p, side);
-        let (sum, count) = sums[&key];
-        let (cx, cy) = (
-            (sum[0] / count as f64) as f32,
-            (sum[1] / count as f64) as f32,
-        );
-        let d2 = (p[0] - cx).powi(2) + (p[1] - cy).powi(2);
-        let e = best.entry(key).or_insert((f32::INFINITY, i));
-        if d2 < e.0 {
-            *e = (d2, i);
-        }
-    }
-    let mut seeds: Vec<((i32, i32), usize)> = best.into_iter().map(|(k, (_, i))| (k, i)).collect();
-    let morton = |(x, y): (i32, i32)| {
-        crate::morton::morton_code((x + (1 << 20)) as u32, (y + (1 << 20)) as u32, 0)
-    };
-    seeds.sort_unstable_by_key(|&(k, _)| morton(k));
-    seeds.into_iter().map(|(_, i)| i).collect()
-}
-
 /// Predicts every point of a scene (`intensity` per point, used when the
 /// model takes it). Deterministic: the random down-sampling inside each
 /// patch draws from a fixed seed.
@@ -192,43 +151,21 @@ pub fn predict(
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     let mut best = vec![f32::INFINITY; sub.len()];
-    // First a tiling of seeds that patches of `n` points cover with little
-    // overlap, then any point still uncovered seeds a patch of its own.
-    let tiling = tiling_seeds(&sub, n);
-    let mut sweep = 0;
-    let mut tiles = tiling.into_iter();
+    // Weighted votes: margin, traversability, weight.
+    let mut votes = vec![[0.0f32; 3]; sub.len()];
+    // Seeds in scene order (scenes are spatially ordered): each seed is the
+    // next point no patch has covered yet. (A tiling of seeds sized to the
+    // patch radius needed 30 % fewer patches but lost 0.04 mIoU on the
+    // sample eval scenes: see the README.)
+    let mut next = 0;
     loop {
-        let seed = match tiles.by_ref().find(|&i| !best[i].is_finite()) {
-            Some(i) => i,
-            None => {
-                while sweep < sub.len() && best[sweep].is_finite() {
-                    sweep += 1;
-                }
-                if sweep == sub.len() {
-                    break;
-                }
-                // Centre the patch on the uncovered points around this one,
-                // not on the edge of what is covered.
-                let around = patch(&sub_tree, sub[sweep], n);
-                let open: Vec<u32> = around
-                    .into_iter()
-                    .filter(|&i| !best[i as usize].is_finite())
-                    .collect();
-                let mut c = [0.0f32; 3];
-                for &i in &open {
-                    for (a, v) in c.iter_mut().zip(sub[i as usize]) {
-                        *a += v / open.len() as f32;
-                    }
-                }
-                let d2 = |i: u32| {
-                    let p = sub[i as usize];
-                    (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2) + (p[2] - c[2]).powi(2)
-                };
-                open.into_iter()
-                    .min_by(|&a, &b| d2(a).total_cmp(&d2(b)))
-                    .map_or(sweep, |i| i as usize)
-            }
-        };
+        while next < sub.len() && best[next].is_finite() {
+            next += 1;
+        }
+        if next == sub.len() {
+            break;
+        }
+        let seed = next;
         let centre = sub[seed];
         let indices = patch(&sub_tree, centre, n);
         let local: Vec<[f32; 3]> = indices
@@ -243,13 +180,21 @@ pub fn predict(
             .map(|v| indices.iter().map(|&i| v[i as usize]).collect());
         let out = run_patch(model, &local, patch_intensity.as_deref(), &mut rng)?;
         pred.patches += 1;
+        // A point's vote weighs more the nearer it lies to the patch centre
+        // (more of its context is inside the patch).
+        let r2 = local
+            .iter()
+            .map(|q| q.iter().map(|v| v * v).sum::<f32>())
+            .fold(1e-6f32, f32::max);
         for (j, &i) in indices.iter().enumerate() {
             let i = i as usize;
             let d2 = local[j].iter().map(|v| v * v).sum::<f32>();
+            let w = (1.0 - d2 / r2).max(0.02);
+            votes[i][0] += w * out.margin[j];
+            votes[i][1] += w * out.traversability[j];
+            votes[i][2] += w;
             if d2 < best[i] {
                 best[i] = d2;
-                pred.traversability[i] = out.traversability[j];
-                pred.margin[i] = out.margin[j];
                 pred.proxy[i] = out.proxy[j];
             }
         }
@@ -257,12 +202,13 @@ pub fn predict(
         if !best[seed].is_finite() {
             let twin = indices[0] as usize;
             best[seed] = 0.0;
-            pred.traversability[seed] = pred.traversability[twin];
-            pred.margin[seed] = pred.margin[twin];
+            votes[seed] = votes[twin];
             pred.proxy[seed] = pred.proxy[twin];
         }
     }
-    for i in 0..sub.len() {
+    for (i, &[margin, t, w]) in votes.iter().enumerate() {
+        pred.margin[i] = margin / w;
+        pred.traversability[i] = t / w;
         pred.positive[i] = pred.margin[i] > 0.0;
         pred.masked[i] = if pred.positive[i] {
             pred.traversability[i]

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use serde_json::Value;
 use travlab_core::io::read_scene;
-use travlab_tests::{repo_root, s, travlab_err, travlab_ok};
+use travlab_tests::{kitti_sequence, repo_root, s, travlab_err, travlab_ok};
 
 const SMALL: &str = "patch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
 
@@ -262,4 +262,58 @@ fn training_and_inference_errors_are_one_line() {
         "--heuristic",
     ]);
     assert!(e.contains("not both"), "{e}");
+}
+
+#[test]
+fn semantickitti_trains_segmentation_alone() {
+    // Real scans carry class ids, no traversability: the regression term is
+    // left out and eval reports no TPE.
+    let dir = tempfile::tempdir().unwrap();
+    let scans = kitti_sequence().join("velodyne");
+    let scan = |n: &str| scans.join(format!("{n}.bin")).display().to_string();
+    fs::write(
+        dir.path().join("scenes.toml"),
+        format!(
+            "query = [\"{}\"]\nsupport = [\"{}\"]\neval = [\"{}\"]\n",
+            scan("000000"),
+            scan("000003"),
+            scan("000004")
+        ),
+    )
+    .unwrap();
+    fs::write(dir.path().join("small.toml"), SMALL).unwrap();
+    let model = dir.path().join("model");
+    travlab_ok(&[
+        "train",
+        "--scenes",
+        s(dir.path()),
+        "--out",
+        s(&model),
+        "--config",
+        s(&dir.path().join("small.toml")),
+        "--epochs",
+        "2",
+    ]);
+    let reports = report_lines(&model);
+    assert_eq!(reports.len(), 2);
+    assert!(
+        reports.iter().all(|r| r["regression"] == 0.0),
+        "{reports:?}"
+    );
+    assert!(
+        reports
+            .iter()
+            .all(|r| r["segmentation"].as_f64().unwrap() > 0.0)
+    );
+    let m: Value = serde_json::from_str(&travlab_ok(&[
+        "eval",
+        "--scenes",
+        s(dir.path()),
+        "--model",
+        s(&model),
+        "--json",
+    ]))
+    .unwrap();
+    assert!(m["tpe"].is_null(), "{m}");
+    assert!(m["miou"].as_f64().unwrap() > 0.0);
 }

@@ -101,21 +101,24 @@ mod tests {
     use super::*;
     use candle_core::{DType, Device};
 
+    /// Gradients of `sum(w^2)`.
+    fn grads_of_sum_of_squares(w: &Var) -> GradStore {
+        w.as_tensor()
+            .sqr()
+            .unwrap()
+            .sum_all()
+            .unwrap()
+            .backward()
+            .unwrap()
+    }
+
     #[test]
     fn matches_hand_computed_updates() {
         // f(w) = sum(w^2): gradient 2w. Adam's first step moves each weight
         // by lr * sign(g) (m / sqrt(v) = g / |g| after bias correction).
         let w = Var::from_vec(vec![1.0f32, -2.0], 2, &Device::Cpu).unwrap();
         let mut adam = Adam::new(vec![("w".into(), w.clone())], 0.1).unwrap();
-        let grads = w
-            .as_tensor()
-            .sqr()
-            .unwrap()
-            .sum_all()
-            .unwrap()
-            .backward()
-            .unwrap();
-        adam.step(&grads).unwrap();
+        adam.step(&grads_of_sum_of_squares(&w)).unwrap();
         let after: Vec<f32> = w.as_tensor().to_vec1().unwrap();
         assert!(
             (after[0] - 0.9).abs() < 1e-6 && (after[1] + 1.9).abs() < 1e-6,
@@ -126,15 +129,7 @@ mod tests {
         let m = 0.9 * 0.1 * g1 + 0.1 * g2;
         let v = 0.999 * 0.001 * g1 * g1 + 0.001 * g2 * g2;
         let expect = 0.9 - 0.1 * (m / (1.0 - 0.81)) / ((v / (1.0 - 0.998001)).sqrt() + 1e-8);
-        let grads = w
-            .as_tensor()
-            .sqr()
-            .unwrap()
-            .sum_all()
-            .unwrap()
-            .backward()
-            .unwrap();
-        adam.step(&grads).unwrap();
+        adam.step(&grads_of_sum_of_squares(&w)).unwrap();
         let after: Vec<f32> = w.as_tensor().to_vec1().unwrap();
         assert!(
             (after[0] as f64 - expect).abs() < 1e-6,
@@ -147,15 +142,7 @@ mod tests {
     fn state_round_trips() {
         let w = Var::ones(3, DType::F32, &Device::Cpu).unwrap();
         let mut a = Adam::new(vec![("w".into(), w.clone())], 0.01).unwrap();
-        let grads = w
-            .as_tensor()
-            .sqr()
-            .unwrap()
-            .sum_all()
-            .unwrap()
-            .backward()
-            .unwrap();
-        a.step(&grads).unwrap();
+        a.step(&grads_of_sum_of_squares(&w)).unwrap();
         let state = a.state("net");
         let mut b = Adam::new(vec![("w".into(), w.clone())], 0.01).unwrap();
         b.load_state(&state, "net", a.steps).unwrap();
