@@ -197,48 +197,30 @@ fn training_and_inference_errors_are_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let set = repo_root().join("sample_scenes");
     let out = dir.path().join("m");
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--objective",
-        "best",
-    ]);
+    // `travlab train --scenes SET --out OUT EXTRA...`, which must fail.
+    let train_err = |scenes: &Path, extra: &[&str]| {
+        let mut args = vec!["train", "--scenes", s(scenes), "--out", s(&out)];
+        args.extend(extra);
+        travlab_err(&args)
+    };
+    let e = train_err(&set, &["--objective", "best"]);
     assert!(
         e.contains("unknown objective 'best'") && e.contains("traverse-no-reinit"),
         "{e}"
     );
     let bad = dir.path().join("bad.toml");
     fs::write(&bad, "epoch = 3\n").unwrap();
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--config",
-        s(&bad),
-    ]);
+    let e = train_err(&set, &["--config", s(&bad)]);
     assert!(e.contains("bad.toml") && e.contains("epoch"), "{e}");
     fs::write(&bad, "epochs = 0\n").unwrap();
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--config",
-        s(&bad),
-    ]);
+    let e = train_err(&set, &["--config", s(&bad)]);
     assert!(e.contains("epochs"), "{e}");
-    let e = travlab_err(&["train", "--scenes", s(&set), "--out", s(&out), "--resume"]);
+    let e = train_err(&set, &["--resume"]);
     assert!(e.contains("no checkpoint"), "{e}");
     let empty = dir.path().join("empty");
     fs::create_dir(&empty).unwrap();
     fs::write(empty.join("scenes.toml"), "").unwrap();
-    let e = travlab_err(&["train", "--scenes", s(&empty), "--out", s(&out)]);
+    let e = train_err(&empty, &[]);
     assert!(e.contains("no query scenes"), "{e}");
 
     let scene = set.join("eval/eval_000.ply");
