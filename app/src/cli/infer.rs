@@ -23,13 +23,15 @@ fn pred_labels(pred: &Prediction) -> Vec<u8> {
         .collect()
 }
 
+fn names_ply(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+}
+
 /// Where scene `input` goes: `out` itself when it names one `.ply` for one
 /// scene, else `out/NAME.ply`.
 fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
-    let is_file = out
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ply"));
-    if is_file {
+    if names_ply(out) {
         if !single {
             bail!(
                 "{}: several scenes need an output folder, not one .ply",
@@ -72,7 +74,7 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
         }
         targets.push(target);
     }
-    if !single || out.extension().is_none() {
+    if !names_ply(out) {
         std::fs::create_dir_all(out)
             .with_context(|| format!("{}: cannot create", out.display()))?;
     }
