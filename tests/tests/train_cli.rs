@@ -31,6 +31,21 @@ fn small_set(dir: &Path) -> std::path::PathBuf {
     set
 }
 
+/// `travlab train --scenes SET --out MODEL --config CONFIG EXTRA...`, which must succeed.
+fn train(set: &Path, model: &Path, config: &Path, extra: &[&str]) {
+    let mut args = vec![
+        "train",
+        "--scenes",
+        s(set),
+        "--out",
+        s(model),
+        "--config",
+        s(config),
+    ];
+    args.extend(extra);
+    travlab_ok(&args);
+}
+
 fn report_lines(model: &Path) -> Vec<Value> {
     fs::read_to_string(model.join("reports.jsonl"))
         .unwrap()
@@ -45,19 +60,7 @@ fn train_resume_infer_and_eval() {
     let set = small_set(dir.path());
     let model = dir.path().join("model");
     let config = dir.path().join("small.toml");
-    travlab_ok(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&model),
-        "--config",
-        s(&config),
-        "--epochs",
-        "2",
-        "--seed",
-        "5",
-    ]);
+    train(&set, &model, &config, &["--epochs", "2", "--seed", "5"]);
     for f in ["model.safetensors", "model.json", "checkpoint/trainer.json"] {
         assert!(model.join(f).is_file(), "{f}");
     }
@@ -166,19 +169,13 @@ fn the_supervised_baseline_trains_and_predicts() {
     let dir = tempfile::tempdir().unwrap();
     let set = small_set(dir.path());
     let model = dir.path().join("model");
-    travlab_ok(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&model),
-        "--config",
-        s(&dir.path().join("small.toml")),
-        "--epochs",
-        "1",
-        "--objective",
-        "supervised",
-    ]);
+    let config = dir.path().join("small.toml");
+    train(
+        &set,
+        &model,
+        &config,
+        &["--epochs", "1", "--objective", "supervised"],
+    );
     let out = dir.path().join("p.ply");
     travlab_ok(&[
         "infer",
@@ -265,17 +262,12 @@ fn semantickitti_trains_segmentation_alone() {
     .unwrap();
     fs::write(dir.path().join("small.toml"), SMALL).unwrap();
     let model = dir.path().join("model");
-    travlab_ok(&[
-        "train",
-        "--scenes",
-        s(dir.path()),
-        "--out",
-        s(&model),
-        "--config",
-        s(&dir.path().join("small.toml")),
-        "--epochs",
-        "2",
-    ]);
+    train(
+        dir.path(),
+        &model,
+        &dir.path().join("small.toml"),
+        &["--epochs", "2"],
+    );
     let reports = report_lines(&model);
     assert_eq!(reports.len(), 2);
     assert!(

@@ -3,7 +3,6 @@
 
 use std::path::Path;
 
-use super::infer::load_model;
 use anyhow::{Result, bail};
 use travlab_core::baseline::heuristic;
 use travlab_core::infer::predict;
@@ -20,7 +19,7 @@ pub fn run(scenes: &Path, model_dir: Option<&Path>, use_heuristic: bool, json: b
                 "say what to evaluate: --model DIR (a trained model) or --heuristic (the geometric baseline)"
             )
         }
-        (Some(dir), false) => Some(load_model(dir)?),
+        (Some(dir), false) => Some(Model::load(dir)?),
         (None, true) => None,
     };
     let set = SceneSet::open(scenes)?;

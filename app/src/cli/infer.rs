@@ -10,11 +10,6 @@ use travlab_core::io::ply::{Column, ColumnData, write_ply_file};
 use travlab_core::io::{read_scene, write_atomic_file};
 use travlab_core::model::Model;
 
-/// Loads a model folder, or says what is wrong with it.
-pub fn load_model(dir: &Path) -> Result<Model> {
-    Ok(Model::load(dir)?)
-}
-
 /// `pred_label` as PLY stores it: 1 positive, 2 negative.
 fn pred_labels(pred: &Prediction) -> Vec<u8> {
     pred.positive
@@ -51,7 +46,7 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
     if scenes.is_empty() {
         bail!("name at least one scene to predict");
     }
-    let model = load_model(model_dir)?;
+    let model = Model::load(model_dir)?;
     let single = scenes.len() == 1;
     let mut targets = Vec::new();
     for input in scenes {
