@@ -1,4 +1,6 @@
-//! travlab-app: the command line (and, behind it, the desktop app and the
-//! Rerun inspection).
+//! travlab-app: the desktop app (also started by the web build), the
+//! command line, and (later) the Rerun inspection.
 
+#[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
+pub mod gui;

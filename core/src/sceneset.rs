@@ -83,24 +83,36 @@ impl SceneSet {
         let file: SceneSetFile = toml::from_str(&text)
             .map_err(|e| IoError::format(&toml_path, one_line(&e.to_string())))?;
         let base = toml_path.parent().unwrap_or(Path::new("")).to_path_buf();
-        let resolve = |patterns: &[String]| -> Result<Vec<PathBuf>, IoError> {
+        let resolve = |patterns: &[String], role: Role| -> Result<Vec<PathBuf>, IoError> {
             let mut out = Vec::new();
             for pattern in patterns {
-                let found = expand(&base, pattern).map_err(|m| IoError::format(&toml_path, m))?;
+                let mut found =
+                    expand(&base, pattern).map_err(|m| IoError::format(&toml_path, m))?;
                 if found.is_empty() {
                     return Err(IoError::format(
                         &toml_path,
                         format!("'{pattern}' matches no scene file"),
                     ));
                 }
+                // Labels saved by the app are support scenes: a glob of query
+                // or eval scenes does not take them (naming one does).
+                if role != Role::Support && is_glob(pattern) {
+                    found.retain(|p| !is_support_file(p));
+                }
                 out.extend(found);
             }
+            if role == Role::Support {
+                // Saved labels supersede the scan they were brushed on.
+                let all = out.clone();
+                out.retain(|p| is_support_file(p) || !all.contains(&support_file_for(p)));
+            }
+            out.dedup();
             Ok(out)
         };
         Ok(SceneSet {
-            query: resolve(&file.query)?,
-            support: resolve(&file.support)?,
-            eval: resolve(&file.eval)?,
+            query: resolve(&file.query, Role::Query)?,
+            support: resolve(&file.support, Role::Support)?,
+            eval: resolve(&file.eval, Role::Eval)?,
             class_map: file.class_map.clone().unwrap_or_default(),
             path: toml_path,
             file,
@@ -140,6 +152,32 @@ impl SceneSetFile {
         })?;
         Ok(path)
     }
+}
+
+/// The ending of the files the app saves brushed labels to.
+pub const SUPPORT_SUFFIX: &str = ".support.ply";
+
+/// Whether `path` is a file of labels saved by the app (`NAME.support.ply`).
+pub fn is_support_file(path: &Path) -> bool {
+    path.file_name()
+        .is_some_and(|n| n.to_string_lossy().ends_with(SUPPORT_SUFFIX))
+}
+
+/// `NAME.support.ply` beside `NAME.ply` (or `NAME.bin`): where the app saves
+/// the labels brushed on a scan; a support file is its own.
+pub fn support_file_for(scan: &Path) -> PathBuf {
+    if is_support_file(scan) {
+        return scan.to_path_buf();
+    }
+    let stem = scan
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    scan.with_file_name(format!("{stem}{SUPPORT_SUFFIX}"))
+}
+
+fn is_glob(pattern: &str) -> bool {
+    pattern.contains(['*', '?', '['])
 }
 
 /// Scene files matching `pattern` (relative to `base`), sorted.
@@ -197,5 +235,33 @@ mod tests {
         fs::write(dir.path().join("scenes.toml"), "eval = [\"none/*.ply\"]").unwrap();
         let err = SceneSet::open(dir.path()).unwrap_err().to_string();
         assert!(err.contains("matches no scene file"), "{err}");
+    }
+
+    #[test]
+    fn saved_labels_are_support_scenes() {
+        let dir = tempfile::tempdir().unwrap();
+        fs::create_dir_all(dir.path().join("s")).unwrap();
+        for name in ["s/a.ply", "s/a.support.ply", "s/b.ply"] {
+            fs::write(dir.path().join(name), "x").unwrap();
+        }
+        fs::write(
+            dir.path().join("scenes.toml"),
+            "query = [\"s/*.ply\"]\nsupport = [\"s/*.ply\"]\neval = [\"s/a.support.ply\"]",
+        )
+        .unwrap();
+        let set = SceneSet::open(dir.path()).unwrap();
+        let at = |n: &str| dir.path().join(n);
+        assert_eq!(set.query, vec![at("s/a.ply"), at("s/b.ply")]);
+        assert_eq!(set.support, vec![at("s/a.support.ply"), at("s/b.ply")]);
+        assert_eq!(set.eval, vec![at("s/a.support.ply")]);
+        assert_eq!(support_file_for(&at("s/a.ply")), at("s/a.support.ply"));
+        assert_eq!(
+            support_file_for(&at("x/000001.bin")),
+            at("x/000001.support.ply")
+        );
+        assert_eq!(
+            support_file_for(&at("s/a.support.ply")),
+            at("s/a.support.ply")
+        );
     }
 }

@@ -16,11 +16,17 @@ use clap::{Parser, Subcommand};
 #[command(
     name = "travlab",
     version,
-    about = "Where can a ground robot drive? Traversability from LiDAR point clouds."
+    about = "Where can a ground robot drive? Traversability from LiDAR point clouds.",
+    long_about = "Where can a ground robot drive? Traversability from LiDAR point clouds.\n\n\
+                  With no subcommand, opens the app: on PATH (a scene or a scene set) when given, \
+                  else on sample_scenes/ when it is here.",
+    args_conflicts_with_subcommands = true
 )]
 pub struct Cli {
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
+    /// A scene (.ply, SemanticKITTI .bin) or a scene set (folder or scenes.toml) to open in the app.
+    pub path: Option<PathBuf>,
 }
 
 #[derive(Debug, Subcommand)]
@@ -79,7 +85,19 @@ pub enum Command {
 }
 
 pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
+    let Some(command) = cli.command else {
+        let path = cli.path.or_else(|| {
+            let bundled = PathBuf::from("sample_scenes");
+            bundled.join("scenes.toml").is_file().then_some(bundled)
+        });
+        if let Some(p) = &path
+            && !p.exists()
+        {
+            anyhow::bail!("{}: no such file or folder", p.display());
+        }
+        return crate::gui::run_native(path);
+    };
+    match command {
         Command::Info { path, json } => info::run(&path, json),
         Command::Convert { input, output } => convert::run(&input, &output),
         Command::Eval {

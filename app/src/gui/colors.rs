@@ -1,0 +1,473 @@
+//! What the points are coloured by, and the legend that says so.
+
+use eframe::egui::{self, Color32};
+use travlab_core::scene::Label;
+
+use super::document::Document;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColorMode {
+    Height,
+    Intensity,
+    #[default]
+    Label,
+    /// The dataset's class ids.
+    Truth,
+    /// The model's segmentation `s`.
+    Prediction,
+    /// `t = h(x)`.
+    Traversability,
+    /// `T = t * s`.
+    Masked,
+    Proxy,
+    Margin,
+}
+
+impl ColorMode {
+    pub const ALL: [ColorMode; 9] = [
+        ColorMode::Height,
+        ColorMode::Intensity,
+        ColorMode::Label,
+        ColorMode::Truth,
+        ColorMode::Prediction,
+        ColorMode::Traversability,
+        ColorMode::Masked,
+        ColorMode::Proxy,
+        ColorMode::Margin,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            ColorMode::Height => "height",
+            ColorMode::Intensity => "intensity",
+            ColorMode::Label => "label",
+            ColorMode::Truth => "ground truth",
+            ColorMode::Prediction => "prediction s",
+            ColorMode::Traversability => "traversability t",
+            ColorMode::Masked => "masked T",
+            ColorMode::Proxy => "proxy id",
+            ColorMode::Margin => "margin",
+        }
+    }
+
+    /// F2 to F10, in the order of [`ColorMode::ALL`].
+    pub fn key(self) -> egui::Key {
+        use egui::Key::*;
+        [F2, F3, F4, F5, F6, F7, F8, F9, F10][self as usize]
+    }
+
+    /// Whether `doc` has what this mode shows.
+    pub fn available(self, doc: &Document) -> bool {
+        match self {
+            ColorMode::Height | ColorMode::Label => true,
+            ColorMode::Intensity => doc.scene.intensity.is_some(),
+            ColorMode::Truth => doc.scene.class_ids.is_some() || doc.scene.traversability.is_some(),
+            ColorMode::Prediction
+            | ColorMode::Traversability
+            | ColorMode::Masked
+            | ColorMode::Margin => doc.prediction.is_some(),
+            ColorMode::Proxy => doc
+                .prediction
+                .as_ref()
+                .is_some_and(|p| p.proxy.iter().any(|&k| k >= 0)),
+        }
+    }
+}
+
+pub const UNLABELED: Color32 = Color32::from_rgb(150, 150, 150);
+pub const POSITIVE: Color32 = Color32::from_rgb(40, 200, 90);
+pub const NEGATIVE: Color32 = Color32::from_rgb(230, 60, 50);
+
+pub fn label_color(label: Label) -> Color32 {
+    match label {
+        Label::Unlabeled => UNLABELED,
+        Label::Positive => POSITIVE,
+        Label::Negative => NEGATIVE,
+    }
+}
+
+/// A sequential map from dark blue through green to yellow.
+pub fn ramp(t: f32) -> Color32 {
+    const STOPS: [[f32; 3]; 6] = [
+        [48.0, 18.0, 100.0],
+        [50.0, 80.0, 160.0],
+        [30.0, 145.0, 140.0],
+        [80.0, 195.0, 90.0],
+        [190.0, 220.0, 50.0],
+        [250.0, 235.0, 40.0],
+    ];
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let x = t * (STOPS.len() - 1) as f32;
+    let i = (x as usize).min(STOPS.len() - 2);
+    let f = x - i as f32;
+    let c = |a: usize| (STOPS[i][a] + f * (STOPS[i + 1][a] - STOPS[i][a])) as u8;
+    Color32::from_rgb(c(0), c(1), c(2))
+}
+
+/// Blue below zero, white at zero, red above, for `v` in [-1, 1].
+pub fn diverging(v: f32) -> Color32 {
+    let v = if v.is_finite() {
+        v.clamp(-1.0, 1.0)
+    } else {
+        0.0
+    };
+    let fade = |full: f32| (255.0 + v.abs() * (full - 255.0)) as u8;
+    if v < 0.0 {
+        Color32::from_rgb(fade(40.0), fade(90.0), 255)
+    } else {
+        Color32::from_rgb(255, fade(80.0), fade(40.0))
+    }
+}
+
+/// Well separated colours for ids.
+pub fn categorical(id: u32) -> Color32 {
+    // The golden angle spreads consecutive ids around the hue circle.
+    let hue = (id as f32 * 0.618_034).fract();
+    let value = if id.is_multiple_of(2) { 0.95 } else { 0.75 };
+    egui::ecolor::Hsva::new(hue, 0.75, value, 1.0).into()
+}
+
+/// The range shown by a continuous mode: 1st to 99th percentile, so a few
+/// outliers do not wash the scene out.
+fn robust_range(values: impl Iterator<Item = f32>) -> (f32, f32) {
+    let mut v: Vec<f32> = values.filter(|x| x.is_finite()).collect();
+    if v.is_empty() {
+        return (0.0, 1.0);
+    }
+    let lo_at = v.len() / 100;
+    let hi_at = (v.len() - 1).saturating_sub(v.len() / 100);
+    let lo = *v.select_nth_unstable_by(lo_at, f32::total_cmp).1;
+    let hi = *v.select_nth_unstable_by(hi_at, f32::total_cmp).1;
+    if hi > lo { (lo, hi) } else { (lo, lo + 1.0) }
+}
+
+pub enum Legend {
+    Ramp {
+        title: String,
+        lo: f32,
+        hi: f32,
+        diverging: bool,
+    },
+    Classes {
+        title: String,
+        entries: Vec<(Color32, String)>,
+    },
+}
+
+/// Point colours of `doc` in `mode`, and their legend.
+pub struct Coloring {
+    pub mode: ColorMode,
+    pub colors: Vec<[u8; 4]>,
+    pub legend: Legend,
+}
+
+pub fn rgba(c: Color32) -> [u8; 4] {
+    [c.r(), c.g(), c.b(), 255]
+}
+
+pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
+    let scene = &doc.scene;
+    let n = scene.len();
+    let pred = doc.prediction.as_ref().filter(|p| p.positive.len() == n);
+    let by_value = |title: &str, values: &[f32], range: (f32, f32)| {
+        let (lo, hi) = range;
+        let colors = values
+            .iter()
+            .map(|&v| {
+                if v.is_finite() {
+                    rgba(ramp((v - lo) / (hi - lo)))
+                } else {
+                    rgba(UNLABELED)
+                }
+            })
+            .collect();
+        (
+            colors,
+            Legend::Ramp {
+                title: title.to_string(),
+                lo,
+                hi,
+                diverging: false,
+            },
+        )
+    };
+    let labels_legend = |title: &str| Legend::Classes {
+        title: title.to_string(),
+        entries: Label::ALL
+            .iter()
+            .map(|&l| (label_color(l), l.name().to_string()))
+            .collect(),
+    };
+    let label_colors = || -> (Vec<[u8; 4]>, Legend) {
+        (
+            scene.labels.iter().map(|&l| rgba(label_color(l))).collect(),
+            labels_legend("label"),
+        )
+    };
+    let (colors, legend) = match (mode, pred) {
+        (ColorMode::Height, _) => {
+            let z: Vec<f32> = scene.positions_m.iter().map(|p| p[2]).collect();
+            let range = robust_range(z.iter().copied());
+            by_value("height (m)", &z, range)
+        }
+        (ColorMode::Intensity, _) => match &scene.intensity {
+            Some(v) => by_value("intensity", v, robust_range(v.iter().copied())),
+            None => label_colors(),
+        },
+        (ColorMode::Truth, _) => truth(doc),
+        (ColorMode::Label, _) | (_, None) => label_colors(),
+        (ColorMode::Prediction, Some(p)) => (
+            p.positive
+                .iter()
+                .map(|&s| rgba(if s { POSITIVE } else { NEGATIVE }))
+                .collect(),
+            Legend::Classes {
+                title: "prediction s".into(),
+                entries: vec![
+                    (POSITIVE, "traversable".into()),
+                    (NEGATIVE, "not traversable".into()),
+                ],
+            },
+        ),
+        (ColorMode::Traversability, Some(p)) => by_value("t = h(x)", &p.traversability, (0.0, 1.0)),
+        (ColorMode::Masked, Some(p)) => by_value("T = t * s", &p.masked, (0.0, 1.0)),
+        (ColorMode::Proxy, Some(p)) => proxies(&p.proxy),
+        (ColorMode::Margin, Some(p)) => {
+            let (lo, hi) = robust_range(p.margin.iter().copied());
+            let scale = lo.abs().max(hi.abs()).max(1e-6);
+            (
+                p.margin
+                    .iter()
+                    .map(|&m| rgba(diverging(m / scale)))
+                    .collect(),
+                Legend::Ramp {
+                    title: "margin S_pos - S_neg".into(),
+                    lo: -scale,
+                    hi: scale,
+                    diverging: true,
+                },
+            )
+        }
+    };
+    Coloring {
+        mode,
+        colors,
+        legend,
+    }
+}
+
+fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, Legend) {
+    let mut used = proxy.to_vec();
+    used.sort_unstable();
+    used.dedup();
+    used.retain(|&id| id >= 0);
+    let colors = proxy
+        .iter()
+        .map(|&id| {
+            rgba(if id >= 0 {
+                categorical(id as u32)
+            } else {
+                UNLABELED
+            })
+        })
+        .collect();
+    let entries = used
+        .iter()
+        .map(|&id| (categorical(id as u32), format!("proxy {id}")))
+        .collect();
+    (
+        colors,
+        Legend::Classes {
+            title: format!("most similar proxy ({} used)", used.len()),
+            entries,
+        },
+    )
+}
+
+/// Class ids as categories; without them, the traversability `a`.
+fn truth(doc: &Document) -> (Vec<[u8; 4]>, Legend) {
+    let scene = &doc.scene;
+    if let Some(ids) = &scene.class_ids {
+        let mut used = ids.clone();
+        used.sort_unstable();
+        used.dedup();
+        let synthetic = used
+            .iter()
+            .all(|&id| travlab_core::synth::class_name(id).is_some());
+        let name = |id: u16| {
+            let named = if synthetic {
+                travlab_core::synth::class_name(id)
+            } else {
+                travlab_core::classmap::semantic_kitti_name(id)
+            };
+            format!("{id} {}", named.unwrap_or("?"))
+        };
+        let colors = ids.iter().map(|&id| rgba(categorical(id as u32))).collect();
+        let entries = used
+            .iter()
+            .map(|&id| (categorical(id as u32), name(id)))
+            .collect();
+        return (
+            colors,
+            Legend::Classes {
+                title: "class".into(),
+                entries,
+            },
+        );
+    }
+    let a = scene.traversability.as_deref().unwrap_or(&[]);
+    let colors = a
+        .iter()
+        .map(|&v| {
+            if v.is_finite() {
+                rgba(ramp(v))
+            } else {
+                rgba(UNLABELED)
+            }
+        })
+        .collect();
+    (
+        colors,
+        Legend::Ramp {
+            title: "traversability a".into(),
+            lo: 0.0,
+            hi: 1.0,
+            diverging: false,
+        },
+    )
+}
+
+/// Draws `legend` in the top-right corner of `rect`.
+pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
+    let font = egui::FontId::proportional(13.0);
+    let text = Color32::from_gray(230);
+    let bg = Color32::from_black_alpha(170);
+    let margin = 8.0;
+    match legend {
+        Legend::Ramp {
+            title,
+            lo,
+            hi,
+            diverging: div,
+        } => {
+            let size = egui::vec2(170.0, 52.0);
+            let frame = egui::Rect::from_min_size(
+                egui::pos2(rect.right() - size.x - margin, rect.top() + margin),
+                size,
+            );
+            painter.rect_filled(frame, 4.0, bg);
+            painter.text(
+                frame.left_top() + egui::vec2(6.0, 4.0),
+                egui::Align2::LEFT_TOP,
+                title,
+                font.clone(),
+                text,
+            );
+            let bar = egui::Rect::from_min_size(
+                frame.left_top() + egui::vec2(6.0, 22.0),
+                egui::vec2(size.x - 12.0, 10.0),
+            );
+            let steps = 32;
+            for s in 0..steps {
+                let t = s as f32 / (steps - 1) as f32;
+                let c = if *div {
+                    diverging(2.0 * t - 1.0)
+                } else {
+                    ramp(t)
+                };
+                let x0 = bar.left() + bar.width() * s as f32 / steps as f32;
+                let x1 = bar.left() + bar.width() * (s + 1) as f32 / steps as f32;
+                painter.rect_filled(egui::Rect::from_x_y_ranges(x0..=x1, bar.y_range()), 0.0, c);
+            }
+            let small = egui::FontId::proportional(11.0);
+            painter.text(
+                bar.left_bottom() + egui::vec2(0.0, 2.0),
+                egui::Align2::LEFT_TOP,
+                format!("{lo:.2}"),
+                small.clone(),
+                text,
+            );
+            painter.text(
+                bar.right_bottom() + egui::vec2(0.0, 2.0),
+                egui::Align2::RIGHT_TOP,
+                format!("{hi:.2}"),
+                small,
+                text,
+            );
+        }
+        Legend::Classes { title, entries } => {
+            let shown = entries.len().min(16);
+            let size = egui::vec2(
+                170.0,
+                24.0 + 17.0 * shown as f32 + if entries.len() > shown { 17.0 } else { 0.0 },
+            );
+            let frame = egui::Rect::from_min_size(
+                egui::pos2(rect.right() - size.x - margin, rect.top() + margin),
+                size,
+            );
+            painter.rect_filled(frame, 4.0, bg);
+            painter.text(
+                frame.left_top() + egui::vec2(6.0, 4.0),
+                egui::Align2::LEFT_TOP,
+                title,
+                font.clone(),
+                text,
+            );
+            for (k, (c, name)) in entries.iter().take(shown).enumerate() {
+                let y = frame.top() + 24.0 + 17.0 * k as f32;
+                painter.rect_filled(
+                    egui::Rect::from_min_size(
+                        egui::pos2(frame.left() + 6.0, y + 2.0),
+                        egui::vec2(11.0, 11.0),
+                    ),
+                    2.0,
+                    *c,
+                );
+                painter.text(
+                    egui::pos2(frame.left() + 23.0, y),
+                    egui::Align2::LEFT_TOP,
+                    name,
+                    font.clone(),
+                    text,
+                );
+            }
+            if entries.len() > shown {
+                let y = frame.top() + 24.0 + 17.0 * shown as f32;
+                painter.text(
+                    egui::pos2(frame.left() + 6.0, y),
+                    egui::Align2::LEFT_TOP,
+                    format!("and {} more", entries.len() - shown),
+                    font,
+                    text,
+                );
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ramps_hit_their_ends() {
+        assert_eq!(ramp(0.0), Color32::from_rgb(48, 18, 100));
+        assert_eq!(ramp(1.0), Color32::from_rgb(250, 235, 40));
+        assert_eq!(ramp(f32::NAN), ramp(0.0));
+        assert_eq!(diverging(0.0), Color32::WHITE);
+        assert_eq!(diverging(-1.0), Color32::from_rgb(40, 90, 255));
+    }
+
+    #[test]
+    fn robust_range_ignores_outliers() {
+        let mut v: Vec<f32> = (0..1000).map(|i| i as f32 / 1000.0).collect();
+        v.push(1.0e6);
+        v.push(f32::NAN);
+        let (lo, hi) = robust_range(v.into_iter());
+        assert!(lo < 0.02 && (0.97..1.0).contains(&hi), "{lo} {hi}");
+    }
+}

@@ -1,0 +1,186 @@
+//! Every keyboard shortcut, in one table that both the key handling and the
+//! help window (F1) read, so the two cannot disagree.
+
+use eframe::egui::{self, Key, KeyboardShortcut, Modifiers};
+
+use super::colors::ColorMode;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    Open,
+    Save,
+    SaveAs,
+    Undo,
+    Redo,
+    Help,
+    Navigate,
+    Brush,
+    Lasso,
+    PaintPositive,
+    PaintNegative,
+    Erase,
+    BrushSmaller,
+    BrushBigger,
+    PointsSmaller,
+    PointsBigger,
+    ResetView,
+    TopView,
+    SideView,
+    VisibleOnly,
+    Overwrite,
+    HeightBand,
+    Color(ColorMode),
+    RunModel,
+    NextScene,
+    PreviousScene,
+}
+
+impl Action {
+    pub fn describe(self) -> String {
+        match self {
+            Action::Open => "open a scene or a scene set".into(),
+            Action::Save => "save labels to NAME.support.ply".into(),
+            Action::SaveAs => "save labels as...".into(),
+            Action::Undo => "undo the last stroke".into(),
+            Action::Redo => "redo".into(),
+            Action::Help => "this help".into(),
+            Action::Navigate => "tool: navigate (left drag orbits)".into(),
+            Action::Brush => "tool: brush".into(),
+            Action::Lasso => "tool: lasso".into(),
+            Action::PaintPositive => "paint positive (traversable)".into(),
+            Action::PaintNegative => "paint negative (not traversable)".into(),
+            Action::Erase => "erase labels".into(),
+            Action::BrushSmaller => "smaller brush (also Ctrl + wheel)".into(),
+            Action::BrushBigger => "bigger brush (also Ctrl + wheel)".into(),
+            Action::PointsSmaller => "smaller points".into(),
+            Action::PointsBigger => "bigger points".into(),
+            Action::ResetView => "reset the view".into(),
+            Action::TopView => "top view".into(),
+            Action::SideView => "side view".into(),
+            Action::VisibleOnly => "toggle: only visible points".into(),
+            Action::Overwrite => "toggle: overwrite labels".into(),
+            Action::HeightBand => "toggle: height band".into(),
+            Action::Color(mode) => format!("colour by {}", mode.name()),
+            Action::RunModel => "run the model on this scene".into(),
+            Action::NextScene => "next open scene".into(),
+            Action::PreviousScene => "previous open scene".into(),
+        }
+    }
+}
+
+const fn key(key: Key) -> KeyboardShortcut {
+    KeyboardShortcut::new(Modifiers::NONE, key)
+}
+
+const fn command(key: Key) -> KeyboardShortcut {
+    KeyboardShortcut::new(Modifiers::COMMAND, key)
+}
+
+/// Shortcuts, most specific first: egui matches Ctrl+Z inside Ctrl+Shift+Z.
+pub fn table() -> Vec<(KeyboardShortcut, Action)> {
+    let shift_command = Modifiers::COMMAND.plus(Modifiers::SHIFT);
+    let mut t = vec![
+        (KeyboardShortcut::new(shift_command, Key::Z), Action::Redo),
+        (KeyboardShortcut::new(shift_command, Key::S), Action::SaveAs),
+        (command(Key::Z), Action::Undo),
+        (command(Key::Y), Action::Redo),
+        (command(Key::O), Action::Open),
+        (command(Key::S), Action::Save),
+        (command(Key::R), Action::RunModel),
+        (key(Key::F1), Action::Help),
+        (key(Key::V), Action::Navigate),
+        (key(Key::B), Action::Brush),
+        (key(Key::L), Action::Lasso),
+        (key(Key::Num1), Action::PaintPositive),
+        (key(Key::Num2), Action::PaintNegative),
+        (key(Key::Num3), Action::Erase),
+        (key(Key::OpenBracket), Action::BrushSmaller),
+        (key(Key::CloseBracket), Action::BrushBigger),
+        (key(Key::Minus), Action::PointsSmaller),
+        (key(Key::Equals), Action::PointsBigger),
+        (key(Key::R), Action::ResetView),
+        (key(Key::T), Action::TopView),
+        (key(Key::Y), Action::SideView),
+        (key(Key::G), Action::VisibleOnly),
+        (key(Key::O), Action::Overwrite),
+        (key(Key::H), Action::HeightBand),
+        (key(Key::PageDown), Action::NextScene),
+        (key(Key::PageUp), Action::PreviousScene),
+    ];
+    t.extend(ColorMode::ALL.map(|m| (key(m.key()), Action::Color(m))));
+    t
+}
+
+/// The actions whose shortcuts were pressed this frame. Plain keys are left
+/// alone while a text field has the keyboard.
+pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
+    let typing = ctx.egui_wants_keyboard_input();
+    let mut actions = Vec::new();
+    ctx.input_mut(|i| {
+        for (shortcut, action) in table() {
+            if typing && shortcut.modifiers.is_none() && !matches!(shortcut.logical_key, Key::F1) {
+                continue;
+            }
+            if i.consume_shortcut(&shortcut) {
+                actions.push(action);
+            }
+        }
+    });
+    actions
+}
+
+/// Lines of the help window that are not key presses.
+const MOUSE: [(&str, &str); 8] = [
+    ("Right drag", "orbit"),
+    ("Left drag (navigate tool)", "orbit"),
+    ("Middle drag, Shift + left drag", "pan"),
+    ("Wheel", "zoom"),
+    ("Ctrl + wheel", "brush radius"),
+    ("Hold right button + W A S D, Q E", "fly"),
+    ("Left drag (brush / lasso)", "paint"),
+    ("Drop files on the window", "open them"),
+];
+
+pub fn help_ui(ctx: &egui::Context, open: &mut bool) {
+    egui::Window::new("Keyboard and mouse (F1)")
+        .open(open)
+        .resizable(true)
+        .default_width(420.0)
+        .show(ctx, |ui| {
+            egui::ScrollArea::vertical()
+                .max_height(520.0)
+                .show(ui, |ui| {
+                    egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
+                        for (shortcut, action) in table() {
+                            ui.monospace(ctx.format_shortcut(&shortcut));
+                            ui.label(action.describe());
+                            ui.end_row();
+                        }
+                        for (what, does) in MOUSE {
+                            ui.monospace(what);
+                            ui.label(does);
+                            ui.end_row();
+                        }
+                    });
+                });
+        });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn no_shortcut_is_taken_twice() {
+        let t = table();
+        for (i, (a, _)) in t.iter().enumerate() {
+            for (b, _) in &t[i + 1..] {
+                assert!(a != b, "{a:?} twice");
+            }
+        }
+        // Every tool and colour mode has one.
+        for mode in ColorMode::ALL {
+            assert!(t.iter().any(|(_, act)| *act == Action::Color(mode)));
+        }
+    }
+}
