@@ -9,7 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_app::gui::document::{autosave_path, support_path};
-use travlab_app::gui::select::{Region, select_unsorted};
+use travlab_app::gui::select::{Region, ScreenIndex};
 use travlab_core::scene::Label;
 
 fn sample(rel: &str) -> PathBuf {
@@ -66,17 +66,10 @@ fn under_stroke(h: &Harness<'_, TravlabApp>, from: Pos2, to: Pos2) -> Vec<u32> {
     let dabs = ((to - from).length() / (r * 0.5)).ceil().max(1.0) as usize;
     let mut centres = vec![from];
     centres.extend((1..=dabs).map(|k| from + (to - from) * (k as f32 / dabs as f32)));
+    let index = ScreenIndex::new(&doc.scene.positions_m, &projector, &filter);
     let mut all: Vec<u32> = centres
         .into_iter()
-        .flat_map(|center| {
-            select_unsorted(
-                &doc.pick,
-                &doc.scene.positions_m,
-                &projector,
-                &Region::Circle { center, radius: r },
-                &filter,
-            )
-        })
+        .flat_map(|center| index.select_unsorted(&Region::Circle { center, radius: r }, true))
         .collect();
     all.sort_unstable();
     all.dedup();

@@ -1,4 +1,5 @@
-//! travlab in the browser: starts the app's GUI in the page's canvas.
+//! travlab in the browser: starts the app's GUI (the same as the desktop's)
+//! in the page's canvas.
 //!
 //! Only the wasm32 build does anything; natively this crate is empty so the
 //! workspace builds and tests on any machine.
@@ -6,35 +7,32 @@
 #[cfg(target_arch = "wasm32")]
 mod web {
     use eframe::wasm_bindgen::{self, JsCast, prelude::*};
-
-    /// The window travlab-web shows until the app's GUI lands here.
-    #[derive(Default)]
-    struct WebApp;
-
-    impl eframe::App for WebApp {
-        fn ui(&mut self, ui: &mut eframe::egui::Ui, _frame: &mut eframe::Frame) {
-            eframe::egui::CentralPanel::default().show(ui, |ui| {
-                ui.heading("travlab");
-            });
-        }
-    }
+    use travlab_app::gui::{DEPTH_BITS, EframeApp};
 
     /// Entry point: runs when the wasm module is loaded.
     #[wasm_bindgen(start)]
     pub fn start() {
         wasm_bindgen_futures::spawn_local(async {
-            let document = web_sys::window()
-                .and_then(|w| w.document())
-                .expect("a document");
-            let canvas = document
+            let Some(document) = web_sys::window().and_then(|w| w.document()) else {
+                web_sys::console::error_1(&"travlab: no document".into());
+                return;
+            };
+            let Some(canvas) = document
                 .get_element_by_id("travlab_canvas")
                 .and_then(|e| e.dyn_into::<web_sys::HtmlCanvasElement>().ok())
-                .expect("a canvas with id travlab_canvas");
+            else {
+                web_sys::console::error_1(&"travlab: no canvas with id travlab_canvas".into());
+                return;
+            };
+            let options = eframe::WebOptions {
+                depth_buffer: DEPTH_BITS,
+                ..Default::default()
+            };
             let result = eframe::WebRunner::new()
                 .start(
                     canvas,
-                    eframe::WebOptions::default(),
-                    Box::new(|_cc| Ok(Box::new(WebApp))),
+                    options,
+                    Box::new(|cc| Ok(Box::new(EframeApp::new(cc)))),
                 )
                 .await;
             if let Err(e) = result {

@@ -47,6 +47,18 @@ pub enum BenchCommand {
         #[arg(long)]
         scene: Option<PathBuf>,
     },
+    /// The app's brush: selecting the points under one brush event (depth
+    /// aware), from three views and three radii, at random spots of the scene.
+    Brush {
+        #[arg(long, default_value_t = 4_000_000)]
+        points: usize,
+        /// Brush events per view and radius.
+        #[arg(long, default_value_t = 200)]
+        events: usize,
+        /// A scene file instead of a synthetic one.
+        #[arg(long)]
+        scene: Option<PathBuf>,
+    },
     /// Neighbour search: the 16 nearest neighbours of every point of a
     /// synthetic scene (tree build and query).
     Knn {
@@ -64,6 +76,11 @@ pub fn run(what: BenchCommand) -> Result<()> {
             repeat,
             dir,
         } => io_bench(points, repeat.max(1), dir),
+        BenchCommand::Brush {
+            points,
+            events,
+            scene,
+        } => super::bench_brush::run(points, events.max(1), scene),
         BenchCommand::Knn { points, repeat } => knn_bench(points, repeat.max(1)),
         BenchCommand::Step { points, repeat } => step_bench(points, repeat.max(1)),
         BenchCommand::Infer {

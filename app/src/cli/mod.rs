@@ -1,6 +1,7 @@
 //! `travlab <subcommand>`: the command line.
 
 mod bench;
+mod bench_brush;
 mod convert;
 mod eval;
 mod infer;

@@ -12,7 +12,7 @@ use super::colors::{ColorMode, Coloring, coloring, label_color, rgba};
 use super::document::Document;
 use super::history::Stroke;
 use super::scene_list::SceneList;
-use super::select::{self, Region};
+use super::select::Region;
 use super::shortcuts::{self, Action};
 use super::tools::{Paint, Tool, Tools};
 use super::viewport::Viewport;
@@ -53,7 +53,13 @@ pub struct TravlabApp {
     pending_set: Option<PathBuf>,
     ctx: Option<egui::Context>,
     reframe: bool,
+    last_camera: Option<super::camera::Camera>,
+    /// Points shown and label counts, kept until labels or the band change:
+    /// counting 4M points every frame would cost the frame.
+    stats: Option<(StatsKey, usize, [usize; 3])>,
 }
+
+type StatsKey = (usize, u64, usize, Option<(f32, f32)>);
 
 impl TravlabApp {
     /// `has_gl`: whether a GL context will draw the points.
@@ -79,6 +85,8 @@ impl TravlabApp {
             pending_set: None,
             ctx: None,
             reframe: false,
+            last_camera: None,
+            stats: None,
         }
     }
 
@@ -118,6 +126,7 @@ impl TravlabApp {
         }
         self.finish_stroke();
         self.active = Some(index);
+        self.stats = None;
         let doc = &self.docs[index];
         // The view is framed once the frame knows the viewport's size.
         self.reframe |= reframe;
@@ -190,13 +199,9 @@ impl TravlabApp {
         let projector = self.viewport.projector();
         let doc = &mut self.docs[index];
         let start = now_ms();
-        let picked = select::select_unsorted(
-            &doc.pick,
-            &doc.scene.positions_m,
-            &projector,
-            region,
-            &filter,
-        );
+        let picked = doc
+            .screen_index(&projector, &filter)
+            .select_unsorted(region, filter.visible_only);
         self.last_select_ms = (now_ms() - start) as f32;
         let tools = self.tools.clone();
         let stroke = self.stroke.get_or_insert_with(Stroke::default);
@@ -207,6 +212,23 @@ impl TravlabApp {
         let touched = stroke.indices[first..].to_vec();
         self.recolor(&touched);
         changed
+    }
+
+    /// Projects the scene for the brush while the view holds still and a
+    /// labelling tool is out, so the first dab of a stroke does not wait.
+    fn prepare_brush(&mut self, ui: &egui::Ui) {
+        let still = self.last_camera == Some(self.viewport.camera);
+        self.last_camera = Some(self.viewport.camera);
+        if !still || self.tools.tool == Tool::Navigate || self.stroke.is_some() {
+            return;
+        }
+        let Some(index) = self.active else { return };
+        if !ui.rect_contains_pointer(self.viewport.rect) {
+            return;
+        }
+        let filter = self.tools.filter(self.viewport.point_size_px);
+        let projector = self.viewport.projector();
+        self.docs[index].screen_index(&projector, &filter);
     }
 
     /// Commits the stroke in progress as one undo step.
@@ -370,6 +392,7 @@ impl TravlabApp {
             if gestures.stroke_ended {
                 self.finish_stroke();
             }
+            self.prepare_brush(ui);
             self.messages_ui(ui);
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
@@ -461,18 +484,10 @@ impl TravlabApp {
     fn status_ui(&mut self, ui: &mut egui::Ui) {
         let dt_ms = ui.input(|i| i.unstable_dt) * 1000.0;
         ui.horizontal(|ui| {
+            let stats = self.stats();
             match self.document() {
                 Some(doc) => {
-                    let shown = match self.tools.band() {
-                        Some((lo, hi)) => doc
-                            .scene
-                            .positions_m
-                            .iter()
-                            .filter(|p| (lo..=hi).contains(&p[2]))
-                            .count(),
-                        None => doc.scene.len(),
-                    };
-                    let [u, p, n] = doc.scene.label_counts();
+                    let (shown, [u, p, n]) = stats.unwrap_or_default();
                     ui.label(format!(
                         "{}: {shown} of {} points shown",
                         doc.name(),
@@ -508,6 +523,35 @@ impl TravlabApp {
                 ui.colored_label(color, &m.text);
             }
         });
+    }
+
+    fn stats(&mut self) -> Option<(usize, [usize; 3])> {
+        let index = self.active?;
+        let doc = &self.docs[index];
+        let band = self.tools.band();
+        let key = (
+            index,
+            doc.edits(),
+            self.stroke.as_ref().map_or(0, Stroke::len),
+            band,
+        );
+        if let Some((k, shown, counts)) = self.stats
+            && k == key
+        {
+            return Some((shown, counts));
+        }
+        let shown = match band {
+            Some((lo, hi)) => doc
+                .scene
+                .positions_m
+                .iter()
+                .filter(|p| (lo..=hi).contains(&p[2]))
+                .count(),
+            None => doc.scene.len(),
+        };
+        let counts = doc.scene.label_counts();
+        self.stats = Some((key, shown, counts));
+        Some((shown, counts))
     }
 
     fn scenes_ui(&mut self, ui: &mut egui::Ui, ctx: &egui::Context) {

@@ -13,8 +13,9 @@ use travlab_core::infer::Prediction;
 use travlab_core::scene::{Label, Scene};
 use travlab_core::sceneset::Role;
 
+use super::camera::Projector;
 use super::history::{History, Stroke};
-use super::select::PickIndex;
+use super::select::{Filter, ScreenIndex};
 
 /// Where the labels brushed on `source` are saved.
 pub fn support_path(source: &Path) -> PathBuf {
@@ -40,7 +41,8 @@ pub struct Document {
     /// Its role in the open scene set, if it belongs to one.
     pub role: Option<Role>,
     pub history: History,
-    pub pick: PickIndex,
+    /// The points as the brush sees them from the current view.
+    screen: Option<ScreenIndex>,
     pub prediction: Option<Prediction>,
     /// Bumped by every change of labels; compared with the saved value.
     edits: u64,
@@ -50,13 +52,12 @@ pub struct Document {
 
 impl Document {
     pub fn new(source: PathBuf, scene: Scene, role: Option<Role>) -> Document {
-        let pick = PickIndex::new(&scene.positions_m);
         Document {
             source,
             scene,
             role,
             history: History::default(),
-            pick,
+            screen: None,
             prediction: None,
             edits: 0,
             saved_edits: 0,
@@ -70,6 +71,20 @@ impl Document {
 
     pub fn support_path(&self) -> PathBuf {
         support_path(&self.source)
+    }
+
+    /// The brush's index for this view, rebuilt when the view, the height
+    /// band or the point size changed.
+    pub fn screen_index(&mut self, projector: &Projector, filter: &Filter) -> &ScreenIndex {
+        let fresh = self.screen.take().filter(|s| s.is_for(projector, filter));
+        self.screen.insert(
+            fresh.unwrap_or_else(|| ScreenIndex::new(&self.scene.positions_m, projector, filter)),
+        )
+    }
+
+    /// Changes of labels so far (any stroke, undo, redo).
+    pub fn edits(&self) -> u64 {
+        self.edits
     }
 
     pub fn is_dirty(&self) -> bool {

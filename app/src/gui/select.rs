@@ -1,85 +1,223 @@
 //! Which points lie under a brush or a lasso on screen.
 //!
-//! A brush event must not touch all 4M points: the scene is binned once
-//! into a coarse grid of cells, cells whose bounding sphere misses the
-//! region on screen are skipped, and only the points of the rest are
-//! projected. "Only visible points" keeps a point when nothing drawn in
-//! front of it covers the same splat of pixels.
+//! A brush event must not touch all 4M points. While the view holds still,
+//! every point is projected once into a [`ScreenIndex`]: screen tiles the
+//! size of a drawn point, each holding its points nearest first. A brush
+//! event then reads only the tiles under it, and "only visible points"
+//! takes just the front of each tile: the points that nothing drawn in
+//! front of them covers.
 
-use eframe::egui::{Pos2, Rect};
+use eframe::egui::{Pos2, Rect, Vec2};
 use rayon::prelude::*;
 
-use super::camera::Projector;
+use super::camera::{Mat4, Projector};
 
-/// Points per grid cell the index aims for.
-const POINTS_PER_CELL: f32 = 64.0;
-
-/// Below this many points to project, threads cost more than they save.
-const PARALLEL_POINTS: usize = 32_768;
-
-/// The scene binned into cubic cells, for culling on screen.
-#[derive(Clone, Debug, Default)]
-pub struct PickIndex {
-    /// Point indices, grouped cell by cell.
-    order: Vec<u32>,
-    cells: Vec<Cell>,
+/// The scene as seen from one view: its points binned by screen tile and
+/// sorted by depth within each. Valid for the view, band and point size it
+/// was built for ([`ScreenIndex::is_for`]).
+#[derive(Clone, Debug)]
+pub struct ScreenIndex {
+    key: ViewKey,
+    tiles: Tiles,
+    /// Start of each tile's entries in `entries`; one more than tiles.
+    starts: Vec<u32>,
+    entries: Vec<Entry>,
 }
 
-#[derive(Clone, Copy, Debug)]
-struct Cell {
-    start: u32,
-    end: u32,
-    center: [f32; 3],
-    radius: f32,
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ViewKey {
+    clip_from_local: Mat4,
+    rect: Rect,
+    band: Option<(f32, f32)>,
+    splat_px: f32,
 }
 
-impl PickIndex {
-    pub fn new(positions: &[[f32; 3]]) -> PickIndex {
-        let Some((lo, hi)) = travlab_core::scene::bounds(positions) else {
-            return PickIndex::default();
-        };
-        // LiDAR points lie on surfaces: size cells by the ground area.
-        let area = ((hi[0] - lo[0]) * (hi[1] - lo[1])).max(1e-6);
-        let mut cell_m = (area * POINTS_PER_CELL / positions.len() as f32).sqrt();
-        let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0f32, f32::max);
-        // Keys hold 21 bits per axis.
-        cell_m = cell_m.max(extent / 2.0e6).max(1e-4);
-        let key = |p: &[f32; 3]| -> u64 {
-            let c = |a: usize| (((p[a] - lo[a]) / cell_m) as u64).min((1 << 21) - 1);
-            c(0) | c(1) << 21 | c(2) << 42
-        };
-        let mut keyed: Vec<(u64, u32)> = positions
+#[derive(Clone, Copy, Debug, Default)]
+struct Entry {
+    index: u32,
+    depth: f32,
+    screen: Pos2,
+}
+
+impl ScreenIndex {
+    /// Projects every point of `positions` (inside `filter`'s height band)
+    /// through `projector`.
+    pub fn new(positions: &[[f32; 3]], projector: &Projector, filter: &Filter) -> ScreenIndex {
+        let key = key(projector, filter);
+        let tiles = Tiles::new(projector.rect, filter.splat_px);
+        let rect = projector.rect;
+        let band = filter.height_band_m;
+        let projected: Vec<(u32, Entry)> = positions
             .par_iter()
             .enumerate()
-            .map(|(i, p)| (key(p), i as u32))
+            .with_min_len(1 << 14)
+            .map(|(i, &p)| {
+                let outside = (u32::MAX, Entry::default());
+                if let Some((lo, hi)) = band
+                    && !(lo..=hi).contains(&p[2])
+                {
+                    return outside;
+                }
+                match projector.project(p) {
+                    Some((screen, depth)) if rect.contains(screen) => (
+                        tiles.at(screen),
+                        Entry {
+                            index: i as u32,
+                            depth,
+                            screen,
+                        },
+                    ),
+                    _ => outside,
+                }
+            })
             .collect();
-        keyed.par_sort_unstable();
-        let mut cells = Vec::new();
-        let mut start = 0;
-        while start < keyed.len() {
-            let k = keyed[start].0;
-            let mut end = start;
-            while end < keyed.len() && keyed[end].0 == k {
-                end += 1;
+        // Counting sort by tile.
+        let mut starts = vec![0u32; tiles.len() + 1];
+        for &(t, _) in &projected {
+            if t != u32::MAX {
+                starts[t as usize + 1] += 1;
             }
-            let ijk = [k & 0x1f_ffff, (k >> 21) & 0x1f_ffff, k >> 42];
-            let center = [0, 1, 2].map(|a| lo[a] + (ijk[a] as f32 + 0.5) * cell_m);
-            cells.push(Cell {
-                start: start as u32,
-                end: end as u32,
-                center,
-                radius: cell_m * 0.87,
-            });
-            start = end;
         }
-        PickIndex {
-            order: keyed.into_iter().map(|(_, i)| i).collect(),
-            cells,
+        for t in 0..tiles.len() {
+            starts[t + 1] += starts[t];
+        }
+        let mut fill = starts.clone();
+        let mut entries = vec![Entry::default(); starts[tiles.len()] as usize];
+        for (t, e) in projected {
+            if t != u32::MAX {
+                let at = &mut fill[t as usize];
+                entries[*at as usize] = e;
+                *at += 1;
+            }
+        }
+        // Nearest first within each tile, a row of tiles per task.
+        let mut rows: Vec<(&[u32], &mut [Entry])> = Vec::with_capacity(tiles.rows);
+        let mut rest = entries.as_mut_slice();
+        for r in 0..tiles.rows {
+            let bounds = &starts[r * tiles.cols..=(r + 1) * tiles.cols];
+            let (row, tail) = rest.split_at_mut((bounds[tiles.cols] - bounds[0]) as usize);
+            rows.push((bounds, row));
+            rest = tail;
+        }
+        rows.into_par_iter().for_each(|(bounds, row)| {
+            let base = bounds[0];
+            for w in bounds.windows(2) {
+                row[(w[0] - base) as usize..(w[1] - base) as usize]
+                    .sort_unstable_by(|a, b| a.depth.total_cmp(&b.depth));
+            }
+        });
+        ScreenIndex {
+            key,
+            tiles,
+            starts,
+            entries,
         }
     }
 
-    pub fn cells(&self) -> usize {
-        self.cells.len()
+    /// Whether this index still answers for `projector` and `filter`.
+    pub fn is_for(&self, projector: &Projector, filter: &Filter) -> bool {
+        self.key == key(projector, filter)
+    }
+
+    /// Points on screen (inside the band).
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// Indices of the points `region` covers, in no particular order: all
+    /// of them, or with `visible_only` those at the front of their tile.
+    pub fn select_unsorted(&self, region: &Region, visible_only: bool) -> Vec<u32> {
+        let t = &self.tiles;
+        let bbox = region.bounding_rect().intersect(self.key.rect);
+        let mut out = Vec::new();
+        if !bbox.is_positive() || t.len() == 0 {
+            return out;
+        }
+        let (c0, r0) = t.col_row(bbox.min);
+        let (c1, r1) = t.col_row(bbox.max);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let tile = r * t.cols + c;
+                let slice =
+                    &self.entries[self.starts[tile] as usize..self.starts[tile + 1] as usize];
+                let Some(first) = slice.first() else { continue };
+                let front = if visible_only {
+                    let limit = first.depth + same_surface_m(first.depth);
+                    &slice[..slice.partition_point(|e| e.depth <= limit)]
+                } else {
+                    slice
+                };
+                match region.covers_rect(t.rect(c, r)) {
+                    Cover::All => out.extend(front.iter().map(|e| e.index)),
+                    Cover::Some => out.extend(
+                        front
+                            .iter()
+                            .filter(|e| region.contains(e.screen))
+                            .map(|e| e.index),
+                    ),
+                    Cover::None => {}
+                }
+            }
+        }
+        out
+    }
+}
+
+fn key(projector: &Projector, filter: &Filter) -> ViewKey {
+    ViewKey {
+        clip_from_local: projector.clip_from_local,
+        rect: projector.rect,
+        band: filter.height_band_m,
+        splat_px: filter.splat_px.max(1.0),
+    }
+}
+
+/// Splat-sized tiles over the viewport.
+#[derive(Clone, Copy, Debug)]
+struct Tiles {
+    origin: Pos2,
+    tile_px: f32,
+    cols: usize,
+    rows: usize,
+}
+
+impl Tiles {
+    fn new(rect: Rect, splat_px: f32) -> Tiles {
+        let tile_px = splat_px.max(1.0);
+        Tiles {
+            origin: rect.min,
+            tile_px,
+            cols: (rect.width() / tile_px).ceil().max(1.0) as usize,
+            rows: (rect.height() / tile_px).ceil().max(1.0) as usize,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.cols * self.rows
+    }
+
+    #[inline]
+    fn col_row(&self, s: Pos2) -> (usize, usize) {
+        let c = ((s.x - self.origin.x) / self.tile_px).max(0.0) as usize;
+        let r = ((s.y - self.origin.y) / self.tile_px).max(0.0) as usize;
+        (c.min(self.cols - 1), r.min(self.rows - 1))
+    }
+
+    #[inline]
+    fn at(&self, s: Pos2) -> u32 {
+        let (c, r) = self.col_row(s);
+        (r * self.cols + c) as u32
+    }
+
+    fn rect(&self, c: usize, r: usize) -> Rect {
+        Rect::from_min_size(
+            self.origin + Vec2::new(c as f32, r as f32) * self.tile_px,
+            Vec2::splat(self.tile_px),
+        )
     }
 }
 
@@ -104,6 +242,39 @@ impl Region {
         }
     }
 
+    /// How much of `rect` the region covers (conservatively: `Some` when unsure).
+    fn covers_rect(&self, rect: Rect) -> Cover {
+        match self {
+            Region::Circle { center, radius } => {
+                let far = Vec2::new(
+                    (center.x - rect.left())
+                        .abs()
+                        .max((center.x - rect.right()).abs()),
+                    (center.y - rect.top())
+                        .abs()
+                        .max((center.y - rect.bottom()).abs()),
+                );
+                if far.length_sq() <= radius * radius {
+                    return Cover::All;
+                }
+                let near = Vec2::new(
+                    (rect.left() - center.x)
+                        .max(center.x - rect.right())
+                        .max(0.0),
+                    (rect.top() - center.y)
+                        .max(center.y - rect.bottom())
+                        .max(0.0),
+                );
+                if near.length_sq() > radius * radius {
+                    Cover::None
+                } else {
+                    Cover::Some
+                }
+            }
+            Region::Polygon(_) => Cover::Some,
+        }
+    }
+
     #[inline]
     fn contains(&self, p: Pos2) -> bool {
         match self {
@@ -111,6 +282,12 @@ impl Region {
             Region::Polygon(points) => polygon_contains(points, p),
         }
     }
+}
+
+enum Cover {
+    All,
+    Some,
+    None,
 }
 
 /// Even-odd rule.
@@ -155,101 +332,6 @@ fn same_surface_m(depth: f32) -> f32 {
     0.3f32.max(0.03 * depth)
 }
 
-/// Indices of the points of `positions` that `region` covers on screen
-/// through `projector`, in no particular order.
-pub fn select_unsorted(
-    index: &PickIndex,
-    positions: &[[f32; 3]],
-    projector: &Projector,
-    region: &Region,
-    filter: &Filter,
-) -> Vec<u32> {
-    let bbox = region.bounding_rect().intersect(projector.rect);
-    if !bbox.is_positive() {
-        return Vec::new();
-    }
-    let cells: Vec<&Cell> = index
-        .cells
-        .iter()
-        .filter(|c| cell_may_touch(c, projector, bbox, filter))
-        .collect();
-    let work: usize = cells.iter().map(|c| (c.end - c.start) as usize).sum();
-    let hits_in = |c: &&Cell| -> Vec<(u32, Pos2, f32)> {
-        let mut hits = Vec::new();
-        for &i in &index.order[c.start as usize..c.end as usize] {
-            let p = positions[i as usize];
-            if let Some((lo, hi)) = filter.height_band_m
-                && !(lo..=hi).contains(&p[2])
-            {
-                continue;
-            }
-            if let Some((s, depth)) = projector.project(p)
-                && bbox.contains(s)
-                && region.contains(s)
-            {
-                hits.push((i, s, depth));
-            }
-        }
-        hits
-    };
-    let hits: Vec<(u32, Pos2, f32)> = if work >= PARALLEL_POINTS {
-        cells.par_iter().flat_map_iter(hits_in).collect()
-    } else {
-        cells.iter().flat_map(hits_in).collect()
-    };
-    if !filter.visible_only {
-        return hits.into_iter().map(|(i, _, _)| i).collect();
-    }
-    keep_visible(hits, bbox, filter.splat_px)
-}
-
-fn cell_may_touch(c: &Cell, projector: &Projector, bbox: Rect, filter: &Filter) -> bool {
-    if let Some((lo, hi)) = filter.height_band_m
-        && (c.center[2] + c.radius < lo || c.center[2] - c.radius > hi)
-    {
-        return false;
-    }
-    let m = &projector.clip_from_local;
-    let p = c.center;
-    let w = m[0][3] * p[0] + m[1][3] * p[1] + m[2][3] * p[2] + m[3][3];
-    if w + c.radius < projector.near {
-        return false;
-    }
-    if w - c.radius <= projector.near {
-        // Around the eye: no useful bound on screen.
-        return true;
-    }
-    let Some((s, _)) = projector.project(p) else {
-        return true;
-    };
-    let r_px = c.radius * projector.pixels_per_metre(w - c.radius);
-    bbox.expand(r_px).contains(s)
-}
-
-/// Keeps the hits nearest the eye within each splat-sized tile of `bbox`.
-fn keep_visible(hits: Vec<(u32, Pos2, f32)>, bbox: Rect, splat_px: f32) -> Vec<u32> {
-    let tile = splat_px.max(1.0);
-    let cols = (bbox.width() / tile).ceil() as usize + 1;
-    let rows = (bbox.height() / tile).ceil() as usize + 1;
-    let at = |s: Pos2| -> usize {
-        let c = (((s.x - bbox.left()) / tile) as usize).min(cols - 1);
-        let r = (((s.y - bbox.top()) / tile) as usize).min(rows - 1);
-        r * cols + c
-    };
-    let mut nearest = vec![f32::INFINITY; cols * rows];
-    for &(_, s, depth) in &hits {
-        let t = &mut nearest[at(s)];
-        *t = t.min(depth);
-    }
-    hits.into_iter()
-        .filter(|&(_, s, depth)| {
-            let front = nearest[at(s)];
-            depth <= front + same_surface_m(front)
-        })
-        .map(|(i, _, _)| i)
-        .collect()
-}
-
 #[cfg(test)]
 mod tests {
     use eframe::egui::Vec2;
@@ -289,15 +371,12 @@ mod tests {
     }
 
     #[test]
-    fn culling_loses_no_point() {
+    fn tiles_lose_no_point() {
         let (points, _) = ground_and_roof();
-        let index = PickIndex::new(&points);
         let camera = Camera::framing(travlab_core::scene::bounds(&points).unwrap());
         let projector = camera.projector(rect());
-        let filter = Filter {
-            visible_only: false,
-            ..Filter::default()
-        };
+        let index = ScreenIndex::new(&points, &projector, &Filter::default());
+        assert!(index.is_for(&projector, &Filter::default()));
         for (center, radius) in [
             ((200.0, 200.0), 30.0),
             ((90.0, 310.0), 55.0),
@@ -307,7 +386,7 @@ mod tests {
                 center: Pos2::new(center.0, center.1),
                 radius,
             };
-            let mut got = select_unsorted(&index, &points, &projector, &region, &filter);
+            let mut got = index.select_unsorted(&region, false);
             got.sort();
             assert_eq!(got, brute_force(&points, &projector, &region), "{region:?}");
         }
@@ -316,7 +395,6 @@ mod tests {
     #[test]
     fn the_brush_does_not_paint_through_the_roof() {
         let (points, ground) = ground_and_roof();
-        let index = PickIndex::new(&points);
         let camera = Camera {
             distance_m: 30.0,
             ..Camera::default()
@@ -327,42 +405,29 @@ mod tests {
             center: rect().center(),
             radius: 10.0,
         };
-        let got = select_unsorted(&index, &points, &projector, &region, &Filter::default());
+        let index = ScreenIndex::new(&points, &projector, &Filter::default());
+        let got = index.select_unsorted(&region, true);
         assert!(!got.is_empty());
         assert!(
             got.iter().all(|&i| i as usize >= ground),
             "ground under the roof was taken: {got:?}"
         );
         // Without the filter, the ground under the roof comes too.
-        let all = select_unsorted(
-            &index,
-            &points,
-            &projector,
-            &region,
-            &Filter {
-                visible_only: false,
-                ..Filter::default()
-            },
-        );
+        let all = index.select_unsorted(&region, false);
         assert!(all.iter().any(|&i| (i as usize) < ground));
         // Hiding the roof with a height band paints the ground instead.
-        let band = select_unsorted(
-            &index,
-            &points,
-            &projector,
-            &region,
-            &Filter {
-                height_band_m: Some((-1.0, 1.0)),
-                ..Filter::default()
-            },
-        );
+        let banded = Filter {
+            height_band_m: Some((-1.0, 1.0)),
+            ..Filter::default()
+        };
+        assert!(!index.is_for(&projector, &banded));
+        let band = ScreenIndex::new(&points, &projector, &banded).select_unsorted(&region, true);
         assert!(!band.is_empty() && band.iter().all(|&i| (i as usize) < ground));
     }
 
     #[test]
     fn a_lasso_takes_what_it_encloses() {
         let (points, ground) = ground_and_roof();
-        let index = PickIndex::new(&points[..ground]);
         let camera = Camera {
             distance_m: 30.0,
             ..Camera::default()
@@ -372,13 +437,8 @@ mod tests {
         let corner = |x: f32, y: f32| projector.project([x, y, 0.0]).unwrap().0;
         // A triangle that holds the grid points x, y >= 1 with x + y <= 11.
         let region = Region::Polygon(vec![corner(0.5, 0.5), corner(11.0, 0.5), corner(0.5, 11.0)]);
-        let got = select_unsorted(
-            &index,
-            &points[..ground],
-            &projector,
-            &region,
-            &Filter::default(),
-        );
+        let index = ScreenIndex::new(&points[..ground], &projector, &Filter::default());
+        let got = index.select_unsorted(&region, true);
         let expected: usize = (1..=10).map(|x| 11 - x).sum();
         assert_eq!(got.len(), expected);
         for &i in &got {
