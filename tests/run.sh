@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# The test command: builds the travlab binary the end-to-end tests drive,
-# then runs every test of the workspace.
+# The test command: installs the virtual display the screenshot test uses,
+# builds the travlab binary the end-to-end tests drive, then runs every
+# test of the workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+# The screenshot test needs a virtual display: installed when missing.
+bash tests/install_display.sh
 cargo build -p travlab-app --bin travlab
 cargo test --workspace

@@ -408,3 +408,53 @@ fn colour_modes_switch_by_key_when_the_scene_has_them() {
             .contains("run a model")
     );
 }
+
+#[test]
+fn the_bundled_model_runs_on_an_open_scene() {
+    let (_dir, path) = scene_copy("eval/eval_000.ply");
+    let mut h = harness();
+    h.state_mut().set_model_dir(sample("model"));
+    open(&mut h, &path);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::R);
+    h.run_steps(2);
+    assert!(h.state().model_running(), "{:?}", h.state().messages);
+    let start = std::time::Instant::now();
+    while h.state().model_running() && start.elapsed().as_secs() < 300 {
+        std::thread::sleep(std::time::Duration::from_millis(100));
+        h.step();
+    }
+    let app = h.state();
+    let doc = app.document().unwrap();
+    let p = doc
+        .prediction
+        .as_ref()
+        .unwrap_or_else(|| panic!("{:?}", app.messages));
+    assert_eq!(p.positive.len(), doc.scene.len(), "every point predicted");
+    assert_eq!(
+        app.color_mode,
+        travlab_app::gui::colors::ColorMode::Prediction
+    );
+    // The prediction agrees with the eval scene's truth on most points.
+    let agree = doc
+        .scene
+        .labels
+        .iter()
+        .zip(&p.positive)
+        .filter(|(l, s)| **l != Label::Unlabeled && (**l == Label::Positive) == **s)
+        .count();
+    let labelled = doc
+        .scene
+        .labels
+        .iter()
+        .filter(|l| **l != Label::Unlabeled)
+        .count();
+    assert!(agree * 10 > labelled * 8, "{agree} of {labelled}");
+    for key in [Key::F7, Key::F8, Key::F9, Key::F10] {
+        h.key_press(key);
+        h.run();
+    }
+    assert_eq!(
+        h.state().color_mode,
+        travlab_app::gui::colors::ColorMode::Margin
+    );
+}

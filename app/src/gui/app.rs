@@ -1,11 +1,14 @@
 //! The app: open scenes, the panels around the viewport, saving and
 //! autosave, messages.
 
-use std::path::{Path, PathBuf};
+#[cfg(not(target_arch = "wasm32"))]
+use std::path::Path;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use eframe::egui;
 use travlab_core::scene::Scene;
+#[cfg(not(target_arch = "wasm32"))]
 use travlab_core::sceneset::Role;
 
 use super::colors::{ColorMode, Coloring, coloring, label_color, rgba};
@@ -50,6 +53,7 @@ pub struct TravlabApp {
     #[cfg(not(target_arch = "wasm32"))]
     model: super::predict::ModelRunner,
     /// A scene set to open once a frame gives us the context.
+    #[cfg(not(target_arch = "wasm32"))]
     pending_set: Option<PathBuf>,
     ctx: Option<egui::Context>,
     reframe: bool,
@@ -82,6 +86,7 @@ impl TravlabApp {
             inbox: Inbox::default(),
             #[cfg(not(target_arch = "wasm32"))]
             model: Default::default(),
+            #[cfg(not(target_arch = "wasm32"))]
             pending_set: None,
             ctx: None,
             reframe: false,
@@ -353,11 +358,12 @@ impl TravlabApp {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.ctx = Some(ctx.clone());
+        #[cfg(not(target_arch = "wasm32"))]
         if let Some(path) = self.pending_set.take() {
             self.open_set(&path, &ctx);
         }
         self.take_inbox();
-        self.poll_jobs();
+        self.poll_jobs(&ctx);
         for action in shortcuts::pressed(&ctx) {
             self.act(&ctx, action);
         }
@@ -378,7 +384,9 @@ impl TravlabApp {
             .show(ui, |ui| self.tools_ui(ui));
         egui::CentralPanel::no_frame().show(ui, |ui| {
             if std::mem::take(&mut self.reframe)
-                && let Some(bounds) = self.document().and_then(|d| d.scene.bounds_m())
+                && let Some(bounds) = self
+                    .document()
+                    .and_then(|d| framing_bounds(&d.scene.positions_m))
             {
                 let rect = ui.available_rect_before_wrap();
                 self.viewport.camera = super::camera::Camera::framing_in(bounds, rect);
@@ -888,7 +896,13 @@ impl TravlabApp {
         self.info("running a model needs the desktop app for now");
     }
 
-    fn poll_jobs(&mut self) {
+    fn poll_jobs(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        if self.model.running() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = ctx;
         #[cfg(not(target_arch = "wasm32"))]
         if let Some((source, result)) = self.model.poll() {
             match result {
@@ -954,12 +968,43 @@ impl TravlabApp {
     }
 }
 
+/// The scene set (`scenes.toml`) in a folder above `scene`, if any.
+#[cfg(not(target_arch = "wasm32"))]
+fn enclosing_set(scene: &Path) -> Option<PathBuf> {
+    let abs = scene.canonicalize().ok()?;
+    abs.ancestors()
+        .skip(1)
+        .take(3)
+        .map(|d| d.join(travlab_core::sceneset::SCENES_TOML))
+        .find(|p| p.is_file())
+}
+
+#[cfg(not(target_arch = "wasm32"))]
 fn format_age(secs: u64) -> String {
     match secs {
         0..=59 => format!("{secs} s ago"),
         60..=3599 => format!("{} min ago", secs / 60),
         _ => format!("{} h ago", secs / 3600),
     }
+}
+
+/// Bounds of all but the outermost 0.5 % of points on each axis: a few
+/// stray returns far away should not shrink the scene to a dot.
+fn framing_bounds(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
+    if positions.is_empty() {
+        return None;
+    }
+    let step = (positions.len() / 100_000).max(1);
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    for a in 0..3 {
+        let mut v: Vec<f32> = positions.iter().step_by(step).map(|p| p[a]).collect();
+        let n = v.len();
+        let (l, h) = (n / 200, (n - 1) - n / 200);
+        lo[a] = *v.select_nth_unstable_by(l, f32::total_cmp).1;
+        hi[a] = *v.select_nth_unstable_by(h, f32::total_cmp).1;
+    }
+    Some((lo, hi))
 }
 
 /// Milliseconds from an arbitrary start, for timing a selection.
@@ -1000,6 +1045,7 @@ impl TravlabApp {
     }
 
     /// Opens `path` at the first frame (the context is not there before).
+    /// A scene inside a scene set's folder brings its set along.
     pub fn open_later(&mut self, path: PathBuf) {
         let is_set = path.is_dir()
             || path
@@ -1008,6 +1054,7 @@ impl TravlabApp {
         if is_set {
             self.pending_set = Some(path);
         } else {
+            self.pending_set = enclosing_set(&path);
             self.open_scene(&path, None);
         }
     }
@@ -1016,7 +1063,11 @@ impl TravlabApp {
         match travlab_core::sceneset::SceneSet::open(path) {
             Ok(set) => {
                 self.info(format!("scene set {}", set.path.display()));
-                self.scene_list = Some(SceneList::new(set, ctx));
+                let list = SceneList::new(set, ctx);
+                for doc in &mut self.docs {
+                    doc.role = doc.role.or_else(|| list.role_of(&doc.source));
+                }
+                self.scene_list = Some(list);
             }
             Err(e) => self.error(e.to_string()),
         }
@@ -1056,6 +1107,17 @@ impl TravlabApp {
             }
             Err(e) => self.error(format!("not recovered: {e}")),
         }
+    }
+
+    /// The model folder "Run model" uses (default: `sample_scenes/model` when
+    /// the app runs from the repository).
+    pub fn set_model_dir(&mut self, dir: PathBuf) {
+        self.model.dir = Some(dir);
+    }
+
+    /// Whether a prediction is being computed.
+    pub fn model_running(&self) -> bool {
+        self.model.running()
     }
 
     /// The offered recovery, if any (for tests).

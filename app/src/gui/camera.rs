@@ -23,7 +23,7 @@ impl Default for Camera {
         Camera {
             target: [0.0; 3],
             yaw: -std::f32::consts::FRAC_PI_2,
-            pitch: 0.6,
+            pitch: 0.8,
             distance_m: 50.0,
             fov_y: 50f32.to_radians(),
         }
