@@ -412,35 +412,19 @@ impl TravlabApp {
         ui.horizontal(|ui| {
             ui.strong("travlab");
             ui.separator();
-            if ui.button("Open… (Ctrl+O)").clicked() {
-                self.open_dialog(&ctx);
-            }
             let has_doc = self.active.is_some();
-            if ui
-                .add_enabled(has_doc, egui::Button::new("Save (Ctrl+S)"))
-                .clicked()
-            {
-                self.save_active();
-            }
-            if ui
-                .add_enabled(has_doc, egui::Button::new("Save as…"))
-                .clicked()
-            {
-                self.save_as_dialog();
-            }
             let can_undo = self.document().is_some_and(|d| d.history.can_undo());
             let can_redo = self.document().is_some_and(|d| d.history.can_redo());
-            if ui
-                .add_enabled(can_undo, egui::Button::new("Undo"))
-                .clicked()
-            {
-                self.undo();
-            }
-            if ui
-                .add_enabled(can_redo, egui::Button::new("Redo"))
-                .clicked()
-            {
-                self.redo();
+            for (enabled, text, action) in [
+                (true, "Open… (Ctrl+O)", Action::Open),
+                (has_doc, "Save (Ctrl+S)", Action::Save),
+                (has_doc, "Save as…", Action::SaveAs),
+                (can_undo, "Undo", Action::Undo),
+                (can_redo, "Redo", Action::Redo),
+            ] {
+                if ui.add_enabled(enabled, egui::Button::new(text)).clicked() {
+                    self.act(&ctx, action);
+                }
             }
             ui.separator();
             #[cfg(not(target_arch = "wasm32"))]

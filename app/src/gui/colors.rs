@@ -341,12 +341,35 @@ fn truth(doc: &Document) -> (Vec<[u8; 4]>, Legend) {
     )
 }
 
+const LEGEND_TEXT: Color32 = Color32::from_gray(230);
+
+/// The legend's box of `size` in the top-right corner of `rect`, titled.
+fn legend_frame(
+    painter: &egui::Painter,
+    rect: egui::Rect,
+    size: egui::Vec2,
+    title: &str,
+) -> egui::Rect {
+    let margin = 8.0;
+    let frame = egui::Rect::from_min_size(
+        egui::pos2(rect.right() - size.x - margin, rect.top() + margin),
+        size,
+    );
+    painter.rect_filled(frame, 4.0, Color32::from_black_alpha(170));
+    painter.text(
+        frame.left_top() + egui::vec2(6.0, 4.0),
+        egui::Align2::LEFT_TOP,
+        title,
+        egui::FontId::proportional(13.0),
+        LEGEND_TEXT,
+    );
+    frame
+}
+
 /// Draws `legend` in the top-right corner of `rect`.
 pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
     let font = egui::FontId::proportional(13.0);
-    let text = Color32::from_gray(230);
-    let bg = Color32::from_black_alpha(170);
-    let margin = 8.0;
+    let text = LEGEND_TEXT;
     match legend {
         Legend::Ramp {
             title,
@@ -355,18 +378,7 @@ pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
             diverging: div,
         } => {
             let size = egui::vec2(170.0, 52.0);
-            let frame = egui::Rect::from_min_size(
-                egui::pos2(rect.right() - size.x - margin, rect.top() + margin),
-                size,
-            );
-            painter.rect_filled(frame, 4.0, bg);
-            painter.text(
-                frame.left_top() + egui::vec2(6.0, 4.0),
-                egui::Align2::LEFT_TOP,
-                title,
-                font.clone(),
-                text,
-            );
+            let frame = legend_frame(painter, rect, size, title);
             let bar = egui::Rect::from_min_size(
                 frame.left_top() + egui::vec2(6.0, 22.0),
                 egui::vec2(size.x - 12.0, 10.0),
@@ -405,18 +417,7 @@ pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
                 170.0,
                 24.0 + 17.0 * shown as f32 + if entries.len() > shown { 17.0 } else { 0.0 },
             );
-            let frame = egui::Rect::from_min_size(
-                egui::pos2(rect.right() - size.x - margin, rect.top() + margin),
-                size,
-            );
-            painter.rect_filled(frame, 4.0, bg);
-            painter.text(
-                frame.left_top() + egui::vec2(6.0, 4.0),
-                egui::Align2::LEFT_TOP,
-                title,
-                font.clone(),
-                text,
-            );
+            let frame = legend_frame(painter, rect, size, title);
             for (k, (c, name)) in entries.iter().take(shown).enumerate() {
                 let y = frame.top() + 24.0 + 17.0 * k as f32;
                 painter.rect_filled(

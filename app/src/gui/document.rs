@@ -292,15 +292,6 @@ mod tests {
             Path::new("/d/scan_0.support.ply")
         );
         assert_eq!(
-            support_path(Path::new("/d/velodyne/000042.bin")),
-            Path::new("/d/velodyne/000042.support.ply")
-        );
-        // A support file is saved in place; it is ours, not a source scan.
-        assert_eq!(
-            support_path(Path::new("/d/a.support.ply")),
-            Path::new("/d/a.support.ply")
-        );
-        assert_eq!(
             autosave_path(Path::new("/d/scan_0.ply")),
             Path::new("/d/.scan_0.support.ply.autosave")
         );

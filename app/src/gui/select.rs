@@ -360,6 +360,15 @@ mod tests {
         (points, ground)
     }
 
+    fn top_view_from_30_m() -> Projector {
+        Camera {
+            distance_m: 30.0,
+            ..Camera::default()
+        }
+        .top()
+        .projector(rect())
+    }
+
     fn brute_force(points: &[[f32; 3]], projector: &Projector, region: &Region) -> Vec<u32> {
         (0..points.len() as u32)
             .filter(|&i| {
@@ -395,12 +404,7 @@ mod tests {
     #[test]
     fn the_brush_does_not_paint_through_the_roof() {
         let (points, ground) = ground_and_roof();
-        let camera = Camera {
-            distance_m: 30.0,
-            ..Camera::default()
-        }
-        .top();
-        let projector = camera.projector(rect());
+        let projector = top_view_from_30_m();
         let region = Region::Circle {
             center: rect().center(),
             radius: 10.0,
@@ -428,12 +432,7 @@ mod tests {
     #[test]
     fn a_lasso_takes_what_it_encloses() {
         let (points, ground) = ground_and_roof();
-        let camera = Camera {
-            distance_m: 30.0,
-            ..Camera::default()
-        }
-        .top();
-        let projector = camera.projector(rect());
+        let projector = top_view_from_30_m();
         let corner = |x: f32, y: f32| projector.project([x, y, 0.0]).unwrap().0;
         // A triangle that holds the grid points x, y >= 1 with x + y <= 11.
         let region = Region::Polygon(vec![corner(0.5, 0.5), corner(11.0, 0.5), corner(0.5, 11.0)]);
