@@ -5,12 +5,12 @@
 //! and every original point takes the prediction of its nearest
 //! sub-sampled point.
 
-use candle_core::{D, Result};
+use candle_core::{Result, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::model::{Model, Neighbourhoods, input_features};
-use crate::proxy::nearest_proxy;
+use crate::model::{FusedNet, Model};
+use crate::proxy::margin_and_nearest;
 use crate::spatial::{Pyramid, grid_subsample, nearest, patch, tree};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -77,37 +77,30 @@ struct PatchOutput {
 
 fn run_patch(
     model: &Model,
+    net: &FusedNet,
+    unit_proxies: &[f32],
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
     rng: &mut ChaCha8Rng,
 ) -> Result<PatchOutput> {
     let pyramid = Pyramid::new(points, &model.config.backbone.ratios, rng);
-    let nh = Neighbourhoods::new(&pyramid, &model.device)?;
-    let features = input_features(
-        &nh,
-        &pyramid.order,
-        intensity,
-        model.config.backbone.input_channels,
-    )?;
-    let emb = model.backbone.forward_t(&features, &nh, false)?;
-    let t = model.regression.forward(&emb)?.to_vec1::<f32>()?;
+    let features = fused_features(&pyramid, intensity, model.config.backbone.input_channels)?;
+    let (emb, t) = net.forward(&features, &pyramid)?;
+    let d = model.config.backbone.embedding_dim;
     let (margin, proxy) = match (&model.bank, &model.classifier) {
         (Some(bank), _) => {
-            let logits = bank.logits(&emb)?;
-            let sim = bank.similarity(&logits)?;
-            let margin = (sim.narrow(D::Minus1, 0, 1)? - sim.narrow(D::Minus1, 1, 1)?)?
-                .flatten_all()?
-                .to_vec1::<f32>()?;
-            let proxy = nearest_proxy(&logits)?
-                .into_iter()
-                .map(|p| p as i32)
-                .collect();
-            (margin, proxy)
+            let c = &bank.config;
+            let (margin, proxy) =
+                margin_and_nearest(&emb, d, unit_proxies, c.per_class, c.temperature as f32);
+            (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
-        (None, Some(g)) => (
-            g.logit(&emb)?.flatten_all()?.to_vec1::<f32>()?,
-            vec![-1; points.len()],
-        ),
+        (None, Some(g)) => {
+            let emb = Tensor::from_vec(emb, (points.len(), d), &model.device)?;
+            (
+                g.logit(&emb)?.flatten_all()?.to_vec1::<f32>()?,
+                vec![-1; points.len()],
+            )
+        }
         (None, None) => candle_core::bail!("a model has a bank or a classifier"),
     };
     // Back from the pyramid's shuffled order to the patch's.
@@ -123,6 +116,28 @@ fn run_patch(
         out.proxy[i] = proxy[j];
     }
     Ok(out)
+}
+
+/// The backbone's input as [`crate::model::input_features`] builds it,
+/// row-major: xyz, then intensity when the backbone takes 4 channels.
+fn fused_features(
+    pyramid: &Pyramid,
+    intensity: Option<&[f32]>,
+    channels: usize,
+) -> Result<Vec<f32>> {
+    let points = &pyramid.layers[0].points;
+    match (channels, intensity) {
+        (3, _) => Ok(points.iter().flatten().copied().collect()),
+        (4, Some(v)) => Ok(points
+            .iter()
+            .zip(&pyramid.order)
+            .flat_map(|(p, &i)| [p[0], p[1], p[2], v[i as usize]])
+            .collect()),
+        (4, None) => candle_core::bail!(
+            "the model takes intensity (4 input channels) and this scene has none"
+        ),
+        (c, _) => candle_core::bail!("{c} input channels: 3 (xyz) or 4 (xyz, intensity)"),
+    }
 }
 
 /// Predicts every point of a scene (`intensity` per point, used when the
@@ -147,6 +162,14 @@ pub fn predict(
     if sub.is_empty() {
         return Ok(pred);
     }
+    let net = {
+        let vars = model.varmap.data().lock().expect("varmap lock").clone();
+        FusedNet::new(&model.config.backbone, &vars)?
+    };
+    let unit_proxies: Vec<f32> = match &model.bank {
+        Some(bank) => bank.normalized()?.flatten_all()?.to_vec1()?,
+        None => Vec::new(),
+    };
     let sub_tree = tree(&sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
@@ -178,7 +201,14 @@ pub fn predict(
         let patch_intensity: Option<Vec<f32>> = sub_intensity
             .as_ref()
             .map(|v| indices.iter().map(|&i| v[i as usize]).collect());
-        let out = run_patch(model, &local, patch_intensity.as_deref(), &mut rng)?;
+        let out = run_patch(
+            model,
+            &net,
+            &unit_proxies,
+            &local,
+            patch_intensity.as_deref(),
+            &mut rng,
+        )?;
         pred.patches += 1;
         // A point's vote weighs more the nearer it lies to the patch centre
         // (more of its context is inside the patch).

@@ -3,12 +3,14 @@
 //! baseline's binary segmentation). A module per layer, each with
 //! `new(config, vb)` and `forward`; weights load through `VarBuilder`.
 
+pub mod fused;
 pub mod layers;
 pub mod randlanet;
 pub mod saved;
 
 use serde::{Deserialize, Serialize};
 
+pub use fused::FusedNet;
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
 pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features};
 pub use saved::{FORMAT_VERSION, Model, ModelInfo};

@@ -1,0 +1,656 @@
+//! Inference without autograd: the backbone and the regression head `h` as
+//! plain loops over f32, batch norm folded into the linear layers, and each
+//! neighbourhood's gather, scores, softmax and weighted sum fused per point.
+//!
+//! Candle's general ops make a full pass over a fresh `(n, k, c)` tensor for
+//! every step of attentive pooling and batch norm; here a point's
+//! neighbourhood stays in cache from gather to pooled feature. Same weights,
+//! same maths as [`super::RandLaNet`] with `train = false` (a test compares
+//! them).
+
+use std::collections::HashMap;
+
+use candle_core::{Result, Var, bail};
+use rayon::prelude::*;
+
+use super::{BackboneConfig, Encoding};
+use crate::spatial::{K, Pyramid};
+
+/// Batch norm's epsilon, as the layers build it.
+const NORM_EPS: f32 = 1e-5;
+/// Points per parallel task.
+const CHUNK: usize = 128;
+
+/// A linear layer with its batch norm folded in, then an optional leaky ReLU.
+#[derive(Clone, Debug)]
+struct Dense {
+    c_in: usize,
+    c_out: usize,
+    /// Transposed: `wt[i * c_out + o]`, so a row's outputs update as one vector.
+    wt: Vec<f32>,
+    b: Vec<f32>,
+    slope: Option<f32>,
+}
+
+fn var(vars: &HashMap<String, Var>, name: &str) -> Result<Vec<f32>> {
+    match vars.get(name) {
+        Some(v) => v.as_tensor().flatten_all()?.to_vec1::<f32>(),
+        None => bail!("the model has no weight '{name}'"),
+    }
+}
+
+impl Dense {
+    /// `prefix.linear.{weight, bias}` and, with `norm`, `prefix.norm.*`.
+    fn load(
+        vars: &HashMap<String, Var>,
+        prefix: &str,
+        norm: bool,
+        slope: Option<f32>,
+    ) -> Result<Dense> {
+        let w = var(vars, &format!("{prefix}.linear.weight"))?;
+        let b = var(vars, &format!("{prefix}.linear.bias"))?;
+        let mut dense = Dense::from_weights(w, b, slope)?;
+        if norm {
+            let gamma = var(vars, &format!("{prefix}.norm.weight"))?;
+            let beta = var(vars, &format!("{prefix}.norm.bias"))?;
+            let mean = var(vars, &format!("{prefix}.norm.running_mean"))?;
+            let variance = var(vars, &format!("{prefix}.norm.running_var"))?;
+            for o in 0..dense.c_out {
+                let s = gamma[o] / (variance[o] + NORM_EPS).sqrt();
+                for i in 0..dense.c_in {
+                    dense.wt[i * dense.c_out + o] *= s;
+                }
+                dense.b[o] = s * (dense.b[o] - mean[o]) + beta[o];
+            }
+        }
+        Ok(dense)
+    }
+
+    /// `weight (c_out, c_in)` as candle's `Linear` holds it.
+    fn from_weights(w: Vec<f32>, b: Vec<f32>, slope: Option<f32>) -> Result<Dense> {
+        let c_out = b.len();
+        if c_out == 0 || !w.len().is_multiple_of(c_out) {
+            bail!("a linear layer of {} weights and {c_out} biases", w.len());
+        }
+        let c_in = w.len() / c_out;
+        let mut wt = vec![0.0; w.len()];
+        for o in 0..c_out {
+            for i in 0..c_in {
+                wt[i * c_out + o] = w[o * c_in + i];
+            }
+        }
+        Ok(Dense {
+            c_in,
+            c_out,
+            wt,
+            b,
+            slope,
+        })
+    }
+
+    #[inline(always)]
+    fn row<A: Arith>(&self, x: &[f32], out: &mut [f32]) {
+        out.copy_from_slice(&self.b);
+        for (i, &xi) in x.iter().enumerate() {
+            let w = &self.wt[i * self.c_out..(i + 1) * self.c_out];
+            for (o, &wv) in out.iter_mut().zip(w) {
+                *o = A::fma(xi, wv, *o);
+            }
+        }
+        if let Some(s) = self.slope {
+            for v in out.iter_mut() {
+                *v = if *v < 0.0 { *v * s } else { *v };
+            }
+        }
+    }
+}
+
+/// Multiply-add: fused where the CPU has FMA, plain elsewhere.
+trait Arith {
+    fn fma(a: f32, b: f32, c: f32) -> f32;
+}
+
+#[cfg(target_arch = "x86_64")]
+struct Fused;
+struct Plain;
+
+#[cfg(target_arch = "x86_64")]
+impl Arith for Fused {
+    #[inline(always)]
+    fn fma(a: f32, b: f32, c: f32) -> f32 {
+        a.mul_add(b, c)
+    }
+}
+
+impl Arith for Plain {
+    #[inline(always)]
+    fn fma(a: f32, b: f32, c: f32) -> f32 {
+        a * b + c
+    }
+}
+
+/// `exp(x)` for `x <= 0` (softmax after subtracting the max), in plain
+/// arithmetic the compiler vectorises: `2^k * e^r` with `|r| <= ln2 / 2`
+/// and a degree-6 Taylor polynomial (relative error under 5e-7).
+#[inline(always)]
+fn exp_nonpositive(x: f32) -> f32 {
+    // ln 2 in two parts (Cody and Waite): k * LN2_HI is exact.
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let x = x.max(-87.0);
+    // Round to nearest by the 1.5 * 2^23 trick (no SSE4.1 needed).
+    let k = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
+    p * f32::from_bits(((k as i32 + 127) as u32) << 23)
+}
+
+/// Attentive pooling: scores (no bias), softmax over the neighbours per
+/// channel, the weighted sum, then a shared MLP.
+#[derive(Clone, Debug)]
+struct Pool {
+    score: Dense,
+    mlp: Dense,
+}
+
+#[derive(Clone, Debug)]
+struct Block {
+    input: Dense,
+    encode1: Dense,
+    pool1: Pool,
+    encode2: Dense,
+    pool2: Pool,
+    output: Dense,
+    shortcut: Dense,
+}
+
+/// The backbone and `h`, ready for inference.
+#[derive(Clone, Debug)]
+pub struct FusedNet {
+    /// Run the AVX2 + FMA kernels.
+    fma: bool,
+    encoding: Encoding,
+    slope: f32,
+    input: Dense,
+    blocks: Vec<Block>,
+    middle: Dense,
+    decoder: Vec<Dense>,
+    fc1: Dense,
+    fc2: Dense,
+    embed: Dense,
+    hidden: Dense,
+    out: Dense,
+}
+
+impl FusedNet {
+    /// The weights of `vars` (a model's var map) under `backbone.` and
+    /// `regression.`, for the architecture of `config`.
+    pub fn new(config: &BackboneConfig, vars: &HashMap<String, Var>) -> Result<FusedNet> {
+        let slope = Some(config.leaky_slope as f32);
+        let d = |p: &str, norm: bool, s: Option<f32>| Dense::load(vars, p, norm, s);
+        let pool = |p: &str| -> Result<Pool> {
+            let w = var(vars, &format!("{p}.score.weight"))?;
+            let c = (w.len() as f64).sqrt() as usize;
+            Ok(Pool {
+                score: Dense::from_weights(w, vec![0.0; c], None)?,
+                mlp: d(&format!("{p}.mlp"), true, slope)?,
+            })
+        };
+        let mut blocks = Vec::new();
+        for i in 0..config.widths.len() {
+            let p = format!("backbone.encoder.{i}");
+            blocks.push(Block {
+                input: d(&format!("{p}.input"), true, slope)?,
+                encode1: d(&format!("{p}.encode1.mlp"), true, slope)?,
+                pool1: pool(&format!("{p}.pool1"))?,
+                encode2: d(&format!("{p}.encode2"), true, slope)?,
+                pool2: pool(&format!("{p}.pool2"))?,
+                output: d(&format!("{p}.output"), true, None)?,
+                shortcut: d(&format!("{p}.shortcut"), true, None)?,
+            });
+        }
+        let decoder = (0..config.widths.len())
+            .map(|j| d(&format!("backbone.decoder.{j}"), true, slope))
+            .collect::<Result<Vec<_>>>()?;
+        let net = FusedNet {
+            fma: has_fma(),
+            encoding: config.encoding,
+            slope: config.leaky_slope as f32,
+            input: d("backbone.input", true, slope)?,
+            blocks,
+            middle: d("backbone.middle", true, slope)?,
+            decoder,
+            fc1: d("backbone.fc1", true, slope)?,
+            fc2: d("backbone.fc2", true, slope)?,
+            embed: d("backbone.embed", false, None)?,
+            hidden: d("regression.hidden", false, Some(0.2))?,
+            out: d("regression.out", false, None)?,
+        };
+        if net.input.c_in != config.input_channels {
+            bail!(
+                "the input layer takes {} channels, the config says {}",
+                net.input.c_in,
+                config.input_channels
+            );
+        }
+        Ok(net)
+    }
+
+    /// The same network on the kernels without FMA.
+    pub fn plain(mut self) -> FusedNet {
+        self.fma = false;
+        self
+    }
+
+    /// Unit embeddings `(n, d)` (row-major) and `t = h(x)` of a patch, in
+    /// the pyramid's shuffled order. `features (n, c_in)` as
+    /// [`super::input_features`] builds them.
+    pub fn forward(&self, features: &[f32], pyramid: &Pyramid) -> Result<(Vec<f32>, Vec<f32>)> {
+        let n = pyramid.layers.first().map_or(0, |l| l.points.len());
+        if features.len() != n * self.input.c_in || pyramid.layers.len() != self.blocks.len() {
+            bail!("the patch does not fit the network");
+        }
+        let fma = self.fma;
+        let mut f = dense(&self.input, features, fma);
+        let mut skips = Vec::new();
+        for (block, layer) in self.blocks.iter().zip(&pyramid.layers) {
+            let encoded = self.block(block, &f, &layer.points, &layer.neighbours);
+            let c = block.output.c_out;
+            let sampled = max_pool(&encoded, c, &layer.pool);
+            if skips.is_empty() {
+                skips.push(encoded);
+            }
+            skips.push(sampled.clone());
+            f = sampled;
+        }
+        f = dense(&self.middle, &f, fma);
+        let layers = self.blocks.len();
+        for (j, mlp) in self.decoder.iter().enumerate() {
+            let up = &pyramid.layers[layers - j - 1].up;
+            let skip = &skips[skips.len() - j - 2];
+            f = concat_dense(mlp, skip, &f, up, fma);
+        }
+        let f = dense(&self.fc2, &dense(&self.fc1, &f, fma), fma);
+        let mut emb = dense(&self.embed, &f, fma);
+        let d = self.embed.c_out;
+        emb.par_chunks_mut(d * CHUNK).for_each(|rows| {
+            for row in rows.chunks_mut(d) {
+                let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
+                row.iter_mut().for_each(|v| *v /= norm);
+            }
+        });
+        let logit = dense(&self.out, &dense(&self.hidden, &emb, fma), fma);
+        let t = logit.iter().map(|&z| 1.0 / (1.0 + (-z).exp())).collect();
+        Ok((emb, t))
+    }
+
+    fn block(&self, b: &Block, x: &[f32], xyz: &[[f32; 3]], neighbours: &[u32]) -> Vec<f32> {
+        let fma = self.fma;
+        let f = dense(&b.input, x, fma);
+        let g1 = encode(&b.encode1, self.encoding, xyz, neighbours, fma);
+        let p1 = pool(&b.pool1, &f, &g1, neighbours, fma);
+        let g2 = dense(&b.encode2, &g1, fma);
+        let p2 = pool(&b.pool2, &p1, &g2, neighbours, fma);
+        let mut out = dense(&b.output, &p2, fma);
+        let shortcut = dense(&b.shortcut, x, fma);
+        let s = self.slope;
+        out.par_chunks_mut(CHUNK * 64)
+            .zip(shortcut.par_chunks(CHUNK * 64))
+            .for_each(|(o, sc)| {
+                for (v, &w) in o.iter_mut().zip(sc) {
+                    let y = *v + w;
+                    *v = if y < 0.0 { y * s } else { y };
+                }
+            });
+        out
+    }
+}
+
+/// Whether this CPU runs the AVX2 + FMA versions of the kernels.
+fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *FMA.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Runs kernel `$generic` compiled for AVX2 + FMA where the CPU has them.
+macro_rules! with_fma {
+    ($generic:ident, $avx:ident, ($($arg:ident: $ty:ty),*)) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        fn $avx($($arg: $ty),*) {
+            $generic::<Fused>($($arg),*)
+        }
+
+        #[allow(clippy::too_many_arguments)]
+        pub(super) fn dispatch(fma: bool, $($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if fma {
+                // SAFETY: the CPU has AVX2 and FMA (checked by `has_fma`).
+                unsafe { $avx($($arg),*) };
+                return;
+            }
+            let _ = fma;
+            $generic::<Plain>($($arg),*)
+        }
+    };
+}
+
+/// `x (rows, c_in)` through `d`: `(rows, c_out)`.
+fn dense(d: &Dense, x: &[f32], fma: bool) -> Vec<f32> {
+    let rows = x.len() / d.c_in;
+    let mut out = vec![0.0; rows * d.c_out];
+    out.par_chunks_mut(CHUNK * d.c_out)
+        .zip(x.par_chunks(CHUNK * d.c_in))
+        .for_each(|(o, xs)| dense_rows::dispatch(fma, d, xs, o));
+    out
+}
+
+mod dense_rows {
+    use super::*;
+
+    fn rows<A: Arith>(d: &Dense, x: &[f32], out: &mut [f32]) {
+        for (xr, or) in x.chunks_exact(d.c_in).zip(out.chunks_exact_mut(d.c_out)) {
+            d.row::<A>(xr, or);
+        }
+    }
+    with_fma!(rows, rows_avx, (d: &Dense, x: &[f32], out: &mut [f32]));
+}
+
+/// The local spatial encoding of every neighbourhood: geometry, then `d`.
+/// `(n * K, d.c_out)`.
+fn encode(
+    d: &Dense,
+    encoding: Encoding,
+    xyz: &[[f32; 3]],
+    neighbours: &[u32],
+    fma: bool,
+) -> Vec<f32> {
+    let mut out = vec![0.0; neighbours.len() * d.c_out];
+    out.par_chunks_mut(CHUNK * K * d.c_out)
+        .enumerate()
+        .for_each(|(c, o)| {
+            let first = c * CHUNK;
+            encode_rows::dispatch(fma, d, encoding, xyz, neighbours, first, o)
+        });
+    out
+}
+
+mod encode_rows {
+    use super::*;
+
+    fn rows<A: Arith>(
+        d: &Dense,
+        encoding: Encoding,
+        xyz: &[[f32; 3]],
+        neighbours: &[u32],
+        first: usize,
+        out: &mut [f32],
+    ) {
+        let mut g = [0.0f32; 10];
+        let width = encoding.channels();
+        for (r, o) in out.chunks_exact_mut(d.c_out).enumerate() {
+            let row = first * K + r;
+            let centre = xyz[row / K];
+            let other = xyz[neighbours[row] as usize];
+            let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
+            g[0] = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+            g[1..4].copy_from_slice(&rel);
+            if encoding == Encoding::WithGlobal {
+                g[4..7].copy_from_slice(&centre);
+                g[7..10].copy_from_slice(&other);
+            }
+            d.row::<A>(&g[..width], o);
+        }
+    }
+    with_fma!(rows, rows_avx, (d: &Dense, encoding: Encoding, xyz: &[[f32; 3]], neighbours: &[u32], first: usize, out: &mut [f32]));
+}
+
+/// Attentive pooling of `[f of the neighbour, g of the pair]` over each
+/// point's neighbours: `(n, p.mlp.c_out)`.
+fn pool(p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], fma: bool) -> Vec<f32> {
+    let n = neighbours.len() / K;
+    let mut out = vec![0.0; n * p.mlp.c_out];
+    out.par_chunks_mut(CHUNK * p.mlp.c_out)
+        .enumerate()
+        .for_each(|(c, o)| pool_points::dispatch(fma, p, f, g, neighbours, c * CHUNK, o));
+    out
+}
+
+mod pool_points {
+    use super::*;
+
+    fn points<A: Arith>(
+        p: &Pool,
+        f: &[f32],
+        g: &[f32],
+        neighbours: &[u32],
+        first: usize,
+        out: &mut [f32],
+    ) {
+        let c = p.score.c_in;
+        let half_f = c - g.len() / neighbours.len();
+        let half_g = c - half_f;
+        let mut feat = vec![0.0f32; K * c];
+        let mut score = vec![0.0f32; K * c];
+        let (mut pooled, mut max, mut total) = (vec![0.0f32; c], vec![0.0f32; c], vec![0.0f32; c]);
+        for (r, o) in out.chunks_exact_mut(p.mlp.c_out).enumerate() {
+            let i = first + r;
+            for j in 0..K {
+                let row = i * K + j;
+                let nb = neighbours[row] as usize;
+                let fr = &mut feat[j * c..(j + 1) * c];
+                fr[..half_f].copy_from_slice(&f[nb * half_f..(nb + 1) * half_f]);
+                fr[half_f..].copy_from_slice(&g[row * half_g..(row + 1) * half_g]);
+                p.score.row::<A>(fr, &mut score[j * c..(j + 1) * c]);
+            }
+            // Softmax over the neighbours, channel by channel.
+            max.fill(f32::NEG_INFINITY);
+            for s in score.chunks_exact(c) {
+                for (m, &v) in max.iter_mut().zip(s) {
+                    *m = m.max(v);
+                }
+            }
+            total.fill(0.0);
+            pooled.fill(0.0);
+            for (s, fr) in score.chunks_exact(c).zip(feat.chunks_exact(c)) {
+                for a in 0..c {
+                    let e = exp_nonpositive(s[a] - max[a]);
+                    total[a] += e;
+                    pooled[a] = A::fma(e, fr[a], pooled[a]);
+                }
+            }
+            for (v, t) in pooled.iter_mut().zip(total.iter()) {
+                *v /= t;
+            }
+            p.mlp.row::<A>(&pooled, o);
+        }
+    }
+    with_fma!(points, points_avx, (p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], first: usize, out: &mut [f32]));
+}
+
+/// Random down-sampling: the max of each kept point's neighbourhood.
+fn max_pool(x: &[f32], c: usize, pool: &[u32]) -> Vec<f32> {
+    let n = pool.len() / K;
+    let mut out = vec![f32::NEG_INFINITY; n * c];
+    out.par_chunks_mut(CHUNK * c)
+        .enumerate()
+        .for_each(|(ci, o)| {
+            for (r, row) in o.chunks_exact_mut(c).enumerate() {
+                let i = ci * CHUNK + r;
+                for &nb in &pool[i * K..(i + 1) * K] {
+                    let src = &x[nb as usize * c..(nb as usize + 1) * c];
+                    for (v, &s) in row.iter_mut().zip(src) {
+                        *v = v.max(s);
+                    }
+                }
+            }
+        });
+    out
+}
+
+/// Nearest up-sampling of `coarse` through `up`, after `skip`, through `d`.
+fn concat_dense(d: &Dense, skip: &[f32], coarse: &[f32], up: &[u32], fma: bool) -> Vec<f32> {
+    let n = up.len();
+    let c_skip = skip.len() / n.max(1);
+    let c_up = d.c_in - c_skip;
+    let mut x = vec![0.0; n * d.c_in];
+    x.par_chunks_mut(CHUNK * d.c_in)
+        .enumerate()
+        .for_each(|(ci, rows)| {
+            for (r, row) in rows.chunks_exact_mut(d.c_in).enumerate() {
+                let i = ci * CHUNK + r;
+                let u = up[i] as usize;
+                row[..c_skip].copy_from_slice(&skip[i * c_skip..(i + 1) * c_skip]);
+                row[c_skip..].copy_from_slice(&coarse[u * c_up..(u + 1) * c_up]);
+            }
+        });
+    dense(d, &x, fma)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Model, Neighbourhoods, input_features};
+    use crate::train::TrainConfig;
+    use candle_core::Tensor;
+
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn exp_matches_std() {
+        // Down to the clamp at -87 (e^-87 is below any softmax weight that counts).
+        for i in 0..1740 {
+            let x = -(i as f32) * 0.05;
+            let (a, b) = (exp_nonpositive(x), x.exp());
+            assert!((a - b).abs() <= 5e-7 * b + 1e-38, "exp({x}) = {a}, std {b}");
+        }
+        assert_eq!(exp_nonpositive(-1000.0), exp_nonpositive(-87.0));
+    }
+
+    #[test]
+    fn folding_batch_norm_keeps_the_layer() {
+        // y = gamma (w x + b - mean) / sqrt(var + eps) + beta, by hand.
+        let w = vec![1.0, 2.0, -1.0, 0.5];
+        let mut d = Dense::from_weights(w, vec![0.5, -1.0], None).unwrap();
+        let (gamma, beta, mean, var) =
+            ([2.0f32, 0.5], [0.1f32, -0.2], [1.0f32, 0.0], [3.0f32, 0.25]);
+        for o in 0..2 {
+            let s = gamma[o] / (var[o] + NORM_EPS).sqrt();
+            for i in 0..2 {
+                d.wt[i * 2 + o] *= s;
+            }
+            d.b[o] = s * (d.b[o] - mean[o]) + beta[o];
+        }
+        let mut y = [0.0; 2];
+        d.row::<Plain>(&[3.0, 4.0], &mut y);
+        let raw = [1.0 * 3.0 + 2.0 * 4.0 + 0.5, -3.0 + 0.5 * 4.0 - 1.0];
+        for o in 0..2 {
+            let want = gamma[o] * (raw[o] - mean[o]) / (var[o] + NORM_EPS).sqrt() + beta[o];
+            assert!((y[o] - want).abs() < 1e-5, "{} vs {want}", y[o]);
+        }
+    }
+
+    /// A model with random weights and random batch-norm statistics, so
+    /// folding has something to get wrong.
+    fn random_model(config: TrainConfig) -> Model {
+        let model = Model::new(config).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let data = model.varmap.data().lock().unwrap();
+        for (name, v) in data.iter() {
+            let n = v.elem_count();
+            let values: Vec<f32> = if name.ends_with("running_var") {
+                (0..n).map(|_| rng.random_range(0.2..3.0)).collect()
+            } else if name.ends_with("running_mean") || name.contains("norm") {
+                (0..n)
+                    .map(|_| {
+                        rng.random_range(-0.5..0.5)
+                            + if name.ends_with("norm.weight") {
+                                1.0
+                            } else {
+                                0.0
+                            }
+                    })
+                    .collect()
+            } else {
+                continue;
+            };
+            v.set(&Tensor::from_vec(values, v.dims(), &model.device).unwrap())
+                .unwrap();
+        }
+        drop(data);
+        model
+    }
+
+    #[test]
+    fn matches_the_candle_network() {
+        for (encoding, channels) in [(Encoding::Relative, 4), (Encoding::WithGlobal, 3)] {
+            let mut config = TrainConfig::default();
+            config.backbone.encoding = encoding;
+            config.backbone.input_channels = channels;
+            let model = random_model(config);
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            let points: Vec<[f32; 3]> = (0..1500)
+                .map(|_| {
+                    [
+                        rng.random_range(-3.0..3.0),
+                        rng.random_range(-3.0..3.0),
+                        rng.random_range(-0.3..1.0),
+                    ]
+                })
+                .collect();
+            let intensity: Vec<f32> = (0..points.len()).map(|_| rng.random()).collect();
+            let pyramid = Pyramid::new(&points, &model.config.backbone.ratios, &mut rng);
+            let nh = Neighbourhoods::new(&pyramid, &model.device).unwrap();
+            let features = input_features(&nh, &pyramid.order, Some(&intensity), channels).unwrap();
+            let emb = model.backbone.forward_t(&features, &nh, false).unwrap();
+            let t = model
+                .regression
+                .forward(&emb)
+                .unwrap()
+                .to_vec1::<f32>()
+                .unwrap();
+            let emb = emb.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+
+            let vars = model.varmap.data().lock().unwrap().clone();
+            let net = FusedNet::new(&model.config.backbone, &vars).unwrap();
+            let flat = features.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+            let (fused_emb, fused_t) = net.forward(&flat, &pyramid).unwrap();
+            let worst = |a: &[f32], b: &[f32]| {
+                a.iter()
+                    .zip(b)
+                    .map(|(x, y)| (x - y).abs())
+                    .fold(0.0, f32::max)
+            };
+            assert_eq!(fused_emb.len(), emb.len());
+            assert!(
+                worst(&emb, &fused_emb) < 1e-4,
+                "{encoding:?}: embeddings differ by {}",
+                worst(&emb, &fused_emb)
+            );
+            assert!(
+                worst(&t, &fused_t) < 1e-5,
+                "{encoding:?}: t differs by {}",
+                worst(&t, &fused_t)
+            );
+            // The kernels without FMA (other CPUs, wasm) agree too.
+            let (plain_emb, _) = net.plain().forward(&flat, &pyramid).unwrap();
+            assert!(
+                worst(&emb, &plain_emb) < 1e-4,
+                "{encoding:?}: plain kernels differ by {}",
+                worst(&emb, &plain_emb)
+            );
+        }
+    }
+}
