@@ -9,8 +9,7 @@ use candle_core::{Result, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::model::{FusedNet, Model};
-use crate::proxy::margin_and_nearest;
+use crate::model::{FusedBank, FusedNet, Model};
 use crate::spatial::{Pyramid, grid_subsample, nearest, patch, tree};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -78,7 +77,7 @@ struct PatchOutput {
 fn run_patch(
     model: &Model,
     net: &FusedNet,
-    unit_proxies: &[f32],
+    fused_bank: Option<&FusedBank>,
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
     rng: &mut ChaCha8Rng,
@@ -88,10 +87,9 @@ fn run_patch(
     let (emb, t) = net.forward(&features, &pyramid)?;
     let d = model.config.backbone.embedding_dim;
     let (margin, proxy) = match (&model.bank, &model.classifier) {
-        (Some(bank), _) => {
-            let c = &bank.config;
-            let (margin, proxy) =
-                margin_and_nearest(&emb, d, unit_proxies, c.per_class, c.temperature as f32);
+        (Some(_), _) => {
+            let bank = fused_bank.ok_or_else(|| candle_core::Error::Msg("no fused bank".into()))?;
+            let (margin, proxy) = bank.margin_and_nearest(&emb);
             (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
         (None, Some(g)) => {
@@ -166,9 +164,13 @@ pub fn predict(
         let vars = model.varmap.data().lock().expect("varmap lock").clone();
         FusedNet::new(&model.config.backbone, &vars)?
     };
-    let unit_proxies: Vec<f32> = match &model.bank {
-        Some(bank) => bank.normalized()?.flatten_all()?.to_vec1()?,
-        None => Vec::new(),
+    let fused_bank = match &model.bank {
+        Some(bank) => Some(FusedBank::new(
+            bank.normalized()?.flatten_all()?.to_vec1()?,
+            bank.config.per_class,
+            bank.config.temperature as f32,
+        )?),
+        None => None,
     };
     let sub_tree = tree(&sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
@@ -204,7 +206,7 @@ pub fn predict(
         let out = run_patch(
             model,
             &net,
-            &unit_proxies,
+            fused_bank.as_ref(),
             &local,
             patch_intensity.as_deref(),
             &mut rng,

@@ -176,43 +176,6 @@ pub fn nearest_proxy(logits: &Tensor) -> Result<Vec<u32>> {
         .to_vec1()
 }
 
-/// Inference without autograd: for unit embeddings `emb` (`n` rows of
-/// `d`, row-major), `S_pos - S_neg` and the most similar of the 2K unit
-/// proxies (`(2K, d)`, row-major) of each point; the same maths as
-/// [`ProxyBank::similarity`] and [`nearest_proxy`] on [`ProxyBank::logits`].
-pub fn margin_and_nearest(
-    emb: &[f32],
-    d: usize,
-    unit_proxies: &[f32],
-    per_class: usize,
-    temperature: f32,
-) -> (Vec<f32>, Vec<u32>) {
-    use rayon::prelude::*;
-    let two_k = 2 * per_class;
-    let class = |l: &[f32]| -> f32 {
-        let m = l.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-        let (mut num, mut den) = (0.0, 0.0);
-        for &v in l {
-            let w = ((v - m) / temperature).exp();
-            num += w * v;
-            den += w;
-        }
-        num / den
-    };
-    emb.par_chunks(d)
-        .map(|x| {
-            let mut logits = vec![0.0f32; two_k];
-            for (l, p) in logits.iter_mut().zip(unit_proxies.chunks_exact(d)) {
-                *l = x.iter().zip(p).map(|(a, b)| a * b).sum();
-            }
-            // First maximum, as argmax takes it.
-            let best = (0..two_k).fold(0, |b, j| if logits[j] > logits[b] { j } else { b });
-            let margin = class(&logits[..per_class]) - class(&logits[per_class..]);
-            (margin, best as u32)
-        })
-        .unzip()
-}
-
 /// How many points took each proxy as their nearest.
 pub fn membership(nearest: &[u32], proxies: usize) -> Vec<u64> {
     let mut counts = vec![0u64; proxies];
@@ -220,46 +183,6 @@ pub fn membership(nearest: &[u32], proxies: usize) -> Vec<u64> {
         counts[p as usize] += 1;
     }
     counts
-}
-
-#[cfg(test)]
-mod fused_tests {
-    use super::*;
-    use candle_core::{DType, Device};
-    use candle_nn::{VarBuilder, VarMap};
-
-    #[test]
-    fn margin_and_nearest_match_the_bank() {
-        let config = ProxyConfig {
-            per_class: 5,
-            dim: 8,
-            temperature: 0.1,
-            ..ProxyConfig::default()
-        };
-        let vm = VarMap::new();
-        let bank = ProxyBank::new(
-            config.clone(),
-            VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu),
-        )
-        .unwrap();
-        let emb = l2_normalize(&Tensor::randn(0f32, 1.0, (300, 8), &Device::Cpu).unwrap()).unwrap();
-        let logits = bank.logits(&emb).unwrap();
-        let sim = bank.similarity(&logits).unwrap().to_vec2::<f32>().unwrap();
-        let nearest = nearest_proxy(&logits).unwrap();
-        let unit = bank
-            .normalized()
-            .unwrap()
-            .flatten_all()
-            .unwrap()
-            .to_vec1::<f32>()
-            .unwrap();
-        let flat = emb.flatten_all().unwrap().to_vec1::<f32>().unwrap();
-        let (margin, fused) = margin_and_nearest(&flat, 8, &unit, 5, 0.1);
-        assert_eq!(fused, nearest);
-        for (m, s) in margin.iter().zip(&sim) {
-            assert!((m - (s[0] - s[1])).abs() < 1e-5, "{m} vs {}", s[0] - s[1]);
-        }
-    }
 }
 
 #[cfg(test)]

@@ -88,8 +88,41 @@ impl Dense {
         })
     }
 
+    /// `out = act(x W + b)` for one row.
     #[inline(always)]
     fn row<A: Arith>(&self, x: &[f32], out: &mut [f32]) {
+        // A width known at compile time keeps the outputs in registers.
+        match self.c_out {
+            8 => self.row_n::<A, 8>(x, out),
+            16 => self.row_n::<A, 16>(x, out),
+            32 => self.row_n::<A, 32>(x, out),
+            64 => self.row_n::<A, 64>(x, out),
+            128 => self.row_n::<A, 128>(x, out),
+            256 => self.row_n::<A, 256>(x, out),
+            _ => self.row_any::<A>(x, out),
+        }
+    }
+
+    #[inline(always)]
+    fn row_n<A: Arith, const N: usize>(&self, x: &[f32], out: &mut [f32]) {
+        let mut acc = [0.0f32; N];
+        acc.copy_from_slice(&self.b[..N]);
+        let (w, _) = self.wt.as_chunks::<N>();
+        for (&xi, w) in x.iter().zip(w) {
+            for o in 0..N {
+                acc[o] = A::fma(xi, w[o], acc[o]);
+            }
+        }
+        if let Some(s) = self.slope {
+            for v in acc.iter_mut() {
+                *v = if *v < 0.0 { *v * s } else { *v };
+            }
+        }
+        out[..N].copy_from_slice(&acc);
+    }
+
+    #[inline(always)]
+    fn row_any<A: Arith>(&self, x: &[f32], out: &mut [f32]) {
         out.copy_from_slice(&self.b);
         for (i, &xi) in x.iter().enumerate() {
             let w = &self.wt[i * self.c_out..(i + 1) * self.c_out];
@@ -133,7 +166,7 @@ impl Arith for Plain {
 /// arithmetic the compiler vectorises: `2^k * e^r` with `|r| <= ln2 / 2`
 /// and a degree-6 Taylor polynomial (relative error under 5e-7).
 #[inline(always)]
-fn exp_nonpositive(x: f32) -> f32 {
+pub(crate) fn exp_nonpositive(x: f32) -> f32 {
     // ln 2 in two parts (Cody and Waite): k * LN2_HI is exact.
     const LN2_HI: f32 = 0.693_145_75;
     const LN2_LO: f32 = 1.428_606_8e-6;
@@ -479,6 +512,74 @@ mod pool_points {
     with_fma!(points, points_avx, (p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], first: usize, out: &mut [f32]));
 }
 
+/// The proxy bank at inference: each point's `S_pos - S_neg` and its most
+/// similar proxy, the maths of [`crate::proxy::ProxyBank::similarity`] and
+/// [`crate::proxy::nearest_proxy`] on its logits.
+#[derive(Clone, Debug)]
+pub struct FusedBank {
+    fma: bool,
+    /// Embedding to the 2K cosine similarities.
+    logits: Dense,
+    per_class: usize,
+    inv_temperature: f32,
+}
+
+impl FusedBank {
+    /// `unit_proxies (2K, d)` row-major, as [`crate::proxy::ProxyBank::normalized`] gives them.
+    pub fn new(unit_proxies: Vec<f32>, per_class: usize, temperature: f32) -> Result<FusedBank> {
+        Ok(FusedBank {
+            fma: has_fma(),
+            logits: Dense::from_weights(unit_proxies, vec![0.0; 2 * per_class], None)?,
+            per_class,
+            inv_temperature: 1.0 / temperature,
+        })
+    }
+
+    /// For unit embeddings `emb (n, d)` row-major: margins and nearest proxies.
+    pub fn margin_and_nearest(&self, emb: &[f32]) -> (Vec<f32>, Vec<u32>) {
+        let n = emb.len() / self.logits.c_in;
+        let mut margin = vec![0.0f32; n];
+        let mut nearest = vec![0u32; n];
+        let fma = self.fma;
+        margin
+            .par_chunks_mut(CHUNK)
+            .zip(nearest.par_chunks_mut(CHUNK))
+            .zip(emb.par_chunks(CHUNK * self.logits.c_in))
+            .for_each(|((m, p), e)| bank_points::dispatch(fma, self, e, m, p));
+        (margin, nearest)
+    }
+}
+
+mod bank_points {
+    use super::*;
+
+    fn points<A: Arith>(bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]) {
+        let k = bank.per_class;
+        let mut logits = vec![0.0f32; 2 * k];
+        let class = |l: &[f32]| -> f32 {
+            let m = l.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let (mut num, mut den) = (0.0f32, 0.0f32);
+            for &v in l {
+                let w = exp_nonpositive((v - m) * bank.inv_temperature);
+                num = A::fma(w, v, num);
+                den += w;
+            }
+            num / den
+        };
+        for ((x, m), best) in emb
+            .chunks_exact(bank.logits.c_in)
+            .zip(margin.iter_mut())
+            .zip(nearest.iter_mut())
+        {
+            bank.logits.row::<A>(x, &mut logits);
+            // The first maximum, as argmax takes it.
+            *best = (0..2 * k).fold(0, |b, j| if logits[j] > logits[b] { j } else { b }) as u32;
+            *m = class(&logits[..k]) - class(&logits[k..]);
+        }
+    }
+    with_fma!(points, points_avx, (bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]));
+}
+
 /// Random down-sampling: the max of each kept point's neighbourhood.
 fn max_pool(x: &[f32], c: usize, pool: &[u32]) -> Vec<f32> {
     let n = pool.len() / K;
@@ -527,6 +628,48 @@ mod tests {
 
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn the_bank_matches_candle() {
+        use crate::proxy::{ProxyBank, ProxyConfig, l2_normalize, nearest_proxy};
+        use candle_core::{DType, Device};
+        use candle_nn::{VarBuilder, VarMap};
+        let config = ProxyConfig {
+            per_class: 5,
+            dim: 8,
+            temperature: 0.1,
+            ..ProxyConfig::default()
+        };
+        let vm = VarMap::new();
+        let vb = VarBuilder::from_varmap(&vm, DType::F32, &Device::Cpu);
+        let bank = ProxyBank::new(config, vb).unwrap();
+        let emb = l2_normalize(&Tensor::randn(0f32, 1.0, (300, 8), &Device::Cpu).unwrap()).unwrap();
+        let logits = bank.logits(&emb).unwrap();
+        let sim = bank.similarity(&logits).unwrap().to_vec2::<f32>().unwrap();
+        let nearest = nearest_proxy(&logits).unwrap();
+        let unit = bank
+            .normalized()
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        let flat = emb.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+        let fused = FusedBank::new(unit, 5, 0.1).unwrap();
+        for fused in [
+            fused.clone(),
+            FusedBank {
+                fma: false,
+                ..fused
+            },
+        ] {
+            let (margin, best) = fused.margin_and_nearest(&flat);
+            assert_eq!(best, nearest);
+            for (m, s) in margin.iter().zip(&sim) {
+                assert!((m - (s[0] - s[1])).abs() < 1e-5, "{m} vs {}", s[0] - s[1]);
+            }
+        }
+    }
 
     #[test]
     fn exp_matches_std() {

@@ -10,7 +10,7 @@ pub mod saved;
 
 use serde::{Deserialize, Serialize};
 
-pub use fused::FusedNet;
+pub use fused::{FusedBank, FusedNet};
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
 pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features};
 pub use saved::{FORMAT_VERSION, Model, ModelInfo};
