@@ -8,9 +8,10 @@
 use candle_core::{Result, Tensor};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::model::{FusedBank, FusedNet, Model};
-use crate::spatial::{Pyramid, grid_subsample, nearest, patch, tree};
+use crate::spatial::{Pyramid, grid_subsample, nearest, patch, shuffled, tree};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
@@ -67,6 +68,10 @@ impl Prediction {
     }
 }
 
+/// Patches run in parallel (each also parallel inside): enough to keep
+/// both cores busy through each patch's serial parts.
+const PATCHES_AT_ONCE: usize = 4;
+
 /// One patch's outputs, in the order of its points.
 struct PatchOutput {
     traversability: Vec<f32>,
@@ -80,9 +85,9 @@ fn run_patch(
     fused_bank: Option<&FusedBank>,
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
-    rng: &mut ChaCha8Rng,
+    order: Vec<u32>,
 ) -> Result<PatchOutput> {
-    let pyramid = Pyramid::new(points, &model.config.backbone.ratios, rng);
+    let pyramid = Pyramid::with_order(points, &model.config.backbone.ratios, order);
     let features = fused_features(&pyramid, intensity, model.config.backbone.input_channels)?;
     let (emb, t) = net.forward(&features, &pyramid)?;
     let d = model.config.backbone.embedding_dim;
@@ -175,24 +180,33 @@ pub fn predict(
     let sub_tree = tree(&sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
-    let mut best = vec![f32::INFINITY; sub.len()];
-    // Weighted votes: margin, traversability, weight.
-    let mut votes = vec![[0.0f32; 3]; sub.len()];
     // Seeds in scene order (scenes are spatially ordered): each seed is the
     // next point no patch has covered yet. (A tiling of seeds sized to the
     // patch radius needed 30 % fewer patches but lost 0.04 mIoU on the
-    // sample eval scenes: see the README.)
+    // sample eval scenes: see the README.) Which points a patch takes does
+    // not depend on the network, so the patches (and the shuffles of their
+    // random down-sampling, drawn in patch order) are planned first and run
+    // a few at a time.
+    let mut covered = vec![false; sub.len()];
+    let mut plans: Vec<(usize, Vec<u32>, Vec<u32>)> = Vec::new();
     let mut next = 0;
     loop {
-        while next < sub.len() && best[next].is_finite() {
+        while next < sub.len() && covered[next] {
             next += 1;
         }
         if next == sub.len() {
             break;
         }
-        let seed = next;
-        let centre = sub[seed];
-        let indices = patch(&sub_tree, centre, n);
+        let indices = patch(&sub_tree, sub[next], n);
+        for &i in &indices {
+            covered[i as usize] = true;
+        }
+        covered[next] = true;
+        let order = shuffled(indices.len(), &mut rng);
+        plans.push((next, indices, order));
+    }
+    let run = |(seed, indices, order): &(usize, Vec<u32>, Vec<u32>)| -> Result<(Vec<[f32; 3]>, PatchOutput)> {
+        let centre = sub[*seed];
         let local: Vec<[f32; 3]> = indices
             .iter()
             .map(|&i| {
@@ -209,33 +223,45 @@ pub fn predict(
             fused_bank.as_ref(),
             &local,
             patch_intensity.as_deref(),
-            &mut rng,
+            order.clone(),
         )?;
-        pred.patches += 1;
-        // A point's vote weighs more the nearer it lies to the patch centre
-        // (more of its context is inside the patch).
-        let r2 = local
-            .iter()
-            .map(|q| q.iter().map(|v| v * v).sum::<f32>())
-            .fold(1e-6f32, f32::max);
-        for (j, &i) in indices.iter().enumerate() {
-            let i = i as usize;
-            let d2 = local[j].iter().map(|v| v * v).sum::<f32>();
-            let w = (1.0 - d2 / r2).max(0.02);
-            votes[i][0] += w * out.margin[j];
-            votes[i][1] += w * out.traversability[j];
-            votes[i][2] += w;
-            if d2 < best[i] {
-                best[i] = d2;
-                pred.proxy[i] = out.proxy[j];
+        Ok((local, out))
+    };
+    let mut best = vec![f32::INFINITY; sub.len()];
+    // Weighted votes: margin, traversability, weight; summed in patch order.
+    let mut votes = vec![[0.0f32; 3]; sub.len()];
+    for batch in plans.chunks(PATCHES_AT_ONCE) {
+        let outputs: Vec<Result<(Vec<[f32; 3]>, PatchOutput)>> =
+            batch.par_iter().map(run).collect();
+        for ((seed, indices, _), output) in batch.iter().zip(outputs) {
+            let (local, out) = output?;
+            pred.patches += 1;
+            // A point's vote weighs more the nearer it lies to the patch centre
+            // (more of its context is inside the patch).
+            let r2 = local
+                .iter()
+                .map(|q| q.iter().map(|v| v * v).sum::<f32>())
+                .fold(1e-6f32, f32::max);
+            for (j, &i) in indices.iter().enumerate() {
+                let i = i as usize;
+                let d2 = local[j].iter().map(|v| v * v).sum::<f32>();
+                let w = (1.0 - d2 / r2).max(0.02);
+                votes[i][0] += w * out.margin[j];
+                votes[i][1] += w * out.traversability[j];
+                votes[i][2] += w;
+                if d2 < best[i] {
+                    best[i] = d2;
+                    pred.proxy[i] = out.proxy[j];
+                }
             }
-        }
-        // More than `n` points at the seed's spot: it takes its twin's output.
-        if !best[seed].is_finite() {
-            let twin = indices[0] as usize;
-            best[seed] = 0.0;
-            votes[seed] = votes[twin];
-            pred.proxy[seed] = pred.proxy[twin];
+            // More than `n` points at the seed's spot: it takes its twin's output.
+            let seed = *seed;
+            if !best[seed].is_finite() {
+                let twin = indices[0] as usize;
+                best[seed] = 0.0;
+                votes[seed] = votes[twin];
+                pred.proxy[seed] = pred.proxy[twin];
+            }
         }
     }
     for (i, &[margin, t, w]) in votes.iter().enumerate() {

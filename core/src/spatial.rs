@@ -90,6 +90,13 @@ pub struct Layer {
     pub up: Vec<u32>,
 }
 
+/// `0..n` in random order: the shuffle a [`Pyramid`] of `n` points takes.
+pub fn shuffled(n: usize, rng: &mut impl Rng) -> Vec<u32> {
+    let mut order: Vec<u32> = (0..n as u32).collect();
+    order.shuffle(rng);
+    order
+}
+
 /// Neighbourhoods of a patch at every layer: the points are shuffled once,
 /// so each layer is a random subset (a prefix) of the one before.
 #[derive(Clone, Debug, PartialEq)]
@@ -106,8 +113,12 @@ pub struct Pyramid {
 impl Pyramid {
     /// `ratios[l]` divides the points from layer `l` to `l + 1`.
     pub fn new(points: &[[f32; 3]], ratios: &[usize], rng: &mut impl Rng) -> Pyramid {
-        let mut order: Vec<u32> = (0..points.len() as u32).collect();
-        order.shuffle(rng);
+        Pyramid::with_order(points, ratios, shuffled(points.len(), rng))
+    }
+
+    /// The pyramid of the points in `order` (a permutation of their indices,
+    /// as [`shuffled`] draws it).
+    pub fn with_order(points: &[[f32; 3]], ratios: &[usize], order: Vec<u32>) -> Pyramid {
         let mut current: Vec<[f32; 3]> = order.iter().map(|&i| points[i as usize]).collect();
         let mut current_tree = tree(&current);
         let mut current_neighbours = knn(&current_tree, &current, K);

@@ -178,7 +178,9 @@ pub(crate) fn exp_nonpositive(x: f32) -> f32 {
         + r * (1.0
             + r * (0.5
                 + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
-    p * f32::from_bits(((k as i32 + 127) as u32) << 23)
+    // 2^k from the bits of k + 127 + 2^23, whose mantissa holds k + 127:
+    // adds and a shift, no float-to-int conversion.
+    p * f32::from_bits((k + (127.0 + 8_388_608.0)).to_bits() << 23)
 }
 
 /// Attentive pooling: scores (no bias), softmax over the neighbours per
@@ -496,11 +498,17 @@ mod pool_points {
             }
             total.fill(0.0);
             pooled.fill(0.0);
+            // Zipped slices: no bounds checks, so the loop vectorises.
             for (s, fr) in score.chunks_exact(c).zip(feat.chunks_exact(c)) {
-                for a in 0..c {
-                    let e = exp_nonpositive(s[a] - max[a]);
-                    total[a] += e;
-                    pooled[a] = A::fma(e, fr[a], pooled[a]);
+                for (((t, pv), (&sv, &m)), &fv) in total
+                    .iter_mut()
+                    .zip(pooled.iter_mut())
+                    .zip(s.iter().zip(max.iter()))
+                    .zip(fr)
+                {
+                    let e = exp_nonpositive(sv - m);
+                    *t += e;
+                    *pv = A::fma(e, fv, *pv);
                 }
             }
             for (v, t) in pooled.iter_mut().zip(total.iter()) {
