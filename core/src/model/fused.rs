@@ -564,16 +564,7 @@ mod bank_points {
     fn points<A: Arith>(bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]) {
         let k = bank.per_class;
         let mut logits = vec![0.0f32; 2 * k];
-        let class = |l: &[f32]| -> f32 {
-            let m = l.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-            let (mut num, mut den) = (0.0f32, 0.0f32);
-            for &v in l {
-                let w = exp_nonpositive((v - m) * bank.inv_temperature);
-                num = A::fma(w, v, num);
-                den += w;
-            }
-            num / den
-        };
+        let class = |l: &[f32]| softmax_mean::<A>(l, bank.inv_temperature);
         for ((x, m), best) in emb
             .chunks_exact(bank.logits.c_in)
             .zip(margin.iter_mut())
@@ -586,6 +577,39 @@ mod bank_points {
         }
     }
     with_fma!(points, points_avx, (bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]));
+}
+
+/// `sum_k softmax_k(l / T) l_k`, in eight lanes so that it vectorises.
+#[inline(always)]
+fn softmax_mean<A: Arith>(l: &[f32], inv_t: f32) -> f32 {
+    const LANES: usize = 8;
+    let (chunks, rest) = l.as_chunks::<LANES>();
+    let mut max = [f32::NEG_INFINITY; LANES];
+    for c in chunks {
+        for j in 0..LANES {
+            max[j] = max[j].max(c[j]);
+        }
+    }
+    let m = rest
+        .iter()
+        .chain(&max)
+        .copied()
+        .fold(f32::NEG_INFINITY, f32::max);
+    let (mut num, mut den) = ([0.0f32; LANES], [0.0f32; LANES]);
+    for c in chunks {
+        for j in 0..LANES {
+            let w = exp_nonpositive((c[j] - m) * inv_t);
+            num[j] = A::fma(w, c[j], num[j]);
+            den[j] += w;
+        }
+    }
+    let (mut n, mut d) = (num.iter().sum::<f32>(), den.iter().sum::<f32>());
+    for &v in rest {
+        let w = exp_nonpositive((v - m) * inv_t);
+        n += w * v;
+        d += w;
+    }
+    n / d
 }
 
 /// Random down-sampling: the max of each kept point's neighbourhood.
