@@ -205,7 +205,9 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     use candle_core::{DType, Device, Tensor};
     use candle_nn::{VarBuilder, VarMap};
     use rand::SeedableRng;
-    use travlab_core::model::{BackboneConfig, Head, Neighbourhoods, RandLaNet};
+    use travlab_core::model::{
+        BackboneConfig, FusedBank, FusedNet, Head, Neighbourhoods, RandLaNet,
+    };
     use travlab_core::proxy::{ProxyBank, ProxyConfig, soft_triple_loss};
     use travlab_core::spatial::{Pyramid, patch, tree};
     use travlab_core::train::adam::Adam;
@@ -240,7 +242,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     let vm = VarMap::new();
     let vb = VarBuilder::from_varmap(&vm, DType::F32, &dev);
     let net = RandLaNet::new(&config, vb.pp("backbone"))?;
-    let head = Head::new(config.embedding_dim, vb.pp("h"))?;
+    let head = Head::new(config.embedding_dim, vb.pp("regression"))?;
     let bank = ProxyBank::new(ProxyConfig::default(), vb.pp("bank"))?;
     let labels: Vec<f32> = pyramid
         .order
@@ -274,15 +276,33 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         let sim = bank.similarity(&bank.logits(&emb)?)?;
         Ok((head.forward(&emb)?.to_vec1::<f32>()?, sim.to_vec2::<f32>()?))
     })?;
+    // What `travlab infer` runs: the same network without autograd.
+    let fused = FusedNet::new(&config, &vm.data().lock().expect("varmap").clone())?;
+    let bank_config = ProxyConfig::default();
+    let fused_bank = FusedBank::new(
+        bank.normalized()?.flatten_all()?.to_vec1()?,
+        bank_config.per_class,
+        bank_config.temperature as f32,
+    )?;
+    let features = nh.xyz[0].flatten_all()?.to_vec1::<f32>()?;
+    let fused_infer = time(repeat, || {
+        let (emb, t) = fused.forward(&features, &pyramid)?;
+        Ok((fused_bank.margin_and_nearest(&emb), t))
+    })?;
     println!("neighbourhoods (pyramid)      {pyramid_secs:>8.3} s");
     println!(
         "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (1.3 to 3 s)",
         step.as_secs_f64()
     );
     println!(
-        "inference (forward)           {:>8.3} s   {:.0} points/s",
+        "inference (candle forward)    {:>8.3} s   {:.0} points/s",
         infer.as_secs_f64(),
         points as f64 / infer.as_secs_f64()
+    );
+    println!(
+        "inference (fused, as infer)   {:>8.3} s   {:.0} points/s",
+        fused_infer.as_secs_f64(),
+        points as f64 / fused_infer.as_secs_f64()
     );
     Ok(())
 }
