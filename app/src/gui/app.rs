@@ -952,6 +952,15 @@ impl TravlabApp {
     }
 }
 
+/// Whether `path` names a scene set: a folder, or its `scenes.toml`.
+#[cfg(not(target_arch = "wasm32"))]
+fn is_scene_set(path: &Path) -> bool {
+    path.is_dir()
+        || path
+            .file_name()
+            .is_some_and(|n| n == travlab_core::sceneset::SCENES_TOML)
+}
+
 /// The scene set (`scenes.toml`) in a folder above `scene`, if any.
 #[cfg(not(target_arch = "wasm32"))]
 fn enclosing_set(scene: &Path) -> Option<PathBuf> {
@@ -1016,11 +1025,7 @@ fn now_ms() -> f64 {
 impl TravlabApp {
     /// Opens a scene file, a scene set folder or its `scenes.toml`.
     pub fn open_path(&mut self, path: &Path, ctx: &egui::Context) {
-        let is_set = path.is_dir()
-            || path
-                .file_name()
-                .is_some_and(|n| n == travlab_core::sceneset::SCENES_TOML);
-        if is_set {
+        if is_scene_set(path) {
             self.open_set(path, ctx);
         } else {
             let role = self.scene_list.as_ref().and_then(|l| l.role_of(path));
@@ -1031,11 +1036,7 @@ impl TravlabApp {
     /// Opens `path` at the first frame (the context is not there before).
     /// A scene inside a scene set's folder brings its set along.
     pub fn open_later(&mut self, path: PathBuf) {
-        let is_set = path.is_dir()
-            || path
-                .file_name()
-                .is_some_and(|n| n == travlab_core::sceneset::SCENES_TOML);
-        if is_set {
+        if is_scene_set(&path) {
             self.pending_set = Some(path);
         } else {
             self.pending_set = enclosing_set(&path);

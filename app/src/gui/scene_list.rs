@@ -10,6 +10,9 @@ type Counts = Result<[usize; 3], String>;
 
 pub struct SceneList {
     pub set: SceneSet,
+    /// Each scene's path made absolute once, to compare with open files
+    /// without a syscall per scene per frame.
+    canonical: HashMap<PathBuf, PathBuf>,
     counts: HashMap<PathBuf, Counts>,
     #[cfg(not(target_arch = "wasm32"))]
     incoming: Option<std::sync::mpsc::Receiver<(PathBuf, Counts)>>,
@@ -41,8 +44,14 @@ impl SceneList {
         };
         #[cfg(target_arch = "wasm32")]
         let _ = ctx;
+        let canonical = Role::ALL
+            .iter()
+            .flat_map(|&r| set.scenes(r))
+            .map(|p| (canonical(p), p.clone()))
+            .collect();
         SceneList {
             set,
+            canonical,
             counts: HashMap::new(),
             #[cfg(not(target_arch = "wasm32"))]
             incoming,
@@ -51,15 +60,16 @@ impl SceneList {
 
     /// The role of `path` in the set, if it is one of its scenes.
     pub fn role_of(&self, path: &Path) -> Option<Role> {
+        let listed = self.canonical.get(&canonical(path))?;
         Role::ALL
             .into_iter()
-            .find(|&r| self.set.scenes(r).iter().any(|p| same_file(p, path)))
+            .find(|&r| self.set.scenes(r).contains(listed))
     }
 
     /// Counts of a scene whose labels changed in the app.
     pub fn set_counts(&mut self, path: &Path, counts: [usize; 3]) {
-        if let Some(key) = self.counts.keys().find(|p| same_file(p, path)).cloned() {
-            self.counts.insert(key, Ok(counts));
+        if let Some(listed) = self.canonical.get(&canonical(path)) {
+            self.counts.insert(listed.clone(), Ok(counts));
         }
     }
 
@@ -71,6 +81,10 @@ impl SceneList {
                 self.counts.insert(path, counts);
             }
         }
+        let open: Vec<&PathBuf> = open
+            .iter()
+            .filter_map(|p| self.canonical.get(&canonical(p)))
+            .collect();
         let mut clicked = None;
         ui.label(egui::RichText::new(self.set.path.display().to_string()).small());
         for role in Role::ALL {
@@ -85,7 +99,7 @@ impl SceneList {
                             .unwrap_or(path)
                             .display()
                             .to_string();
-                        let is_open = open.iter().any(|p| same_file(p, path));
+                        let is_open = open.contains(&path);
                         let response = ui.selectable_label(is_open, &name);
                         let counts = match self.counts.get(path) {
                             Some(Ok([u, p, n])) => format!("+{p}  -{n}  ?{u}"),
@@ -103,20 +117,16 @@ impl SceneList {
     }
 }
 
-fn same_file(a: &Path, b: &Path) -> bool {
-    a == b
-        || match (a.canonicalize(), b.canonicalize()) {
-            (Ok(a), Ok(b)) => a == b,
-            _ => false,
-        }
+/// `path` absolute and without `..`, or as given where it cannot be resolved.
+fn canonical(path: &Path) -> PathBuf {
+    path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
 }
 
 /// `path` relative to `dir` when it lies inside it, else as it is.
 pub fn relative_to(path: &Path, dir: &Path) -> String {
-    let path_abs = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
-    let dir_abs = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+    let path_abs = canonical(path);
     path_abs
-        .strip_prefix(&dir_abs)
+        .strip_prefix(canonical(dir))
         .map(|p| p.to_path_buf())
         .unwrap_or(path_abs)
         .to_string_lossy()

@@ -113,11 +113,7 @@ impl Dense {
                 acc[o] = A::fma(xi, w[o], acc[o]);
             }
         }
-        if let Some(s) = self.slope {
-            for v in acc.iter_mut() {
-                *v = if *v < 0.0 { *v * s } else { *v };
-            }
-        }
+        leaky(self.slope, &mut acc);
         out[..N].copy_from_slice(&acc);
     }
 
@@ -130,10 +126,16 @@ impl Dense {
                 *o = A::fma(xi, wv, *o);
             }
         }
-        if let Some(s) = self.slope {
-            for v in out.iter_mut() {
-                *v = if *v < 0.0 { *v * s } else { *v };
-            }
+        leaky(self.slope, out);
+    }
+}
+
+/// The leaky ReLU of slope `slope`, in place; nothing without one.
+#[inline(always)]
+fn leaky(slope: Option<f32>, v: &mut [f32]) {
+    if let Some(s) = slope {
+        for x in v.iter_mut() {
+            *x = if *x < 0.0 { *x * s } else { *x };
         }
     }
 }
@@ -336,9 +338,9 @@ impl FusedNet {
             .zip(shortcut.par_chunks(CHUNK * 64))
             .for_each(|(o, sc)| {
                 for (v, &w) in o.iter_mut().zip(sc) {
-                    let y = *v + w;
-                    *v = if y < 0.0 { y * s } else { y };
+                    *v += w;
                 }
+                leaky(Some(s), o);
             });
         out
     }
