@@ -79,8 +79,13 @@ fn under_stroke(h: &Harness<'_, TravlabApp>, from: Pos2, to: Pos2) -> Vec<u32> {
 /// Runs frames until the scene list's background label counts are all in
 /// (each arrives with a repaint).
 fn settle(h: &mut Harness<'_, TravlabApp>) {
-    for _ in 0..500 {
-        if h.try_run().is_ok() {
+    for _ in 0..1000 {
+        let loading = h
+            .state()
+            .scene_list
+            .as_ref()
+            .is_some_and(|l| l.is_loading());
+        if h.try_run().is_ok() && !loading {
             return;
         }
         std::thread::sleep(std::time::Duration::from_millis(10));

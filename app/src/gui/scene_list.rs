@@ -14,6 +14,9 @@ pub struct SceneList {
     /// without a syscall per scene per frame.
     canonical: HashMap<PathBuf, PathBuf>,
     counts: HashMap<PathBuf, Counts>,
+    /// Count messages expected from the background thread, and received.
+    expected: usize,
+    received: usize,
     #[cfg(not(target_arch = "wasm32"))]
     incoming: Option<std::sync::mpsc::Receiver<(PathBuf, Counts)>>,
 }
@@ -49,13 +52,21 @@ impl SceneList {
             .flat_map(|&r| set.scenes(r))
             .map(|p| (canonical(p), p.clone()))
             .collect();
+        let expected = Role::ALL.iter().map(|&r| set.scenes(r).len()).sum();
         SceneList {
             set,
             canonical,
             counts: HashMap::new(),
+            expected,
+            received: 0,
             #[cfg(not(target_arch = "wasm32"))]
             incoming,
         }
+    }
+
+    /// Whether label counts are still coming in.
+    pub fn is_loading(&self) -> bool {
+        cfg!(not(target_arch = "wasm32")) && self.received < self.expected
     }
 
     /// The role of `path` in the set, if it is one of its scenes.
@@ -79,6 +90,7 @@ impl SceneList {
         if let Some(rx) = &self.incoming {
             while let Ok((path, counts)) = rx.try_recv() {
                 self.counts.insert(path, counts);
+                self.received += 1;
             }
         }
         let open: Vec<&PathBuf> = open
