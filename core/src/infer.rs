@@ -10,7 +10,7 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::model::{FusedBank, FusedNet, Model};
+use crate::model::{FusedBank, FusedNet, Model, input_rows};
 use crate::spatial::{Pyramid, grid_subsample, nearest, patch, shuffled, tree};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -88,12 +88,17 @@ fn run_patch(
     order: Vec<u32>,
 ) -> Result<PatchOutput> {
     let pyramid = Pyramid::with_order(points, &model.config.backbone.ratios, order);
-    let features = fused_features(&pyramid, intensity, model.config.backbone.input_channels)?;
+    let features = input_rows(
+        &pyramid.layers[0].points,
+        &pyramid.order,
+        intensity,
+        model.config.backbone.input_channels,
+    )?;
     let (emb, t) = net.forward(&features, &pyramid)?;
     let d = model.config.backbone.embedding_dim;
-    let (margin, proxy) = match (&model.bank, &model.classifier) {
-        (Some(_), _) => {
-            let bank = fused_bank.ok_or_else(|| candle_core::Error::Msg("no fused bank".into()))?;
+    // `fused_bank` is the model's bank, when it has one.
+    let (margin, proxy) = match (fused_bank, &model.classifier) {
+        (Some(bank), _) => {
             let (margin, proxy) = bank.margin_and_nearest(&emb);
             (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
@@ -119,28 +124,6 @@ fn run_patch(
         out.proxy[i] = proxy[j];
     }
     Ok(out)
-}
-
-/// The backbone's input as [`crate::model::input_features`] builds it,
-/// row-major: xyz, then intensity when the backbone takes 4 channels.
-fn fused_features(
-    pyramid: &Pyramid,
-    intensity: Option<&[f32]>,
-    channels: usize,
-) -> Result<Vec<f32>> {
-    let points = &pyramid.layers[0].points;
-    match (channels, intensity) {
-        (3, _) => Ok(points.iter().flatten().copied().collect()),
-        (4, Some(v)) => Ok(points
-            .iter()
-            .zip(&pyramid.order)
-            .flat_map(|(p, &i)| [p[0], p[1], p[2], v[i as usize]])
-            .collect()),
-        (4, None) => candle_core::bail!(
-            "the model takes intensity (4 input channels) and this scene has none"
-        ),
-        (c, _) => candle_core::bail!("{c} input channels: 3 (xyz) or 4 (xyz, intensity)"),
-    }
 }
 
 /// Predicts every point of a scene (`intensity` per point, used when the

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 pub use fused::{FusedBank, FusedNet};
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
-pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features};
+pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features, input_rows};
 pub use saved::{FORMAT_VERSION, Model, ModelInfo};
 
 /// What the local spatial encoding sees of a neighbourhood.

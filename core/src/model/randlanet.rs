@@ -57,13 +57,30 @@ pub fn input_features(
     intensity: Option<&[f32]>,
     channels: usize,
 ) -> Result<Tensor> {
+    let xyz: Vec<[f32; 3]> = nh.xyz[0]
+        .to_vec2::<f32>()?
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect();
+    let rows = input_rows(&xyz, order, intensity, channels)?;
+    Tensor::from_vec(rows, (xyz.len(), channels), nh.xyz[0].device())
+}
+
+/// [`input_features`] as row-major `(n, channels)` values, from the
+/// pyramid's first-layer points (the fused network's input).
+pub fn input_rows(
+    xyz: &[[f32; 3]],
+    order: &[u32],
+    intensity: Option<&[f32]>,
+    channels: usize,
+) -> Result<Vec<f32>> {
     match (channels, intensity) {
-        (3, _) => Ok(nh.xyz[0].clone()),
-        (4, Some(v)) => {
-            let column: Vec<f32> = order.iter().map(|&i| v[i as usize]).collect();
-            let column = Tensor::from_vec(column, (order.len(), 1), nh.xyz[0].device())?;
-            Tensor::cat(&[&nh.xyz[0], &column], 1)
-        }
+        (3, _) => Ok(xyz.iter().flatten().copied().collect()),
+        (4, Some(v)) => Ok(xyz
+            .iter()
+            .zip(order)
+            .flat_map(|(p, &i)| [p[0], p[1], p[2], v[i as usize]])
+            .collect()),
         (4, None) => candle_core::bail!(
             "the model takes intensity (4 input channels) and this scene has none"
         ),
