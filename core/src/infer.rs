@@ -94,8 +94,8 @@ fn run_patch(
         intensity,
         model.config.backbone.input_channels,
     )?;
-    let (emb, t) = net.forward(&features, &pyramid)?;
     let d = model.config.backbone.embedding_dim;
+    let (emb, t) = net.forward(&features, &pyramid)?;
     // `fused_bank` is the model's bank, when it has one.
     let (margin, proxy) = match (fused_bank, &model.classifier) {
         (Some(bank), _) => {

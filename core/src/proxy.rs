@@ -86,9 +86,19 @@ impl ProxyBank {
     /// `S_ic = sum_k softmax_k(x_i . p_ck / T) (x_i . p_ck)` for both
     /// classes, from [`logits`](Self::logits): `(n, 2K)` in, `(n, 2)` out.
     pub fn similarity(&self, logits: &Tensor) -> Result<Tensor> {
-        let k = self.config.per_class;
-        let pos = class_similarity(&logits.narrow(1, 0, k)?, self.config.temperature)?;
-        let neg = class_similarity(&logits.narrow(1, k, k)?, self.config.temperature)?;
+        let (k, t) = (self.config.per_class, self.config.temperature);
+        if logits.dtype() == DType::F32 && logits.device().is_cpu() {
+            crate::model::ops::class_similarity(logits, k, t)
+        } else {
+            ProxyBank::similarity_of(logits, k, t)
+        }
+    }
+
+    /// [`similarity`](Self::similarity) composed from candle's ops (any
+    /// dtype or device; the fused op is checked against it).
+    pub fn similarity_of(logits: &Tensor, k: usize, temperature: f64) -> Result<Tensor> {
+        let pos = class_similarity(&logits.narrow(1, 0, k)?, temperature)?;
+        let neg = class_similarity(&logits.narrow(1, k, k)?, temperature)?;
         Tensor::stack(&[pos, neg], 1)
     }
 

@@ -37,6 +37,10 @@ pub struct TrainArgs {
     /// Go on from the last checkpoint in --out (its configuration; --epochs may lengthen the run).
     #[arg(long)]
     pub resume: bool,
+    /// Also keep the model of every epoch, as --out/epochs/NN (each a model
+    /// folder for `infer` and `eval`).
+    #[arg(long)]
+    pub keep_epochs: bool,
 }
 
 /// The configuration a fresh run trains with: defaults, then the file,
@@ -286,6 +290,10 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         bar.inc(1);
         if report.epoch_end {
             trainer.save_checkpoint(out)?;
+            if args.keep_epochs {
+                let dir = out.join("epochs").join(format!("{:02}", report.epoch + 1));
+                trainer.model.save(&dir)?;
+            }
             let line = sums.line(
                 &report,
                 config.epochs,

@@ -1,10 +1,30 @@
 //! RandLA-Net's layers. Shapes: `n` points, `k` neighbours, `c` channels;
 //! per-point features are `(n, c)`, per-neighbour features `(n, k, c)`.
 
-use candle_core::{D, Module, ModuleT, Result, Tensor};
+use std::cell::Cell;
+use std::sync::Arc;
+
+use candle_core::{Module, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
+use super::ops::{attentive_pool, batch_norm_leaky};
+use crate::spatial::K;
+
+thread_local! {
+    /// The momentum of running-statistics updates, while [`with_norm_momentum`] runs.
+    static MOMENTUM: Cell<Option<f64>> = const { Cell::new(None) };
+}
+
+/// Runs `f` with every training batch norm updating its running statistics
+/// at `momentum` instead of its own (1 / (i + 1) for the `i`-th of a run of
+/// batches makes them the plain mean of the batches' statistics).
+pub fn with_norm_momentum<R>(momentum: f64, f: impl FnOnce() -> R) -> R {
+    let before = MOMENTUM.replace(Some(momentum));
+    let out = f();
+    MOMENTUM.set(before);
+    out
+}
 
 /// A 1x1 convolution: linear over channels, batch norm, leaky ReLU (the
 /// last two optional), on `(n, c)` or `(n, k, c)`.
@@ -35,28 +55,66 @@ impl SharedMlp {
     }
 }
 
+impl SharedMlp {
+    /// Linear, batch norm on the batch's statistics and leaky ReLU, through
+    /// the fused op; updates the running statistics as candle's
+    /// `BatchNorm` does. The linear bias is left out of the product: batch
+    /// norm removes it, so it only shifts the running mean.
+    fn train_norm(&self, x: &Tensor, norm: &BatchNorm) -> Result<Tensor> {
+        let Some((gamma, beta)) = norm.weight_and_bias() else {
+            candle_core::bail!("batch norm without weight and bias");
+        };
+        let y = x.matmul(&self.linear.weight().t()?)?;
+        let (z, mean, var) = batch_norm_leaky(&y, gamma, beta, norm.eps(), self.leaky_slope)?;
+        let rows = y.dim(0)? as f32;
+        let m = MOMENTUM.get().unwrap_or(norm.momentum()) as f32;
+        let bias = match self.linear.bias() {
+            Some(b) => b.to_vec1::<f32>()?,
+            None => vec![0.0; mean.len()],
+        };
+        let update = |stat: &Tensor, batch: Vec<f32>| -> Result<()> {
+            let old = stat.to_vec1::<f32>()?;
+            let new: Vec<f32> = old
+                .iter()
+                .zip(batch)
+                .map(|(o, b)| (1.0 - m) * o + m * b)
+                .collect();
+            Var::from_tensor(stat)?.set(&Tensor::from_vec(new, old.len(), stat.device())?)
+        };
+        update(
+            norm.running_mean(),
+            mean.iter().zip(&bias).map(|(a, b)| a + b).collect(),
+        )?;
+        update(
+            norm.running_var(),
+            var.iter().map(|v| v * rows / (rows - 1.0)).collect(),
+        )?;
+        Ok(z)
+    }
+}
+
 impl ModuleT for SharedMlp {
     fn forward_t(&self, x: &Tensor, train: bool) -> Result<Tensor> {
         let dims = x.dims().to_vec();
         let c_in = *dims.last().expect("rank >= 1");
         let flat = x.reshape(((), c_in))?;
-        let mut y = self.linear.forward(&flat)?;
-        if let Some(norm) = &self.norm {
-            y = norm.forward_t(&y, train)?;
-        }
-        if let Some(slope) = self.leaky_slope {
-            y = candle_nn::ops::leaky_relu(&y, slope)?;
-        }
+        let y = match &self.norm {
+            Some(norm) if train => self.train_norm(&flat, norm)?,
+            norm => {
+                let mut y = self.linear.forward(&flat)?;
+                if let Some(norm) = norm {
+                    y = norm.forward_t(&y, train)?;
+                }
+                if let Some(slope) = self.leaky_slope {
+                    y = candle_nn::ops::leaky_relu(&y, slope)?;
+                }
+                y
+            }
+        };
         let mut out_dims = dims;
         *out_dims.last_mut().expect("rank >= 1") = y.dim(1)?;
         y.reshape(out_dims)
     }
-}
-
-/// Rows of `x` `(n, c)` at `idx` (`m * k` indices): `(m, k, c)`.
-pub fn gather(x: &Tensor, idx: &Tensor, k: usize) -> Result<Tensor> {
-    let c = x.dim(1)?;
-    x.index_select(idx, 0)?.reshape(((), k, c))
 }
 
 /// Local spatial encoding: the geometry of each neighbourhood, encoded by
@@ -80,32 +138,30 @@ impl LocalSpatialEncoding {
         })
     }
 
-    /// The raw encoding `(n, k, 4)` or `(n, k, 10)`.
-    pub fn geometry(&self, xyz: &Tensor, neighbours: &Tensor, k: usize) -> Result<Tensor> {
-        let n = xyz.dim(0)?;
-        let neighbour_xyz = gather(xyz, neighbours, k)?;
-        let centre = xyz.unsqueeze(1)?.broadcast_as((n, k, 3))?;
-        let relative = (&centre - &neighbour_xyz)?;
-        let dist = relative.sqr()?.sum_keepdim(D::Minus1)?.sqrt()?;
-        match self.encoding {
-            Encoding::Relative => Tensor::cat(&[&dist, &relative], D::Minus1),
-            Encoding::WithGlobal => Tensor::cat(
-                &[&dist, &relative, &centre.contiguous()?, &neighbour_xyz],
-                D::Minus1,
-            ),
+    /// The encoded geometry of every pair, `(n * K, c_out)`.
+    pub fn forward_t(&self, xyz: &[[f32; 3]], neighbours: &[u32], train: bool) -> Result<Tensor> {
+        self.mlp
+            .forward_t(&geometry(self.encoding, xyz, neighbours)?, train)
+    }
+}
+
+/// The raw geometry of every pair (point `i`, its neighbour `j`), as
+/// constants: `[dist, xyz_i - xyz_j]` (`(n * K, 4)`) or with
+/// `xyz_i, xyz_j` appended (`(n * K, 10)`).
+pub fn geometry(encoding: Encoding, xyz: &[[f32; 3]], neighbours: &[u32]) -> Result<Tensor> {
+    let width = encoding.channels();
+    let mut g = Vec::with_capacity(neighbours.len() * width);
+    for (row, &j) in neighbours.iter().enumerate() {
+        let (centre, other) = (xyz[row / K], xyz[j as usize]);
+        let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
+        g.push((rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt());
+        g.extend(rel);
+        if encoding == Encoding::WithGlobal {
+            g.extend(centre);
+            g.extend(other);
         }
     }
-
-    pub fn forward_t(
-        &self,
-        xyz: &Tensor,
-        neighbours: &Tensor,
-        k: usize,
-        train: bool,
-    ) -> Result<Tensor> {
-        self.mlp
-            .forward_t(&self.geometry(xyz, neighbours, k)?, train)
-    }
+    Tensor::from_vec(g, (neighbours.len(), width), &candle_core::Device::Cpu)
 }
 
 /// Attentive pooling: scores from a linear layer, softmax over the
@@ -124,14 +180,16 @@ impl AttentivePooling {
         })
     }
 
-    pub fn forward_t(&self, x: &Tensor, train: bool) -> Result<Tensor> {
-        let (n, k, c) = x.dims3()?;
-        let scores = self
-            .score
-            .forward(&x.reshape((n * k, c))?)?
-            .reshape((n, k, c))?;
-        let weights = candle_nn::ops::softmax(&scores, 1)?;
-        let pooled = (x * weights)?.sum(1)?;
+    /// `f (n_src, cf)` of the neighbours and `g (n * K, cg)` of the pairs,
+    /// concatenated per pair and pooled: `(n, c_out)`.
+    pub fn forward_t(
+        &self,
+        f: &Tensor,
+        g: &Tensor,
+        neighbours: &Arc<Vec<u32>>,
+        train: bool,
+    ) -> Result<Tensor> {
+        let pooled = attentive_pool(f, g, self.score.weight(), neighbours)?;
         self.mlp.forward_t(&pooled, train)
     }
 }
@@ -175,22 +233,15 @@ impl DilatedResidualBlock {
     pub fn forward_t(
         &self,
         x: &Tensor,
-        xyz: &Tensor,
-        neighbours: &Tensor,
-        k: usize,
+        xyz: &[[f32; 3]],
+        neighbours: &Arc<Vec<u32>>,
         train: bool,
     ) -> Result<Tensor> {
         let f = self.input.forward_t(x, train)?;
-        let geometry = self.encode1.forward_t(xyz, neighbours, k, train)?;
-        let f = self.pool1.forward_t(
-            &Tensor::cat(&[&gather(&f, neighbours, k)?, &geometry], D::Minus1)?,
-            train,
-        )?;
+        let geometry = self.encode1.forward_t(xyz, neighbours, train)?;
+        let f = self.pool1.forward_t(&f, &geometry, neighbours, train)?;
         let geometry = self.encode2.forward_t(&geometry, train)?;
-        let f = self.pool2.forward_t(
-            &Tensor::cat(&[&gather(&f, neighbours, k)?, &geometry], D::Minus1)?,
-            train,
-        )?;
+        let f = self.pool2.forward_t(&f, &geometry, neighbours, train)?;
         let f = self.output.forward_t(&f, train)?;
         let shortcut = self.shortcut.forward_t(x, train)?;
         candle_nn::ops::leaky_relu(&(f + shortcut)?, self.slope)

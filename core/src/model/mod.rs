@@ -4,14 +4,18 @@
 //! `new(config, vb)` and `forward`; weights load through `VarBuilder`.
 
 pub mod fused;
+mod kernels;
 pub mod layers;
+pub mod ops;
 pub mod randlanet;
 pub mod saved;
 
 use serde::{Deserialize, Serialize};
 
 pub use fused::{FusedBank, FusedNet};
-pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp};
+pub use layers::{
+    AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp, with_norm_momentum,
+};
 pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features, input_rows};
 pub use saved::{FORMAT_VERSION, Model, ModelInfo};
 

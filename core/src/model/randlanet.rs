@@ -2,49 +2,56 @@
 //! down-sampling, decoder with nearest up-sampling and skip connections,
 //! and an l2-normalised embedding per point.
 
+use std::sync::Arc;
+
 use candle_core::{D, Device, ModuleT, Result, Tensor};
 use candle_nn::VarBuilder;
 
 use super::BackboneConfig;
-use super::layers::{DilatedResidualBlock, SharedMlp, gather};
+use super::layers::{DilatedResidualBlock, SharedMlp};
+use super::ops::gather_max;
 use crate::proxy::l2_normalize;
-use crate::spatial::{K, Pyramid};
+use crate::spatial::Pyramid;
 
-/// A patch's neighbourhoods as index tensors (u32), one entry per encoder
-/// layer, from a [`Pyramid`].
+/// A patch's neighbourhoods, one entry per encoder layer, from a
+/// [`Pyramid`]: the points as tensors, the neighbour lists as the plain
+/// indices the pooling ops take.
 #[derive(Clone, Debug)]
 pub struct Neighbourhoods {
     /// Points of each layer, `(n_l, 3)`, plus the coarsest.
     pub xyz: Vec<Tensor>,
-    /// `(n_l * K)` neighbours within layer `l`.
-    pub neighbours: Vec<Tensor>,
-    /// `(n_{l+1} * K)` neighbours in layer `l` of the points of layer `l + 1`.
-    pub pool: Vec<Tensor>,
+    /// Points of each layer (without the coarsest), for the geometry.
+    pub points: Vec<Arc<Vec<[f32; 3]>>>,
+    /// `n_l * K` neighbours within layer `l`.
+    pub neighbours: Vec<Arc<Vec<u32>>>,
+    /// `n_{l+1} * K` neighbours in layer `l` of the points of layer `l + 1`.
+    pub pool: Vec<Arc<Vec<u32>>>,
     /// `(n_l)` nearest point of layer `l + 1`.
     pub up: Vec<Tensor>,
 }
 
 impl Neighbourhoods {
     pub fn new(pyramid: &Pyramid, device: &Device) -> Result<Neighbourhoods> {
-        let points = |p: &[[f32; 3]]| {
+        let tensor = |p: &[[f32; 3]]| {
             Tensor::from_iter(p.iter().flatten().copied(), device)?.reshape(((), 3))
         };
-        let idx = |v: &[u32]| Tensor::from_slice(v, v.len(), device);
-        let mut xyz = Vec::new();
-        let (mut neighbours, mut pool, mut up) = (Vec::new(), Vec::new(), Vec::new());
+        let mut nh = Neighbourhoods {
+            xyz: Vec::new(),
+            points: Vec::new(),
+            neighbours: Vec::new(),
+            pool: Vec::new(),
+            up: Vec::new(),
+        };
         for layer in &pyramid.layers {
-            xyz.push(points(&layer.points)?);
-            neighbours.push(idx(&layer.neighbours)?);
-            pool.push(idx(&layer.pool)?);
-            up.push(idx(&layer.up)?);
+            nh.xyz.push(tensor(&layer.points)?);
+            nh.points.push(Arc::new(layer.points.clone()));
+            nh.neighbours.push(Arc::new(layer.neighbours.clone()));
+            nh.pool.push(Arc::new(layer.pool.clone()));
+            nh.up
+                .push(Tensor::from_slice(&layer.up, layer.up.len(), device)?);
         }
-        xyz.push(points(&pyramid.bottom)?);
-        Ok(Neighbourhoods {
-            xyz,
-            neighbours,
-            pool,
-            up,
-        })
+        nh.xyz.push(tensor(&pyramid.bottom)?);
+        Ok(nh)
     }
 }
 
@@ -153,9 +160,9 @@ impl RandLaNet {
         let mut f = self.input.forward_t(features, train)?;
         let mut skips = Vec::new();
         for (l, block) in self.encoder.iter().enumerate() {
-            let encoded = block.forward_t(&f, &nh.xyz[l], &nh.neighbours[l], K, train)?;
+            let encoded = block.forward_t(&f, &nh.points[l], &nh.neighbours[l], train)?;
             // Random down-sampling: max over each kept point's neighbourhood.
-            let sampled = gather(&encoded, &nh.pool[l], K)?.max(1)?;
+            let sampled = gather_max(&encoded, &nh.pool[l])?;
             if l == 0 {
                 skips.push(encoded);
             }
@@ -260,6 +267,12 @@ mod tests {
             let missing: Vec<&String> = data
                 .iter()
                 .filter(|(name, _)| !name.contains("running"))
+                // Batch norm removes a linear bias before it: training
+                // leaves the bias out of the product, so it gets none.
+                .filter(|(name, _)| {
+                    let layer = name.strip_suffix(".linear.bias");
+                    layer.is_none_or(|l| !data.contains_key(&format!("{l}.norm.weight")))
+                })
                 .filter(|(_, v)| grads.get(v.as_tensor()).is_none())
                 .map(|(name, _)| name)
                 .collect();

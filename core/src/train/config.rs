@@ -80,6 +80,13 @@ pub struct TrainConfig {
     pub em_concentration: f32,
     /// Perturbation of a re-initialised proxy.
     pub reinit_sigma: f32,
+    /// Random patches of the training scenes whose batch statistics become
+    /// every batch norm's running statistics at each epoch's end (0: keep
+    /// the running averages of training). Training normalises each patch by
+    /// its own statistics while the weights move; inference uses the running
+    /// ones, so without this they lag the weights and mix query and
+    /// balanced support patches.
+    pub norm_calibration_patches: usize,
     pub backbone: BackboneConfig,
     pub proxy: ProxyConfig,
 }
@@ -99,6 +106,7 @@ impl Default for TrainConfig {
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
+            norm_calibration_patches: 16,
             backbone: BackboneConfig::default(),
             proxy: ProxyConfig::default(),
         }

@@ -10,10 +10,10 @@ use serde::Serialize;
 
 use super::adam::Adam;
 use super::config::TrainConfig;
-use super::data::{Patch, TrainData};
+use super::data::{Patch, SceneData, TrainData};
 use super::init::seeded_init;
 use crate::em;
-use crate::model::{BackboneConfig, Model, Neighbourhoods, input_features};
+use crate::model::{BackboneConfig, Model, Neighbourhoods, input_features, with_norm_momentum};
 use crate::proxy::{membership, nearest_proxy, pseudo_labels, soft_triple_loss};
 use crate::scene::Label;
 use crate::spatial::Pyramid;
@@ -332,6 +332,7 @@ impl Trainer {
         self.position += 1;
         if self.position == self.order.len() {
             report.epoch_end = true;
+            self.calibrate_norms()?;
             if self.model.bank.is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 if objective.reinitialises() && report.empty_proxies > 0 {
@@ -349,6 +350,28 @@ impl Trainer {
             }
         }
         Ok(report)
+    }
+
+    /// Sets every batch norm's running statistics to the mean of the batch
+    /// statistics of random patches (as inference lays them) of the query
+    /// and support scenes, with the current weights. Its own generator, so
+    /// training draws the same patches with or without it.
+    fn calibrate_norms(&mut self) -> Result<()> {
+        let count = self.config.norm_calibration_patches;
+        let mut rng = ChaCha8Rng::seed_from_u64(
+            self.config.seed ^ (self.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+        );
+        let scenes: Vec<&SceneData> = self.data.query.iter().chain(&self.data.support).collect();
+        for i in 0..count {
+            let patch = scenes[i % scenes.len()].random_patch(self.config.patch_points, &mut rng);
+            let prepared = Prepared::new(&patch, &self.config.backbone, &mut rng, &self.device)?;
+            with_norm_momentum(1.0 / (i + 1) as f64, || {
+                self.model
+                    .backbone
+                    .forward_t(&prepared.features, &prepared.nh, true)
+            })?;
+        }
+        Ok(())
     }
 
     /// Embeds a patch of every support scene, fits EM per class, and moves
@@ -586,40 +609,34 @@ mod tests {
 
     #[test]
     fn a_tiny_scene_is_overfitted() {
-        let mut t = tiny(Objective::Traverse, 40, 4);
-        t.config.warmup_epochs = 0;
-        let mut last = Vec::new();
-        while !t.done() {
-            last.push(t.step().unwrap().loss);
-        }
-        // Accuracy of the segmentation on a patch of the support scene.
-        let patch = t.data.support[0].balanced_patch(512, &mut t.rng);
-        let prepared = Prepared::new(&patch, &t.config.backbone, &mut t.rng, &t.device).unwrap();
-        let emb = t
-            .model
-            .backbone
-            .forward_t(&prepared.features, &prepared.nh, false)
-            .unwrap();
-        let bank = t.model.bank.as_ref().unwrap();
-        let sim = bank
-            .similarity(&bank.logits(&emb).unwrap())
-            .unwrap()
-            .to_vec2::<f32>()
-            .unwrap();
-        let (mut right, mut total) = (0, 0);
-        for (s, l) in sim.iter().zip(&prepared.labels) {
-            if *l != Label::Unlabeled {
-                total += 1;
-                right += ((s[0] > s[1]) == (*l == Label::Positive)) as usize;
+        // Two seeds: with the running statistics of training (no
+        // calibration) these scored 0.81 to 0.89 in eval mode while the
+        // batch-statistics accuracy was 1.
+        for seed in [1, 4] {
+            let mut t = tiny(Objective::Traverse, 40, seed);
+            t.config.warmup_epochs = 0;
+            let mut last = Vec::new();
+            while !t.done() {
+                last.push(t.step().unwrap().loss);
             }
+            // Accuracy of whole-scene inference on the support scene.
+            let support = scene(3, false);
+            let pred = crate::infer::predict(&t.model, &support.positions_m, None).unwrap();
+            let (mut right, mut total) = (0, 0);
+            for (&p, l) in pred.positive.iter().zip(&support.labels) {
+                if *l != Label::Unlabeled {
+                    total += 1;
+                    right += (p == (*l == Label::Positive)) as usize;
+                }
+            }
+            let accuracy = right as f64 / total as f64;
+            eprintln!(
+                "seed {seed}: accuracy {accuracy} first loss {} last {}",
+                last[0],
+                last[last.len() - 1]
+            );
+            assert!(accuracy > 0.95, "seed {seed}: accuracy {accuracy}");
         }
-        let accuracy = right as f64 / total as f64;
-        eprintln!(
-            "accuracy {accuracy} first loss {} last {}",
-            last[0],
-            last[last.len() - 1]
-        );
-        assert!(accuracy > 0.95, "accuracy {accuracy}");
     }
 
     #[test]

@@ -1,0 +1,88 @@
+//! Kernel helpers shared by the fused inference network and the training
+//! ops: multiply-add with or without FMA, the AVX2 + FMA dispatch, and a
+//! vectorisable `exp`.
+
+/// Multiply-add: fused where the CPU has FMA, plain elsewhere.
+pub(crate) trait Arith {
+    fn fma(a: f32, b: f32, c: f32) -> f32;
+}
+
+#[cfg(target_arch = "x86_64")]
+pub(crate) struct Fused;
+pub(crate) struct Plain;
+
+#[cfg(target_arch = "x86_64")]
+impl Arith for Fused {
+    #[inline(always)]
+    fn fma(a: f32, b: f32, c: f32) -> f32 {
+        a.mul_add(b, c)
+    }
+}
+
+impl Arith for Plain {
+    #[inline(always)]
+    fn fma(a: f32, b: f32, c: f32) -> f32 {
+        a * b + c
+    }
+}
+
+/// `exp(x)` for `x <= 0` (softmax after subtracting the max), in plain
+/// arithmetic the compiler vectorises: `2^k * e^r` with `|r| <= ln2 / 2`
+/// and a degree-6 Taylor polynomial (relative error under 5e-7).
+#[inline(always)]
+pub(crate) fn exp_nonpositive(x: f32) -> f32 {
+    // ln 2 in two parts (Cody and Waite): k * LN2_HI is exact.
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let x = x.max(-87.0);
+    // Round to nearest by the 1.5 * 2^23 trick (no SSE4.1 needed).
+    let k = (x * std::f32::consts::LOG2_E + 12_582_912.0) - 12_582_912.0;
+    let r = (x - k * LN2_HI) - k * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0 + r * (1.0 / 24.0 + r * (1.0 / 120.0 + r * (1.0 / 720.0))))));
+    // 2^k from the bits of k + 127 + 2^23, whose mantissa holds k + 127:
+    // adds and a shift, no float-to-int conversion.
+    p * f32::from_bits((k + (127.0 + 8_388_608.0)).to_bits() << 23)
+}
+
+/// Whether this CPU runs the AVX2 + FMA versions of the kernels.
+pub(crate) fn has_fma() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+        *FMA.get_or_init(|| {
+            std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
+/// Runs kernel `$generic` compiled for AVX2 + FMA where the CPU has them.
+macro_rules! with_fma {
+    ($generic:ident, $avx:ident, ($($arg:ident: $ty:ty),*)) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2,fma")]
+        #[allow(clippy::too_many_arguments)]
+        fn $avx($($arg: $ty),*) {
+            $generic::<Fused>($($arg),*)
+        }
+
+        #[allow(clippy::too_many_arguments)]
+        pub(super) fn dispatch(fma: bool, $($arg: $ty),*) {
+            #[cfg(target_arch = "x86_64")]
+            if fma {
+                // SAFETY: the CPU has AVX2 and FMA (checked by `has_fma`).
+                unsafe { $avx($($arg),*) };
+                return;
+            }
+            let _ = fma;
+            $generic::<Plain>($($arg),*)
+        }
+    };
+}
+
+pub(crate) use with_fma;

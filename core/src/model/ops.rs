@@ -1,0 +1,1011 @@
+//! The backbone's per-neighbourhood layers as candle custom ops with
+//! hand-written backward passes, for training.
+//!
+//! Composed from candle's general ops, attentive pooling makes a dozen
+//! full passes over fresh `(n, k, c)` tensors forward and more backward,
+//! and training batch norm transposes its input twice; each of those
+//! tensors is tens of megabytes the allocator faults in from the kernel.
+//! Here each op reads its inputs once, keeps a point's neighbourhood in
+//! cache, and recomputes what the backward pass needs instead of storing
+//! it. The tests check every op and gradient against the composed candle
+//! version.
+
+use std::sync::{Arc, Mutex};
+
+use candle_core::{
+    CpuStorage, CustomOp1, CustomOp3, Device, Layout, Result, Shape, Storage, Tensor, bail,
+};
+use rayon::prelude::*;
+
+#[cfg(target_arch = "x86_64")]
+use super::kernels::Fused;
+use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
+use crate::spatial::K;
+
+/// Points (or rows, for batch norm: this times 64) per parallel task.
+const CHUNK: usize = 64;
+
+/// The f32 values of a contiguous CPU storage.
+fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
+    let CpuStorage::F32(v) = s else {
+        bail!("{what}: expected f32");
+    };
+    match l.contiguous_offsets() {
+        Some((a, b)) => Ok(&v[a..b]),
+        None => bail!("{what}: expected a contiguous tensor"),
+    }
+}
+
+/// Runs `f` on the f32 values of `t` (made contiguous).
+fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
+    let t = t.contiguous()?;
+    let (storage, layout) = t.storage_and_layout();
+    let Storage::Cpu(cpu) = &*storage else {
+        bail!("{what}: the training ops run on the CPU");
+    };
+    Ok(f(values(cpu, layout, what)?))
+}
+
+fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
+    Tensor::from_vec(v, shape, &Device::Cpu)
+}
+
+/// `out[..n] += sum_o x[o] * m[o * n ..][..n]`: a row vector times a
+/// row-major matrix, `n` outputs kept in registers.
+#[inline(always)]
+fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    match out.len() {
+        8 => vec_mat_n::<A, 8>(x, m, out),
+        16 => vec_mat_n::<A, 16>(x, m, out),
+        32 => vec_mat_n::<A, 32>(x, m, out),
+        64 => vec_mat_n::<A, 64>(x, m, out),
+        128 => vec_mat_n::<A, 128>(x, m, out),
+        n => {
+            for (&xi, row) in x.iter().zip(m.chunks_exact(n)) {
+                for (o, &w) in out.iter_mut().zip(row) {
+                    *o = A::fma(xi, w, *o);
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    let mut acc = [0.0f32; N];
+    acc.copy_from_slice(&out[..N]);
+    let (rows, _) = m.as_chunks::<N>();
+    for (&xi, row) in x.iter().zip(rows) {
+        for o in 0..N {
+            acc[o] = A::fma(xi, row[o], acc[o]);
+        }
+    }
+    out[..N].copy_from_slice(&acc);
+}
+
+/// Batch norm over the rows of `(rows, c)` with batch statistics, then an
+/// optional leaky ReLU. Inputs: `x`, `gamma (c)`, `beta (c)`.
+struct BatchNormLeaky {
+    eps: f32,
+    slope: Option<f32>,
+    /// The batch's mean and biased variance, for the running statistics
+    /// and the backward pass.
+    stats: Arc<Mutex<Option<Stats>>>,
+}
+
+/// A batch's per-channel mean and biased variance.
+type Stats = (Vec<f32>, Vec<f32>);
+
+/// Per-channel sums over row chunks, in parallel: `f(rows, acc)` adds a
+/// chunk's share to `acc` (`width` values).
+fn channel_sums(
+    rows: usize,
+    width: usize,
+    f: impl Fn(std::ops::Range<usize>, &mut [f64]) + Sync,
+) -> Vec<f64> {
+    let step = CHUNK * 64;
+    (0..rows.div_ceil(step))
+        .into_par_iter()
+        .fold(
+            || vec![0.0f64; width],
+            |mut acc, chunk| {
+                f(chunk * step..((chunk + 1) * step).min(rows), &mut acc);
+                acc
+            },
+        )
+        .reduce(
+            || vec![0.0f64; width],
+            |mut a, b| {
+                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                a
+            },
+        )
+}
+
+impl CustomOp3 for BatchNormLeaky {
+    fn name(&self) -> &'static str {
+        "batch-norm-leaky"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+        s3: &CpuStorage,
+        l3: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
+        let x = values(s1, l1, "batch norm input")?;
+        let (gamma, beta) = (values(s2, l2, "gamma")?, values(s3, l3, "beta")?);
+        let c = gamma.len();
+        let (rows, c_in) = l1.shape().dims2()?;
+        if c_in != c || beta.len() != c || rows < 2 {
+            bail!("batch norm of {rows} x {c_in} with {c} channels");
+        }
+        let sum = channel_sums(rows, c, |r, acc| {
+            for row in x[r.start * c..r.end * c].chunks_exact(c) {
+                acc.iter_mut().zip(row).for_each(|(a, &v)| *a += v as f64);
+            }
+        });
+        let mean: Vec<f32> = sum.iter().map(|s| (s / rows as f64) as f32).collect();
+        let sq = channel_sums(rows, c, |r, acc| {
+            for row in x[r.start * c..r.end * c].chunks_exact(c) {
+                for ((a, &v), &m) in acc.iter_mut().zip(row).zip(&mean) {
+                    *a += ((v - m) as f64).powi(2);
+                }
+            }
+        });
+        let var: Vec<f32> = sq.iter().map(|s| (s / rows as f64) as f32).collect();
+        let scale: Vec<f32> = var
+            .iter()
+            .zip(gamma)
+            .map(|(v, g)| g / (v + self.eps).sqrt())
+            .collect();
+        let shift: Vec<f32> = (0..c).map(|o| beta[o] - mean[o] * scale[o]).collect();
+        let mut out = vec![0.0f32; x.len()];
+        let slope = self.slope;
+        out.par_chunks_mut(CHUNK * 64 * c)
+            .zip(x.par_chunks(CHUNK * 64 * c))
+            .for_each(|(o, xs)| {
+                for (orow, xrow) in o.chunks_exact_mut(c).zip(xs.chunks_exact(c)) {
+                    for (((ov, &xv), &s), &b) in orow.iter_mut().zip(xrow).zip(&scale).zip(&shift) {
+                        let y = xv * s + b;
+                        *ov = match slope {
+                            Some(a) if y < 0.0 => y * a,
+                            _ => y,
+                        };
+                    }
+                }
+            });
+        *self.stats.lock().expect("stats lock") = Some((mean, var));
+        Ok((CpuStorage::F32(out), l1.shape().clone()))
+    }
+
+    fn bwd(
+        &self,
+        x: &Tensor,
+        gamma: &Tensor,
+        _beta: &Tensor,
+        res: &Tensor,
+        grad: &Tensor,
+    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let Some((mean, var)) = self.stats.lock().expect("stats lock").clone() else {
+            bail!("batch norm: backward before forward");
+        };
+        let (rows, c) = x.dims2()?;
+        let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + self.eps).sqrt()).collect();
+        let gamma = gamma.to_vec1::<f32>()?;
+        let slope = self.slope;
+        // dy from dz through the leaky ReLU: z and y have the same sign.
+        let dy = |z: f32, dz: f32| match slope {
+            Some(a) if z < 0.0 => dz * a,
+            _ => dz,
+        };
+        let (dx, dgamma, dbeta) = with_values(x, "x", |x| {
+            with_values(res, "res", |z| {
+                with_values(grad, "grad", |g| {
+                    // sums of dy and of dy * xhat, per channel
+                    let sums = channel_sums(rows, 2 * c, |r, acc| {
+                        let span = r.start * c..r.end * c;
+                        for ((xr, zr), gr) in x[span.clone()]
+                            .chunks_exact(c)
+                            .zip(z[span.clone()].chunks_exact(c))
+                            .zip(g[span].chunks_exact(c))
+                        {
+                            for o in 0..c {
+                                let d = dy(zr[o], gr[o]) as f64;
+                                acc[o] += d;
+                                acc[c + o] += d * ((xr[o] - mean[o]) * inv[o]) as f64;
+                            }
+                        }
+                    });
+                    let n = rows as f32;
+                    let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
+                    let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
+                    let mut dx = vec![0.0f32; x.len()];
+                    let step = CHUNK * 64 * c;
+                    dx.par_chunks_mut(step)
+                        .enumerate()
+                        .for_each(|(chunk, out)| {
+                            let base = chunk * step;
+                            for (r, orow) in out.chunks_exact_mut(c).enumerate() {
+                                let at = base + r * c;
+                                for o in 0..c {
+                                    let xhat = (x[at + o] - mean[o]) * inv[o];
+                                    let d = dy(z[at + o], g[at + o]);
+                                    orow[o] =
+                                        gamma[o] * inv[o] * (d - mean_dy[o] - xhat * mean_dyx[o]);
+                                }
+                            }
+                        });
+                    let dgamma: Vec<f32> = (0..c).map(|o| sums[c + o] as f32).collect();
+                    let dbeta: Vec<f32> = (0..c).map(|o| sums[o] as f32).collect();
+                    (dx, dgamma, dbeta)
+                })
+            })
+        })???;
+        Ok((
+            Some(tensor(dx, (rows, c))?),
+            Some(tensor(dgamma, c)?),
+            Some(tensor(dbeta, c)?),
+        ))
+    }
+}
+
+/// Training batch norm with leaky ReLU: `(output, batch mean, batch
+/// biased variance)` of `x (rows, c)`.
+pub fn batch_norm_leaky(
+    x: &Tensor,
+    gamma: &Tensor,
+    beta: &Tensor,
+    eps: f64,
+    slope: Option<f64>,
+) -> Result<(Tensor, Vec<f32>, Vec<f32>)> {
+    let stats = Arc::new(Mutex::new(None));
+    let op = BatchNormLeaky {
+        eps: eps as f32,
+        slope: slope.map(|s| s as f32),
+        stats: stats.clone(),
+    };
+    let out = x.contiguous()?.apply_op3(gamma, beta, op)?;
+    let Some((mean, var)) = stats.lock().expect("stats lock").clone() else {
+        bail!("batch norm: no statistics");
+    };
+    Ok((out, mean, var))
+}
+
+/// Attentive pooling over each point's `K` neighbours, fused: the
+/// neighbour's features `f` and the pair's geometry `g` concatenated,
+/// scores `W x` (no bias), softmax over the neighbours per channel, and the
+/// weighted sum. Inputs: `f (n_src, cf)`, `g (n * K, cg)`, `W (c, c)` with
+/// `c = cf + cg`; output `(n, c)`.
+struct AttentivePool {
+    neighbours: Arc<Vec<u32>>,
+    fma: bool,
+}
+
+/// One point's neighbourhood: `x_j`, scores, and softmax weights.
+struct Hood {
+    x: Vec<f32>,
+    s: Vec<f32>,
+    max: Vec<f32>,
+    total: Vec<f32>,
+}
+
+impl Hood {
+    fn new(c: usize) -> Hood {
+        Hood {
+            x: vec![0.0; K * c],
+            s: vec![0.0; K * c],
+            max: vec![0.0; c],
+            total: vec![0.0; c],
+        }
+    }
+
+    /// Gathers point `i`'s `x_j`, scores them with `wt` (`W` transposed),
+    /// and leaves `s` as the unnormalised softmax weights, `total` their sums.
+    #[inline(always)]
+    fn fill<A: Arith>(
+        &mut self,
+        i: usize,
+        f: &[f32],
+        g: &[f32],
+        nb: &[u32],
+        wt: &[f32],
+        cf: usize,
+    ) {
+        let c = self.max.len();
+        let cg = c - cf;
+        for j in 0..K {
+            let row = i * K + j;
+            let n = nb[row] as usize;
+            let xr = &mut self.x[j * c..(j + 1) * c];
+            xr[..cf].copy_from_slice(&f[n * cf..(n + 1) * cf]);
+            xr[cf..].copy_from_slice(&g[row * cg..(row + 1) * cg]);
+            let sr = &mut self.s[j * c..(j + 1) * c];
+            sr.fill(0.0);
+            vec_mat::<A>(xr, wt, sr);
+        }
+        self.max.fill(f32::NEG_INFINITY);
+        for s in self.s.chunks_exact(c) {
+            for (m, &v) in self.max.iter_mut().zip(s) {
+                *m = m.max(v);
+            }
+        }
+        self.total.fill(0.0);
+        for s in self.s.chunks_exact_mut(c) {
+            for ((v, &m), t) in s.iter_mut().zip(&self.max).zip(self.total.iter_mut()) {
+                *v = exp_nonpositive(*v - m);
+                *t += *v;
+            }
+        }
+    }
+}
+
+mod pool_forward {
+    use super::*;
+
+    #[allow(clippy::too_many_arguments)]
+    fn points<A: Arith>(
+        f: &[f32],
+        g: &[f32],
+        nb: &[u32],
+        wt: &[f32],
+        cf: usize,
+        first: usize,
+        out: &mut [f32],
+    ) {
+        let c = (wt.len() as f64).sqrt() as usize;
+        let mut hood = Hood::new(c);
+        for (r, o) in out.chunks_exact_mut(c).enumerate() {
+            hood.fill::<A>(first + r, f, g, nb, wt, cf);
+            o.fill(0.0);
+            for (e, x) in hood.s.chunks_exact(c).zip(hood.x.chunks_exact(c)) {
+                for ((ov, &ev), &xv) in o.iter_mut().zip(e).zip(x) {
+                    *ov = A::fma(ev, xv, *ov);
+                }
+            }
+            for (ov, &t) in o.iter_mut().zip(&hood.total) {
+                *ov /= t;
+            }
+        }
+    }
+    with_fma!(points, points_avx, (f: &[f32], g: &[f32], nb: &[u32], wt: &[f32], cf: usize, first: usize, out: &mut [f32]));
+}
+
+mod pool_backward {
+    use super::*;
+
+    /// Gradients of points `first..` from `dout`: `dx` rows (`K * c` per
+    /// point) and the chunk's share of `dW`.
+    #[allow(clippy::too_many_arguments)]
+    fn points<A: Arith>(
+        f: &[f32],
+        g: &[f32],
+        nb: &[u32],
+        w: &[f32],
+        wt: &[f32],
+        cf: usize,
+        first: usize,
+        pooled: &[f32],
+        dout: &[f32],
+        dx: &mut [f32],
+        dw: &mut [f32],
+    ) {
+        let c = (w.len() as f64).sqrt() as usize;
+        let mut hood = Hood::new(c);
+        let mut ds = vec![0.0f32; c];
+        for (r, dxp) in dx.chunks_exact_mut(K * c).enumerate() {
+            let i = first + r;
+            hood.fill::<A>(i, f, g, nb, wt, cf);
+            let (p, d) = (&pooled[r * c..(r + 1) * c], &dout[r * c..(r + 1) * c]);
+            for ((e, x), dxj) in hood
+                .s
+                .chunks_exact(c)
+                .zip(hood.x.chunks_exact(c))
+                .zip(dxp.chunks_exact_mut(c))
+            {
+                // a = e / total; ds = a * dout * (x - pooled); dx = a * dout + W^T ds
+                for o in 0..c {
+                    let a = e[o] / hood.total[o];
+                    ds[o] = a * d[o] * (x[o] - p[o]);
+                    dxj[o] = a * d[o];
+                }
+                vec_mat::<A>(&ds, w, dxj);
+                for (o, &dso) in ds.iter().enumerate() {
+                    let row = &mut dw[o * c..(o + 1) * c];
+                    for (v, &xv) in row.iter_mut().zip(x) {
+                        *v = A::fma(dso, xv, *v);
+                    }
+                }
+            }
+        }
+    }
+    with_fma!(points, points_avx, (f: &[f32], g: &[f32], nb: &[u32], w: &[f32], wt: &[f32], cf: usize, first: usize, pooled: &[f32], dout: &[f32], dx: &mut [f32], dw: &mut [f32]));
+}
+
+fn transpose(w: &[f32], c: usize) -> Vec<f32> {
+    let mut t = vec![0.0; c * c];
+    for o in 0..c {
+        for i in 0..c {
+            t[i * c + o] = w[o * c + i];
+        }
+    }
+    t
+}
+
+impl AttentivePool {
+    /// `(n, c, cf)` from the inputs' shapes.
+    fn dims(&self, f: &Shape, g: &Shape, w: &Shape) -> Result<(usize, usize, usize)> {
+        let (_, cf) = f.dims2()?;
+        let (rows, cg) = g.dims2()?;
+        let (c, c2) = w.dims2()?;
+        if c != c2 || c != cf + cg || rows != self.neighbours.len() || !rows.is_multiple_of(K) {
+            bail!("attentive pooling of f {f:?}, g {g:?} with scores {w:?}");
+        }
+        Ok((rows / K, c, cf))
+    }
+}
+
+impl CustomOp3 for AttentivePool {
+    fn name(&self) -> &'static str {
+        "attentive-pool"
+    }
+
+    fn cpu_fwd(
+        &self,
+        s1: &CpuStorage,
+        l1: &Layout,
+        s2: &CpuStorage,
+        l2: &Layout,
+        s3: &CpuStorage,
+        l3: &Layout,
+    ) -> Result<(CpuStorage, Shape)> {
+        let (n, c, cf) = self.dims(l1.shape(), l2.shape(), l3.shape())?;
+        let (f, g, w) = (
+            values(s1, l1, "f")?,
+            values(s2, l2, "g")?,
+            values(s3, l3, "W")?,
+        );
+        let n_src = f.len() / cf.max(1);
+        if self.neighbours.iter().any(|&j| j as usize >= n_src) {
+            bail!("attentive pooling: a neighbour index past {n_src} points");
+        }
+        let wt = transpose(w, c);
+        let mut out = vec![0.0f32; n * c];
+        let (nb, fma) = (&self.neighbours[..], self.fma);
+        out.par_chunks_mut(CHUNK * c)
+            .enumerate()
+            .for_each(|(k, o)| pool_forward::dispatch(fma, f, g, nb, &wt, cf, k * CHUNK, o));
+        Ok((CpuStorage::F32(out), (n, c).into()))
+    }
+
+    fn bwd(
+        &self,
+        f: &Tensor,
+        g: &Tensor,
+        w: &Tensor,
+        res: &Tensor,
+        grad: &Tensor,
+    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
+        let (n, c, cf) = self.dims(f.shape(), g.shape(), w.shape())?;
+        let n_src = f.dim(0)?;
+        let cg = c - cf;
+        let wv = w.flatten_all()?.to_vec1::<f32>()?;
+        let wt = transpose(&wv, c);
+        let (nb, fma) = (&self.neighbours[..], self.fma);
+        let (dx, dw) = with_values(f, "f", |f| {
+            with_values(g, "g", |g| {
+                with_values(res, "pooled", |pooled| {
+                    with_values(grad, "grad", |dout| {
+                        let mut dx = vec![0.0f32; n * K * c];
+                        let dw = dx
+                            .par_chunks_mut(CHUNK * K * c)
+                            .enumerate()
+                            .fold(
+                                || vec![0.0f32; c * c],
+                                |mut dw, (k, dxc)| {
+                                    let first = k * CHUNK;
+                                    let span = first * c..(first + dxc.len() / (K * c)) * c;
+                                    pool_backward::dispatch(
+                                        fma,
+                                        f,
+                                        g,
+                                        nb,
+                                        &wv,
+                                        &wt,
+                                        cf,
+                                        first,
+                                        &pooled[span.clone()],
+                                        &dout[span],
+                                        dxc,
+                                        &mut dw,
+                                    );
+                                    dw
+                                },
+                            )
+                            .reduce(
+                                || vec![0.0f32; c * c],
+                                |mut a, b| {
+                                    a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
+                                    a
+                                },
+                            );
+                        (dx, dw)
+                    })
+                })
+            })
+        })????;
+        // Split each x_j's gradient: the neighbour's features (summed into
+        // its row) and the pair's geometry.
+        let mut df = vec![0.0f32; n_src * cf];
+        let mut dg = vec![0.0f32; n * K * cg];
+        for ((row, dxj), dgj) in dx.chunks_exact(c).enumerate().zip(dg.chunks_exact_mut(cg)) {
+            let src = nb[row] as usize;
+            df[src * cf..(src + 1) * cf]
+                .iter_mut()
+                .zip(&dxj[..cf])
+                .for_each(|(a, &b)| *a += b);
+            dgj.copy_from_slice(&dxj[cf..]);
+        }
+        Ok((
+            Some(tensor(df, (n_src, cf))?),
+            Some(tensor(dg, (n * K, cg))?),
+            Some(tensor(dw, (c, c))?),
+        ))
+    }
+}
+
+/// Attentive pooling's scores, softmax and weighted sum (before its MLP):
+/// `f (n_src, cf)` of the neighbours, `g (n * K, cg)` of the pairs,
+/// `score (c, c)` -> `(n, c)`.
+pub fn attentive_pool(
+    f: &Tensor,
+    g: &Tensor,
+    score: &Tensor,
+    neighbours: &Arc<Vec<u32>>,
+) -> Result<Tensor> {
+    let op = AttentivePool {
+        neighbours: neighbours.clone(),
+        fma: has_fma(),
+    };
+    f.contiguous()?
+        .apply_op3(&g.contiguous()?, &score.contiguous()?, op)
+}
+
+/// Random down-sampling's pooling: each kept point takes, per channel, the
+/// max over its `K` neighbours of `x (n, c)`; output `(m, c)`.
+struct GatherMax {
+    pool: Arc<Vec<u32>>,
+}
+
+impl GatherMax {
+    /// For each output value, the row of `x` that holds the max (first on ties).
+    fn argmax(&self, x: &[f32], c: usize) -> Vec<u32> {
+        let m = self.pool.len() / K;
+        let mut arg = vec![0u32; m * c];
+        arg.par_chunks_mut(CHUNK * c)
+            .enumerate()
+            .for_each(|(k, out)| {
+                let mut best = vec![0.0f32; c];
+                for (r, a) in out.chunks_exact_mut(c).enumerate() {
+                    let i = k * CHUNK + r;
+                    best.fill(f32::NEG_INFINITY);
+                    for &src in &self.pool[i * K..(i + 1) * K] {
+                        let row = &x[src as usize * c..(src as usize + 1) * c];
+                        for ((b, av), &v) in best.iter_mut().zip(a.iter_mut()).zip(row) {
+                            if v > *b {
+                                *b = v;
+                                *av = src;
+                            }
+                        }
+                    }
+                }
+            });
+        arg
+    }
+}
+
+impl CustomOp1 for GatherMax {
+    fn name(&self) -> &'static str {
+        "gather-max"
+    }
+
+    fn cpu_fwd(&self, s: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
+        let (n, c) = l.shape().dims2()?;
+        if self.pool.iter().any(|&j| j as usize >= n) || !self.pool.len().is_multiple_of(K) {
+            bail!("max pooling: {} indices into {n} points", self.pool.len());
+        }
+        let x = values(s, l, "max pooling input")?;
+        let arg = self.argmax(x, c);
+        let out = arg
+            .iter()
+            .enumerate()
+            .map(|(at, &src)| x[src as usize * c + at % c])
+            .collect();
+        Ok((CpuStorage::F32(out), (self.pool.len() / K, c).into()))
+    }
+
+    fn bwd(&self, x: &Tensor, _res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
+        let (n, c) = x.dims2()?;
+        let arg = with_values(x, "x", |x| self.argmax(x, c))?;
+        let dx = with_values(grad, "grad", |g| {
+            let mut dx = vec![0.0f32; n * c];
+            for (at, (&src, &gv)) in arg.iter().zip(g).enumerate() {
+                dx[src as usize * c + at % c] += gv;
+            }
+            dx
+        })?;
+        Ok(Some(tensor(dx, (n, c))?))
+    }
+}
+
+/// `x (n, c)` max-pooled over the `K` rows `pool` names for each output
+/// point: `(pool.len() / K, c)`.
+pub fn gather_max(x: &Tensor, pool: &Arc<Vec<u32>>) -> Result<Tensor> {
+    x.contiguous()?.apply_op1(GatherMax { pool: pool.clone() })
+}
+
+/// The proxy bank's SoftTriple similarity of each point to both classes,
+/// from its logits `(n, 2K)`: `S_c = sum_k w_k l_k` over class `c`'s `K`
+/// logits with `w = softmax(l / T)`; output `(n, 2)`. Its gradient,
+/// `dS_c / dl_k = w_k (1 + (l_k - S_c) / T)`, needs only `w` again.
+struct ClassSimilarity {
+    per_class: usize,
+    temperature: f32,
+}
+
+impl ClassSimilarity {
+    /// `w` of one class's logits, into `w`; returns `S`.
+    #[inline(always)]
+    fn weights(&self, l: &[f32], w: &mut [f32]) -> f32 {
+        let inv_t = 1.0 / self.temperature;
+        let m = l.iter().fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+        let mut total = 0.0;
+        for (wv, &lv) in w.iter_mut().zip(l) {
+            *wv = exp_nonpositive((lv - m) * inv_t);
+            total += *wv;
+        }
+        let mut s = 0.0;
+        for (wv, &lv) in w.iter_mut().zip(l) {
+            *wv /= total;
+            s += *wv * lv;
+        }
+        s
+    }
+}
+
+impl CustomOp1 for ClassSimilarity {
+    fn name(&self) -> &'static str {
+        "class-similarity"
+    }
+
+    fn cpu_fwd(&self, st: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
+        let (n, width) = l.shape().dims2()?;
+        let k = self.per_class;
+        if width != 2 * k || k == 0 {
+            bail!("similarity of {width} logits with {k} proxies per class");
+        }
+        let logits = values(st, l, "logits")?;
+        let mut out = vec![0.0f32; 2 * n];
+        out.par_chunks_mut(2 * CHUNK)
+            .zip(logits.par_chunks(2 * k * CHUNK))
+            .for_each(|(o, rows)| {
+                let mut w = vec![0.0f32; k];
+                for (o, row) in o.chunks_exact_mut(2).zip(rows.chunks_exact(2 * k)) {
+                    o[0] = self.weights(&row[..k], &mut w);
+                    o[1] = self.weights(&row[k..], &mut w);
+                }
+            });
+        Ok((CpuStorage::F32(out), (n, 2).into()))
+    }
+
+    fn bwd(&self, logits: &Tensor, res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
+        let (n, width) = logits.dims2()?;
+        let k = self.per_class;
+        let inv_t = 1.0 / self.temperature;
+        let dl = with_values(logits, "logits", |logits| {
+            with_values(res, "similarity", |sim| {
+                with_values(grad, "grad", |g| {
+                    let mut dl = vec![0.0f32; n * width];
+                    dl.par_chunks_mut(width * CHUNK)
+                        .enumerate()
+                        .for_each(|(chunk, out)| {
+                            let first = chunk * CHUNK;
+                            for (r, orow) in out.chunks_exact_mut(width).enumerate() {
+                                let i = first + r;
+                                let row = &logits[i * width..(i + 1) * width];
+                                for c in 0..2 {
+                                    let span = c * k..(c + 1) * k;
+                                    let (s, gc) = (sim[2 * i + c], g[2 * i + c]);
+                                    let o = &mut orow[span.clone()];
+                                    self.weights(&row[span.clone()], o);
+                                    for (ov, &lv) in o.iter_mut().zip(&row[span.clone()]) {
+                                        *ov *= gc * (1.0 + (lv - s) * inv_t);
+                                    }
+                                }
+                            }
+                        });
+                    dl
+                })
+            })
+        })???;
+        Ok(Some(tensor(dl, (n, width))?))
+    }
+}
+
+/// `[S_pos, S_neg]` `(n, 2)` from the logits `(n, 2K)` (positive proxies
+/// first) at temperature `T`.
+pub fn class_similarity(logits: &Tensor, per_class: usize, temperature: f64) -> Result<Tensor> {
+    logits.contiguous()?.apply_op1(ClassSimilarity {
+        per_class,
+        temperature: temperature as f32,
+    })
+}
+
+/// The same kernels without FMA, for the tests.
+#[cfg(test)]
+fn attentive_pool_plain(
+    f: &Tensor,
+    g: &Tensor,
+    score: &Tensor,
+    neighbours: &Arc<Vec<u32>>,
+) -> Result<Tensor> {
+    let op = AttentivePool {
+        neighbours: neighbours.clone(),
+        fma: false,
+    };
+    f.contiguous()?
+        .apply_op3(&g.contiguous()?, &score.contiguous()?, op)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use candle_core::{D, Var};
+    use rand::seq::SliceRandom;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// Rows of `x` at `idx`, as `(m, K, c)`: the composed version.
+    fn gather(x: &Tensor, idx: &Tensor, k: usize) -> Result<Tensor> {
+        let c = x.dim(1)?;
+        x.index_select(idx, 0)?.reshape(((), k, c))
+    }
+
+    fn random(rng: &mut ChaCha8Rng, shape: &[usize]) -> Var {
+        let n = shape.iter().product();
+        let v: Vec<f32> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        Var::from_tensor(&tensor(v, shape).unwrap()).unwrap()
+    }
+
+    fn close(a: &Tensor, b: &Tensor, tol: f32, what: &str) {
+        let a = a.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+        let b = b.flatten_all().unwrap().to_vec1::<f32>().unwrap();
+        assert_eq!(a.len(), b.len(), "{what}: sizes");
+        let scale = b.iter().fold(1e-3f32, |m, v| m.max(v.abs()));
+        for (i, (x, y)) in a.iter().zip(&b).enumerate() {
+            assert!(
+                (x - y).abs() <= tol * scale,
+                "{what}[{i}]: {x} against {y} (scale {scale})"
+            );
+        }
+    }
+
+    /// A loss that weighs every output differently, so every gradient entry
+    /// is checked.
+    fn weighted(out: &Tensor, rng: &mut ChaCha8Rng) -> Tensor {
+        let w = random(rng, out.dims());
+        (out * w.as_tensor()).unwrap().sum_all().unwrap()
+    }
+
+    #[test]
+    fn attentive_pool_matches_candle_forward_and_backward() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for (n_src, n, cf, cg) in [(50, 70, 8, 8), (30, 20, 3, 5)] {
+            let nb: Vec<u32> = (0..n * K)
+                .map(|_| rng.random_range(0..n_src as u32))
+                .collect();
+            let nb = Arc::new(nb);
+            let c = cf + cg;
+            let f = random(&mut rng, &[n_src, cf]);
+            let g = random(&mut rng, &[n * K, cg]);
+            let w = random(&mut rng, &[c, c]);
+            let idx = Tensor::from_slice(&nb[..], nb.len(), &Device::Cpu).unwrap();
+            // Composed from candle's ops, as layers.rs did.
+            let x = Tensor::cat(
+                &[
+                    &gather(f.as_tensor(), &idx, K).unwrap(),
+                    &g.as_tensor().reshape((n, K, cg)).unwrap(),
+                ],
+                D::Minus1,
+            )
+            .unwrap();
+            let scores = x
+                .reshape((n * K, c))
+                .unwrap()
+                .matmul(&w.as_tensor().t().unwrap())
+                .unwrap()
+                .reshape((n, K, c))
+                .unwrap();
+            let a = candle_nn::ops::softmax(&scores, 1).unwrap();
+            let reference = (x * a).unwrap().sum(1).unwrap();
+            for fused in [
+                attentive_pool(f.as_tensor(), g.as_tensor(), w.as_tensor(), &nb).unwrap(),
+                attentive_pool_plain(f.as_tensor(), g.as_tensor(), w.as_tensor(), &nb).unwrap(),
+            ] {
+                close(&fused, &reference, 1e-5, "pooled");
+                let mut r1 = ChaCha8Rng::seed_from_u64(9);
+                let mut r2 = ChaCha8Rng::seed_from_u64(9);
+                let ga = weighted(&fused, &mut r1).backward().unwrap();
+                let gb = weighted(&reference, &mut r2).backward().unwrap();
+                for (v, what) in [(&f, "df"), (&g, "dg"), (&w, "dW")] {
+                    close(
+                        ga.get(v.as_tensor()).unwrap(),
+                        gb.get(v.as_tensor()).unwrap(),
+                        1e-4,
+                        what,
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn attentive_pool_gradient_matches_finite_differences() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (n_src, n, cf, cg) = (6, 4, 2, 2);
+        let nb = Arc::new(
+            (0..n * K)
+                .map(|_| rng.random_range(0..n_src as u32))
+                .collect(),
+        );
+        let f = random(&mut rng, &[n_src, cf]);
+        let g = random(&mut rng, &[n * K, cg]);
+        let w = random(&mut rng, &[cf + cg, cf + cg]);
+        let loss = |w: &Tensor| -> f64 {
+            let out = attentive_pool(f.as_tensor(), g.as_tensor(), w, &nb).unwrap();
+            out.sqr()
+                .unwrap()
+                .sum_all()
+                .unwrap()
+                .to_scalar::<f32>()
+                .unwrap() as f64
+        };
+        let out = attentive_pool(f.as_tensor(), g.as_tensor(), w.as_tensor(), &nb).unwrap();
+        let grads = out.sqr().unwrap().sum_all().unwrap().backward().unwrap();
+        let dw = grads
+            .get(w.as_tensor())
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        let w0 = w
+            .as_tensor()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
+        let h = 1e-2f32;
+        for i in 0..w0.len() {
+            let at = |d: f32| {
+                let mut v = w0.clone();
+                v[i] += d;
+                loss(&tensor(v, (cf + cg, cf + cg)).unwrap())
+            };
+            let numeric = (at(h) - at(-h)) / (2.0 * h as f64);
+            assert!(
+                (numeric - dw[i] as f64).abs() < 2e-3 * (1.0 + numeric.abs()),
+                "dW[{i}]: {} against {numeric}",
+                dw[i]
+            );
+        }
+    }
+
+    #[test]
+    fn gather_max_matches_candle() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let (n, m, c) = (40, 10, 6);
+        // Distinct rows per neighbourhood, as kNN gives (candle's max
+        // backward counts a repeated row once per copy).
+        let pool: Vec<u32> = (0..m)
+            .flat_map(|_| {
+                let mut rows: Vec<u32> = (0..n as u32).collect();
+                rows.shuffle(&mut rng);
+                rows.truncate(K);
+                rows
+            })
+            .collect();
+        let pool = Arc::new(pool);
+        let x = random(&mut rng, &[n, c]);
+        let idx = Tensor::from_slice(&pool[..], pool.len(), &Device::Cpu).unwrap();
+        let reference = gather(x.as_tensor(), &idx, K).unwrap().max(1).unwrap();
+        let fused = gather_max(x.as_tensor(), &pool).unwrap();
+        close(&fused, &reference, 0.0, "max");
+        let mut r1 = ChaCha8Rng::seed_from_u64(1);
+        let mut r2 = ChaCha8Rng::seed_from_u64(1);
+        let ga = weighted(&fused, &mut r1).backward().unwrap();
+        let gb = weighted(&reference, &mut r2).backward().unwrap();
+        close(
+            ga.get(x.as_tensor()).unwrap(),
+            gb.get(x.as_tensor()).unwrap(),
+            1e-6,
+            "dx",
+        );
+    }
+
+    #[test]
+    fn class_similarity_matches_candle() {
+        let mut rng = ChaCha8Rng::seed_from_u64(13);
+        let (n, k, t) = (300, 8, 0.05);
+        let l = random(&mut rng, &[n, 2 * k]);
+        let fused = class_similarity(l.as_tensor(), k, t).unwrap();
+        let reference = crate::proxy::ProxyBank::similarity_of(l.as_tensor(), k, t).unwrap();
+        close(&fused, &reference, 1e-5, "similarity");
+        let mut r1 = ChaCha8Rng::seed_from_u64(3);
+        let mut r2 = ChaCha8Rng::seed_from_u64(3);
+        let ga = weighted(&fused, &mut r1).backward().unwrap();
+        let gb = weighted(&reference, &mut r2).backward().unwrap();
+        close(
+            ga.get(l.as_tensor()).unwrap(),
+            gb.get(l.as_tensor()).unwrap(),
+            1e-4,
+            "dlogits",
+        );
+    }
+
+    #[test]
+    fn batch_norm_matches_candle_forward_and_backward() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for slope in [Some(0.2), None] {
+            let (rows, c) = (5000, 8);
+            let x = random(&mut rng, &[rows, c]);
+            let shifted = (x.as_tensor() * 3.0).unwrap().affine(1.0, 0.5).unwrap();
+            let gamma = random(&mut rng, &[c]);
+            let beta = random(&mut rng, &[c]);
+            let (fused, mean, var) =
+                batch_norm_leaky(&shifted, gamma.as_tensor(), beta.as_tensor(), 1e-5, slope)
+                    .unwrap();
+            let mu = shifted.mean_keepdim(0).unwrap();
+            let centred = shifted.broadcast_sub(&mu).unwrap();
+            let v = centred.sqr().unwrap().mean_keepdim(0).unwrap();
+            let mut reference = centred
+                .broadcast_div(&(v.clone() + 1e-5).unwrap().sqrt().unwrap())
+                .unwrap()
+                .broadcast_mul(gamma.as_tensor())
+                .unwrap()
+                .broadcast_add(beta.as_tensor())
+                .unwrap();
+            if let Some(s) = slope {
+                reference = candle_nn::ops::leaky_relu(&reference, s).unwrap();
+            }
+            close(&fused, &reference, 1e-5, "normalised");
+            close(
+                &tensor(mean, c).unwrap(),
+                &mu.squeeze(0).unwrap(),
+                1e-5,
+                "mean",
+            );
+            close(
+                &tensor(var, c).unwrap(),
+                &v.squeeze(0).unwrap(),
+                1e-5,
+                "var",
+            );
+            let mut r1 = ChaCha8Rng::seed_from_u64(2);
+            let mut r2 = ChaCha8Rng::seed_from_u64(2);
+            let ga = weighted(&fused, &mut r1).backward().unwrap();
+            let gb = weighted(&reference, &mut r2).backward().unwrap();
+            for (var, what) in [(&x, "dx"), (&gamma, "dgamma"), (&beta, "dbeta")] {
+                close(
+                    ga.get(var.as_tensor()).unwrap(),
+                    gb.get(var.as_tensor()).unwrap(),
+                    1e-3,
+                    what,
+                );
+            }
+        }
+    }
+}
