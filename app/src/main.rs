@@ -7,7 +7,16 @@ use clap::Parser;
 #[global_allocator]
 static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
 
+/// mimalloc's `mi_option_purge_delay` (its `mi_option_e`, v3): how long
+/// freed memory stays committed before it goes back to the OS.
+const MI_OPTION_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
+
 fn main() -> ExitCode {
+    // Never purge: a training step frees and reallocates hundreds of
+    // megabytes, and each purged page is faulted in and zeroed again by the
+    // kernel (a third of the step's time at 45,056 points; `bench step`).
+    // SAFETY: set once, before any other thread exists.
+    unsafe { libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1) };
     let cli = travlab_app::cli::Cli::parse();
     match travlab_app::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,

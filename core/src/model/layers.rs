@@ -8,7 +8,7 @@ use candle_core::{Module, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
-use super::ops::{attentive_pool, batch_norm_leaky};
+use super::ops::{attentive_pool, batch_norm_leaky, leaky_relu};
 use crate::spatial::K;
 
 thread_local! {
@@ -106,7 +106,7 @@ impl ModuleT for SharedMlp {
                     y = norm.forward_t(&y, train)?;
                 }
                 if let Some(slope) = self.leaky_slope {
-                    y = candle_nn::ops::leaky_relu(&y, slope)?;
+                    y = leaky_relu(&y, slope)?;
                 }
                 y
             }
@@ -244,6 +244,6 @@ impl DilatedResidualBlock {
         let f = self.pool2.forward_t(&f, &geometry, neighbours, train)?;
         let f = self.output.forward_t(&f, train)?;
         let shortcut = self.shortcut.forward_t(x, train)?;
-        candle_nn::ops::leaky_relu(&(f + shortcut)?, self.slope)
+        leaky_relu(&(f + shortcut)?, self.slope)
     }
 }

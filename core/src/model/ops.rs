@@ -744,6 +744,56 @@ pub fn class_similarity(logits: &Tensor, per_class: usize, temperature: f64) -> 
     })
 }
 
+/// Leaky ReLU in one pass (candle's composes five), its gradient from the
+/// output's sign.
+struct LeakyRelu {
+    slope: f32,
+}
+
+impl CustomOp1 for LeakyRelu {
+    fn name(&self) -> &'static str {
+        "leaky-relu"
+    }
+
+    fn cpu_fwd(&self, st: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
+        let x = values(st, l, "leaky ReLU input")?;
+        let a = self.slope;
+        let out = x
+            .par_chunks(CHUNK * 256)
+            .flat_map_iter(|c| c.iter().map(move |&v| if v < 0.0 { v * a } else { v }))
+            .collect();
+        Ok((CpuStorage::F32(out), l.shape().clone()))
+    }
+
+    fn bwd(&self, _x: &Tensor, res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
+        let a = self.slope;
+        let dx = with_values(res, "leaky ReLU output", |z| {
+            with_values(grad, "grad", |g| {
+                z.par_chunks(CHUNK * 256)
+                    .zip(g.par_chunks(CHUNK * 256))
+                    .flat_map_iter(|(z, g)| {
+                        z.iter()
+                            .zip(g)
+                            .map(move |(&z, &g)| if z < 0.0 { g * a } else { g })
+                    })
+                    .collect::<Vec<f32>>()
+            })
+        })??;
+        Ok(Some(tensor(dx, res.shape().clone())?))
+    }
+}
+
+/// `x` where positive, `slope * x` elsewhere (f32 on the CPU; candle's
+/// version otherwise).
+pub fn leaky_relu(x: &Tensor, slope: f64) -> Result<Tensor> {
+    if x.dtype() != candle_core::DType::F32 || !x.device().is_cpu() {
+        return candle_nn::ops::leaky_relu(x, slope);
+    }
+    x.contiguous()?.apply_op1(LeakyRelu {
+        slope: slope as f32,
+    })
+}
+
 /// The same kernels without FMA, for the tests.
 #[cfg(test)]
 fn attentive_pool_plain(
@@ -953,6 +1003,25 @@ mod tests {
             gb.get(l.as_tensor()).unwrap(),
             1e-4,
             "dlogits",
+        );
+    }
+
+    #[test]
+    fn leaky_relu_matches_candle() {
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let x = random(&mut rng, &[700, 5]);
+        let fused = leaky_relu(x.as_tensor(), 0.2).unwrap();
+        let reference = candle_nn::ops::leaky_relu(x.as_tensor(), 0.2).unwrap();
+        close(&fused, &reference, 0.0, "leaky");
+        let mut r1 = ChaCha8Rng::seed_from_u64(4);
+        let mut r2 = ChaCha8Rng::seed_from_u64(4);
+        let ga = weighted(&fused, &mut r1).backward().unwrap();
+        let gb = weighted(&reference, &mut r2).backward().unwrap();
+        close(
+            ga.get(x.as_tensor()).unwrap(),
+            gb.get(x.as_tensor()).unwrap(),
+            0.0,
+            "dx",
         );
     }
 
