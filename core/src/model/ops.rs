@@ -850,6 +850,25 @@ mod tests {
         (out * w.as_tensor()).unwrap().sum_all().unwrap()
     }
 
+    /// The gradients of the same weighted loss of `fused` and `reference`
+    /// with respect to each of `vars` agree within `tol`.
+    fn same_gradients(fused: &Tensor, reference: &Tensor, vars: &[(&Var, &str)], tol: f32) {
+        let ga = weighted(fused, &mut ChaCha8Rng::seed_from_u64(1))
+            .backward()
+            .unwrap();
+        let gb = weighted(reference, &mut ChaCha8Rng::seed_from_u64(1))
+            .backward()
+            .unwrap();
+        for (v, what) in vars {
+            close(
+                ga.get(v.as_tensor()).unwrap(),
+                gb.get(v.as_tensor()).unwrap(),
+                tol,
+                what,
+            );
+        }
+    }
+
     #[test]
     fn attentive_pool_matches_candle_forward_and_backward() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
@@ -886,18 +905,8 @@ mod tests {
                 attentive_pool_plain(f.as_tensor(), g.as_tensor(), w.as_tensor(), &nb).unwrap(),
             ] {
                 close(&fused, &reference, 1e-5, "pooled");
-                let mut r1 = ChaCha8Rng::seed_from_u64(9);
-                let mut r2 = ChaCha8Rng::seed_from_u64(9);
-                let ga = weighted(&fused, &mut r1).backward().unwrap();
-                let gb = weighted(&reference, &mut r2).backward().unwrap();
-                for (v, what) in [(&f, "df"), (&g, "dg"), (&w, "dW")] {
-                    close(
-                        ga.get(v.as_tensor()).unwrap(),
-                        gb.get(v.as_tensor()).unwrap(),
-                        1e-4,
-                        what,
-                    );
-                }
+                let vars = [(&f, "df"), (&g, "dg"), (&w, "dW")];
+                same_gradients(&fused, &reference, &vars, 1e-4);
             }
         }
     }
@@ -974,16 +983,7 @@ mod tests {
         let reference = gather(x.as_tensor(), &idx, K).unwrap().max(1).unwrap();
         let fused = gather_max(x.as_tensor(), &pool).unwrap();
         close(&fused, &reference, 0.0, "max");
-        let mut r1 = ChaCha8Rng::seed_from_u64(1);
-        let mut r2 = ChaCha8Rng::seed_from_u64(1);
-        let ga = weighted(&fused, &mut r1).backward().unwrap();
-        let gb = weighted(&reference, &mut r2).backward().unwrap();
-        close(
-            ga.get(x.as_tensor()).unwrap(),
-            gb.get(x.as_tensor()).unwrap(),
-            1e-6,
-            "dx",
-        );
+        same_gradients(&fused, &reference, &[(&x, "dx")], 1e-6);
     }
 
     #[test]
@@ -994,16 +994,7 @@ mod tests {
         let fused = class_similarity(l.as_tensor(), k, t).unwrap();
         let reference = crate::proxy::ProxyBank::similarity_of(l.as_tensor(), k, t).unwrap();
         close(&fused, &reference, 1e-5, "similarity");
-        let mut r1 = ChaCha8Rng::seed_from_u64(3);
-        let mut r2 = ChaCha8Rng::seed_from_u64(3);
-        let ga = weighted(&fused, &mut r1).backward().unwrap();
-        let gb = weighted(&reference, &mut r2).backward().unwrap();
-        close(
-            ga.get(l.as_tensor()).unwrap(),
-            gb.get(l.as_tensor()).unwrap(),
-            1e-4,
-            "dlogits",
-        );
+        same_gradients(&fused, &reference, &[(&l, "dlogits")], 1e-4);
     }
 
     #[test]
@@ -1013,16 +1004,7 @@ mod tests {
         let fused = leaky_relu(x.as_tensor(), 0.2).unwrap();
         let reference = candle_nn::ops::leaky_relu(x.as_tensor(), 0.2).unwrap();
         close(&fused, &reference, 0.0, "leaky");
-        let mut r1 = ChaCha8Rng::seed_from_u64(4);
-        let mut r2 = ChaCha8Rng::seed_from_u64(4);
-        let ga = weighted(&fused, &mut r1).backward().unwrap();
-        let gb = weighted(&reference, &mut r2).backward().unwrap();
-        close(
-            ga.get(x.as_tensor()).unwrap(),
-            gb.get(x.as_tensor()).unwrap(),
-            0.0,
-            "dx",
-        );
+        same_gradients(&fused, &reference, &[(&x, "dx")], 0.0);
     }
 
     #[test]
@@ -1063,18 +1045,8 @@ mod tests {
                 1e-5,
                 "var",
             );
-            let mut r1 = ChaCha8Rng::seed_from_u64(2);
-            let mut r2 = ChaCha8Rng::seed_from_u64(2);
-            let ga = weighted(&fused, &mut r1).backward().unwrap();
-            let gb = weighted(&reference, &mut r2).backward().unwrap();
-            for (var, what) in [(&x, "dx"), (&gamma, "dgamma"), (&beta, "dbeta")] {
-                close(
-                    ga.get(var.as_tensor()).unwrap(),
-                    gb.get(var.as_tensor()).unwrap(),
-                    1e-3,
-                    what,
-                );
-            }
+            let vars = [(&x, "dx"), (&gamma, "dgamma"), (&beta, "dbeta")];
+            same_gradients(&fused, &reference, &vars, 1e-3);
         }
     }
 }
