@@ -16,6 +16,7 @@ use rayon::prelude::*;
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
 use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
+use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
 use crate::spatial::{K, Pyramid};
 
@@ -359,15 +360,12 @@ mod encode_rows {
         let width = encoding.channels();
         for (r, o) in out.chunks_exact_mut(d.c_out).enumerate() {
             let row = first * K + r;
-            let centre = xyz[row / K];
-            let other = xyz[neighbours[row] as usize];
-            let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
-            g[0] = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
-            g[1..4].copy_from_slice(&rel);
-            if encoding == Encoding::WithGlobal {
-                g[4..7].copy_from_slice(&centre);
-                g[7..10].copy_from_slice(&other);
-            }
+            pair_geometry(
+                encoding,
+                xyz[row / K],
+                xyz[neighbours[row] as usize],
+                &mut g,
+            );
             d.row::<A>(&g[..width], o);
         }
     }

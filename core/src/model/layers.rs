@@ -1,5 +1,6 @@
 //! RandLA-Net's layers. Shapes: `n` points, `k` neighbours, `c` channels;
-//! per-point features are `(n, c)`, per-neighbour features `(n, k, c)`.
+//! per-point features are `(n, c)`, per-neighbour features `(n * k, c)`
+//! (neighbour `j` of point `i` in row `i * k + j`).
 
 use std::cell::Cell;
 use std::sync::Arc;
@@ -53,9 +54,6 @@ impl SharedMlp {
             leaky_slope,
         })
     }
-}
-
-impl SharedMlp {
     /// Linear, batch norm on the batch's statistics and leaky ReLU, through
     /// the fused op; updates the running statistics as candle's
     /// `BatchNorm` does. The linear bias is left out of the product: batch
@@ -118,7 +116,7 @@ impl ModuleT for SharedMlp {
 }
 
 /// Local spatial encoding: the geometry of each neighbourhood, encoded by
-/// a shared MLP. `xyz (n, 3)`, `neighbours (n * k)` -> `(n, k, c_out)`.
+/// a shared MLP. `xyz (n, 3)`, `neighbours (n * k)` -> `(n * k, c_out)`.
 #[derive(Clone, Debug)]
 pub struct LocalSpatialEncoding {
     encoding: Encoding,
@@ -150,22 +148,28 @@ impl LocalSpatialEncoding {
 /// `xyz_i, xyz_j` appended (`(n * K, 10)`).
 pub fn geometry(encoding: Encoding, xyz: &[[f32; 3]], neighbours: &[u32]) -> Result<Tensor> {
     let width = encoding.channels();
-    let mut g = Vec::with_capacity(neighbours.len() * width);
-    for (row, &j) in neighbours.iter().enumerate() {
-        let (centre, other) = (xyz[row / K], xyz[j as usize]);
-        let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
-        g.push((rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt());
-        g.extend(rel);
-        if encoding == Encoding::WithGlobal {
-            g.extend(centre);
-            g.extend(other);
-        }
+    let mut g = vec![0.0; neighbours.len() * width];
+    for (row, (&j, out)) in neighbours.iter().zip(g.chunks_exact_mut(width)).enumerate() {
+        pair_geometry(encoding, xyz[row / K], xyz[j as usize], out);
     }
     Tensor::from_vec(g, (neighbours.len(), width), &candle_core::Device::Cpu)
 }
 
+/// One pair's raw geometry into `g` (its first `encoding.channels()`
+/// values), for [`geometry`] and the fused network alike.
+#[inline(always)]
+pub(crate) fn pair_geometry(encoding: Encoding, centre: [f32; 3], other: [f32; 3], g: &mut [f32]) {
+    let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
+    g[0] = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
+    g[1..4].copy_from_slice(&rel);
+    if encoding == Encoding::WithGlobal {
+        g[4..7].copy_from_slice(&centre);
+        g[7..10].copy_from_slice(&other);
+    }
+}
+
 /// Attentive pooling: scores from a linear layer, softmax over the
-/// neighbours, the weighted sum, then a shared MLP. `(n, k, c)` -> `(n, c_out)`.
+/// neighbours, the weighted sum, then a shared MLP. `(n * k, c)` -> `(n, c_out)`.
 #[derive(Clone, Debug)]
 pub struct AttentivePooling {
     score: Linear,
