@@ -97,29 +97,36 @@ struct BatchNormLeaky {
 type Stats = (Vec<f32>, Vec<f32>);
 
 /// Per-channel sums over row chunks, in parallel: `f(rows, acc)` adds a
-/// chunk's share to `acc` (`width` values).
+/// chunk's share to `acc` (`width` values). Chunks are fixed and summed in
+/// order, so the result does not depend on the threads (training is
+/// deterministic by seed).
 fn channel_sums(
     rows: usize,
     width: usize,
     f: impl Fn(std::ops::Range<usize>, &mut [f64]) + Sync,
 ) -> Vec<f64> {
     let step = CHUNK * 64;
-    (0..rows.div_ceil(step))
+    let parts: Vec<Vec<f64>> = (0..rows.div_ceil(step))
         .into_par_iter()
-        .fold(
-            || vec![0.0f64; width],
-            |mut acc, chunk| {
-                f(chunk * step..((chunk + 1) * step).min(rows), &mut acc);
-                acc
-            },
-        )
-        .reduce(
-            || vec![0.0f64; width],
-            |mut a, b| {
-                a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
-                a
-            },
-        )
+        .map(|chunk| {
+            let mut acc = vec![0.0f64; width];
+            f(chunk * step..((chunk + 1) * step).min(rows), &mut acc);
+            acc
+        })
+        .collect();
+    sum_in_order(parts, width)
+}
+
+/// The element-wise sum of `parts`, in their order.
+fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
+    parts: Vec<Vec<T>>,
+    width: usize,
+) -> Vec<T> {
+    let mut total = vec![T::default(); width];
+    for part in parts {
+        total.iter_mut().zip(part).for_each(|(t, v)| *t += v);
+    }
+    total
 }
 
 impl CustomOp3 for BatchNormLeaky {
@@ -500,38 +507,34 @@ impl CustomOp3 for AttentivePool {
                 with_values(res, "pooled", |pooled| {
                     with_values(grad, "grad", |dout| {
                         let mut dx = vec![0.0f32; n * K * c];
-                        let dw = dx
-                            .par_chunks_mut(CHUNK * K * c)
+                        // Fixed parts, their `dW` summed in order: the same
+                        // result on any number of threads.
+                        let part = CHUNK * 16;
+                        let parts: Vec<Vec<f32>> = dx
+                            .par_chunks_mut(part * K * c)
                             .enumerate()
-                            .fold(
-                                || vec![0.0f32; c * c],
-                                |mut dw, (k, dxc)| {
-                                    let first = k * CHUNK;
-                                    let span = first * c..(first + dxc.len() / (K * c)) * c;
-                                    pool_backward::dispatch(
-                                        fma,
-                                        f,
-                                        g,
-                                        nb,
-                                        &wv,
-                                        &wt,
-                                        cf,
-                                        first,
-                                        &pooled[span.clone()],
-                                        &dout[span],
-                                        dxc,
-                                        &mut dw,
-                                    );
-                                    dw
-                                },
-                            )
-                            .reduce(
-                                || vec![0.0f32; c * c],
-                                |mut a, b| {
-                                    a.iter_mut().zip(b).for_each(|(x, y)| *x += y);
-                                    a
-                                },
-                            );
+                            .map(|(k, dxc)| {
+                                let mut dw = vec![0.0f32; c * c];
+                                let first = k * part;
+                                let span = first * c..(first + dxc.len() / (K * c)) * c;
+                                pool_backward::dispatch(
+                                    fma,
+                                    f,
+                                    g,
+                                    nb,
+                                    &wv,
+                                    &wt,
+                                    cf,
+                                    first,
+                                    &pooled[span.clone()],
+                                    &dout[span],
+                                    dxc,
+                                    &mut dw,
+                                );
+                                dw
+                            })
+                            .collect();
+                        let dw = sum_in_order(parts, c * c);
                         (dx, dw)
                     })
                 })
