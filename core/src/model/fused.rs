@@ -95,22 +95,28 @@ impl Dense {
     /// `out = act(x W + b)` for one row.
     #[inline(always)]
     fn row<A: Arith>(&self, x: &[f32], out: &mut [f32]) {
+        self.row_from::<A>(x, &self.b, out)
+    }
+
+    /// `out = act(x W + start)` for one row: `start` in place of the bias.
+    #[inline(always)]
+    fn row_from<A: Arith>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
         // A width known at compile time keeps the outputs in registers.
         match self.c_out {
-            8 => self.row_n::<A, 8>(x, out),
-            16 => self.row_n::<A, 16>(x, out),
-            32 => self.row_n::<A, 32>(x, out),
-            64 => self.row_n::<A, 64>(x, out),
-            128 => self.row_n::<A, 128>(x, out),
-            256 => self.row_n::<A, 256>(x, out),
-            _ => self.row_any::<A>(x, out),
+            8 => self.row_n::<A, 8>(x, start, out),
+            16 => self.row_n::<A, 16>(x, start, out),
+            32 => self.row_n::<A, 32>(x, start, out),
+            64 => self.row_n::<A, 64>(x, start, out),
+            128 => self.row_n::<A, 128>(x, start, out),
+            256 => self.row_n::<A, 256>(x, start, out),
+            _ => self.row_any::<A>(x, start, out),
         }
     }
 
     #[inline(always)]
-    fn row_n<A: Arith, const N: usize>(&self, x: &[f32], out: &mut [f32]) {
+    fn row_n<A: Arith, const N: usize>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
         let mut acc = [0.0f32; N];
-        acc.copy_from_slice(&self.b[..N]);
+        acc.copy_from_slice(&start[..N]);
         let (w, _) = self.wt.as_chunks::<N>();
         for (&xi, w) in x.iter().zip(w) {
             for o in 0..N {
@@ -122,8 +128,8 @@ impl Dense {
     }
 
     #[inline(always)]
-    fn row_any<A: Arith>(&self, x: &[f32], out: &mut [f32]) {
-        out.copy_from_slice(&self.b);
+    fn row_any<A: Arith>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
+        out.copy_from_slice(start);
         for (i, &xi) in x.iter().enumerate() {
             let w = &self.wt[i * self.c_out..(i + 1) * self.c_out];
             for (o, &wv) in out.iter_mut().zip(w) {
@@ -131,6 +137,23 @@ impl Dense {
             }
         }
         leaky(self.slope, out);
+    }
+
+    /// The layer of inputs `..at` and the layer of inputs `at..` (no bias):
+    /// `x W = x[..at] W_top + x[at..] W_bottom`.
+    fn split_inputs(&self, at: usize) -> Result<(Dense, Dense)> {
+        if at == 0 || at >= self.c_in || self.slope.is_some() {
+            bail!("a layer of {} inputs split at {at}", self.c_in);
+        }
+        let part = |wt: &[f32], c_in| Dense {
+            c_in,
+            c_out: self.c_out,
+            wt: wt.to_vec(),
+            b: vec![0.0; self.c_out],
+            slope: None,
+        };
+        let (top, bottom) = self.wt.split_at(at * self.c_out);
+        Ok((part(top, at), part(bottom, self.c_in - at)))
     }
 }
 
@@ -145,10 +168,14 @@ fn leaky(slope: Option<f32>, v: &mut [f32]) {
 }
 
 /// Attentive pooling: scores (no bias), softmax over the neighbours per
-/// channel, the weighted sum, then a shared MLP.
+/// channel, the weighted sum, then a shared MLP. The scores of
+/// `[f of the neighbour, g of the pair]` are split by input: the part of `f`
+/// depends on the neighbour alone, so it is computed once per point, not
+/// once per pair.
 #[derive(Clone, Debug)]
 struct Pool {
-    score: Dense,
+    score_f: Dense,
+    score_g: Dense,
     mlp: Dense,
 }
 
@@ -187,23 +214,30 @@ impl FusedNet {
     pub fn new(config: &BackboneConfig, vars: &HashMap<String, Var>) -> Result<FusedNet> {
         let slope = Some(config.leaky_slope as f32);
         let d = |p: &str, norm: bool, s: Option<f32>| Dense::load(vars, p, norm, s);
-        let pool = |p: &str| -> Result<Pool> {
+        // `half_f`: the channels of `f` in the pooled `[f, g]`.
+        let pool = |p: &str, half_f: usize| -> Result<Pool> {
             let w = var(vars, &format!("{p}.score.weight"))?;
             let c = (w.len() as f64).sqrt() as usize;
+            let (score_f, score_g) =
+                Dense::from_weights(w, vec![0.0; c], None)?.split_inputs(half_f)?;
             Ok(Pool {
-                score: Dense::from_weights(w, vec![0.0; c], None)?,
+                score_f,
+                score_g,
                 mlp: d(&format!("{p}.mlp"), true, slope)?,
             })
         };
         let mut blocks = Vec::new();
         for i in 0..config.widths.len() {
             let p = format!("backbone.encoder.{i}");
+            let input = d(&format!("{p}.input"), true, slope)?;
+            let pool1 = pool(&format!("{p}.pool1"), input.c_out)?;
+            let pool2 = pool(&format!("{p}.pool2"), pool1.mlp.c_out)?;
             blocks.push(Block {
-                input: d(&format!("{p}.input"), true, slope)?,
+                input,
                 encode1: d(&format!("{p}.encode1.mlp"), true, slope)?,
-                pool1: pool(&format!("{p}.pool1"))?,
+                pool1,
                 encode2: d(&format!("{p}.encode2"), true, slope)?,
-                pool2: pool(&format!("{p}.pool2"))?,
+                pool2,
                 output: d(&format!("{p}.output"), true, None)?,
                 shortcut: d(&format!("{p}.shortcut"), true, None)?,
             });
@@ -376,27 +410,29 @@ mod encode_rows {
 /// point's neighbours: `(n, p.mlp.c_out)`.
 fn pool(p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], fma: bool) -> Vec<f32> {
     let n = neighbours.len() / K;
+    let score_f = dense(&p.score_f, f, fma);
     let mut out = vec![0.0; n * p.mlp.c_out];
     out.par_chunks_mut(CHUNK * p.mlp.c_out)
         .enumerate()
-        .for_each(|(c, o)| pool_points::dispatch(fma, p, f, g, neighbours, c * CHUNK, o));
+        .for_each(|(c, o)| pool_points::dispatch(fma, p, f, g, &score_f, neighbours, c * CHUNK, o));
     out
 }
 
 mod pool_points {
     use super::*;
 
+    #[allow(clippy::too_many_arguments)]
     fn points<A: Arith>(
         p: &Pool,
         f: &[f32],
         g: &[f32],
+        score_f: &[f32],
         neighbours: &[u32],
         first: usize,
         out: &mut [f32],
     ) {
-        let c = p.score.c_in;
-        let half_f = c - g.len() / neighbours.len();
-        let half_g = c - half_f;
+        let (half_f, half_g) = (p.score_f.c_in, p.score_g.c_in);
+        let c = half_f + half_g;
         let mut feat = vec![0.0f32; K * c];
         let mut score = vec![0.0f32; K * c];
         let (mut pooled, mut max, mut total) = (vec![0.0f32; c], vec![0.0f32; c], vec![0.0f32; c]);
@@ -407,8 +443,13 @@ mod pool_points {
                 let nb = neighbours[row] as usize;
                 let fr = &mut feat[j * c..(j + 1) * c];
                 fr[..half_f].copy_from_slice(&f[nb * half_f..(nb + 1) * half_f]);
-                fr[half_f..].copy_from_slice(&g[row * half_g..(row + 1) * half_g]);
-                p.score.row::<A>(fr, &mut score[j * c..(j + 1) * c]);
+                let gr = &g[row * half_g..(row + 1) * half_g];
+                fr[half_f..].copy_from_slice(gr);
+                p.score_g.row_from::<A>(
+                    gr,
+                    &score_f[nb * c..(nb + 1) * c],
+                    &mut score[j * c..(j + 1) * c],
+                );
             }
             // Softmax over the neighbours, channel by channel.
             max.fill(f32::NEG_INFINITY);
@@ -438,7 +479,7 @@ mod pool_points {
             p.mlp.row::<A>(&pooled, o);
         }
     }
-    with_fma!(points, points_avx, (p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], first: usize, out: &mut [f32]));
+    with_fma!(points, points_avx, (p: &Pool, f: &[f32], g: &[f32], score_f: &[f32], neighbours: &[u32], first: usize, out: &mut [f32]));
 }
 
 /// The proxy bank at inference: each point's `S_pos - S_neg` and its most
