@@ -16,7 +16,7 @@ use crate::spatial::Pyramid;
 /// A patch's neighbourhoods, one entry per encoder layer, from a
 /// [`Pyramid`]: the points as tensors, the neighbour lists as the plain
 /// indices the pooling ops take.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct Neighbourhoods {
     /// Points of each layer, `(n_l, 3)`, plus the coarsest.
     pub xyz: Vec<Tensor>,
@@ -35,13 +35,7 @@ impl Neighbourhoods {
         let tensor = |p: &[[f32; 3]]| {
             Tensor::from_iter(p.iter().flatten().copied(), device)?.reshape(((), 3))
         };
-        let mut nh = Neighbourhoods {
-            xyz: Vec::new(),
-            points: Vec::new(),
-            neighbours: Vec::new(),
-            pool: Vec::new(),
-            up: Vec::new(),
-        };
+        let mut nh = Neighbourhoods::default();
         for layer in &pyramid.layers {
             nh.xyz.push(tensor(&layer.points)?);
             nh.points.push(Arc::new(layer.points.clone()));
@@ -51,6 +45,59 @@ impl Neighbourhoods {
                 .push(Tensor::from_slice(&layer.up, layer.up.len(), device)?);
         }
         nh.xyz.push(tensor(&pyramid.bottom)?);
+        Ok(nh)
+    }
+
+    /// Several patches as one batch: each layer's points one after the
+    /// other, every index shifted to its patch's rows. Batch norm then
+    /// takes its statistics over all of them.
+    pub fn stack(parts: &[&Neighbourhoods]) -> Result<Neighbourhoods> {
+        let Some(first) = parts.first() else {
+            candle_core::bail!("no patches to stack");
+        };
+        let layers = first.points.len();
+        if parts.iter().any(|p| p.points.len() != layers) {
+            candle_core::bail!("patches of different depths");
+        }
+        let shifted = |lists: &[&[u32]], sizes: &[usize]| -> Vec<u32> {
+            let mut offset = 0u32;
+            let mut out = Vec::with_capacity(lists.iter().map(|l| l.len()).sum());
+            for (list, &size) in lists.iter().zip(sizes) {
+                out.extend(list.iter().map(|&i| i + offset));
+                offset += size as u32;
+            }
+            out
+        };
+        let mut nh = Neighbourhoods::default();
+        for l in 0..=layers {
+            let xyz: Vec<&Tensor> = parts.iter().map(|p| &p.xyz[l]).collect();
+            nh.xyz.push(Tensor::cat(&xyz, 0)?);
+        }
+        for l in 0..layers {
+            let sizes: Vec<usize> = parts.iter().map(|p| p.points[l].len()).collect();
+            let coarser = parts
+                .iter()
+                .map(|p| p.xyz[l + 1].dim(0))
+                .collect::<Result<Vec<_>>>()?;
+            nh.points.push(Arc::new(
+                parts
+                    .iter()
+                    .flat_map(|p| p.points[l].iter().copied())
+                    .collect(),
+            ));
+            let lists: Vec<&[u32]> = parts.iter().map(|p| &p.neighbours[l][..]).collect();
+            nh.neighbours.push(Arc::new(shifted(&lists, &sizes)));
+            let lists: Vec<&[u32]> = parts.iter().map(|p| &p.pool[l][..]).collect();
+            nh.pool.push(Arc::new(shifted(&lists, &sizes)));
+            let ups = parts
+                .iter()
+                .map(|p| p.up[l].to_vec1::<u32>())
+                .collect::<Result<Vec<_>>>()?;
+            let lists: Vec<&[u32]> = ups.iter().map(|u| &u[..]).collect();
+            let up = shifted(&lists, &coarser);
+            nh.up
+                .push(Tensor::from_slice(&up, up.len(), first.xyz[0].device())?);
+        }
         Ok(nh)
     }
 }
@@ -231,6 +278,57 @@ mod tests {
                 ]
             })
             .collect()
+    }
+
+    #[test]
+    fn stacked_patches_predict_as_each_alone_on_running_statistics() {
+        let config = BackboneConfig::default();
+        let dev = Device::Cpu;
+        let vm = VarMap::new();
+        let net = RandLaNet::new(&config, VarBuilder::from_varmap(&vm, DType::F32, &dev)).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let a: Vec<[f32; 3]> = patch(1024);
+        let b: Vec<[f32; 3]> = patch(600)
+            .iter()
+            .map(|p| [p[1], p[0] * 2.0, -p[2]])
+            .collect();
+        let nh: Vec<Neighbourhoods> = [&a, &b]
+            .iter()
+            .map(|p| Neighbourhoods::new(&Pyramid::new(p, &config.ratios, &mut rng), &dev).unwrap())
+            .collect();
+        let stacked = Neighbourhoods::stack(&[&nh[0], &nh[1]]).unwrap();
+        assert_eq!(stacked.xyz[0].dims(), &[1624, 3]);
+        let alone: Vec<Vec<Vec<f32>>> = nh
+            .iter()
+            .map(|n| {
+                let emb = net.forward_t(&n.xyz[0], n, false).unwrap();
+                emb.to_vec2::<f32>().unwrap()
+            })
+            .collect();
+        let together = net
+            .forward_t(&stacked.xyz[0], &stacked, false)
+            .unwrap()
+            .to_vec2::<f32>()
+            .unwrap();
+        let expected: Vec<&Vec<f32>> = alone.iter().flatten().collect();
+        assert_eq!(together.len(), expected.len());
+        for (t, e) in together.iter().zip(expected) {
+            for (x, y) in t.iter().zip(e) {
+                assert!((x - y).abs() < 1e-5, "{x} vs {y}");
+            }
+        }
+        // With batch statistics the batch is one: the rows differ from alone.
+        let trained = net.forward_t(&stacked.xyz[0], &stacked, true).unwrap();
+        let first = net.forward_t(&nh[0].xyz[0], &nh[0], true).unwrap();
+        let diff = (trained.narrow(0, 0, 1024).unwrap() - first)
+            .unwrap()
+            .abs()
+            .unwrap()
+            .max_all()
+            .unwrap()
+            .to_scalar::<f32>()
+            .unwrap();
+        assert!(diff > 1e-4, "joint statistics change the patch's rows");
     }
 
     #[test]

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::augment::AugmentConfig;
 use crate::model::BackboneConfig;
 use crate::proxy::ProxyConfig;
 
@@ -87,6 +88,13 @@ pub struct TrainConfig {
     /// ones, so without this they lag the weights and mix query and
     /// balanced support patches.
     pub norm_calibration_patches: usize,
+    /// Each episode's query and support patches go through the backbone as
+    /// one batch, so batch norm takes its statistics over both (as
+    /// RandLA-Net normalises a batch of clouds); else each patch is
+    /// normalised by its own.
+    pub joint_norm: bool,
+    /// Augmentation of the training patches.
+    pub augment: AugmentConfig,
     pub backbone: BackboneConfig,
     pub proxy: ProxyConfig,
 }
@@ -107,6 +115,8 @@ impl Default for TrainConfig {
             em_concentration: 20.0,
             reinit_sigma: 0.01,
             norm_calibration_patches: 16,
+            joint_norm: true,
+            augment: AugmentConfig::default(),
             backbone: BackboneConfig::default(),
             proxy: ProxyConfig::default(),
         }

@@ -4,6 +4,7 @@
 //! app call `step` and show the reports.
 
 pub mod adam;
+pub mod augment;
 pub mod checkpoint;
 pub mod config;
 pub mod data;

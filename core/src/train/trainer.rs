@@ -123,6 +123,14 @@ impl Prepared {
         })
     }
 
+    /// Two patches as one batch (query rows first) for the backbone.
+    fn stack(a: &Prepared, b: &Prepared) -> Result<(Neighbourhoods, Tensor)> {
+        Ok((
+            Neighbourhoods::stack(&[&a.nh, &b.nh])?,
+            Tensor::cat(&[&a.features, &b.features], 0)?,
+        ))
+    }
+
     fn indices(&self, keep: impl Fn(usize) -> bool) -> Vec<u32> {
         (0..self.labels.len() as u32)
             .filter(|&i| keep(i as usize))
@@ -222,19 +230,29 @@ impl Trainer {
         let objective = self.config.objective;
         let n = self.config.patch_points;
         let backbone = self.config.backbone.clone();
-        let query_patch = self.data.query[self.order[self.position]].random_patch(n, &mut self.rng);
+        let mut query_patch =
+            self.data.query[self.order[self.position]].random_patch(n, &mut self.rng);
         let support_index = rand::Rng::random_range(&mut self.rng, 0..self.data.support.len());
-        let support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
+        let mut support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
+        self.config.augment.apply(&mut query_patch, &mut self.rng);
+        self.config.augment.apply(&mut support_patch, &mut self.rng);
         let query = Prepared::new(&query_patch, &backbone, &mut self.rng, &self.device)?;
         let support = Prepared::new(&support_patch, &backbone, &mut self.rng, &self.device)?;
-        let emb_q = self
-            .model
-            .backbone
-            .forward_t(&query.features, &query.nh, true)?;
-        let emb_s = self
-            .model
-            .backbone
-            .forward_t(&support.features, &support.nh, true)?;
+        let (emb_q, emb_s) = if self.config.joint_norm {
+            let (nh, features) = Prepared::stack(&query, &support)?;
+            let emb = self.model.backbone.forward_t(&features, &nh, true)?;
+            let nq = query.labels.len();
+            (
+                emb.narrow(0, 0, nq)?,
+                emb.narrow(0, nq, support.labels.len())?,
+            )
+        } else {
+            let backbone = &self.model.backbone;
+            (
+                backbone.forward_t(&query.features, &query.nh, true)?,
+                backbone.forward_t(&support.features, &support.nh, true)?,
+            )
+        };
 
         let q_pos = query.indices(|i| query.labels[i] == Label::Positive);
         let q_pos_known: Vec<u32> = q_pos
@@ -361,10 +379,36 @@ impl Trainer {
         let mut rng = ChaCha8Rng::seed_from_u64(
             self.config.seed ^ (self.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
         );
+        let n = self.config.patch_points;
+        let backbone = &self.config.backbone;
+        if self.config.joint_norm {
+            // Batches as training makes them: a query and a support patch.
+            for i in 0..count {
+                let q = &self.data.query[i % self.data.query.len()];
+                let s = &self.data.support[i % self.data.support.len()];
+                let query = Prepared::new(
+                    &q.random_patch(n, &mut rng),
+                    backbone,
+                    &mut rng,
+                    &self.device,
+                )?;
+                let support = Prepared::new(
+                    &s.balanced_patch(n, &mut rng),
+                    backbone,
+                    &mut rng,
+                    &self.device,
+                )?;
+                let (nh, features) = Prepared::stack(&query, &support)?;
+                with_norm_momentum(1.0 / (i + 1) as f64, || {
+                    self.model.backbone.forward_t(&features, &nh, true)
+                })?;
+            }
+            return Ok(());
+        }
         let scenes: Vec<&SceneData> = self.data.query.iter().chain(&self.data.support).collect();
         for i in 0..count {
-            let patch = scenes[i % scenes.len()].random_patch(self.config.patch_points, &mut rng);
-            let prepared = Prepared::new(&patch, &self.config.backbone, &mut rng, &self.device)?;
+            let patch = scenes[i % scenes.len()].random_patch(n, &mut rng);
+            let prepared = Prepared::new(&patch, backbone, &mut rng, &self.device)?;
             with_norm_momentum(1.0 / (i + 1) as f64, || {
                 self.model
                     .backbone
@@ -564,6 +608,23 @@ mod tests {
         };
         assert_eq!(run(5), run(5));
         assert_ne!(run(5), run(6));
+    }
+
+    #[test]
+    fn patches_normalised_apart_and_together_both_train_deterministically() {
+        let run = |joint_norm| {
+            let config = TrainConfig {
+                joint_norm,
+                ..tiny_config(Objective::Traverse, 2, 5)
+            };
+            let mut t = Trainer::new(config, tiny_data()).unwrap();
+            (0..4).map(|_| t.step().unwrap().loss).collect::<Vec<_>>()
+        };
+        let (apart, together) = (run(false), run(true));
+        assert_eq!(apart, run(false));
+        assert!(apart.iter().chain(&together).all(|l| l.is_finite()));
+        // The same patches, normalised over a different batch.
+        assert_ne!(apart, together);
     }
 
     #[test]
