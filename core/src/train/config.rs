@@ -74,6 +74,10 @@ pub struct TrainConfig {
     /// Grid sub-sampling cell of every scene, in training and inference
     /// (RandLA-Net's 0.06 m); 0 keeps every point.
     pub grid_m: f32,
+    /// Epochs over which proxy membership is counted: empty proxies are
+    /// re-initialised at the end of each such span (the paper: every epoch,
+    /// of 98 query scenes; an epoch of a few scenes sees few patches).
+    pub membership_epochs: usize,
     /// Mixture components per class for re-initialisation (DESIGN.md: 16).
     pub em_components: usize,
     pub em_iterations: usize,
@@ -110,6 +114,7 @@ impl Default for TrainConfig {
             warmup_epochs: 5,
             patch_points: 45_056,
             grid_m: 0.06,
+            membership_epochs: 1,
             em_components: 16,
             em_iterations: 20,
             em_concentration: 20.0,

@@ -37,7 +37,8 @@ pub struct StepReport {
     pub regulariser: f64,
     /// Only the bank was optimised (warm-up).
     pub warmup: bool,
-    /// Proxies no point took this epoch (reported at the epoch's end).
+    /// Proxies no point took this epoch, or since the start of its span of
+    /// `membership_epochs` (reported at the epoch's end).
     pub empty_proxies: usize,
     /// Proxies re-initialised at the epoch's end.
     pub reinitialised: usize,
@@ -351,13 +352,17 @@ impl Trainer {
         if self.position == self.order.len() {
             report.epoch_end = true;
             self.calibrate_norms()?;
+            // Membership is counted over spans of `membership_epochs`.
+            let span_end = (self.epoch + 1).is_multiple_of(self.config.membership_epochs.max(1));
             if self.model.bank.is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
-                if objective.reinitialises() && report.empty_proxies > 0 {
+                if span_end && objective.reinitialises() && report.empty_proxies > 0 {
                     report.reinitialised = self.reinitialise()?;
                 }
             }
-            self.counts.iter_mut().for_each(|c| *c = 0);
+            if span_end {
+                self.counts.iter_mut().for_each(|c| *c = 0);
+            }
             self.position = 0;
             self.epoch += 1;
             self.order.shuffle(&mut self.rng);
@@ -698,6 +703,30 @@ mod tests {
             );
             assert!(accuracy > 0.95, "seed {seed}: accuracy {accuracy}");
         }
+    }
+
+    #[test]
+    fn membership_spans_epochs_and_reinitialisation_waits_for_their_end() {
+        let config = TrainConfig {
+            membership_epochs: 2,
+            ..tiny_config(Objective::Traverse, 4, 2)
+        };
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        let mut ends = Vec::new();
+        while !t.done() {
+            let r = t.step().unwrap();
+            if r.epoch_end {
+                ends.push((r.empty_proxies, r.reinitialised));
+            }
+        }
+        assert_eq!(ends.len(), 4);
+        for span in ends.chunks(2) {
+            let ((first, none), (second, filled)) = (span[0], span[1]);
+            assert_eq!(none, 0, "no re-initialisation inside a span");
+            assert!(second <= first, "members accumulate over the span");
+            assert_eq!(filled, second, "the span's end fills every empty proxy");
+        }
+        assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
     }
 
     #[test]
