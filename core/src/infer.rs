@@ -11,7 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::model::{FusedBank, FusedNet, Model, input_rows};
-use crate::spatial::{Pyramid, grid_subsample, nearest, patch, shuffled, tree};
+use crate::spatial::{Pyramid, grid_subsample, local_order, nearest, patch, shuffled, tree};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
@@ -69,8 +69,9 @@ impl Prediction {
 }
 
 /// Patches run in parallel (each also parallel inside): enough to keep
-/// both cores busy through each patch's serial parts.
-const PATCHES_AT_ONCE: usize = 4;
+/// both cores busy through each patch's serial parts (16 ran 3 % faster
+/// than 4 on the 4M-point benchmark).
+const PATCHES_AT_ONCE: usize = 16;
 
 /// One patch's outputs, in the order of its points.
 struct PatchOutput {
@@ -87,7 +88,8 @@ fn run_patch(
     intensity: Option<&[f32]>,
     order: Vec<u32>,
 ) -> Result<PatchOutput> {
-    let pyramid = Pyramid::with_order(points, &model.config.backbone.ratios, order);
+    let ratios = &model.config.backbone.ratios;
+    let pyramid = Pyramid::with_order(points, ratios, local_order(points, ratios, order));
     let features = input_rows(
         &pyramid.layers[0].points,
         &pyramid.order,

@@ -90,11 +90,64 @@ pub struct Layer {
     pub up: Vec<u32>,
 }
 
+/// The nearest point of the next layer (the first `next_len` points) to
+/// each point of this one. The nearest of a point's own neighbours that
+/// survives is that point (any nearer survivor would be a nearer
+/// neighbour), so the tree is asked only when none of the `K` survives:
+/// (1 - 1 / ratio)^K of the points, 1 % at ratio 4.
+fn up_sample(
+    points: &[[f32; 3]],
+    neighbours: &[u32],
+    next_len: usize,
+    next_tree: &Tree,
+) -> Vec<u32> {
+    let mut up = vec![u32::MAX; points.len()];
+    let mut missing = Vec::new();
+    for (i, row) in neighbours.chunks_exact(K).enumerate() {
+        match row.iter().find(|&&j| (j as usize) < next_len) {
+            Some(&j) => up[i] = j,
+            None => missing.push(points[i]),
+        }
+    }
+    if !missing.is_empty() {
+        let found = nearest(next_tree, &missing);
+        for (slot, j) in up.iter_mut().filter(|u| **u == u32::MAX).zip(found) {
+            *slot = j;
+        }
+    }
+    up
+}
+
 /// `0..n` in random order: the shuffle a [`Pyramid`] of `n` points takes.
 pub fn shuffled(n: usize, rng: &mut impl Rng) -> Vec<u32> {
     let mut order: Vec<u32> = (0..n as u32).collect();
     order.shuffle(rng);
     order
+}
+
+/// `order` (as [`shuffled`] draws it) with the points each layer adds to
+/// the next (the bottom layer, then each layer's points beyond the next
+/// one's prefix) put in Z-order among themselves: every layer holds the
+/// same points, so each point has the same neighbours, but neighbours lie
+/// near each other in memory. The network's gathers run faster on it.
+pub fn local_order(points: &[[f32; 3]], ratios: &[usize], order: Vec<u32>) -> Vec<u32> {
+    let mut ends = vec![order.len()];
+    for &ratio in ratios {
+        let last = *ends.last().expect("not empty");
+        ends.push((last / ratio.max(1)).max(1).min(last));
+    }
+    ends.push(0);
+    let mut out = Vec::with_capacity(order.len());
+    for run in ends.windows(2).rev() {
+        let part = &order[run[1]..run[0]];
+        let at: Vec<[f32; 3]> = part.iter().map(|&i| points[i as usize]).collect();
+        out.extend(
+            crate::morton::morton_order(&at, 0.01)
+                .into_iter()
+                .map(|j| part[j]),
+        );
+    }
+    out
 }
 
 /// Neighbourhoods of a patch at every layer: the points are shuffled once,
@@ -130,7 +183,7 @@ impl Pyramid {
             // The next layer is a prefix: its pooling neighbourhoods are the
             // first rows of this layer's table.
             let pool = current_neighbours[..next_len * K].to_vec();
-            let up = nearest(&next_tree, &current);
+            let up = up_sample(&current, &current_neighbours, next_len, &next_tree);
             let next_neighbours = knn(&next_tree, &next, K);
             layers.push(Layer {
                 points: std::mem::replace(&mut current, next),
@@ -197,6 +250,83 @@ mod tests {
                 assert!((g - w).abs() < 1e-6, "{got:?} vs {want:?}");
             }
         }
+    }
+
+    #[test]
+    fn up_sampling_finds_the_nearest_survivor() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let pts: Vec<[f32; 3]> = (0..3000)
+            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.1])
+            .collect();
+        let neighbours = knn(&tree(&pts), &pts, K);
+        // Ratio 4 leaves some points with no surviving neighbour; ratio 40
+        // leaves most.
+        for next_len in [750, 75] {
+            let up = up_sample(&pts, &neighbours, next_len, &tree(&pts[..next_len]));
+            let d2 = |a: [f32; 3], b: [f32; 3]| (0..3).map(|k| (a[k] - b[k]).powi(2)).sum::<f32>();
+            for (i, &u) in up.iter().enumerate() {
+                let best = pts[..next_len]
+                    .iter()
+                    .map(|&q| d2(pts[i], q))
+                    .fold(f32::INFINITY, f32::min);
+                assert!((u as usize) < next_len);
+                assert_eq!(d2(pts[i], pts[u as usize]), best, "point {i}");
+            }
+        }
+    }
+
+    #[test]
+    fn local_order_keeps_every_layer_and_its_neighbourhoods() {
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let pts: Vec<[f32; 3]> = (0..2000)
+            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.3])
+            .collect();
+        let order = shuffled(pts.len(), &mut rng);
+        let local = local_order(&pts, &[4, 4], order.clone());
+        let (a, b) = (
+            Pyramid::with_order(&pts, &[4, 4], order),
+            Pyramid::with_order(&pts, &[4, 4], local),
+        );
+        // The same points at every layer, each with the same neighbours
+        // (as input indices), and the same up-sampling.
+        let ids = |p: &Pyramid, table: &[u32], row: usize| -> Vec<u32> {
+            table[row * K..(row + 1) * K]
+                .iter()
+                .map(|&j| p.order[j as usize])
+                .collect()
+        };
+        for l in 0..2 {
+            let len = a.layers[l].points.len();
+            assert_eq!(len, b.layers[l].points.len());
+            let mut sa: Vec<u32> = a.order[..len].to_vec();
+            let mut sb: Vec<u32> = b.order[..len].to_vec();
+            sa.sort();
+            sb.sort();
+            assert_eq!(sa, sb, "layer {l} holds other points");
+            let row_of = |p: &Pyramid, id: u32| p.order.iter().position(|&o| o == id).unwrap();
+            for &id in &a.order[..len.min(50)] {
+                let (ra, rb) = (row_of(&a, id), row_of(&b, id));
+                assert_eq!(
+                    ids(&a, &a.layers[l].neighbours, ra),
+                    ids(&b, &b.layers[l].neighbours, rb)
+                );
+                assert_eq!(
+                    a.order[a.layers[l].up[ra] as usize],
+                    b.order[b.layers[l].up[rb] as usize]
+                );
+            }
+        }
+        // And nearer in memory: more neighbours lie within 64 rows.
+        let near = |p: &Pyramid| -> f64 {
+            let nb = &p.layers[0].neighbours;
+            let close = nb
+                .iter()
+                .enumerate()
+                .filter(|&(r, &j)| ((r / K) as i64 - j as i64).abs() < 64)
+                .count();
+            close as f64 / nb.len() as f64
+        };
+        assert!(near(&b) > 2.0 * near(&a), "{} vs {}", near(&b), near(&a));
     }
 
     #[test]

@@ -433,23 +433,16 @@ mod pool_points {
     ) {
         let (half_f, half_g) = (p.score_f.c_in, p.score_g.c_in);
         let c = half_f + half_g;
-        let mut feat = vec![0.0f32; K * c];
         let mut score = vec![0.0f32; K * c];
         let (mut pooled, mut max, mut total) = (vec![0.0f32; c], vec![0.0f32; c], vec![0.0f32; c]);
         for (r, o) in out.chunks_exact_mut(p.mlp.c_out).enumerate() {
             let i = first + r;
-            for j in 0..K {
-                let row = i * K + j;
-                let nb = neighbours[row] as usize;
-                let fr = &mut feat[j * c..(j + 1) * c];
-                fr[..half_f].copy_from_slice(&f[nb * half_f..(nb + 1) * half_f]);
+            let rows = &neighbours[i * K..(i + 1) * K];
+            for (j, (&nb, s)) in rows.iter().zip(score.chunks_exact_mut(c)).enumerate() {
+                let (nb, row) = (nb as usize, i * K + j);
                 let gr = &g[row * half_g..(row + 1) * half_g];
-                fr[half_f..].copy_from_slice(gr);
-                p.score_g.row_from::<A>(
-                    gr,
-                    &score_f[nb * c..(nb + 1) * c],
-                    &mut score[j * c..(j + 1) * c],
-                );
+                p.score_g
+                    .row_from::<A>(gr, &score_f[nb * c..(nb + 1) * c], s);
             }
             // Softmax over the neighbours, channel by channel.
             max.fill(f32::NEG_INFINITY);
@@ -460,18 +453,28 @@ mod pool_points {
             }
             total.fill(0.0);
             pooled.fill(0.0);
-            // Zipped slices: no bounds checks, so the loop vectorises.
-            for (s, fr) in score.chunks_exact(c).zip(feat.chunks_exact(c)) {
-                for (((t, pv), (&sv, &m)), &fv) in total
-                    .iter_mut()
-                    .zip(pooled.iter_mut())
-                    .zip(s.iter().zip(max.iter()))
-                    .zip(fr)
-                {
-                    let e = exp_nonpositive(sv - m);
-                    *t += e;
-                    *pv = A::fma(e, fv, *pv);
-                }
+            // The weighted sum of `[f of the neighbour, g of the pair]`, read
+            // where they lie (a copy per pair cost more than the sum).
+            let (total_f, total_g) = total.split_at_mut(half_f);
+            let (pooled_f, pooled_g) = pooled.split_at_mut(half_f);
+            let (max_f, max_g) = max.split_at(half_f);
+            for (j, (&nb, s)) in rows.iter().zip(score.chunks_exact(c)).enumerate() {
+                let (nb, row) = (nb as usize, i * K + j);
+                let (s_f, s_g) = s.split_at(half_f);
+                weigh::<A>(
+                    total_f,
+                    pooled_f,
+                    s_f,
+                    max_f,
+                    &f[nb * half_f..(nb + 1) * half_f],
+                );
+                weigh::<A>(
+                    total_g,
+                    pooled_g,
+                    s_g,
+                    max_g,
+                    &g[row * half_g..(row + 1) * half_g],
+                );
             }
             for (v, t) in pooled.iter_mut().zip(total.iter()) {
                 *v /= t;
@@ -479,6 +482,23 @@ mod pool_points {
             p.mlp.row::<A>(&pooled, o);
         }
     }
+    /// One neighbour's part of the softmax-weighted sum: `e = exp(s - max)`
+    /// into `total`, `e * v` into `pooled`. Zipped slices: no bounds
+    /// checks, so the loop vectorises.
+    #[inline(always)]
+    fn weigh<A: Arith>(total: &mut [f32], pooled: &mut [f32], s: &[f32], max: &[f32], v: &[f32]) {
+        for (((t, pv), (&sv, &m)), &fv) in total
+            .iter_mut()
+            .zip(pooled.iter_mut())
+            .zip(s.iter().zip(max))
+            .zip(v)
+        {
+            let e = exp_nonpositive(sv - m);
+            *t += e;
+            *pv = A::fma(e, fv, *pv);
+        }
+    }
+
     with_fma!(points, points_avx, (p: &Pool, f: &[f32], g: &[f32], score_f: &[f32], neighbours: &[u32], first: usize, out: &mut [f32]));
 }
 
