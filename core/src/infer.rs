@@ -152,14 +152,18 @@ pub fn predict(
     }
     let net = {
         let vars = model.varmap.data().lock().expect("varmap lock").clone();
-        FusedNet::new(&model.config.backbone, &vars)?
+        // Patches run in parallel, so each op runs as one task.
+        FusedNet::new(&model.config.backbone, &vars)?.unsplit()
     };
     let fused_bank = match &model.bank {
-        Some(bank) => Some(FusedBank::new(
-            bank.normalized()?.flatten_all()?.to_vec1()?,
-            bank.config.per_class,
-            bank.config.temperature as f32,
-        )?),
+        Some(bank) => Some(
+            FusedBank::new(
+                bank.normalized()?.flatten_all()?.to_vec1()?,
+                bank.config.per_class,
+                bank.config.temperature as f32,
+            )?
+            .unsplit(),
+        ),
         None => None,
     };
     let sub_tree = tree(&sub);

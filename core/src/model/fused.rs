@@ -25,6 +25,22 @@ const NORM_EPS: f32 = 1e-5;
 /// Points per parallel task.
 const CHUNK: usize = 128;
 
+/// How the kernels run: with AVX2 + FMA or not, and split into parallel
+/// tasks of [`CHUNK`] rows or as one task (when the caller already runs
+/// patches in parallel, splitting each op again only adds overhead).
+#[derive(Clone, Copy, Debug)]
+struct Kernels {
+    fma: bool,
+    split: bool,
+}
+
+impl Kernels {
+    /// Rows per task for an op over `rows` rows.
+    fn rows(self, rows: usize) -> usize {
+        if self.split { CHUNK } else { rows.max(1) }
+    }
+}
+
 /// A linear layer with its batch norm folded in, then an optional leaky ReLU.
 #[derive(Clone, Debug)]
 struct Dense {
@@ -193,8 +209,7 @@ struct Block {
 /// The backbone and `h`, ready for inference.
 #[derive(Clone, Debug)]
 pub struct FusedNet {
-    /// Run the AVX2 + FMA kernels.
-    fma: bool,
+    kernels: Kernels,
     encoding: Encoding,
     slope: f32,
     input: Dense,
@@ -246,7 +261,10 @@ impl FusedNet {
             .map(|j| d(&format!("backbone.decoder.{j}"), true, slope))
             .collect::<Result<Vec<_>>>()?;
         let net = FusedNet {
-            fma: has_fma(),
+            kernels: Kernels {
+                fma: has_fma(),
+                split: true,
+            },
             encoding: config.encoding,
             slope: config.leaky_slope as f32,
             input: d("backbone.input", true, slope)?,
@@ -271,7 +289,13 @@ impl FusedNet {
 
     /// The same network on the kernels without FMA.
     pub fn plain(mut self) -> FusedNet {
-        self.fma = false;
+        self.kernels.fma = false;
+        self
+    }
+
+    /// The same network, each op one task: for running patches in parallel.
+    pub fn unsplit(mut self) -> FusedNet {
+        self.kernels.split = false;
         self
     }
 
@@ -283,13 +307,13 @@ impl FusedNet {
         if features.len() != n * self.input.c_in || pyramid.layers.len() != self.blocks.len() {
             bail!("the patch does not fit the network");
         }
-        let fma = self.fma;
+        let fma = self.kernels;
         let mut f = dense(&self.input, features, fma);
         let mut skips = Vec::new();
         for (block, layer) in self.blocks.iter().zip(&pyramid.layers) {
             let encoded = self.block(block, &f, &layer.points, &layer.neighbours);
             let c = block.output.c_out;
-            let sampled = max_pool(&encoded, c, &layer.pool);
+            let sampled = max_pool(&encoded, c, &layer.pool, fma);
             if skips.is_empty() {
                 skips.push(encoded);
             }
@@ -306,7 +330,7 @@ impl FusedNet {
         let f = dense(&self.fc2, &dense(&self.fc1, &f, fma), fma);
         let mut emb = dense(&self.embed, &f, fma);
         let d = self.embed.c_out;
-        emb.par_chunks_mut(d * CHUNK).for_each(|rows| {
+        emb.par_chunks_mut(d * fma.rows(n)).for_each(|rows| {
             for row in rows.chunks_mut(d) {
                 let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
                 row.iter_mut().for_each(|v| *v /= norm);
@@ -318,7 +342,7 @@ impl FusedNet {
     }
 
     fn block(&self, b: &Block, x: &[f32], xyz: &[[f32; 3]], neighbours: &[u32]) -> Vec<f32> {
-        let fma = self.fma;
+        let fma = self.kernels;
         let f = dense(&b.input, x, fma);
         let g1 = encode(&b.encode1, self.encoding, xyz, neighbours, fma);
         let p1 = pool(&b.pool1, &f, &g1, neighbours, fma);
@@ -327,8 +351,9 @@ impl FusedNet {
         let mut out = dense(&b.output, &p2, fma);
         let shortcut = dense(&b.shortcut, x, fma);
         let s = self.slope;
-        out.par_chunks_mut(CHUNK * 64)
-            .zip(shortcut.par_chunks(CHUNK * 64))
+        let rows = fma.rows(out.len()) * 64;
+        out.par_chunks_mut(rows)
+            .zip(shortcut.par_chunks(rows))
             .for_each(|(o, sc)| {
                 for (v, &w) in o.iter_mut().zip(sc) {
                     *v += w;
@@ -340,12 +365,13 @@ impl FusedNet {
 }
 
 /// `x (rows, c_in)` through `d`: `(rows, c_out)`.
-fn dense(d: &Dense, x: &[f32], fma: bool) -> Vec<f32> {
+fn dense(d: &Dense, x: &[f32], k: Kernels) -> Vec<f32> {
     let rows = x.len() / d.c_in;
     let mut out = vec![0.0; rows * d.c_out];
-    out.par_chunks_mut(CHUNK * d.c_out)
-        .zip(x.par_chunks(CHUNK * d.c_in))
-        .for_each(|(o, xs)| dense_rows::dispatch(fma, d, xs, o));
+    let task = k.rows(rows);
+    out.par_chunks_mut(task * d.c_out)
+        .zip(x.par_chunks(task * d.c_in))
+        .for_each(|(o, xs)| dense_rows::dispatch(k.fma, d, xs, o));
     out
 }
 
@@ -367,14 +393,15 @@ fn encode(
     encoding: Encoding,
     xyz: &[[f32; 3]],
     neighbours: &[u32],
-    fma: bool,
+    k: Kernels,
 ) -> Vec<f32> {
     let mut out = vec![0.0; neighbours.len() * d.c_out];
-    out.par_chunks_mut(CHUNK * K * d.c_out)
+    let task = k.rows(neighbours.len() / K);
+    out.par_chunks_mut(task * K * d.c_out)
         .enumerate()
         .for_each(|(c, o)| {
-            let first = c * CHUNK;
-            encode_rows::dispatch(fma, d, encoding, xyz, neighbours, first, o)
+            let first = c * task;
+            encode_rows::dispatch(k.fma, d, encoding, xyz, neighbours, first, o)
         });
     out
 }
@@ -408,13 +435,16 @@ mod encode_rows {
 
 /// Attentive pooling of `[f of the neighbour, g of the pair]` over each
 /// point's neighbours: `(n, p.mlp.c_out)`.
-fn pool(p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], fma: bool) -> Vec<f32> {
+fn pool(p: &Pool, f: &[f32], g: &[f32], neighbours: &[u32], k: Kernels) -> Vec<f32> {
     let n = neighbours.len() / K;
-    let score_f = dense(&p.score_f, f, fma);
+    let score_f = dense(&p.score_f, f, k);
     let mut out = vec![0.0; n * p.mlp.c_out];
-    out.par_chunks_mut(CHUNK * p.mlp.c_out)
+    let task = k.rows(n);
+    out.par_chunks_mut(task * p.mlp.c_out)
         .enumerate()
-        .for_each(|(c, o)| pool_points::dispatch(fma, p, f, g, &score_f, neighbours, c * CHUNK, o));
+        .for_each(|(c, o)| {
+            pool_points::dispatch(k.fma, p, f, g, &score_f, neighbours, c * task, o)
+        });
     out
 }
 
@@ -507,7 +537,7 @@ mod pool_points {
 /// [`crate::proxy::nearest_proxy`] on its logits.
 #[derive(Clone, Debug)]
 pub struct FusedBank {
-    fma: bool,
+    kernels: Kernels,
     /// Embedding to the 2K cosine similarities.
     logits: Dense,
     per_class: usize,
@@ -518,11 +548,20 @@ impl FusedBank {
     /// `unit_proxies (2K, d)` row-major, as [`crate::proxy::ProxyBank::normalized`] gives them.
     pub fn new(unit_proxies: Vec<f32>, per_class: usize, temperature: f32) -> Result<FusedBank> {
         Ok(FusedBank {
-            fma: has_fma(),
+            kernels: Kernels {
+                fma: has_fma(),
+                split: true,
+            },
             logits: Dense::from_weights(unit_proxies, vec![0.0; 2 * per_class], None)?,
             per_class,
             inv_temperature: 1.0 / temperature,
         })
+    }
+
+    /// The same bank as one task per call: for running patches in parallel.
+    pub fn unsplit(mut self) -> FusedBank {
+        self.kernels.split = false;
+        self
     }
 
     /// For unit embeddings `emb (n, d)` row-major: margins and nearest proxies.
@@ -530,11 +569,11 @@ impl FusedBank {
         let n = emb.len() / self.logits.c_in;
         let mut margin = vec![0.0f32; n];
         let mut nearest = vec![0u32; n];
-        let fma = self.fma;
+        let (fma, task) = (self.kernels.fma, self.kernels.rows(n));
         margin
-            .par_chunks_mut(CHUNK)
-            .zip(nearest.par_chunks_mut(CHUNK))
-            .zip(emb.par_chunks(CHUNK * self.logits.c_in))
+            .par_chunks_mut(task)
+            .zip(nearest.par_chunks_mut(task))
+            .zip(emb.par_chunks(task * self.logits.c_in))
             .for_each(|((m, p), e)| bank_points::dispatch(fma, self, e, m, p));
         (margin, nearest)
     }
@@ -595,14 +634,15 @@ fn softmax_mean<A: Arith>(l: &[f32], inv_t: f32) -> f32 {
 }
 
 /// Random down-sampling: the max of each kept point's neighbourhood.
-fn max_pool(x: &[f32], c: usize, pool: &[u32]) -> Vec<f32> {
+fn max_pool(x: &[f32], c: usize, pool: &[u32], k: Kernels) -> Vec<f32> {
     let n = pool.len() / K;
     let mut out = vec![f32::NEG_INFINITY; n * c];
-    out.par_chunks_mut(CHUNK * c)
+    let task = k.rows(n);
+    out.par_chunks_mut(task * c)
         .enumerate()
         .for_each(|(ci, o)| {
             for (r, row) in o.chunks_exact_mut(c).enumerate() {
-                let i = ci * CHUNK + r;
+                let i = ci * task + r;
                 for &nb in &pool[i * K..(i + 1) * K] {
                     let src = &x[nb as usize * c..(nb as usize + 1) * c];
                     for (v, &s) in row.iter_mut().zip(src) {
@@ -615,22 +655,23 @@ fn max_pool(x: &[f32], c: usize, pool: &[u32]) -> Vec<f32> {
 }
 
 /// Nearest up-sampling of `coarse` through `up`, after `skip`, through `d`.
-fn concat_dense(d: &Dense, skip: &[f32], coarse: &[f32], up: &[u32], fma: bool) -> Vec<f32> {
+fn concat_dense(d: &Dense, skip: &[f32], coarse: &[f32], up: &[u32], k: Kernels) -> Vec<f32> {
     let n = up.len();
     let c_skip = skip.len() / n.max(1);
     let c_up = d.c_in - c_skip;
     let mut x = vec![0.0; n * d.c_in];
-    x.par_chunks_mut(CHUNK * d.c_in)
+    let task = k.rows(n);
+    x.par_chunks_mut(task * d.c_in)
         .enumerate()
         .for_each(|(ci, rows)| {
             for (r, row) in rows.chunks_exact_mut(d.c_in).enumerate() {
-                let i = ci * CHUNK + r;
+                let i = ci * task + r;
                 let u = up[i] as usize;
                 row[..c_skip].copy_from_slice(&skip[i * c_skip..(i + 1) * c_skip]);
                 row[c_skip..].copy_from_slice(&coarse[u * c_up..(u + 1) * c_up]);
             }
         });
-    dense(d, &x, fma)
+    dense(d, &x, k)
 }
 
 #[cfg(test)]
@@ -673,9 +714,13 @@ mod tests {
         for fused in [
             fused.clone(),
             FusedBank {
-                fma: false,
-                ..fused
+                kernels: Kernels {
+                    fma: false,
+                    split: true,
+                },
+                ..fused.clone()
             },
+            fused.unsplit(),
         ] {
             let (margin, best) = fused.margin_and_nearest(&flat);
             assert_eq!(best, nearest);
@@ -801,6 +846,9 @@ mod tests {
                 "{encoding:?}: t differs by {}",
                 worst(&t, &fused_t)
             );
+            // One task per op gives the very same numbers.
+            let (unsplit_emb, unsplit_t) = net.clone().unsplit().forward(&flat, &pyramid).unwrap();
+            assert_eq!((&unsplit_emb, &unsplit_t), (&fused_emb, &fused_t));
             // The kernels without FMA (other CPUs, wasm) agree too.
             let (plain_emb, _) = net.plain().forward(&flat, &pyramid).unwrap();
             assert!(
