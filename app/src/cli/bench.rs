@@ -291,7 +291,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     })?;
     println!("neighbourhoods (pyramid)      {pyramid_secs:>8.3} s");
     println!(
-        "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (1.3 to 3 s)",
+        "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (app/bench/pytorch_step.py)",
         step.as_secs_f64()
     );
     println!(
