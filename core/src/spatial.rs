@@ -215,6 +215,14 @@ mod tests {
             .collect()
     }
 
+    /// `n` random points in the unit square, `z` up to `height`.
+    fn random_points(seed: u64, n: usize, height: f32) -> Vec<[f32; 3]> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * height])
+            .collect()
+    }
+
     /// Brute force, for checking.
     fn brute_knn(points: &[[f32; 3]], q: [f32; 3], k: usize) -> Vec<f32> {
         let mut d: Vec<f32> = points
@@ -228,10 +236,7 @@ mod tests {
 
     #[test]
     fn knn_matches_brute_force() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let pts: Vec<[f32; 3]> = (0..2000)
-            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.2])
-            .collect();
+        let pts = random_points(1, 2000, 0.2);
         let t = tree(&pts);
         let nn = knn(&t, &pts, K);
         assert_eq!(nn.len(), pts.len() * K);
@@ -254,10 +259,7 @@ mod tests {
 
     #[test]
     fn up_sampling_finds_the_nearest_survivor() {
-        let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let pts: Vec<[f32; 3]> = (0..3000)
-            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.1])
-            .collect();
+        let pts = random_points(5, 3000, 0.1);
         let neighbours = knn(&tree(&pts), &pts, K);
         // Ratio 4 leaves some points with no surviving neighbour; ratio 40
         // leaves most.
@@ -277,11 +279,8 @@ mod tests {
 
     #[test]
     fn local_order_keeps_every_layer_and_its_neighbourhoods() {
-        let mut rng = ChaCha8Rng::seed_from_u64(8);
-        let pts: Vec<[f32; 3]> = (0..2000)
-            .map(|_| [rng.random(), rng.random(), rng.random::<f32>() * 0.3])
-            .collect();
-        let order = shuffled(pts.len(), &mut rng);
+        let pts = random_points(8, 2000, 0.3);
+        let order = shuffled(pts.len(), &mut ChaCha8Rng::seed_from_u64(9));
         let local = local_order(&pts, &[4, 4], order.clone());
         let (a, b) = (
             Pyramid::with_order(&pts, &[4, 4], order),
