@@ -68,9 +68,9 @@ impl Prediction {
     }
 }
 
-/// Patches run in parallel (each also parallel inside): enough to keep
-/// both cores busy through each patch's serial parts (16 ran 3 % faster
-/// than 4 on the 4M-point benchmark).
+/// Patches run in parallel, each op of a patch as one task (its neighbour
+/// queries still in parallel): 16 at once kept both cores busier than 4
+/// (3 % faster on the 4M-point benchmark).
 const PATCHES_AT_ONCE: usize = 16;
 
 /// One patch's outputs, in the order of its points.

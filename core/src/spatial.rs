@@ -118,6 +118,11 @@ fn up_sample(
     up
 }
 
+/// Points of the layer after one of `len` points at `ratio`.
+fn next_layer_len(len: usize, ratio: usize) -> usize {
+    (len / ratio.max(1)).max(1).min(len)
+}
+
 /// `0..n` in random order: the shuffle a [`Pyramid`] of `n` points takes.
 pub fn shuffled(n: usize, rng: &mut impl Rng) -> Vec<u32> {
     let mut order: Vec<u32> = (0..n as u32).collect();
@@ -134,7 +139,7 @@ pub fn local_order(points: &[[f32; 3]], ratios: &[usize], order: Vec<u32>) -> Ve
     let mut ends = vec![order.len()];
     for &ratio in ratios {
         let last = *ends.last().expect("not empty");
-        ends.push((last / ratio.max(1)).max(1).min(last));
+        ends.push(next_layer_len(last, ratio));
     }
     ends.push(0);
     let mut out = Vec::with_capacity(order.len());
@@ -177,7 +182,7 @@ impl Pyramid {
         let mut current_neighbours = knn(&current_tree, &current, K);
         let mut layers = Vec::with_capacity(ratios.len());
         for &ratio in ratios {
-            let next_len = (current.len() / ratio.max(1)).max(1);
+            let next_len = next_layer_len(current.len(), ratio);
             let next: Vec<[f32; 3]> = current[..next_len].to_vec();
             let next_tree = tree(&next);
             // The next layer is a prefix: its pooling neighbourhoods are the

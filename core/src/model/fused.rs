@@ -307,53 +307,53 @@ impl FusedNet {
         if features.len() != n * self.input.c_in || pyramid.layers.len() != self.blocks.len() {
             bail!("the patch does not fit the network");
         }
-        let fma = self.kernels;
-        let mut f = dense(&self.input, features, fma);
+        let k = self.kernels;
+        let mut f = dense(&self.input, features, k);
         let mut skips = Vec::new();
         for (block, layer) in self.blocks.iter().zip(&pyramid.layers) {
             let encoded = self.block(block, &f, &layer.points, &layer.neighbours);
             let c = block.output.c_out;
-            let sampled = max_pool(&encoded, c, &layer.pool, fma);
+            let sampled = max_pool(&encoded, c, &layer.pool, k);
             if skips.is_empty() {
                 skips.push(encoded);
             }
             skips.push(sampled.clone());
             f = sampled;
         }
-        f = dense(&self.middle, &f, fma);
+        f = dense(&self.middle, &f, k);
         let layers = self.blocks.len();
         for (j, mlp) in self.decoder.iter().enumerate() {
             let up = &pyramid.layers[layers - j - 1].up;
             let skip = &skips[skips.len() - j - 2];
-            f = concat_dense(mlp, skip, &f, up, fma);
+            f = concat_dense(mlp, skip, &f, up, k);
         }
-        let f = dense(&self.fc2, &dense(&self.fc1, &f, fma), fma);
-        let mut emb = dense(&self.embed, &f, fma);
+        let f = dense(&self.fc2, &dense(&self.fc1, &f, k), k);
+        let mut emb = dense(&self.embed, &f, k);
         let d = self.embed.c_out;
-        emb.par_chunks_mut(d * fma.rows(n)).for_each(|rows| {
+        emb.par_chunks_mut(d * k.rows(n)).for_each(|rows| {
             for row in rows.chunks_mut(d) {
                 let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
                 row.iter_mut().for_each(|v| *v /= norm);
             }
         });
-        let logit = dense(&self.out, &dense(&self.hidden, &emb, fma), fma);
+        let logit = dense(&self.out, &dense(&self.hidden, &emb, k), k);
         let t = logit.iter().map(|&z| 1.0 / (1.0 + (-z).exp())).collect();
         Ok((emb, t))
     }
 
     fn block(&self, b: &Block, x: &[f32], xyz: &[[f32; 3]], neighbours: &[u32]) -> Vec<f32> {
-        let fma = self.kernels;
-        let f = dense(&b.input, x, fma);
-        let g1 = encode(&b.encode1, self.encoding, xyz, neighbours, fma);
-        let p1 = pool(&b.pool1, &f, &g1, neighbours, fma);
-        let g2 = dense(&b.encode2, &g1, fma);
-        let p2 = pool(&b.pool2, &p1, &g2, neighbours, fma);
-        let mut out = dense(&b.output, &p2, fma);
-        let shortcut = dense(&b.shortcut, x, fma);
+        let k = self.kernels;
+        let f = dense(&b.input, x, k);
+        let g1 = encode(&b.encode1, self.encoding, xyz, neighbours, k);
+        let p1 = pool(&b.pool1, &f, &g1, neighbours, k);
+        let g2 = dense(&b.encode2, &g1, k);
+        let p2 = pool(&b.pool2, &p1, &g2, neighbours, k);
+        let mut out = dense(&b.output, &p2, k);
+        let shortcut = dense(&b.shortcut, x, k);
         let s = self.slope;
-        let rows = fma.rows(out.len()) * 64;
-        out.par_chunks_mut(rows)
-            .zip(shortcut.par_chunks(rows))
+        let task = k.rows(out.len().div_ceil(64)) * 64;
+        out.par_chunks_mut(task)
+            .zip(shortcut.par_chunks(task))
             .for_each(|(o, sc)| {
                 for (v, &w) in o.iter_mut().zip(sc) {
                     *v += w;
