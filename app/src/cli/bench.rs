@@ -31,7 +31,9 @@ pub enum BenchCommand {
         /// Points per patch (the paper's backbone uses 45,056).
         #[arg(long, default_value_t = 45_056)]
         points: usize,
-        #[arg(long, default_value_t = 3)]
+        /// Timed runs, after one untimed warm-up run (as
+        /// app/bench/pytorch_step.py does).
+        #[arg(long, default_value_t = 5)]
         repeat: usize,
     },
     /// Whole-scene inference (grid sub-sampling, neighbourhoods, network,
@@ -214,7 +216,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
 
     let threads = rayon::current_num_threads();
     println!(
-        "travlab bench step: patch of {points} points, median of {repeat} runs, {threads} threads"
+        "travlab bench step: patch of {points} points, median of {repeat} runs after a warm-up run, {threads} threads"
     );
     let scene = synth_scene(
         2,
@@ -261,7 +263,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         .map(|(n, v)| (n.clone(), v.clone()))
         .collect();
     let mut adam = Adam::new(vars, 1e-4)?;
-    let step = time(repeat, || {
+    let step = time_warm(repeat, || {
         let emb = net.forward_t(&nh.xyz[0], &nh, true)?;
         let logits = bank.logits(&emb)?;
         let sim = bank.similarity(&logits)?;
@@ -271,7 +273,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         adam.step(&loss.backward()?)?;
         Ok(loss.to_scalar::<f32>()?)
     })?;
-    let infer = time(repeat, || {
+    let infer = time_warm(repeat, || {
         let emb = net.forward_t(&nh.xyz[0], &nh, false)?;
         let sim = bank.similarity(&bank.logits(&emb)?)?;
         Ok((head.forward(&emb)?.to_vec1::<f32>()?, sim.to_vec2::<f32>()?))
@@ -285,7 +287,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         bank_config.temperature as f32,
     )?;
     let features = nh.xyz[0].flatten_all()?.to_vec1::<f32>()?;
-    let fused_infer = time(repeat, || {
+    let fused_infer = time_warm(repeat, || {
         let (emb, t) = fused.forward(&features, &pyramid)?;
         Ok((fused_bank.margin_and_nearest(&emb), t))
     })?;
@@ -310,6 +312,13 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
 fn median(mut runs: Vec<Duration>) -> Duration {
     runs.sort();
     runs[runs.len() / 2]
+}
+
+/// [`time`] after one untimed run: the first run faults in the memory the
+/// allocator then reuses, which no later step pays again.
+fn time_warm<T>(repeat: usize, mut f: impl FnMut() -> Result<T>) -> Result<Duration> {
+    std::hint::black_box(f()?);
+    time(repeat, f)
 }
 
 fn time<T>(repeat: usize, mut f: impl FnMut() -> Result<T>) -> Result<Duration> {

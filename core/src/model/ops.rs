@@ -150,18 +150,13 @@ impl CustomOp3 for BatchNormLeaky {
         if c_in != c || beta.len() != c || rows < 2 {
             bail!("batch norm of {rows} x {c_in} with {c} channels");
         }
+        let fma = has_fma();
         let sum = channel_sums(rows, c, |r, acc| {
-            for row in x[r.start * c..r.end * c].chunks_exact(c) {
-                acc.iter_mut().zip(row).for_each(|(a, &v)| *a += v as f64);
-            }
+            norm_sum::dispatch(fma, &x[r.start * c..r.end * c], acc)
         });
         let mean: Vec<f32> = sum.iter().map(|s| (s / rows as f64) as f32).collect();
         let sq = channel_sums(rows, c, |r, acc| {
-            for row in x[r.start * c..r.end * c].chunks_exact(c) {
-                for ((a, &v), &m) in acc.iter_mut().zip(row).zip(&mean) {
-                    *a += ((v - m) as f64).powi(2);
-                }
-            }
+            norm_square::dispatch(fma, &x[r.start * c..r.end * c], &mean, acc)
         });
         let var: Vec<f32> = sq.iter().map(|s| (s / rows as f64) as f32).collect();
         let scale: Vec<f32> = var
@@ -174,17 +169,7 @@ impl CustomOp3 for BatchNormLeaky {
         let slope = self.slope;
         out.par_chunks_mut(CHUNK * 64 * c)
             .zip(x.par_chunks(CHUNK * 64 * c))
-            .for_each(|(o, xs)| {
-                for (orow, xrow) in o.chunks_exact_mut(c).zip(xs.chunks_exact(c)) {
-                    for (((ov, &xv), &s), &b) in orow.iter_mut().zip(xrow).zip(&scale).zip(&shift) {
-                        let y = xv * s + b;
-                        *ov = match slope {
-                            Some(a) if y < 0.0 => y * a,
-                            _ => y,
-                        };
-                    }
-                }
-            });
+            .for_each(|(o, xs)| norm_apply::dispatch(fma, xs, &scale, &shift, slope, o));
         *self.stats.lock().expect("stats lock") = Some((mean, var));
         Ok((CpuStorage::F32(out), l1.shape().clone()))
     }
@@ -203,48 +188,36 @@ impl CustomOp3 for BatchNormLeaky {
         let (rows, c) = x.dims2()?;
         let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + self.eps).sqrt()).collect();
         let gamma = gamma.to_vec1::<f32>()?;
-        let slope = self.slope;
-        // dy from dz through the leaky ReLU: z and y have the same sign.
-        let dy = |z: f32, dz: f32| match slope {
-            Some(a) if z < 0.0 => dz * a,
-            _ => dz,
-        };
+        let (slope, fma) = (self.slope, has_fma());
         let (dx, dgamma, dbeta) = with_values(x, "x", |x| {
             with_values(res, "res", |z| {
                 with_values(grad, "grad", |g| {
                     // sums of dy and of dy * xhat, per channel
                     let sums = channel_sums(rows, 2 * c, |r, acc| {
                         let span = r.start * c..r.end * c;
-                        for ((xr, zr), gr) in x[span.clone()]
-                            .chunks_exact(c)
-                            .zip(z[span.clone()].chunks_exact(c))
-                            .zip(g[span].chunks_exact(c))
-                        {
-                            for o in 0..c {
-                                let d = dy(zr[o], gr[o]) as f64;
-                                acc[o] += d;
-                                acc[c + o] += d * ((xr[o] - mean[o]) * inv[o]) as f64;
-                            }
-                        }
+                        let (x, z, g) = (&x[span.clone()], &z[span.clone()], &g[span]);
+                        norm_grad_sums::dispatch(fma, x, z, g, &mean, &inv, slope, acc)
                     });
                     let n = rows as f32;
                     let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
                     let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
+                    // gamma * inv, and the three per-channel terms of dx
+                    let stats = NormGrad {
+                        mean: &mean,
+                        inv: &inv,
+                        gamma: &gamma,
+                        mean_dy: &mean_dy,
+                        mean_dyx: &mean_dyx,
+                        slope,
+                    };
                     let mut dx = vec![0.0f32; x.len()];
                     let step = CHUNK * 64 * c;
                     dx.par_chunks_mut(step)
                         .enumerate()
                         .for_each(|(chunk, out)| {
-                            let base = chunk * step;
-                            for (r, orow) in out.chunks_exact_mut(c).enumerate() {
-                                let at = base + r * c;
-                                for o in 0..c {
-                                    let xhat = (x[at + o] - mean[o]) * inv[o];
-                                    let d = dy(z[at + o], g[at + o]);
-                                    orow[o] =
-                                        gamma[o] * inv[o] * (d - mean_dy[o] - xhat * mean_dyx[o]);
-                                }
-                            }
+                            let span = chunk * step..chunk * step + out.len();
+                            let (x, z, g) = (&x[span.clone()], &z[span.clone()], &g[span]);
+                            norm_grad_rows::dispatch(fma, x, z, g, &stats, out)
                         });
                     let dgamma: Vec<f32> = (0..c).map(|o| sums[c + o] as f32).collect();
                     let dbeta: Vec<f32> = (0..c).map(|o| sums[o] as f32).collect();
@@ -258,6 +231,133 @@ impl CustomOp3 for BatchNormLeaky {
             Some(tensor(dbeta, c)?),
         ))
     }
+}
+
+// Batch norm's row kernels, compiled for AVX2 where the CPU has it. They
+// use no multiply-add, so every CPU computes the same values.
+
+/// `dy` from `dz` through the leaky ReLU: `z` and `y` have the same sign.
+#[inline(always)]
+fn leaky_grad(slope: Option<f32>, z: f32, dz: f32) -> f32 {
+    match slope {
+        Some(a) if z < 0.0 => dz * a,
+        _ => dz,
+    }
+}
+
+mod norm_sum {
+    use super::*;
+
+    /// Adds each row of `x` (`acc.len()` channels) to `acc`.
+    fn rows<A: Arith>(x: &[f32], acc: &mut [f64]) {
+        for row in x.chunks_exact(acc.len()) {
+            acc.iter_mut().zip(row).for_each(|(a, &v)| *a += v as f64);
+        }
+    }
+    with_fma!(rows, rows_avx, (x: &[f32], acc: &mut [f64]));
+}
+
+mod norm_square {
+    use super::*;
+
+    /// Adds each row's squared deviation from `mean` to `acc`.
+    fn rows<A: Arith>(x: &[f32], mean: &[f32], acc: &mut [f64]) {
+        for row in x.chunks_exact(acc.len()) {
+            for ((a, &v), &m) in acc.iter_mut().zip(row).zip(mean) {
+                let d = (v - m) as f64;
+                *a += d * d;
+            }
+        }
+    }
+    with_fma!(rows, rows_avx, (x: &[f32], mean: &[f32], acc: &mut [f64]));
+}
+
+mod norm_apply {
+    use super::*;
+
+    /// `out = leaky(x * scale + shift)`, row by row.
+    fn rows<A: Arith>(
+        x: &[f32],
+        scale: &[f32],
+        shift: &[f32],
+        slope: Option<f32>,
+        out: &mut [f32],
+    ) {
+        let c = scale.len();
+        for (orow, xrow) in out.chunks_exact_mut(c).zip(x.chunks_exact(c)) {
+            for (((ov, &xv), &s), &b) in orow.iter_mut().zip(xrow).zip(scale).zip(shift) {
+                let y = xv * s + b;
+                *ov = match slope {
+                    Some(a) if y < 0.0 => y * a,
+                    _ => y,
+                };
+            }
+        }
+    }
+    with_fma!(rows, rows_avx, (x: &[f32], scale: &[f32], shift: &[f32], slope: Option<f32>, out: &mut [f32]));
+}
+
+mod norm_grad_sums {
+    use super::*;
+
+    /// Adds each row's `dy` to `acc[..c]` and `dy * xhat` to `acc[c..]`.
+    #[allow(clippy::too_many_arguments)]
+    fn rows<A: Arith>(
+        x: &[f32],
+        z: &[f32],
+        g: &[f32],
+        mean: &[f32],
+        inv: &[f32],
+        slope: Option<f32>,
+        acc: &mut [f64],
+    ) {
+        let c = mean.len();
+        let (acc_dy, acc_dyx) = acc.split_at_mut(c);
+        for ((xr, zr), gr) in x
+            .chunks_exact(c)
+            .zip(z.chunks_exact(c))
+            .zip(g.chunks_exact(c))
+        {
+            for o in 0..c {
+                let d = leaky_grad(slope, zr[o], gr[o]) as f64;
+                acc_dy[o] += d;
+                acc_dyx[o] += d * ((xr[o] - mean[o]) * inv[o]) as f64;
+            }
+        }
+    }
+    with_fma!(rows, rows_avx, (x: &[f32], z: &[f32], g: &[f32], mean: &[f32], inv: &[f32], slope: Option<f32>, acc: &mut [f64]));
+}
+
+/// What batch norm's `dx` needs per channel.
+struct NormGrad<'a> {
+    mean: &'a [f32],
+    inv: &'a [f32],
+    gamma: &'a [f32],
+    mean_dy: &'a [f32],
+    mean_dyx: &'a [f32],
+    slope: Option<f32>,
+}
+
+mod norm_grad_rows {
+    use super::*;
+
+    /// `dx = gamma * inv * (dy - mean(dy) - xhat * mean(dy * xhat))`.
+    fn rows<A: Arith>(x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]) {
+        let c = s.mean.len();
+        for (((orow, xr), zr), gr) in out
+            .chunks_exact_mut(c)
+            .zip(x.chunks_exact(c))
+            .zip(z.chunks_exact(c))
+            .zip(g.chunks_exact(c))
+        {
+            for o in 0..c {
+                let xhat = (xr[o] - s.mean[o]) * s.inv[o];
+                let d = leaky_grad(s.slope, zr[o], gr[o]);
+                orow[o] = s.gamma[o] * s.inv[o] * (d - s.mean_dy[o] - xhat * s.mean_dyx[o]);
+            }
+        }
+    }
+    with_fma!(rows, rows_avx, (x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]));
 }
 
 /// Training batch norm with leaky ReLU: `(output, batch mean, batch
@@ -588,26 +688,36 @@ impl GatherMax {
     fn argmax(&self, x: &[f32], c: usize) -> Vec<u32> {
         let m = self.pool.len() / K;
         let mut arg = vec![0u32; m * c];
+        let fma = has_fma();
         arg.par_chunks_mut(CHUNK * c)
             .enumerate()
-            .for_each(|(k, out)| {
-                let mut best = vec![0.0f32; c];
-                for (r, a) in out.chunks_exact_mut(c).enumerate() {
-                    let i = k * CHUNK + r;
-                    best.fill(f32::NEG_INFINITY);
-                    for &src in &self.pool[i * K..(i + 1) * K] {
-                        let row = &x[src as usize * c..(src as usize + 1) * c];
-                        for ((b, av), &v) in best.iter_mut().zip(a.iter_mut()).zip(row) {
-                            if v > *b {
-                                *b = v;
-                                *av = src;
-                            }
-                        }
-                    }
-                }
-            });
+            .for_each(|(k, out)| max_rows::dispatch(fma, x, c, &self.pool, k * CHUNK, out));
         arg
     }
+}
+
+mod max_rows {
+    use super::*;
+
+    /// `arg` (`c` per point) of points `first..`: per channel, the first of
+    /// the point's `K` pooled rows of `x` that holds the max.
+    fn points<A: Arith>(x: &[f32], c: usize, pool: &[u32], first: usize, arg: &mut [u32]) {
+        let mut best = vec![0.0f32; c];
+        for (r, a) in arg.chunks_exact_mut(c).enumerate() {
+            let i = first + r;
+            best.fill(f32::NEG_INFINITY);
+            for &src in &pool[i * K..(i + 1) * K] {
+                let row = &x[src as usize * c..(src as usize + 1) * c];
+                for ((b, av), &v) in best.iter_mut().zip(a.iter_mut()).zip(row) {
+                    if v > *b {
+                        *b = v;
+                        *av = src;
+                    }
+                }
+            }
+        }
+    }
+    with_fma!(points, points_avx, (x: &[f32], c: usize, pool: &[u32], first: usize, arg: &mut [u32]));
 }
 
 impl CustomOp1 for GatherMax {
@@ -692,43 +802,30 @@ impl CustomOp1 for ClassSimilarity {
         }
         let logits = values(st, l, "logits")?;
         let mut out = vec![0.0f32; 2 * n];
+        let fma = has_fma();
         out.par_chunks_mut(2 * CHUNK)
             .zip(logits.par_chunks(2 * k * CHUNK))
-            .for_each(|(o, rows)| {
-                let mut w = vec![0.0f32; k];
-                for (o, row) in o.chunks_exact_mut(2).zip(rows.chunks_exact(2 * k)) {
-                    o[0] = self.weights(&row[..k], &mut w);
-                    o[1] = self.weights(&row[k..], &mut w);
-                }
-            });
+            .for_each(|(o, rows)| similarity_rows::dispatch(fma, self, rows, o));
         Ok((CpuStorage::F32(out), (n, 2).into()))
     }
 
     fn bwd(&self, logits: &Tensor, res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
         let (n, width) = logits.dims2()?;
-        let k = self.per_class;
-        let inv_t = 1.0 / self.temperature;
         let dl = with_values(logits, "logits", |logits| {
             with_values(res, "similarity", |sim| {
                 with_values(grad, "grad", |g| {
                     let mut dl = vec![0.0f32; n * width];
+                    let fma = has_fma();
                     dl.par_chunks_mut(width * CHUNK)
                         .enumerate()
                         .for_each(|(chunk, out)| {
-                            let first = chunk * CHUNK;
-                            for (r, orow) in out.chunks_exact_mut(width).enumerate() {
-                                let i = first + r;
-                                let row = &logits[i * width..(i + 1) * width];
-                                for c in 0..2 {
-                                    let span = c * k..(c + 1) * k;
-                                    let (s, gc) = (sim[2 * i + c], g[2 * i + c]);
-                                    let o = &mut orow[span.clone()];
-                                    self.weights(&row[span.clone()], o);
-                                    for (ov, &lv) in o.iter_mut().zip(&row[span.clone()]) {
-                                        *ov *= gc * (1.0 + (lv - s) * inv_t);
-                                    }
-                                }
-                            }
+                            let span = chunk * CHUNK..chunk * CHUNK + out.len() / width;
+                            let rows = &logits[span.start * width..span.end * width];
+                            let (sim, g) = (
+                                &sim[2 * span.start..2 * span.end],
+                                &g[2 * span.start..2 * span.end],
+                            );
+                            similarity_grad_rows::dispatch(fma, self, rows, sim, g, out)
                         });
                     dl
                 })
@@ -736,6 +833,54 @@ impl CustomOp1 for ClassSimilarity {
         })???;
         Ok(Some(tensor(dl, (n, width))?))
     }
+}
+
+mod similarity_rows {
+    use super::*;
+
+    /// `[S_pos, S_neg]` of each row of `logits` into `out`.
+    fn rows<A: Arith>(op: &ClassSimilarity, logits: &[f32], out: &mut [f32]) {
+        let k = op.per_class;
+        let mut w = vec![0.0f32; k];
+        for (o, row) in out.chunks_exact_mut(2).zip(logits.chunks_exact(2 * k)) {
+            o[0] = op.weights(&row[..k], &mut w);
+            o[1] = op.weights(&row[k..], &mut w);
+        }
+    }
+    with_fma!(rows, rows_avx, (op: &ClassSimilarity, logits: &[f32], out: &mut [f32]));
+}
+
+mod similarity_grad_rows {
+    use super::*;
+
+    /// `dl` of each row of `logits` from its similarities `sim` and their
+    /// gradients `g` (2 per row).
+    fn rows<A: Arith>(
+        op: &ClassSimilarity,
+        logits: &[f32],
+        sim: &[f32],
+        g: &[f32],
+        out: &mut [f32],
+    ) {
+        let k = op.per_class;
+        let inv_t = 1.0 / op.temperature;
+        for (i, (orow, row)) in out
+            .chunks_exact_mut(2 * k)
+            .zip(logits.chunks_exact(2 * k))
+            .enumerate()
+        {
+            for c in 0..2 {
+                let span = c * k..(c + 1) * k;
+                let (s, gc) = (sim[2 * i + c], g[2 * i + c]);
+                let o = &mut orow[span.clone()];
+                op.weights(&row[span.clone()], o);
+                for (ov, &lv) in o.iter_mut().zip(&row[span.clone()]) {
+                    *ov *= gc * (1.0 + (lv - s) * inv_t);
+                }
+            }
+        }
+    }
+    with_fma!(rows, rows_avx, (op: &ClassSimilarity, logits: &[f32], sim: &[f32], g: &[f32], out: &mut [f32]));
 }
 
 /// `[S_pos, S_neg]` `(n, 2)` from the logits `(n, 2K)` (positive proxies
@@ -761,10 +906,11 @@ impl CustomOp1 for LeakyRelu {
     fn cpu_fwd(&self, st: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
         let x = values(st, l, "leaky ReLU input")?;
         let a = self.slope;
-        let out = x
-            .par_chunks(CHUNK * 256)
-            .flat_map_iter(|c| c.iter().map(move |&v| if v < 0.0 { v * a } else { v }))
-            .collect();
+        let fma = has_fma();
+        let mut out = vec![0.0f32; x.len()];
+        out.par_chunks_mut(CHUNK * 256)
+            .zip(x.par_chunks(CHUNK * 256))
+            .for_each(|(o, x)| leaky_rows::dispatch(fma, a, x, x, o));
         Ok((CpuStorage::F32(out), l.shape().clone()))
     }
 
@@ -772,18 +918,30 @@ impl CustomOp1 for LeakyRelu {
         let a = self.slope;
         let dx = with_values(res, "leaky ReLU output", |z| {
             with_values(grad, "grad", |g| {
-                z.par_chunks(CHUNK * 256)
-                    .zip(g.par_chunks(CHUNK * 256))
-                    .flat_map_iter(|(z, g)| {
-                        z.iter()
-                            .zip(g)
-                            .map(move |(&z, &g)| if z < 0.0 { g * a } else { g })
-                    })
-                    .collect::<Vec<f32>>()
+                let fma = has_fma();
+                let mut dx = vec![0.0f32; g.len()];
+                dx.par_chunks_mut(CHUNK * 256)
+                    .zip(z.par_chunks(CHUNK * 256).zip(g.par_chunks(CHUNK * 256)))
+                    .for_each(|(o, (z, g))| leaky_rows::dispatch(fma, a, z, g, o));
+                dx
             })
         })??;
         Ok(Some(tensor(dx, res.shape().clone())?))
     }
+}
+
+mod leaky_rows {
+    use super::*;
+
+    /// `out = v * slope` where `sign < 0`, `v` elsewhere: the leaky ReLU
+    /// (`sign = v = x`) and its gradient (`sign` the output, `v` its
+    /// gradient) alike.
+    fn rows<A: Arith>(slope: f32, sign: &[f32], v: &[f32], out: &mut [f32]) {
+        for ((o, &s), &v) in out.iter_mut().zip(sign).zip(v) {
+            *o = if s < 0.0 { v * slope } else { v };
+        }
+    }
+    with_fma!(rows, rows_avx, (slope: f32, sign: &[f32], v: &[f32], out: &mut [f32]));
 }
 
 /// `x` where positive, `slope * x` elsewhere (f32 on the CPU; candle's
