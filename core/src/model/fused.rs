@@ -378,6 +378,7 @@ fn dense(d: &Dense, x: &[f32], k: Kernels) -> Vec<f32> {
 mod dense_rows {
     use super::*;
 
+    #[inline(always)]
     fn rows<A: Arith>(d: &Dense, x: &[f32], out: &mut [f32]) {
         for (xr, or) in x.chunks_exact(d.c_in).zip(out.chunks_exact_mut(d.c_out)) {
             d.row::<A>(xr, or);
@@ -409,6 +410,7 @@ fn encode(
 mod encode_rows {
     use super::*;
 
+    #[inline(always)]
     fn rows<A: Arith>(
         d: &Dense,
         encoding: Encoding,
@@ -452,6 +454,7 @@ mod pool_points {
     use super::*;
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn points<A: Arith>(
         p: &Pool,
         f: &[f32],
@@ -582,6 +585,7 @@ impl FusedBank {
 mod bank_points {
     use super::*;
 
+    #[inline(always)]
     fn points<A: Arith>(bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]) {
         let k = bank.per_class;
         let mut logits = vec![0.0f32; 2 * k];

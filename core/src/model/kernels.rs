@@ -62,6 +62,9 @@ pub(crate) fn has_fma() -> bool {
 }
 
 /// Runs kernel `$generic` compiled for AVX2 + FMA where the CPU has them.
+/// `$generic` must be `#[inline(always)]`: only inlined into the AVX2
+/// function is it compiled for AVX2; called from it, its `mul_add` is a
+/// software `fmaf` (six times slower for the whole training step).
 macro_rules! with_fma {
     ($generic:ident, $avx:ident, ($($arg:ident: $ty:ty),*)) => {
         #[cfg(target_arch = "x86_64")]

@@ -70,6 +70,97 @@ fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
     }
 }
 
+/// `out[r] += x[r] M` for every row `r` of `out` (`n` values; `x`'s rows
+/// as long as `M` has rows). Rows go through `M` in blocks: a short row
+/// alone keeps too few sums in flight to hide the multiply-add latency.
+/// Each value is summed in the same order as [`vec_mat`] row by row.
+#[inline(always)]
+fn rows_mat<A: Arith>(x: &[f32], m: &[f32], n: usize, out: &mut [f32]) {
+    match n {
+        8 => rows_mat_n::<A, 8, 8>(x, m, out),
+        16 => rows_mat_n::<A, 16, 4>(x, m, out),
+        32 => rows_mat_n::<A, 32, 2>(x, m, out),
+        _ => {
+            let c_in = m.len() / n.max(1);
+            for (xr, o) in x
+                .chunks_exact(c_in.max(1))
+                .zip(out.chunks_exact_mut(n.max(1)))
+            {
+                vec_mat::<A>(xr, m, o);
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn rows_mat_n<A: Arith, const N: usize, const R: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    let (m_rows, _) = m.as_chunks::<N>();
+    let c_in = m_rows.len();
+    let (blocks, _) = out.as_chunks_mut::<N>();
+    let mut done = 0;
+    for block in blocks.chunks_exact_mut(R) {
+        let mut acc = [[0.0f32; N]; R];
+        for (a, o) in acc.iter_mut().zip(block.iter()) {
+            *a = *o;
+        }
+        for (i, m_row) in m_rows.iter().enumerate() {
+            for (q, a) in acc.iter_mut().enumerate() {
+                let xi = x[(done + q) * c_in + i];
+                for o in 0..N {
+                    a[o] = A::fma(xi, m_row[o], a[o]);
+                }
+            }
+        }
+        for (a, o) in acc.iter().zip(block.iter_mut()) {
+            *o = *a;
+        }
+        done += R;
+    }
+    for (r, o) in blocks[done..].iter_mut().enumerate() {
+        vec_mat_n::<A, N>(&x[(done + r) * c_in..(done + r + 1) * c_in], m, o);
+    }
+}
+
+/// `dW[o] += sum_j ds[j][o] x[j]` over the rows `j` of `ds` and `x` (`c`
+/// values each; `dW` is `c x c`): each row of `dW` stays in registers
+/// through all the rows. Per value, the same order as adding `ds[j] x[j]^T`
+/// row after row.
+#[inline(always)]
+fn add_outer<A: Arith>(ds: &[f32], x: &[f32], dw: &mut [f32]) {
+    match (dw.len() as f64).sqrt() as usize {
+        8 => add_outer_n::<A, 8>(ds, x, dw),
+        16 => add_outer_n::<A, 16>(ds, x, dw),
+        32 => add_outer_n::<A, 32>(ds, x, dw),
+        64 => add_outer_n::<A, 64>(ds, x, dw),
+        c => {
+            for (d, xr) in ds.chunks_exact(c).zip(x.chunks_exact(c)) {
+                for (o, &dso) in d.iter().enumerate() {
+                    let row = &mut dw[o * c..(o + 1) * c];
+                    for (v, &xv) in row.iter_mut().zip(xr) {
+                        *v = A::fma(dso, xv, *v);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+fn add_outer_n<A: Arith, const N: usize>(ds: &[f32], x: &[f32], dw: &mut [f32]) {
+    let (x_rows, _) = x.as_chunks::<N>();
+    let (dw_rows, _) = dw.as_chunks_mut::<N>();
+    for (o, dw_row) in dw_rows.iter_mut().enumerate() {
+        let mut acc = *dw_row;
+        for (j, xr) in x_rows.iter().enumerate() {
+            let dso = ds[j * N + o];
+            for i in 0..N {
+                acc[i] = A::fma(dso, xr[i], acc[i]);
+            }
+        }
+        *dw_row = acc;
+    }
+}
+
 #[inline(always)]
 fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
     let mut acc = [0.0f32; N];
@@ -249,6 +340,7 @@ mod norm_sum {
     use super::*;
 
     /// Adds each row of `x` (`acc.len()` channels) to `acc`.
+    #[inline(always)]
     fn rows<A: Arith>(x: &[f32], acc: &mut [f64]) {
         for row in x.chunks_exact(acc.len()) {
             acc.iter_mut().zip(row).for_each(|(a, &v)| *a += v as f64);
@@ -261,6 +353,7 @@ mod norm_square {
     use super::*;
 
     /// Adds each row's squared deviation from `mean` to `acc`.
+    #[inline(always)]
     fn rows<A: Arith>(x: &[f32], mean: &[f32], acc: &mut [f64]) {
         for row in x.chunks_exact(acc.len()) {
             for ((a, &v), &m) in acc.iter_mut().zip(row).zip(mean) {
@@ -276,6 +369,7 @@ mod norm_apply {
     use super::*;
 
     /// `out = leaky(x * scale + shift)`, row by row.
+    #[inline(always)]
     fn rows<A: Arith>(
         x: &[f32],
         scale: &[f32],
@@ -302,6 +396,7 @@ mod norm_grad_sums {
 
     /// Adds each row's `dy` to `acc[..c]` and `dy * xhat` to `acc[c..]`.
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn rows<A: Arith>(
         x: &[f32],
         z: &[f32],
@@ -342,6 +437,7 @@ mod norm_grad_rows {
     use super::*;
 
     /// `dx = gamma * inv * (dy - mean(dy) - xhat * mean(dy * xhat))`.
+    #[inline(always)]
     fn rows<A: Arith>(x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]) {
         let c = s.mean.len();
         for (((orow, xr), zr), gr) in out
@@ -430,10 +526,9 @@ impl Hood {
             let xr = &mut self.x[j * c..(j + 1) * c];
             xr[..cf].copy_from_slice(&f[n * cf..(n + 1) * cf]);
             xr[cf..].copy_from_slice(&g[row * cg..(row + 1) * cg]);
-            let sr = &mut self.s[j * c..(j + 1) * c];
-            sr.fill(0.0);
-            vec_mat::<A>(xr, wt, sr);
         }
+        self.s.fill(0.0);
+        rows_mat::<A>(&self.x, wt, c, &mut self.s);
         self.max.fill(f32::NEG_INFINITY);
         for s in self.s.chunks_exact(c) {
             for (m, &v) in self.max.iter_mut().zip(s) {
@@ -454,6 +549,7 @@ mod pool_forward {
     use super::*;
 
     #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
     fn points<A: Arith>(
         f: &[f32],
         g: &[f32],
@@ -484,8 +580,10 @@ mod pool_forward {
 mod pool_backward {
     use super::*;
 
-    /// Gradients of points `first..` from `dout`: `dx` rows (`K * c` per
-    /// point) and the chunk's share of `dW`.
+    /// Gradients of points `first..` from `dout`: each pair's `dx` split
+    /// into its neighbour's features (`df`, `cf` per pair) and its
+    /// geometry (`dg`, the rest), and the chunk's share of `dW`.
+    #[inline(always)]
     #[allow(clippy::too_many_arguments)]
     fn points<A: Arith>(
         f: &[f32],
@@ -497,39 +595,50 @@ mod pool_backward {
         first: usize,
         pooled: &[f32],
         dout: &[f32],
-        dx: &mut [f32],
+        df: &mut [f32],
+        dg: &mut [f32],
         dw: &mut [f32],
     ) {
         let c = (w.len() as f64).sqrt() as usize;
+        let cg = c - cf;
         let mut hood = Hood::new(c);
-        let mut ds = vec![0.0f32; c];
-        for (r, dxp) in dx.chunks_exact_mut(K * c).enumerate() {
+        let mut ds = vec![0.0f32; K * c];
+        let mut dxp = vec![0.0f32; K * c];
+        for (r, (dfp, dgp)) in df
+            .chunks_exact_mut(K * cf)
+            .zip(dg.chunks_exact_mut(K * cg))
+            .enumerate()
+        {
             let i = first + r;
             hood.fill::<A>(i, f, g, nb, wt, cf);
             let (p, d) = (&pooled[r * c..(r + 1) * c], &dout[r * c..(r + 1) * c]);
-            for ((e, x), dxj) in hood
+            for (((e, x), dxj), dsj) in hood
                 .s
                 .chunks_exact(c)
                 .zip(hood.x.chunks_exact(c))
                 .zip(dxp.chunks_exact_mut(c))
+                .zip(ds.chunks_exact_mut(c))
             {
                 // a = e / total; ds = a * dout * (x - pooled); dx = a * dout + W^T ds
                 for o in 0..c {
                     let a = e[o] / hood.total[o];
-                    ds[o] = a * d[o] * (x[o] - p[o]);
+                    dsj[o] = a * d[o] * (x[o] - p[o]);
                     dxj[o] = a * d[o];
                 }
-                vec_mat::<A>(&ds, w, dxj);
-                for (o, &dso) in ds.iter().enumerate() {
-                    let row = &mut dw[o * c..(o + 1) * c];
-                    for (v, &xv) in row.iter_mut().zip(x) {
-                        *v = A::fma(dso, xv, *v);
-                    }
-                }
+            }
+            rows_mat::<A>(&ds, w, c, &mut dxp);
+            add_outer::<A>(&ds, &hood.x, dw);
+            for ((dxj, dfj), dgj) in dxp
+                .chunks_exact(c)
+                .zip(dfp.chunks_exact_mut(cf))
+                .zip(dgp.chunks_exact_mut(cg))
+            {
+                dfj.copy_from_slice(&dxj[..cf]);
+                dgj.copy_from_slice(&dxj[cf..]);
             }
         }
     }
-    with_fma!(points, points_avx, (f: &[f32], g: &[f32], nb: &[u32], w: &[f32], wt: &[f32], cf: usize, first: usize, pooled: &[f32], dout: &[f32], dx: &mut [f32], dw: &mut [f32]));
+    with_fma!(points, points_avx, (f: &[f32], g: &[f32], nb: &[u32], w: &[f32], wt: &[f32], cf: usize, first: usize, pooled: &[f32], dout: &[f32], df: &mut [f32], dg: &mut [f32], dw: &mut [f32]));
 }
 
 fn transpose(w: &[f32], c: usize) -> Vec<f32> {
@@ -548,7 +657,13 @@ impl AttentivePool {
         let (_, cf) = f.dims2()?;
         let (rows, cg) = g.dims2()?;
         let (c, c2) = w.dims2()?;
-        if c != c2 || c != cf + cg || rows != self.neighbours.len() || !rows.is_multiple_of(K) {
+        if c != c2
+            || c != cf + cg
+            || cf == 0
+            || cg == 0
+            || rows != self.neighbours.len()
+            || !rows.is_multiple_of(K)
+        {
             bail!("attentive pooling of f {f:?}, g {g:?} with scores {w:?}");
         }
         Ok((rows / K, c, cf))
@@ -602,21 +717,23 @@ impl CustomOp3 for AttentivePool {
         let wv = w.flatten_all()?.to_vec1::<f32>()?;
         let wt = transpose(&wv, c);
         let (nb, fma) = (&self.neighbours[..], self.fma);
-        let (dx, dw) = with_values(f, "f", |f| {
+        let (dx_f, dg, dw) = with_values(f, "f", |f| {
             with_values(g, "g", |g| {
                 with_values(res, "pooled", |pooled| {
                     with_values(grad, "grad", |dout| {
-                        let mut dx = vec![0.0f32; n * K * c];
+                        let mut dx_f = vec![0.0f32; n * K * cf];
+                        let mut dg = vec![0.0f32; n * K * cg];
                         // Fixed parts, their `dW` summed in order: the same
                         // result on any number of threads.
                         let part = CHUNK * 16;
-                        let parts: Vec<Vec<f32>> = dx
-                            .par_chunks_mut(part * K * c)
+                        let parts: Vec<Vec<f32>> = dx_f
+                            .par_chunks_mut(part * K * cf.max(1))
+                            .zip(dg.par_chunks_mut(part * K * cg.max(1)))
                             .enumerate()
-                            .map(|(k, dxc)| {
+                            .map(|(k, (dfc, dgc))| {
                                 let mut dw = vec![0.0f32; c * c];
                                 let first = k * part;
-                                let span = first * c..(first + dxc.len() / (K * c)) * c;
+                                let span = first * c..(first + dgc.len() / (K * cg.max(1))) * c;
                                 pool_backward::dispatch(
                                     fma,
                                     f,
@@ -628,29 +745,27 @@ impl CustomOp3 for AttentivePool {
                                     first,
                                     &pooled[span.clone()],
                                     &dout[span],
-                                    dxc,
+                                    dfc,
+                                    dgc,
                                     &mut dw,
                                 );
                                 dw
                             })
                             .collect();
                         let dw = sum_in_order(parts, c * c);
-                        (dx, dw)
+                        (dx_f, dg, dw)
                     })
                 })
             })
         })????;
-        // Split each x_j's gradient: the neighbour's features (summed into
-        // its row) and the pair's geometry.
+        // Each pair's share of its neighbour's features, summed into its row.
         let mut df = vec![0.0f32; n_src * cf];
-        let mut dg = vec![0.0f32; n * K * cg];
-        for ((row, dxj), dgj) in dx.chunks_exact(c).enumerate().zip(dg.chunks_exact_mut(cg)) {
+        for (row, dfj) in dx_f.chunks_exact(cf.max(1)).enumerate() {
             let src = nb[row] as usize;
             df[src * cf..(src + 1) * cf]
                 .iter_mut()
-                .zip(&dxj[..cf])
+                .zip(dfj)
                 .for_each(|(a, &b)| *a += b);
-            dgj.copy_from_slice(&dxj[cf..]);
         }
         Ok((
             Some(tensor(df, (n_src, cf))?),
@@ -701,6 +816,7 @@ mod max_rows {
 
     /// `arg` (`c` per point) of points `first..`: per channel, the first of
     /// the point's `K` pooled rows of `x` that holds the max.
+    #[inline(always)]
     fn points<A: Arith>(x: &[f32], c: usize, pool: &[u32], first: usize, arg: &mut [u32]) {
         let mut best = vec![0.0f32; c];
         for (r, a) in arg.chunks_exact_mut(c).enumerate() {
@@ -839,6 +955,7 @@ mod similarity_rows {
     use super::*;
 
     /// `[S_pos, S_neg]` of each row of `logits` into `out`.
+    #[inline(always)]
     fn rows<A: Arith>(op: &ClassSimilarity, logits: &[f32], out: &mut [f32]) {
         let k = op.per_class;
         let mut w = vec![0.0f32; k];
@@ -855,6 +972,7 @@ mod similarity_grad_rows {
 
     /// `dl` of each row of `logits` from its similarities `sim` and their
     /// gradients `g` (2 per row).
+    #[inline(always)]
     fn rows<A: Arith>(
         op: &ClassSimilarity,
         logits: &[f32],
@@ -936,6 +1054,7 @@ mod leaky_rows {
     /// `out = v * slope` where `sign < 0`, `v` elsewhere: the leaky ReLU
     /// (`sign = v = x`) and its gradient (`sign` the output, `v` its
     /// gradient) alike.
+    #[inline(always)]
     fn rows<A: Arith>(slope: f32, sign: &[f32], v: &[f32], out: &mut [f32]) {
         for ((o, &s), &v) in out.iter_mut().zip(sign).zip(v) {
             *o = if s < 0.0 { v * slope } else { v };
