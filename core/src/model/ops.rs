@@ -292,7 +292,6 @@ impl CustomOp3 for BatchNormLeaky {
                     let n = rows as f32;
                     let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
                     let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
-                    // gamma * inv, and the three per-channel terms of dx
                     let stats = NormGrad {
                         mean: &mean,
                         inv: &inv,
@@ -327,12 +326,14 @@ impl CustomOp3 for BatchNormLeaky {
 // Batch norm's row kernels, compiled for AVX2 where the CPU has it. They
 // use no multiply-add, so every CPU computes the same values.
 
-/// `dy` from `dz` through the leaky ReLU: `z` and `y` have the same sign.
+/// `v * slope` where `sign < 0`, else `v`: the leaky ReLU (`sign = v`)
+/// and its gradient (`sign` the output, which has the input's sign; `v`
+/// the output's gradient) alike.
 #[inline(always)]
-fn leaky_grad(slope: Option<f32>, z: f32, dz: f32) -> f32 {
+fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
     match slope {
-        Some(a) if z < 0.0 => dz * a,
-        _ => dz,
+        Some(a) if sign < 0.0 => v * a,
+        _ => v,
     }
 }
 
@@ -381,10 +382,7 @@ mod norm_apply {
         for (orow, xrow) in out.chunks_exact_mut(c).zip(x.chunks_exact(c)) {
             for (((ov, &xv), &s), &b) in orow.iter_mut().zip(xrow).zip(scale).zip(shift) {
                 let y = xv * s + b;
-                *ov = match slope {
-                    Some(a) if y < 0.0 => y * a,
-                    _ => y,
-                };
+                *ov = leaky(slope, y, y);
             }
         }
     }
@@ -414,7 +412,7 @@ mod norm_grad_sums {
             .zip(g.chunks_exact(c))
         {
             for o in 0..c {
-                let d = leaky_grad(slope, zr[o], gr[o]) as f64;
+                let d = leaky(slope, zr[o], gr[o]) as f64;
                 acc_dy[o] += d;
                 acc_dyx[o] += d * ((xr[o] - mean[o]) * inv[o]) as f64;
             }
@@ -448,7 +446,7 @@ mod norm_grad_rows {
         {
             for o in 0..c {
                 let xhat = (xr[o] - s.mean[o]) * s.inv[o];
-                let d = leaky_grad(s.slope, zr[o], gr[o]);
+                let d = leaky(s.slope, zr[o], gr[o]);
                 orow[o] = s.gamma[o] * s.inv[o] * (d - s.mean_dy[o] - xhat * s.mean_dyx[o]);
             }
         }
@@ -1051,13 +1049,11 @@ impl CustomOp1 for LeakyRelu {
 mod leaky_rows {
     use super::*;
 
-    /// `out = v * slope` where `sign < 0`, `v` elsewhere: the leaky ReLU
-    /// (`sign = v = x`) and its gradient (`sign` the output, `v` its
-    /// gradient) alike.
+    /// [`leaky`] of each value.
     #[inline(always)]
     fn rows<A: Arith>(slope: f32, sign: &[f32], v: &[f32], out: &mut [f32]) {
         for ((o, &s), &v) in out.iter_mut().zip(sign).zip(v) {
-            *o = if s < 0.0 { v * slope } else { v };
+            *o = leaky(Some(slope), s, v);
         }
     }
     with_fma!(rows, rows_avx, (slope: f32, sign: &[f32], v: &[f32], out: &mut [f32]));
