@@ -70,7 +70,7 @@ fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
     }
 }
 
-/// `out[r] += x[r] M` for every row `r` of `out` (`n` values; `x`'s rows
+/// `out[r] += x[r] M` for every row `r` of `out` (`n > 0` values; `x`'s rows
 /// as long as `M` has rows). Rows go through `M` in blocks: a short row
 /// alone keeps too few sums in flight to hide the multiply-add latency.
 /// Each value is summed in the same order as [`vec_mat`] row by row.
@@ -81,11 +81,7 @@ fn rows_mat<A: Arith>(x: &[f32], m: &[f32], n: usize, out: &mut [f32]) {
         16 => rows_mat_n::<A, 16, 4>(x, m, out),
         32 => rows_mat_n::<A, 32, 2>(x, m, out),
         _ => {
-            let c_in = m.len() / n.max(1);
-            for (xr, o) in x
-                .chunks_exact(c_in.max(1))
-                .zip(out.chunks_exact_mut(n.max(1)))
-            {
+            for (xr, o) in x.chunks_exact(m.len() / n).zip(out.chunks_exact_mut(n)) {
                 vec_mat::<A>(xr, m, o);
             }
         }
@@ -688,7 +684,7 @@ impl CustomOp3 for AttentivePool {
             values(s2, l2, "g")?,
             values(s3, l3, "W")?,
         );
-        let n_src = f.len() / cf.max(1);
+        let n_src = f.len() / cf;
         if self.neighbours.iter().any(|&j| j as usize >= n_src) {
             bail!("attentive pooling: a neighbour index past {n_src} points");
         }
@@ -725,13 +721,13 @@ impl CustomOp3 for AttentivePool {
                         // result on any number of threads.
                         let part = CHUNK * 16;
                         let parts: Vec<Vec<f32>> = dx_f
-                            .par_chunks_mut(part * K * cf.max(1))
-                            .zip(dg.par_chunks_mut(part * K * cg.max(1)))
+                            .par_chunks_mut(part * K * cf)
+                            .zip(dg.par_chunks_mut(part * K * cg))
                             .enumerate()
                             .map(|(k, (dfc, dgc))| {
                                 let mut dw = vec![0.0f32; c * c];
                                 let first = k * part;
-                                let span = first * c..(first + dgc.len() / (K * cg.max(1))) * c;
+                                let span = first * c..(first + dgc.len() / (K * cg)) * c;
                                 pool_backward::dispatch(
                                     fma,
                                     f,
@@ -758,7 +754,7 @@ impl CustomOp3 for AttentivePool {
         })????;
         // Each pair's share of its neighbour's features, summed into its row.
         let mut df = vec![0.0f32; n_src * cf];
-        for (row, dfj) in dx_f.chunks_exact(cf.max(1)).enumerate() {
+        for (row, dfj) in dx_f.chunks_exact(cf).enumerate() {
             let src = nb[row] as usize;
             df[src * cf..(src + 1) * cf]
                 .iter_mut()
