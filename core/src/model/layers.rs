@@ -89,17 +89,13 @@ impl SharedMlp {
         )?;
         Ok(z)
     }
-}
 
-impl ModuleT for SharedMlp {
-    fn forward_t(&self, x: &Tensor, train: bool) -> Result<Tensor> {
-        let dims = x.dims().to_vec();
-        let c_in = *dims.last().expect("rank >= 1");
-        let flat = x.reshape(((), c_in))?;
-        let y = match &self.norm {
-            Some(norm) if train => self.train_norm(&flat, norm)?,
+    /// The layer on `(rows, c_in)`.
+    fn forward_rows(&self, flat: &Tensor, train: bool) -> Result<Tensor> {
+        Ok(match &self.norm {
+            Some(norm) if train => self.train_norm(flat, norm)?,
             norm => {
-                let mut y = self.linear.forward(&flat)?;
+                let mut y = self.linear.forward(flat)?;
                 if let Some(norm) = norm {
                     y = norm.forward_t(&y, train)?;
                 }
@@ -108,7 +104,20 @@ impl ModuleT for SharedMlp {
                 }
                 y
             }
-        };
+        })
+    }
+}
+
+impl ModuleT for SharedMlp {
+    fn forward_t(&self, x: &Tensor, train: bool) -> Result<Tensor> {
+        // candle's backward pass gives every reshape a zeroed gradient and
+        // an add, full passes over the tensor: rows stay rows without one.
+        if x.rank() == 2 {
+            return self.forward_rows(x, train);
+        }
+        let dims = x.dims().to_vec();
+        let c_in = *dims.last().expect("rank >= 1");
+        let y = self.forward_rows(&x.reshape(((), c_in))?, train)?;
         let mut out_dims = dims;
         *out_dims.last_mut().expect("rank >= 1") = y.dim(1)?;
         y.reshape(out_dims)
