@@ -9,7 +9,8 @@ use candle_core::{Module, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
-use super::ops::{attentive_pool, batch_norm_leaky, leaky_relu};
+use super::norm::linear_norm_leaky;
+use super::ops::{attentive_pool, leaky_relu};
 use crate::spatial::K;
 
 thread_local! {
@@ -62,9 +63,9 @@ impl SharedMlp {
         let Some((gamma, beta)) = norm.weight_and_bias() else {
             candle_core::bail!("batch norm without weight and bias");
         };
-        let y = x.matmul(&self.linear.weight().t()?)?;
-        let (z, mean, var) = batch_norm_leaky(&y, gamma, beta, norm.eps(), self.leaky_slope)?;
-        let rows = y.dim(0)? as f32;
+        let w = self.linear.weight();
+        let (z, mean, var) = linear_norm_leaky(x, w, gamma, beta, norm.eps(), self.leaky_slope)?;
+        let rows = x.dim(0)? as f32;
         let m = MOMENTUM.get().unwrap_or(norm.momentum()) as f32;
         let bias = match self.linear.bias() {
             Some(b) => b.to_vec1::<f32>()?,

@@ -6,6 +6,7 @@
 pub mod fused;
 mod kernels;
 pub mod layers;
+mod norm;
 pub mod ops;
 pub mod randlanet;
 pub mod saved;

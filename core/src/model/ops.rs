@@ -10,7 +10,7 @@
 //! it. The tests check every op and gradient against the composed candle
 //! version.
 
-use std::sync::{Arc, Mutex};
+use std::sync::Arc;
 
 use candle_core::{
     CpuStorage, CustomOp1, CustomOp3, Device, Layout, Result, Shape, Storage, Tensor, bail,
@@ -23,10 +23,10 @@ use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
 use crate::spatial::K;
 
 /// Points (or rows, for batch norm: this times 64) per parallel task.
-const CHUNK: usize = 64;
+pub(super) const CHUNK: usize = 64;
 
 /// The f32 values of a contiguous CPU storage.
-fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
+pub(super) fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
     let CpuStorage::F32(v) = s else {
         bail!("{what}: expected f32");
     };
@@ -37,7 +37,7 @@ fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
 }
 
 /// Runs `f` on the f32 values of `t` (made contiguous).
-fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
+pub(super) fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
     let t = t.contiguous()?;
     let (storage, layout) = t.storage_and_layout();
     let Storage::Cpu(cpu) = &*storage else {
@@ -46,7 +46,7 @@ fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result
     Ok(f(values(cpu, layout, what)?))
 }
 
-fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
+pub(super) fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
     Tensor::from_vec(v, shape, &Device::Cpu)
 }
 
@@ -170,42 +170,8 @@ fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
     out[..N].copy_from_slice(&acc);
 }
 
-/// Batch norm over the rows of `(rows, c)` with batch statistics, then an
-/// optional leaky ReLU. Inputs: `x`, `gamma (c)`, `beta (c)`.
-struct BatchNormLeaky {
-    eps: f32,
-    slope: Option<f32>,
-    /// The batch's mean and biased variance, for the running statistics
-    /// and the backward pass.
-    stats: Arc<Mutex<Option<Stats>>>,
-}
-
-/// A batch's per-channel mean and biased variance.
-type Stats = (Vec<f32>, Vec<f32>);
-
-/// Per-channel sums over row chunks, in parallel: `f(rows, acc)` adds a
-/// chunk's share to `acc` (`width` values). Chunks are fixed and summed in
-/// order, so the result does not depend on the threads (training is
-/// deterministic by seed).
-fn channel_sums(
-    rows: usize,
-    width: usize,
-    f: impl Fn(std::ops::Range<usize>, &mut [f64]) + Sync,
-) -> Vec<f64> {
-    let step = CHUNK * 64;
-    let parts: Vec<Vec<f64>> = (0..rows.div_ceil(step))
-        .into_par_iter()
-        .map(|chunk| {
-            let mut acc = vec![0.0f64; width];
-            f(chunk * step..((chunk + 1) * step).min(rows), &mut acc);
-            acc
-        })
-        .collect();
-    sum_in_order(parts, width)
-}
-
 /// The element-wise sum of `parts`, in their order.
-fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
+pub(super) fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
     parts: Vec<Vec<T>>,
     width: usize,
 ) -> Vec<T> {
@@ -216,260 +182,15 @@ fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
     total
 }
 
-impl CustomOp3 for BatchNormLeaky {
-    fn name(&self) -> &'static str {
-        "batch-norm-leaky"
-    }
-
-    fn cpu_fwd(
-        &self,
-        s1: &CpuStorage,
-        l1: &Layout,
-        s2: &CpuStorage,
-        l2: &Layout,
-        s3: &CpuStorage,
-        l3: &Layout,
-    ) -> Result<(CpuStorage, Shape)> {
-        let x = values(s1, l1, "batch norm input")?;
-        let (gamma, beta) = (values(s2, l2, "gamma")?, values(s3, l3, "beta")?);
-        let c = gamma.len();
-        let (rows, c_in) = l1.shape().dims2()?;
-        if c_in != c || beta.len() != c || rows < 2 {
-            bail!("batch norm of {rows} x {c_in} with {c} channels");
-        }
-        let fma = has_fma();
-        let sum = channel_sums(rows, c, |r, acc| {
-            norm_sum::dispatch(fma, &x[r.start * c..r.end * c], acc)
-        });
-        let mean: Vec<f32> = sum.iter().map(|s| (s / rows as f64) as f32).collect();
-        let sq = channel_sums(rows, c, |r, acc| {
-            norm_square::dispatch(fma, &x[r.start * c..r.end * c], &mean, acc)
-        });
-        let var: Vec<f32> = sq.iter().map(|s| (s / rows as f64) as f32).collect();
-        let scale: Vec<f32> = var
-            .iter()
-            .zip(gamma)
-            .map(|(v, g)| g / (v + self.eps).sqrt())
-            .collect();
-        let shift: Vec<f32> = (0..c).map(|o| beta[o] - mean[o] * scale[o]).collect();
-        let mut out = vec![0.0f32; x.len()];
-        let slope = self.slope;
-        out.par_chunks_mut(CHUNK * 64 * c)
-            .zip(x.par_chunks(CHUNK * 64 * c))
-            .for_each(|(o, xs)| norm_apply::dispatch(fma, xs, &scale, &shift, slope, o));
-        *self.stats.lock().expect("stats lock") = Some((mean, var));
-        Ok((CpuStorage::F32(out), l1.shape().clone()))
-    }
-
-    fn bwd(
-        &self,
-        x: &Tensor,
-        gamma: &Tensor,
-        _beta: &Tensor,
-        res: &Tensor,
-        grad: &Tensor,
-    ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        let Some((mean, var)) = self.stats.lock().expect("stats lock").clone() else {
-            bail!("batch norm: backward before forward");
-        };
-        let (rows, c) = x.dims2()?;
-        let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + self.eps).sqrt()).collect();
-        let gamma = gamma.to_vec1::<f32>()?;
-        let (slope, fma) = (self.slope, has_fma());
-        let (dx, dgamma, dbeta) = with_values(x, "x", |x| {
-            with_values(res, "res", |z| {
-                with_values(grad, "grad", |g| {
-                    // sums of dy and of dy * xhat, per channel
-                    let sums = channel_sums(rows, 2 * c, |r, acc| {
-                        let span = r.start * c..r.end * c;
-                        let (x, z, g) = (&x[span.clone()], &z[span.clone()], &g[span]);
-                        norm_grad_sums::dispatch(fma, x, z, g, &mean, &inv, slope, acc)
-                    });
-                    let n = rows as f32;
-                    let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
-                    let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
-                    let stats = NormGrad {
-                        mean: &mean,
-                        inv: &inv,
-                        gamma: &gamma,
-                        mean_dy: &mean_dy,
-                        mean_dyx: &mean_dyx,
-                        slope,
-                    };
-                    let mut dx = vec![0.0f32; x.len()];
-                    let step = CHUNK * 64 * c;
-                    dx.par_chunks_mut(step)
-                        .enumerate()
-                        .for_each(|(chunk, out)| {
-                            let span = chunk * step..chunk * step + out.len();
-                            let (x, z, g) = (&x[span.clone()], &z[span.clone()], &g[span]);
-                            norm_grad_rows::dispatch(fma, x, z, g, &stats, out)
-                        });
-                    let dgamma: Vec<f32> = (0..c).map(|o| sums[c + o] as f32).collect();
-                    let dbeta: Vec<f32> = (0..c).map(|o| sums[o] as f32).collect();
-                    (dx, dgamma, dbeta)
-                })
-            })
-        })???;
-        Ok((
-            Some(tensor(dx, (rows, c))?),
-            Some(tensor(dgamma, c)?),
-            Some(tensor(dbeta, c)?),
-        ))
-    }
-}
-
-// Batch norm's row kernels, compiled for AVX2 where the CPU has it. They
-// use no multiply-add, so every CPU computes the same values.
-
 /// `v * slope` where `sign < 0`, else `v`: the leaky ReLU (`sign = v`)
 /// and its gradient (`sign` the output, which has the input's sign; `v`
 /// the output's gradient) alike.
 #[inline(always)]
-fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
+pub(super) fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
     match slope {
         Some(a) if sign < 0.0 => v * a,
         _ => v,
     }
-}
-
-mod norm_sum {
-    use super::*;
-
-    /// Adds each row of `x` (`acc.len()` channels) to `acc`.
-    #[inline(always)]
-    fn rows<A: Arith>(x: &[f32], acc: &mut [f64]) {
-        for row in x.chunks_exact(acc.len()) {
-            acc.iter_mut().zip(row).for_each(|(a, &v)| *a += v as f64);
-        }
-    }
-    with_fma!(rows, rows_avx, (x: &[f32], acc: &mut [f64]));
-}
-
-mod norm_square {
-    use super::*;
-
-    /// Adds each row's squared deviation from `mean` to `acc`.
-    #[inline(always)]
-    fn rows<A: Arith>(x: &[f32], mean: &[f32], acc: &mut [f64]) {
-        for row in x.chunks_exact(acc.len()) {
-            for ((a, &v), &m) in acc.iter_mut().zip(row).zip(mean) {
-                let d = (v - m) as f64;
-                *a += d * d;
-            }
-        }
-    }
-    with_fma!(rows, rows_avx, (x: &[f32], mean: &[f32], acc: &mut [f64]));
-}
-
-mod norm_apply {
-    use super::*;
-
-    /// `out = leaky(x * scale + shift)`, row by row.
-    #[inline(always)]
-    fn rows<A: Arith>(
-        x: &[f32],
-        scale: &[f32],
-        shift: &[f32],
-        slope: Option<f32>,
-        out: &mut [f32],
-    ) {
-        let c = scale.len();
-        for (orow, xrow) in out.chunks_exact_mut(c).zip(x.chunks_exact(c)) {
-            for (((ov, &xv), &s), &b) in orow.iter_mut().zip(xrow).zip(scale).zip(shift) {
-                let y = xv * s + b;
-                *ov = leaky(slope, y, y);
-            }
-        }
-    }
-    with_fma!(rows, rows_avx, (x: &[f32], scale: &[f32], shift: &[f32], slope: Option<f32>, out: &mut [f32]));
-}
-
-mod norm_grad_sums {
-    use super::*;
-
-    /// Adds each row's `dy` to `acc[..c]` and `dy * xhat` to `acc[c..]`.
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn rows<A: Arith>(
-        x: &[f32],
-        z: &[f32],
-        g: &[f32],
-        mean: &[f32],
-        inv: &[f32],
-        slope: Option<f32>,
-        acc: &mut [f64],
-    ) {
-        let c = mean.len();
-        let (acc_dy, acc_dyx) = acc.split_at_mut(c);
-        for ((xr, zr), gr) in x
-            .chunks_exact(c)
-            .zip(z.chunks_exact(c))
-            .zip(g.chunks_exact(c))
-        {
-            for o in 0..c {
-                let d = leaky(slope, zr[o], gr[o]) as f64;
-                acc_dy[o] += d;
-                acc_dyx[o] += d * ((xr[o] - mean[o]) * inv[o]) as f64;
-            }
-        }
-    }
-    with_fma!(rows, rows_avx, (x: &[f32], z: &[f32], g: &[f32], mean: &[f32], inv: &[f32], slope: Option<f32>, acc: &mut [f64]));
-}
-
-/// What batch norm's `dx` needs per channel.
-struct NormGrad<'a> {
-    mean: &'a [f32],
-    inv: &'a [f32],
-    gamma: &'a [f32],
-    mean_dy: &'a [f32],
-    mean_dyx: &'a [f32],
-    slope: Option<f32>,
-}
-
-mod norm_grad_rows {
-    use super::*;
-
-    /// `dx = gamma * inv * (dy - mean(dy) - xhat * mean(dy * xhat))`.
-    #[inline(always)]
-    fn rows<A: Arith>(x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]) {
-        let c = s.mean.len();
-        for (((orow, xr), zr), gr) in out
-            .chunks_exact_mut(c)
-            .zip(x.chunks_exact(c))
-            .zip(z.chunks_exact(c))
-            .zip(g.chunks_exact(c))
-        {
-            for o in 0..c {
-                let xhat = (xr[o] - s.mean[o]) * s.inv[o];
-                let d = leaky(s.slope, zr[o], gr[o]);
-                orow[o] = s.gamma[o] * s.inv[o] * (d - s.mean_dy[o] - xhat * s.mean_dyx[o]);
-            }
-        }
-    }
-    with_fma!(rows, rows_avx, (x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]));
-}
-
-/// Training batch norm with leaky ReLU: `(output, batch mean, batch
-/// biased variance)` of `x (rows, c)`.
-pub fn batch_norm_leaky(
-    x: &Tensor,
-    gamma: &Tensor,
-    beta: &Tensor,
-    eps: f64,
-    slope: Option<f64>,
-) -> Result<(Tensor, Vec<f32>, Vec<f32>)> {
-    let stats = Arc::new(Mutex::new(None));
-    let op = BatchNormLeaky {
-        eps: eps as f32,
-        slope: slope.map(|s| s as f32),
-        stats: stats.clone(),
-    };
-    let out = x.contiguous()?.apply_op3(gamma, beta, op)?;
-    let Some((mean, var)) = stats.lock().expect("stats lock").clone() else {
-        bail!("batch norm: no statistics");
-    };
-    Ok((out, mean, var))
 }
 
 /// Attentive pooling over each point's `K` neighbours, fused: the
@@ -1083,7 +804,7 @@ fn attentive_pool_plain(
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use candle_core::{D, Var};
     use rand::seq::SliceRandom;
@@ -1096,13 +817,13 @@ mod tests {
         x.index_select(idx, 0)?.reshape(((), k, c))
     }
 
-    fn random(rng: &mut ChaCha8Rng, shape: &[usize]) -> Var {
+    pub(crate) fn random(rng: &mut ChaCha8Rng, shape: &[usize]) -> Var {
         let n = shape.iter().product();
         let v: Vec<f32> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
         Var::from_tensor(&tensor(v, shape).unwrap()).unwrap()
     }
 
-    fn close(a: &Tensor, b: &Tensor, tol: f32, what: &str) {
+    pub(crate) fn close(a: &Tensor, b: &Tensor, tol: f32, what: &str) {
         let a = a.flatten_all().unwrap().to_vec1::<f32>().unwrap();
         let b = b.flatten_all().unwrap().to_vec1::<f32>().unwrap();
         assert_eq!(a.len(), b.len(), "{what}: sizes");
@@ -1124,7 +845,12 @@ mod tests {
 
     /// The gradients of the same weighted loss of `fused` and `reference`
     /// with respect to each of `vars` agree within `tol`.
-    fn same_gradients(fused: &Tensor, reference: &Tensor, vars: &[(&Var, &str)], tol: f32) {
+    pub(crate) fn same_gradients(
+        fused: &Tensor,
+        reference: &Tensor,
+        vars: &[(&Var, &str)],
+        tol: f32,
+    ) {
         let ga = weighted(fused, &mut ChaCha8Rng::seed_from_u64(1))
             .backward()
             .unwrap();
@@ -1277,48 +1003,5 @@ mod tests {
         let reference = candle_nn::ops::leaky_relu(x.as_tensor(), 0.2).unwrap();
         close(&fused, &reference, 0.0, "leaky");
         same_gradients(&fused, &reference, &[(&x, "dx")], 0.0);
-    }
-
-    #[test]
-    fn batch_norm_matches_candle_forward_and_backward() {
-        let mut rng = ChaCha8Rng::seed_from_u64(11);
-        for slope in [Some(0.2), None] {
-            let (rows, c) = (5000, 8);
-            let x = random(&mut rng, &[rows, c]);
-            let shifted = (x.as_tensor() * 3.0).unwrap().affine(1.0, 0.5).unwrap();
-            let gamma = random(&mut rng, &[c]);
-            let beta = random(&mut rng, &[c]);
-            let (fused, mean, var) =
-                batch_norm_leaky(&shifted, gamma.as_tensor(), beta.as_tensor(), 1e-5, slope)
-                    .unwrap();
-            let mu = shifted.mean_keepdim(0).unwrap();
-            let centred = shifted.broadcast_sub(&mu).unwrap();
-            let v = centred.sqr().unwrap().mean_keepdim(0).unwrap();
-            let mut reference = centred
-                .broadcast_div(&(v.clone() + 1e-5).unwrap().sqrt().unwrap())
-                .unwrap()
-                .broadcast_mul(gamma.as_tensor())
-                .unwrap()
-                .broadcast_add(beta.as_tensor())
-                .unwrap();
-            if let Some(s) = slope {
-                reference = candle_nn::ops::leaky_relu(&reference, s).unwrap();
-            }
-            close(&fused, &reference, 1e-5, "normalised");
-            close(
-                &tensor(mean, c).unwrap(),
-                &mu.squeeze(0).unwrap(),
-                1e-5,
-                "mean",
-            );
-            close(
-                &tensor(var, c).unwrap(),
-                &v.squeeze(0).unwrap(),
-                1e-5,
-                "var",
-            );
-            let vars = [(&x, "dx"), (&gamma, "dgamma"), (&beta, "dbeta")];
-            same_gradients(&fused, &reference, &vars, 1e-3);
-        }
     }
 }
