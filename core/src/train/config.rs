@@ -85,6 +85,10 @@ pub struct TrainConfig {
     pub em_concentration: f32,
     /// Perturbation of a re-initialised proxy.
     pub reinit_sigma: f32,
+    /// Embed the support data for EM as the loss sees it, on batch
+    /// statistics next to a query patch, instead of on the running
+    /// statistics as inference does (README: results; off by default).
+    pub reinit_batch_stats: bool,
     /// Random patches of the training scenes whose batch statistics become
     /// every batch norm's running statistics at each epoch's end (0: keep
     /// the running averages of training). Training normalises each patch by
@@ -119,6 +123,7 @@ impl Default for TrainConfig {
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
+            reinit_batch_stats: false,
             norm_calibration_patches: 16,
             joint_norm: true,
             augment: AugmentConfig::default(),

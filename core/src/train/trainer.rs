@@ -428,16 +428,19 @@ impl Trainer {
     fn reinitialise(&mut self) -> Result<usize> {
         let dim = self.config.backbone.embedding_dim;
         let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
+        let n = self.config.patch_points;
         for s in 0..self.data.support.len() {
-            let patch =
-                self.data.support[s].balanced_patch(self.config.patch_points, &mut self.rng);
+            let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
             let prepared =
                 Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
-            let emb = self
-                .model
-                .backbone
-                .forward_t(&prepared.features, &prepared.nh, false)?
-                .to_vec2::<f32>()?;
+            let emb = if self.config.reinit_batch_stats {
+                self.embed_as_trained(&prepared)?
+            } else {
+                self.model
+                    .backbone
+                    .forward_t(&prepared.features, &prepared.nh, false)?
+            };
+            let emb = emb.to_vec2::<f32>()?;
             for (row, label) in emb.iter().zip(&prepared.labels) {
                 match label {
                     Label::Positive => by_class[0].extend(row),
@@ -467,6 +470,24 @@ impl Trainer {
         );
         var.set(&Tensor::from_vec(proxies, var.shape(), &self.device)?)?;
         Ok(changed.len())
+    }
+
+    /// A support patch's embeddings as the loss sees them: normalised on
+    /// batch statistics, next to a query patch where training pairs them;
+    /// the running statistics stay as they are.
+    fn embed_as_trained(&mut self, support: &Prepared) -> Result<Tensor> {
+        let backbone = &self.model.backbone;
+        if !self.config.joint_norm {
+            return with_norm_momentum(0.0, || {
+                backbone.forward_t(&support.features, &support.nh, true)
+            });
+        }
+        let q = rand::Rng::random_range(&mut self.rng, 0..self.data.query.len());
+        let patch = self.data.query[q].random_patch(self.config.patch_points, &mut self.rng);
+        let query = Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
+        let (nh, features) = Prepared::stack(&query, support)?;
+        let emb = with_norm_momentum(0.0, || self.model.backbone.forward_t(&features, &nh, true))?;
+        emb.narrow(0, query.labels.len(), support.labels.len())
     }
 
     /// Trainable variables other than the bank (for tests and inspection).
@@ -727,6 +748,68 @@ mod tests {
             assert_eq!(filled, second, "the span's end fills every empty proxy");
         }
         assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
+    }
+
+    /// Every variable of the model but the bank, by name.
+    fn weights_but_the_bank(t: &Trainer) -> Vec<(String, Vec<f32>)> {
+        let vars = t.model.varmap.data().lock().unwrap();
+        let mut out: Vec<(String, Vec<f32>)> = vars
+            .iter()
+            .filter(|(name, _)| !name.starts_with("bank"))
+            .map(|(name, v)| (name.clone(), v.flatten_all().unwrap().to_vec1().unwrap()))
+            .collect();
+        out.sort_by(|a, b| a.0.cmp(&b.0));
+        out
+    }
+
+    #[test]
+    fn reinitialisation_moves_only_empty_proxies_on_either_statistics() {
+        for batch_stats in [true, false] {
+            let config = TrainConfig {
+                reinit_batch_stats: batch_stats,
+                ..tiny_config(Objective::Traverse, 2, 4)
+            };
+            let mut t = Trainer::new(config, tiny_data()).unwrap();
+            while !t.done() {
+                t.step().unwrap();
+            }
+            let bank = |t: &Trainer| {
+                t.bank_var
+                    .as_ref()
+                    .unwrap()
+                    .flatten_all()
+                    .unwrap()
+                    .to_vec1::<f32>()
+                    .unwrap()
+            };
+            let (before, weights) = (bank(&t), weights_but_the_bank(&t));
+            // Half the proxies marked empty, the other half kept.
+            let n = t.counts.len();
+            t.counts = (0..n).map(|i| (i % 2) as u64).collect();
+            assert_eq!(t.reinitialise().unwrap(), n / 2);
+            let after = bank(&t);
+            let dim = before.len() / n;
+            for i in 0..n {
+                let (b, a) = (
+                    &before[i * dim..(i + 1) * dim],
+                    &after[i * dim..(i + 1) * dim],
+                );
+                if i % 2 == 1 {
+                    assert_eq!(a, b, "proxy {i} had members and stays");
+                } else {
+                    assert_ne!(a, b, "empty proxy {i} moves");
+                    let norm: f32 = a.iter().map(|v| v * v).sum::<f32>().sqrt();
+                    assert!(
+                        (norm - 1.0).abs() < 1e-4,
+                        "a re-initialised proxy is a unit vector"
+                    );
+                }
+            }
+            assert!(
+                weights == weights_but_the_bank(&t),
+                "embedding the support data (batch statistics: {batch_stats}) changes no weight and no running statistic"
+            );
+        }
     }
 
     #[test]
