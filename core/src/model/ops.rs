@@ -2,9 +2,10 @@
 //! hand-written backward passes, for training.
 //!
 //! Composed from candle's general ops, attentive pooling makes a dozen
-//! full passes over fresh `(n, k, c)` tensors forward and more backward,
-//! and training batch norm transposes its input twice; each of those
-//! tensors is tens of megabytes the allocator faults in from the kernel.
+//! full passes over fresh `(n, k, c)` tensors forward and more backward;
+//! each of those tensors is tens of megabytes the allocator faults in from
+//! the kernel. (Training batch norm, fused with its linear layer, is in
+//! `norm.rs`.)
 //! Here each op reads its inputs once, keeps a point's neighbourhood in
 //! cache, and recomputes what the backward pass needs instead of storing
 //! it. The tests check every op and gradient against the composed candle
@@ -22,7 +23,7 @@ use super::kernels::Fused;
 use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
 use crate::spatial::K;
 
-/// Points (or rows, for batch norm: this times 64) per parallel task.
+/// Points (or rows, for `norm.rs`'s batch norm: this times 64) per parallel task.
 pub(super) const CHUNK: usize = 64;
 
 /// The f32 values of a contiguous CPU storage.
