@@ -5,8 +5,10 @@ random down-samplings by 4, local spatial encoding of relative xyz and
 distance, attentive pooling, decoder with nearest up-sampling, 32-d unit
 embeddings), the regression head, a bank of 2 x 128 proxies with the
 SoftTriple class similarity and loss, the regression loss, backward and
-Adam, on one patch of 45,056 points at 2 threads. Prints the median of 5
-steps after one warm-up step.
+Adam, on two patches of 45,056 points normalised as one batch (a query
+and a support patch, as `Trainer::step` runs them) at 2 threads. Prints
+the median of 5 steps after one warm-up step. The patches' neighbourhoods
+are built once, outside the timing (travlab's step builds its own).
 
     python3 -m venv /tmp/torch && /tmp/torch/bin/pip install torch
     /tmp/torch/bin/python app/bench/pytorch_step.py
@@ -51,6 +53,23 @@ def pyramid(points, ratios, generator):
         current = nxt
         neighbours = knn(current, current, K)
     return layers
+
+
+def stack(a, b):
+    """Two pyramids as one batch: b's rows after a's in every layer."""
+    out = []
+    for i, (la, lb) in enumerate(zip(a, b)):
+        rows = len(la["xyz"])
+        nxt = len(a[i + 1]["xyz"]) if i + 1 < len(a) else len(la["pool"])
+        out.append(
+            {
+                "xyz": torch.cat([la["xyz"], lb["xyz"]]),
+                "neighbours": torch.cat([la["neighbours"], lb["neighbours"] + rows]),
+                "pool": torch.cat([la["pool"], lb["pool"] + rows]),
+                "up": torch.cat([la["up"], lb["up"] + nxt]),
+            }
+        )
+    return out
 
 
 class SharedMlp(nn.Module):
@@ -155,6 +174,7 @@ def main():
     parser.add_argument("--points", type=int, default=45_056)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--patches", type=int, choices=(1, 2), default=2)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
     gen = torch.Generator().manual_seed(1)
@@ -165,6 +185,8 @@ def main():
     z = 0.3 * (0.4 * x).sin() * (0.3 * y).cos() + 0.02 * torch.randn(args.points, generator=gen)
     points = torch.stack([x, y, z], dim=1)
     layers = pyramid(points, (4, 4), gen)
+    if args.patches == 2:
+        layers = stack(layers, pyramid(points.flip(0), (4, 4), gen))
     labels = (layers[0]["xyz"][:, 2] < 0.0).float()
 
     net = RandLaNet()
@@ -195,7 +217,7 @@ def main():
         step()
         times.append(time.perf_counter() - start)
     print(
-        f"pytorch {torch.__version__}, {args.threads} threads, patch of {args.points}: "
+        f"pytorch {torch.__version__}, {args.threads} threads, {args.patches} patch(es) of {args.points}: "
         f"training step median {statistics.median(times):.3f} s "
         f"(min {min(times):.3f}, max {max(times):.3f})"
     )

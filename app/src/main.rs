@@ -16,7 +16,10 @@ fn main() -> ExitCode {
     // megabytes, and each purged page is faulted in and zeroed again by the
     // kernel (a third of the step's time at 45,056 points; `bench step`).
     // SAFETY: set once, before any other thread exists.
-    unsafe { libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1) };
+    #[allow(unsafe_code)]
+    unsafe {
+        libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1)
+    };
     let cli = travlab_app::cli::Cli::parse();
     match travlab_app::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,

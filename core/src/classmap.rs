@@ -2,8 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::scene::Label;
-use crate::sceneset::Role;
+use crate::scene::{Label, Role, Scene};
 
 /// Which dataset class ids are traversable, which are left out, and which
 /// count as positive in query scans (the rest of a query scan is unlabeled).
@@ -46,6 +45,14 @@ impl ClassMap {
             (true, _) => Label::Positive,
             (false, Role::Query) => Label::Unlabeled,
             (false, _) => Label::Negative,
+        }
+    }
+
+    /// Labels `scene`'s points from its class ids for a scene of `role`
+    /// (a scene without class ids keeps its labels).
+    pub fn label_scene(&self, scene: &mut Scene, role: Role) {
+        if let Some(ids) = &scene.class_ids {
+            scene.labels = self.labels(ids, role);
         }
     }
 

@@ -10,8 +10,9 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::model::{FusedBank, FusedNet, Model, input_rows};
+use crate::model::{FusedBank, FusedNet, input_rows};
 use crate::spatial::{Pyramid, grid_subsample, local_order, nearest, patch, shuffled, tree};
+use crate::train::{Model, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
@@ -99,19 +100,19 @@ fn run_patch(
     let d = model.config.backbone.embedding_dim;
     let (emb, t) = net.forward(&features, &pyramid)?;
     // `fused_bank` is the model's bank, when it has one.
-    let (margin, proxy) = match (fused_bank, &model.classifier) {
+    let (margin, proxy) = match (fused_bank, &model.segmenter) {
         (Some(bank), _) => {
             let (margin, proxy) = bank.margin_and_nearest(&emb);
             (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
-        (None, Some(g)) => {
+        (None, Segmenter::Classifier(g)) => {
             let emb = Tensor::from_vec(emb, (points.len(), d), &model.device)?;
             (
                 g.logit(&emb)?.flatten_all()?.to_vec1::<f32>()?,
                 vec![-1; points.len()],
             )
         }
-        (None, None) => candle_core::bail!("a model has a bank or a classifier"),
+        (None, Segmenter::Bank(_)) => candle_core::bail!("the fused bank is missing"),
     };
     // Back from the pyramid's shuffled order to the patch's.
     let mut out = PatchOutput {
@@ -150,29 +151,16 @@ pub fn predict(
     if sub.is_empty() {
         return Ok(pred);
     }
-    let net = {
-        let vars = model.varmap.data().lock().expect("varmap lock").clone();
-        // Patches run in parallel, so each op runs as one task.
-        FusedNet::new(&model.config.backbone, &vars)?.unsplit()
-    };
-    let fused_bank = match &model.bank {
-        Some(bank) => Some(
-            FusedBank::new(
-                bank.normalized()?.flatten_all()?.to_vec1()?,
-                bank.config.per_class,
-                bank.config.temperature as f32,
-            )?
-            .unsplit(),
-        ),
-        None => None,
-    };
+    let (net, fused_bank) = model.fused()?;
+    // Patches run in parallel, so each op runs as one task.
+    let (net, fused_bank) = (net.unsplit(), fused_bank.map(FusedBank::unsplit));
     let sub_tree = tree(&sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     // Seeds in scene order (scenes are spatially ordered): each seed is the
     // next point no patch has covered yet. (A tiling of seeds sized to the
     // patch radius needed 30 % fewer patches but lost 0.04 mIoU on the
-    // sample eval scenes: see the README.) Which points a patch takes does
+    // sample eval scenes: app/docs/BENCHMARKS.md.) Which points a patch takes does
     // not depend on the network, so the patches (and the shuffles of their
     // random down-sampling, drawn in patch order) are planned first and run
     // a few at a time.
@@ -275,7 +263,7 @@ pub fn predict(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Model;
+    use crate::train::Model;
     use crate::train::TrainConfig;
     use crate::train::init::seeded_init;
 

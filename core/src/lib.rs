@@ -23,6 +23,7 @@ pub mod describe;
 pub mod em;
 pub mod infer;
 pub mod io;
+pub mod loss;
 pub mod metrics;
 pub mod model;
 pub mod morton;
@@ -35,5 +36,5 @@ pub mod train;
 
 pub use classmap::ClassMap;
 pub use io::{IoError, SceneFile};
-pub use scene::{Label, Scene};
-pub use sceneset::{Role, SceneSet};
+pub use scene::{Label, Role, Scene};
+pub use sceneset::SceneSet;

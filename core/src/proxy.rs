@@ -9,6 +9,9 @@ use candle_core::{D, DType, Result, Tensor};
 use candle_nn::{Init, VarBuilder};
 use serde::{Deserialize, Serialize};
 
+use crate::loss::soft_triple_regulariser;
+use crate::model::l2_normalize;
+
 /// The bank's size and the SoftTriple constants (the paper's defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -45,16 +48,6 @@ impl Default for ProxyConfig {
 pub struct ProxyBank {
     proxies: Tensor,
     pub config: ProxyConfig,
-}
-
-/// Rows of `x` scaled to unit length.
-pub fn l2_normalize(x: &Tensor) -> Result<Tensor> {
-    let norm = x
-        .sqr()?
-        .sum_keepdim(D::Minus1)?
-        .sqrt()?
-        .clamp(1e-12, f64::MAX)?;
-    x.broadcast_div(&norm)
 }
 
 impl ProxyBank {
@@ -102,28 +95,14 @@ impl ProxyBank {
         Tensor::stack(&[pos, neg], 1)
     }
 
-    /// SoftTriple's regulariser: `tau * sum over pairs of proxies of one
-    /// class of sqrt(2 + 1e-5 - 2 p.p')`, normalised by `cN K (K - 1)`
-    /// (zero when `tau` is 0).
+    /// SoftTriple's regulariser on this bank
+    /// ([`crate::loss::soft_triple_regulariser`]; zero when `tau` is 0).
     pub fn regulariser(&self) -> Result<Tensor> {
         let tau = self.config.regulariser;
-        let dtype = self.proxies.dtype();
-        let device = self.proxies.device();
         if tau == 0.0 {
-            return Tensor::zeros((), dtype, device);
+            return Tensor::zeros((), self.proxies.dtype(), self.proxies.device());
         }
-        let k = self.config.per_class;
-        let p = self.normalized()?;
-        let mut total = Tensor::zeros((), dtype, device)?;
-        for c in 0..2 {
-            let pc = p.narrow(0, c * k, k)?;
-            let gram = pc.matmul(&pc.t()?)?;
-            let dist = ((gram * -2.0)? + (2.0 + 1e-5))?.sqrt()?;
-            // Off-diagonal pairs only: the diagonal is sqrt(1e-5) each.
-            let off = (dist.sum_all()? - (k as f64) * 1e-5f64.sqrt())?;
-            total = (total + off)?;
-        }
-        total * (tau / (2.0 * (k * (k.max(2) - 1)) as f64))
+        soft_triple_regulariser(&self.normalized()?, self.config.per_class, tau)
     }
 }
 
@@ -132,49 +111,6 @@ impl ProxyBank {
 pub fn class_similarity(logits: &Tensor, temperature: f64) -> Result<Tensor> {
     let weights = candle_nn::ops::softmax(&(logits / temperature)?, D::Minus1)?;
     (weights * logits)?.sum(D::Minus1)
-}
-
-/// `softplus(z) = log(1 + e^z)`, computed without overflow.
-fn softplus(z: &Tensor) -> Result<Tensor> {
-    z.relu()? + (z.abs()?.neg()?.exp()? + 1.0)?.log()?
-}
-
-/// SoftTriple segmentation loss per point,
-/// `-log(e^{l (S_y - d)} / (e^{l (S_y - d)} + e^{l S_other}))`
-/// `= softplus(l (S_other - S_y + d))`, for similarities `(n, 2)` and
-/// targets `(n)` (1 positive, 0 negative; float). Returns `(n)`.
-///
-/// ```
-/// use candle_core::{Device, Tensor};
-/// use travlab_core::proxy::soft_triple_loss;
-/// let sim = Tensor::new(&[[0.8f64, 0.2]], &Device::Cpu).unwrap();
-/// let y = Tensor::new(&[1.0f64], &Device::Cpu).unwrap();
-/// let loss = soft_triple_loss(&sim, &y, 0.01, 20.0).unwrap().to_vec1::<f64>().unwrap();
-/// // softplus(20 * (0.2 - 0.8 + 0.01))
-/// assert!((loss[0] - (1.0 + (-11.8f64).exp()).ln()).abs() < 1e-12);
-/// ```
-pub fn soft_triple_loss(
-    similarity: &Tensor,
-    target: &Tensor,
-    margin: f64,
-    scale: f64,
-) -> Result<Tensor> {
-    let s_pos = similarity.narrow(1, 0, 1)?.squeeze(1)?;
-    let s_neg = similarity.narrow(1, 1, 1)?.squeeze(1)?;
-    // S_y - S_other: positive targets want S_pos high, negative S_neg.
-    let diff = (s_pos - s_neg)?;
-    let sign = ((target * 2.0)? - 1.0)?;
-    let z = (((diff * sign)?.neg()? + margin)? * scale)?;
-    softplus(&z)
-}
-
-/// Pseudo-classes `y^_i = argmax_c S_ic` as float targets (1 where
-/// `S_pos > S_neg`), detached from the graph.
-pub fn pseudo_labels(similarity: &Tensor) -> Result<Tensor> {
-    let s = similarity.detach();
-    let s_pos = s.narrow(1, 0, 1)?.squeeze(1)?;
-    let s_neg = s.narrow(1, 1, 1)?.squeeze(1)?;
-    s_pos.gt(&s_neg)?.to_dtype(s.dtype())
 }
 
 /// The most similar proxy of each point among all `2K` (its membership).
@@ -198,6 +134,7 @@ pub fn membership(nearest: &[u32], proxies: usize) -> Vec<u64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::loss::soft_triple_loss;
     use candle_core::{Device, Var};
 
     fn dev() -> Device {
@@ -228,36 +165,7 @@ mod tests {
     }
 
     #[test]
-    fn loss_by_hand_for_both_targets() {
-        let sim = Tensor::new(&[[0.8f64, 0.2], [0.8, 0.2]], &dev()).unwrap();
-        let y = Tensor::new(&[1.0f64, 0.0], &dev()).unwrap();
-        let l = soft_triple_loss(&sim, &y, 0.01, 20.0)
-            .unwrap()
-            .to_vec1::<f64>()
-            .unwrap();
-        assert!((l[0] - (1.0 + (-11.8f64).exp()).ln()).abs() < 1e-12);
-        // Wrong side: softplus(20 * (0.8 - 0.2 + 0.01)) = log(1 + e^12.2).
-        assert!((l[1] - (1.0 + 12.2f64.exp()).ln()).abs() < 1e-9);
-        // No overflow far on the wrong side.
-        let far = soft_triple_loss(
-            &Tensor::new(&[[1.0f64, -1.0]], &dev()).unwrap(),
-            &Tensor::new(&[0.0f64], &dev()).unwrap(),
-            0.01,
-            1000.0,
-        )
-        .unwrap()
-        .to_vec1::<f64>()
-        .unwrap();
-        assert!((far[0] - 1000.0 * 2.01).abs() < 1e-6);
-    }
-
-    #[test]
-    fn pseudo_labels_and_membership() {
-        let sim = Tensor::new(&[[0.9f64, 0.1], [0.2, 0.3]], &dev()).unwrap();
-        assert_eq!(
-            pseudo_labels(&sim).unwrap().to_vec1::<f64>().unwrap(),
-            vec![1.0, 0.0]
-        );
+    fn membership_counts_nearest_proxies() {
         let logits = Tensor::new(
             &[
                 [0.1f64, 0.9, 0.0, 0.2],
@@ -327,37 +235,5 @@ mod tests {
                 g[i]
             );
         }
-    }
-
-    #[test]
-    fn the_regulariser_is_zero_when_off_and_matches_by_hand() {
-        let cfg = ProxyConfig {
-            per_class: 2,
-            dim: 2,
-            regulariser: 1.0,
-            ..ProxyConfig::default()
-        };
-        // Positive proxies orthogonal, negative ones opposite.
-        let p = Tensor::new(
-            &[[1.0f64, 0.0], [0.0, 1.0], [1.0, 0.0], [-1.0, 0.0]],
-            &dev(),
-        )
-        .unwrap();
-        let bank = ProxyBank {
-            proxies: p.clone(),
-            config: cfg.clone(),
-        };
-        let r = bank.regulariser().unwrap().to_scalar::<f64>().unwrap();
-        // Pairs (both orders): 2 * sqrt(2 + 1e-5) + 2 * sqrt(4 + 1e-5), over 2 * 2 * 1.
-        let want = (2.0 * (2.0f64 + 1e-5).sqrt() + 2.0 * (4.0f64 + 1e-5).sqrt()) / 4.0;
-        assert!((r - want).abs() < 1e-9, "{r} vs {want}");
-        let off = ProxyBank {
-            proxies: p,
-            config: ProxyConfig {
-                regulariser: 0.0,
-                ..cfg
-            },
-        };
-        assert_eq!(off.regulariser().unwrap().to_scalar::<f64>().unwrap(), 0.0);
     }
 }

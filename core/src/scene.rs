@@ -2,6 +2,27 @@
 
 use serde::{Deserialize, Serialize};
 
+/// The part a scene plays in training and evaluation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Role {
+    Query,
+    Support,
+    Eval,
+}
+
+impl Role {
+    pub const ALL: [Role; 3] = [Role::Query, Role::Support, Role::Eval];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Role::Query => "query",
+            Role::Support => "support",
+            Role::Eval => "eval",
+        }
+    }
+}
+
 /// Per-point class of a scene, as stored in the PLY `label` property.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[repr(u8)]

@@ -20,27 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::classmap::ClassMap;
 use crate::io::{self, IoError, SceneFile, one_line};
-
-/// The part a scene plays in training and evaluation.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Role {
-    Query,
-    Support,
-    Eval,
-}
-
-impl Role {
-    pub const ALL: [Role; 3] = [Role::Query, Role::Support, Role::Eval];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Role::Query => "query",
-            Role::Support => "support",
-            Role::Eval => "eval",
-        }
-    }
-}
+pub use crate::scene::Role;
 
 /// `scenes.toml` as written.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -134,8 +114,23 @@ impl SceneSet {
 
     /// Reads one scene of the set, labelled for its role.
     pub fn load(&self, path: &Path, role: Role) -> Result<SceneFile, IoError> {
-        io::read_scene_with(path, &self.class_map, role)
+        read_mapped(path, &self.class_map, role)
     }
+}
+
+/// Reads a scene on its own, outside any set: class ids without labels of
+/// the file's own are labelled by the default class map as an eval scene.
+pub fn read_labelled(path: &Path) -> Result<SceneFile, IoError> {
+    read_mapped(path, &ClassMap::default(), Role::Eval)
+}
+
+/// Reads a scene; labels from class ids by `map` unless the file has its own.
+fn read_mapped(path: &Path, map: &ClassMap, role: Role) -> Result<SceneFile, IoError> {
+    let mut file = io::read_scene(path)?;
+    if !file.labels_from_file {
+        map.label_scene(&mut file.scene, role);
+    }
+    Ok(file)
 }
 
 impl SceneSetFile {

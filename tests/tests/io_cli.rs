@@ -61,7 +61,7 @@ fn convert_semantickitti_to_ply_and_back_is_lossless() {
     let scan = kitti_sequence().join("velodyne/000000.bin");
     let ply = dir.path().join("scan.ply");
     travlab_ok(&["convert", s(&scan), s(&ply)]);
-    let original = io::read_scene(&scan).unwrap().scene;
+    let original = travlab_core::sceneset::read_labelled(&scan).unwrap().scene;
     let converted = io::read_scene(&ply).unwrap();
     assert!(converted.labels_from_file);
     assert_eq!(

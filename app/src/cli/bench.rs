@@ -109,9 +109,8 @@ fn reset_peak_rss() -> bool {
 fn infer_bench(points: usize, model: Option<PathBuf>, scene: Option<PathBuf>) -> Result<()> {
     use rand::SeedableRng;
     use travlab_core::infer::predict;
-    use travlab_core::model::Model;
-    use travlab_core::train::TrainConfig;
     use travlab_core::train::init::seeded_init;
+    use travlab_core::train::{Model, TrainConfig};
 
     let threads = rayon::current_num_threads();
     let model = match &model {
@@ -201,91 +200,80 @@ fn knn_bench(points: usize, repeat: usize) -> Result<()> {
     Ok(())
 }
 
-/// One training step of the backbone, regression head and proxy bank on a
-/// patch, then forward passes alone.
+/// `Trainer::step` as `travlab train` runs it (the default objective and
+/// configuration, patches of `points`), on a synthetic scene set; then the
+/// network's forward pass alone, through candle and fused as `travlab
+/// infer` runs it.
 fn step_bench(points: usize, repeat: usize) -> Result<()> {
-    use candle_core::{DType, Device, Tensor};
-    use candle_nn::{VarBuilder, VarMap};
     use rand::SeedableRng;
-    use travlab_core::model::{
-        BackboneConfig, FusedBank, FusedNet, Head, Neighbourhoods, RandLaNet,
-    };
-    use travlab_core::proxy::{ProxyBank, ProxyConfig, soft_triple_loss};
+    use travlab_core::model::{Neighbourhoods, Norm};
     use travlab_core::spatial::{Pyramid, patch, tree};
-    use travlab_core::train::adam::Adam;
+    use travlab_core::train::{SceneData, TrainConfig, TrainData, Trainer};
 
     let threads = rayon::current_num_threads();
+    let config = TrainConfig {
+        patch_points: points,
+        // Every timed step trains the whole network.
+        warmup_epochs: 0,
+        ..TrainConfig::default()
+    };
     println!(
-        "travlab bench step: patch of {points} points, median of {repeat} runs after a warm-up run, {threads} threads"
+        "travlab bench step: Trainer::step ({} objective) on patches of {points} points, median of {repeat} steps after a warm-up step, {threads} threads",
+        config.objective.name()
     );
-    let scene = synth_scene(
-        2,
-        points.max(50_000) * 2,
-        Role::Eval,
-        &RobotLimits::default(),
-    );
-    let t = tree(&scene.positions_m);
-    let seed = scene.positions_m[scene.len() / 2];
-    let idx = patch(&t, seed, points);
-    let pts: Vec<[f32; 3]> = idx
+    let limits = RobotLimits::default();
+    let scene_points = points.max(50_000) * 2;
+    let query = synth_scene(2, scene_points, Role::Query, &limits);
+    let support = synth_scene(2, scene_points, Role::Support, &limits);
+    // One query scene per step, so no timed step ends an epoch (whose norm
+    // calibration and membership count are timed apart, below).
+    let data = TrainData {
+        query: (0..repeat + 1)
+            .map(|_| SceneData::subsampled(&query, config.grid_m))
+            .collect(),
+        support: vec![SceneData::subsampled(&support, config.grid_m)],
+    };
+    let mut trainer = Trainer::new(config.clone(), data)?;
+    let step = time_warm(repeat, || Ok(trainer.step()?))?;
+    let start = Instant::now();
+    let last = trainer.step()?;
+    let epoch_end = start.elapsed();
+    anyhow::ensure!(last.epoch_end, "the last step of the bench ends its epoch");
+
+    // The forward pass alone on one patch of the query scene.
+    let t = tree(&query.positions_m);
+    let seed = query.positions_m[query.len() / 2];
+    let pts: Vec<[f32; 3]> = patch(&t, seed, points)
         .iter()
         .map(|&i| {
-            let p = scene.positions_m[i as usize];
+            let p = query.positions_m[i as usize];
             [p[0] - seed[0], p[1] - seed[1], p[2] - seed[2]]
         })
         .collect();
-    let config = BackboneConfig::default();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let backbone = &config.backbone;
     let start = Instant::now();
-    let pyramid = Pyramid::new(&pts, &config.ratios, &mut rng);
+    let pyramid = Pyramid::new(
+        &pts,
+        &backbone.ratios,
+        &mut rand_chacha::ChaCha8Rng::seed_from_u64(1),
+    );
     let pyramid_secs = start.elapsed().as_secs_f64();
-    let dev = Device::Cpu;
-    let nh = Neighbourhoods::new(&pyramid, &dev)?;
-    let vm = VarMap::new();
-    let vb = VarBuilder::from_varmap(&vm, DType::F32, &dev);
-    let net = RandLaNet::new(&config, vb.pp("backbone"))?;
-    let head = Head::new(config.embedding_dim, vb.pp("regression"))?;
-    let bank = ProxyBank::new(ProxyConfig::default(), vb.pp("bank"))?;
-    let labels: Vec<f32> = pyramid
-        .order
-        .iter()
-        .map(|&i| {
-            (scene.labels[idx[i as usize] as usize] == travlab_core::Label::Positive) as u8 as f32
-        })
-        .collect();
-    let y = Tensor::from_slice(&labels, labels.len(), &dev)?;
-    let vars: Vec<_> = vm
-        .data()
-        .lock()
-        .expect("varmap")
-        .iter()
-        .filter(|(n, _)| !n.contains("running"))
-        .map(|(n, v)| (n.clone(), v.clone()))
-        .collect();
-    let mut adam = Adam::new(vars, 1e-4)?;
-    let step = time_warm(repeat, || {
-        let emb = net.forward_t(&nh.xyz[0], &nh, true)?;
-        let logits = bank.logits(&emb)?;
-        let sim = bank.similarity(&logits)?;
-        let seg = soft_triple_loss(&sim, &y, 0.01, 20.0)?.mean_all()?;
-        let reg = (head.forward(&emb)? - 0.5)?.sqr()?.mean_all()?;
-        let loss = (seg + reg)?;
-        adam.step(&loss.backward()?)?;
-        Ok(loss.to_scalar::<f32>()?)
-    })?;
+    let nh = Neighbourhoods::new(&pyramid, &trainer.model.device)?;
+    let model = &trainer.model;
+    let bank = model
+        .bank()
+        .context("the default objective has a proxy bank")?;
     let infer = time_warm(repeat, || {
-        let emb = net.forward_t(&nh.xyz[0], &nh, false)?;
+        let emb = model.backbone.forward_t(&nh.xyz[0], &nh, Norm::Running)?;
         let sim = bank.similarity(&bank.logits(&emb)?)?;
-        Ok((head.forward(&emb)?.to_vec1::<f32>()?, sim.to_vec2::<f32>()?))
+        Ok((
+            model.regression.forward(&emb)?.to_vec1::<f32>()?,
+            sim.to_vec2::<f32>()?,
+        ))
     })?;
     // What `travlab infer` runs: the same network without autograd.
-    let fused = FusedNet::new(&config, &vm.data().lock().expect("varmap").clone())?;
-    let bank_config = ProxyConfig::default();
-    let fused_bank = FusedBank::new(
-        bank.normalized()?.flatten_all()?.to_vec1()?,
-        bank_config.per_class,
-        bank_config.temperature as f32,
-    )?;
+    let (fused, fused_bank) = model.fused()?;
+    let fused_bank = fused_bank.context("the default objective has a proxy bank")?;
     let features = nh.xyz[0].flatten_all()?.to_vec1::<f32>()?;
     let fused_infer = time_warm(repeat, || {
         let (emb, t) = fused.forward(&features, &pyramid)?;
@@ -295,6 +283,10 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     println!(
         "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (app/bench/pytorch_step.py)",
         step.as_secs_f64()
+    );
+    println!(
+        "step that ends an epoch       {:>8.3} s   (norm calibration, membership)",
+        epoch_end.as_secs_f64()
     );
     println!(
         "inference (candle forward)    {:>8.3} s   {:.0} points/s",

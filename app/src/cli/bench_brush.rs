@@ -7,7 +7,6 @@ use anyhow::{Context, Result};
 use eframe::egui::{Pos2, Rect, Vec2};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use travlab_core::io;
 use travlab_core::synth::{RobotLimits, synth_scene};
 use travlab_core::{Role, Scene};
 
@@ -20,7 +19,7 @@ const GOAL_MS: f64 = 10.0;
 pub fn run(points: usize, events: usize, scene: Option<PathBuf>) -> Result<()> {
     let scene: Scene = match &scene {
         Some(path) => {
-            io::read_scene(path)
+            travlab_core::sceneset::read_labelled(path)
                 .with_context(|| "reading the scene")?
                 .scene
         }

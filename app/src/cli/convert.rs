@@ -12,7 +12,7 @@ pub fn run(input: &Path, output: &Path) -> Result<()> {
             output.display()
         );
     }
-    let file = io::read_scene(input)?;
+    let file = travlab_core::sceneset::read_labelled(input)?;
     let written = io::write_scene(output, &file.scene)?;
     for path in written {
         println!("wrote {} ({} points)", path.display(), file.scene.len());

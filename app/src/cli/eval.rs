@@ -7,8 +7,8 @@ use anyhow::{Result, bail};
 use travlab_core::baseline::heuristic;
 use travlab_core::infer::predict;
 use travlab_core::metrics::{Confusion, Metrics};
-use travlab_core::model::Model;
 use travlab_core::synth::RobotLimits;
+use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
 
 pub fn run(scenes: &Path, model_dir: Option<&Path>, use_heuristic: bool, json: bool) -> Result<()> {

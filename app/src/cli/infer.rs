@@ -7,8 +7,9 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use travlab_core::infer::{Prediction, predict};
 use travlab_core::io::ply::{Column, ColumnData, write_ply_file};
-use travlab_core::io::{read_scene, write_atomic_file};
-use travlab_core::model::Model;
+use travlab_core::io::write_atomic_file;
+use travlab_core::sceneset::read_labelled;
+use travlab_core::train::Model;
 
 /// `pred_label` as PLY stores it: 1 positive, 2 negative.
 fn pred_labels(pred: &Prediction) -> Vec<u8> {
@@ -75,7 +76,7 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
     }
     for (input, target) in scenes.iter().zip(&targets) {
         let started = Instant::now();
-        let file = read_scene(input)?;
+        let file = read_labelled(input)?;
         let pred = predict(
             &model,
             &file.scene.positions_m,

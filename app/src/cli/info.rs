@@ -5,7 +5,6 @@ use std::path::Path;
 use anyhow::Result;
 use serde::Serialize;
 use travlab_core::describe::{SceneInfo, describe_scene};
-use travlab_core::io;
 use travlab_core::{ClassMap, Role, SceneSet};
 
 #[derive(Serialize)]
@@ -65,7 +64,7 @@ pub fn run(path: &Path, json: bool) -> Result<()> {
             print_set(&info);
         }
     } else {
-        let info = describe_scene(&io::read_scene(path)?);
+        let info = describe_scene(&travlab_core::sceneset::read_labelled(path)?);
         if json {
             println!("{}", serde_json::to_string_pretty(&info)?);
         } else {

@@ -9,7 +9,7 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use travlab_core::model::ModelInfo;
+use travlab_core::train::ModelInfo;
 use travlab_core::train::{
     Objective, SceneData, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
 };

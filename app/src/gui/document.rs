@@ -211,7 +211,7 @@ mod native {
     ) -> Result<Opened, IoError> {
         let file = match (set, role) {
             (Some(set), Some(role)) => set.load(path, role)?,
-            _ => io::read_scene(path)?,
+            _ => travlab_core::sceneset::read_labelled(path)?,
         };
         let mut document = Document::new(path.to_path_buf(), file.scene, role);
         let mut notes = Vec::new();

@@ -1,18 +1,30 @@
 //! The desktop (and web) app: a 3D point viewer and brush labelling of
 //! support scenes.
 
+mod actions;
 pub mod app;
 pub mod camera;
 pub mod colors;
 pub mod document;
+mod files;
 pub mod history;
+mod labels;
+pub mod legend;
+mod menu_bar;
+pub mod messages;
+mod model_jobs;
 #[cfg(not(target_arch = "wasm32"))]
 mod predict;
+mod recovery;
+pub mod region;
 mod renderer;
 pub mod scene_list;
+mod scenes_panel;
 pub mod select;
 pub mod shortcuts;
+mod status_bar;
 pub mod tools;
+mod tools_panel;
 pub mod viewport;
 
 pub use app::TravlabApp;

@@ -4,8 +4,8 @@ use std::path::PathBuf;
 use std::sync::mpsc::{Receiver, channel};
 
 use travlab_core::infer::{Prediction, predict};
-use travlab_core::model::saved::Model;
 use travlab_core::scene::Scene;
+use travlab_core::train::Model;
 
 type Outcome = Result<(Prediction, f64), String>;
 

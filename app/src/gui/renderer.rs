@@ -162,6 +162,9 @@ impl PointRenderer {
                 "precision highp float;\n"
             }
         );
+        // SAFETY: egui calls us on the thread whose GL context is current;
+        // every object used is created here, in that context.
+        #[allow(unsafe_code)]
         unsafe {
             let program = gl.create_program()?;
             let mut shaders = Vec::new();
@@ -219,26 +222,41 @@ impl PointRenderer {
     }
 
     fn upload_positions(&mut self, gl: &glow::Context, positions: &[[f32; 3]]) {
+        // SAFETY: the context is current (egui's paint callback) and
+        // `self.positions` is this renderer's buffer in it.
+        #[allow(unsafe_code)]
         unsafe {
             gl.bind_buffer(glow::ARRAY_BUFFER, Some(self.positions));
-            gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, as_bytes(positions), glow::STATIC_DRAW);
+            gl.buffer_data_u8_slice(
+                glow::ARRAY_BUFFER,
+                bytemuck::cast_slice(positions),
+                glow::STATIC_DRAW,
+            );
             gl.bind_buffer(glow::ARRAY_BUFFER, None);
         }
         self.count = positions.len();
     }
 
     fn upload_colors(&mut self, gl: &glow::Context, first: usize, colors: &[[u8; 4]]) {
+        // SAFETY: the context is current, `self.colors` is this renderer's
+        // buffer in it, and a partial write stays inside its `color_count`
+        // colours (checked).
+        #[allow(unsafe_code)]
         unsafe {
             gl.bind_buffer(glow::ARRAY_BUFFER, Some(self.colors));
             if first == 0 && colors.len() != self.color_count {
                 // A new size: allocate.
-                gl.buffer_data_u8_slice(glow::ARRAY_BUFFER, as_bytes(colors), glow::DYNAMIC_DRAW);
+                gl.buffer_data_u8_slice(
+                    glow::ARRAY_BUFFER,
+                    bytemuck::cast_slice(colors),
+                    glow::DYNAMIC_DRAW,
+                );
                 self.color_count = colors.len();
             } else if first + colors.len() <= self.color_count {
                 gl.buffer_sub_data_u8_slice(
                     glow::ARRAY_BUFFER,
                     (first * 4) as i32,
-                    as_bytes(colors),
+                    bytemuck::cast_slice(colors),
                 );
             }
             gl.bind_buffer(glow::ARRAY_BUFFER, None);
@@ -250,6 +268,9 @@ impl PointRenderer {
         if count == 0 {
             return;
         }
+        // SAFETY: the context is current; the draw reads `count` vertices,
+        // no more than either buffer holds.
+        #[allow(unsafe_code)]
         unsafe {
             gl.enable(glow::DEPTH_TEST);
             gl.depth_func(glow::LESS);
@@ -283,6 +304,9 @@ impl PointRenderer {
     }
 
     fn destroy(self, gl: &glow::Context) {
+        // SAFETY: the context is current and the objects are this
+        // renderer's, deleted once (`self` is consumed).
+        #[allow(unsafe_code)]
         unsafe {
             gl.delete_program(self.program);
             gl.delete_vertex_array(self.vao);
@@ -290,9 +314,4 @@ impl PointRenderer {
             gl.delete_buffer(self.colors);
         }
     }
-}
-
-fn as_bytes<T: Copy>(v: &[T]) -> &[u8] {
-    // SAFETY: T is [f32; 3] or [u8; 4]: plain data without padding.
-    unsafe { std::slice::from_raw_parts(v.as_ptr().cast::<u8>(), std::mem::size_of_val(v)) }
 }

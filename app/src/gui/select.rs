@@ -11,6 +11,8 @@ use eframe::egui::{Pos2, Rect, Vec2};
 use rayon::prelude::*;
 
 use super::camera::{Mat4, Projector};
+use super::region::Cover;
+pub use super::region::Region;
 
 /// The scene as seen from one view: its points binned by screen tile and
 /// sorted by depth within each. Valid for the view, band and point size it
@@ -221,89 +223,6 @@ impl Tiles {
     }
 }
 
-/// A region of the screen.
-#[derive(Clone, Debug)]
-pub enum Region {
-    Circle {
-        center: Pos2,
-        radius: f32,
-    },
-    /// A closed polygon (the lasso), in screen points.
-    Polygon(Vec<Pos2>),
-}
-
-impl Region {
-    fn bounding_rect(&self) -> Rect {
-        match self {
-            Region::Circle { center, radius } => {
-                Rect::from_center_size(*center, eframe::egui::Vec2::splat(2.0 * radius.max(0.0)))
-            }
-            Region::Polygon(points) => Rect::from_points(points),
-        }
-    }
-
-    /// How much of `rect` the region covers (conservatively: `Some` when unsure).
-    fn covers_rect(&self, rect: Rect) -> Cover {
-        match self {
-            Region::Circle { center, radius } => {
-                let far = Vec2::new(
-                    (center.x - rect.left())
-                        .abs()
-                        .max((center.x - rect.right()).abs()),
-                    (center.y - rect.top())
-                        .abs()
-                        .max((center.y - rect.bottom()).abs()),
-                );
-                if far.length_sq() <= radius * radius {
-                    return Cover::All;
-                }
-                let near = Vec2::new(
-                    (rect.left() - center.x)
-                        .max(center.x - rect.right())
-                        .max(0.0),
-                    (rect.top() - center.y)
-                        .max(center.y - rect.bottom())
-                        .max(0.0),
-                );
-                if near.length_sq() > radius * radius {
-                    Cover::None
-                } else {
-                    Cover::Some
-                }
-            }
-            Region::Polygon(_) => Cover::Some,
-        }
-    }
-
-    #[inline]
-    fn contains(&self, p: Pos2) -> bool {
-        match self {
-            Region::Circle { center, radius } => (p - *center).length_sq() <= radius * radius,
-            Region::Polygon(points) => polygon_contains(points, p),
-        }
-    }
-}
-
-enum Cover {
-    All,
-    Some,
-    None,
-}
-
-/// Even-odd rule.
-fn polygon_contains(points: &[Pos2], p: Pos2) -> bool {
-    let mut inside = false;
-    let mut j = points.len().wrapping_sub(1);
-    for (i, a) in points.iter().enumerate() {
-        let b = points[j];
-        if (a.y > p.y) != (b.y > p.y) && p.x < (b.x - a.x) * (p.y - a.y) / (b.y - a.y) + a.x {
-            inside = !inside;
-        }
-        j = i;
-    }
-    inside
-}
-
 /// Which points a selection may take.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Filter {
@@ -444,13 +363,5 @@ mod tests {
             let p = points[i as usize];
             assert!(p[0] >= 1.0 && p[1] >= 1.0 && p[0] + p[1] <= 11.0, "{p:?}");
         }
-    }
-
-    #[test]
-    fn polygon_rule() {
-        let square = [(0.0, 0.0), (2.0, 0.0), (2.0, 2.0), (0.0, 2.0)].map(|(x, y)| Pos2::new(x, y));
-        assert!(polygon_contains(&square, Pos2::new(1.0, 1.0)));
-        assert!(!polygon_contains(&square, Pos2::new(3.0, 1.0)));
-        assert!(!polygon_contains(&square[..2], Pos2::new(1.0, 0.0)));
     }
 }

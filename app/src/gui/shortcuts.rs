@@ -129,6 +129,23 @@ pub fn pressed(ctx: &egui::Context) -> Vec<Action> {
     actions
 }
 
+/// A shortcut as the help window writes it: keys egui names by word
+/// (`OpenBracket`) by the character they type (`[`).
+pub fn shortcut_text(ctx: &egui::Context, shortcut: &KeyboardShortcut) -> String {
+    let text = ctx.format_shortcut(shortcut);
+    let symbol = match shortcut.logical_key {
+        Key::OpenBracket => "[",
+        Key::CloseBracket => "]",
+        Key::Minus => "-",
+        Key::Equals => "=",
+        _ => return text,
+    };
+    match text.strip_suffix(shortcut.logical_key.name()) {
+        Some(modifiers) => format!("{modifiers}{symbol}"),
+        None => text,
+    }
+}
+
 /// Lines of the help window that are not key presses.
 const MOUSE: [(&str, &str); 8] = [
     ("Right drag", "orbit"),
@@ -152,7 +169,7 @@ pub fn help_ui(ctx: &egui::Context, open: &mut bool) {
                 .show(ui, |ui| {
                     egui::Grid::new("shortcuts").striped(true).show(ui, |ui| {
                         for (shortcut, action) in table() {
-                            ui.monospace(ctx.format_shortcut(&shortcut));
+                            ui.monospace(shortcut_text(ctx, &shortcut));
                             ui.label(action.describe());
                             ui.end_row();
                         }
@@ -181,6 +198,24 @@ mod tests {
         // Every tool and colour mode has one.
         for mode in ColorMode::ALL {
             assert!(t.iter().any(|(_, act)| *act == Action::Color(mode)));
+        }
+    }
+
+    #[test]
+    fn help_names_keys_by_what_they_type() {
+        let ctx = egui::Context::default();
+        let text = |action| {
+            let (shortcut, _) = table().into_iter().find(|(_, a)| *a == action).unwrap();
+            shortcut_text(&ctx, &shortcut)
+        };
+        assert_eq!(text(Action::BrushSmaller), "[");
+        assert_eq!(text(Action::BrushBigger), "]");
+        assert_eq!(text(Action::PointsSmaller), "-");
+        assert_eq!(text(Action::PointsBigger), "=");
+        assert_eq!(text(Action::Brush), "B");
+        for (shortcut, _) in table() {
+            let t = shortcut_text(&ctx, &shortcut);
+            assert!(!t.contains("Bracket"), "{t}");
         }
     }
 }

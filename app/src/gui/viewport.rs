@@ -5,7 +5,7 @@ use std::sync::{Arc, Mutex};
 use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::camera::{Camera, Projector};
-use super::colors::{Legend, legend_ui};
+use super::legend::{Legend, legend_ui};
 use super::renderer::{FrameParams, GpuScene, callback};
 use super::select::Region;
 use super::tools::{Tool, Tools};

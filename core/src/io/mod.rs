@@ -13,12 +13,12 @@ use std::fs;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use crate::classmap::ClassMap;
 use crate::scene::Scene;
-use crate::sceneset::Role;
 
-/// What is wrong with the contents of a file (no path: parsers see bytes).
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// What is wrong with the contents of a file (no path: parsers see bytes);
+/// [`IoError`] adds the path.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
 pub struct FormatError(pub String);
 
 impl FormatError {
@@ -31,26 +31,21 @@ impl FormatError {
     }
 }
 
-impl fmt::Display for FormatError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for FormatError {}
-
 /// Collapses a multi-line message (ply-rs's, toml's) into one line.
 pub fn one_line(message: &str) -> String {
     message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
-/// A failure to read or write a scene file, naming the file.
+/// A failure to read or write a file, naming the file: the error type of
+/// everything that touches files.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
-    #[error("{}: {source}", path.display())]
+    // The OS error is part of the message, not a `source`: a chain of
+    // causes would print it twice.
+    #[error("{}: {error}", path.display())]
     Io {
         path: PathBuf,
-        source: std::io::Error,
+        error: std::io::Error,
     },
     #[error("{}: {message}", path.display())]
     Format { path: PathBuf, message: String },
@@ -64,10 +59,10 @@ impl IoError {
         }
     }
 
-    pub fn io(path: &Path, source: std::io::Error) -> IoError {
+    pub fn io(path: &Path, error: std::io::Error) -> IoError {
         IoError::Io {
             path: path.to_path_buf(),
-            source,
+            error,
         }
     }
 }
@@ -97,19 +92,6 @@ pub struct SceneFile {
     pub labels_from_file: bool,
 }
 
-impl SceneFile {
-    /// Re-derives labels from class ids for a scene of `role`, when the file
-    /// had class ids but no labels of its own.
-    pub fn apply_class_map(&mut self, map: &ClassMap, role: Role) {
-        if self.labels_from_file {
-            return;
-        }
-        if let Some(ids) = &self.scene.class_ids {
-            self.scene.labels = map.labels(ids, role);
-        }
-    }
-}
-
 /// Whether `path` names a SemanticKITTI scan (`.bin`).
 pub fn is_kitti_path(path: &Path) -> bool {
     path.extension()
@@ -124,14 +106,10 @@ pub fn is_scene_path(path: &Path) -> bool {
             .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
 }
 
-/// Reads a PLY or SemanticKITTI scene. Class ids without file labels are
-/// mapped with the default class map as a fully labelled (eval) scene.
+/// Reads a PLY or SemanticKITTI scene as stored: a scan's class ids are
+/// kept, not turned into labels (a scene set does that, by its class map;
+/// [`crate::sceneset::read_labelled`] for a scene on its own).
 pub fn read_scene(path: &Path) -> Result<SceneFile, IoError> {
-    read_scene_with(path, &ClassMap::default(), Role::Eval)
-}
-
-/// Reads a scene, mapping class ids to labels for a scene of `role`.
-pub fn read_scene_with(path: &Path, map: &ClassMap, role: Role) -> Result<SceneFile, IoError> {
     if !is_scene_path(path) {
         return Err(IoError::format(
             path,
@@ -139,7 +117,7 @@ pub fn read_scene_with(path: &Path, map: &ClassMap, role: Role) -> Result<SceneF
         ));
     }
     let bytes = read_file(path).map_err(|e| IoError::io(path, e))?;
-    let mut file = if is_kitti_path(path) {
+    let file = if is_kitti_path(path) {
         let mut scene = kitti::read_scan(&bytes).map_err(|e| IoError::format(path, e))?;
         let label_path = kitti::label_path_for(path);
         if let Some(lp) = &label_path {
@@ -177,7 +155,6 @@ pub fn read_scene_with(path: &Path, map: &ClassMap, role: Role) -> Result<SceneF
             labels_from_file: info.has_labels,
         }
     };
-    file.apply_class_map(map, role);
     Ok(file)
 }
 
@@ -230,7 +207,8 @@ pub fn write_atomic_file(
         .file_name()
         .ok_or_else(|| IoError::format(path, "not a file path"))?
         .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    remove_stale_temporaries(&dir, &name);
+    let tmp = dir.join(temporary_name(&name, std::process::id()));
     let result = (|| {
         let file = fs::File::create(&tmp).map_err(|e| IoError::io(path, e))?;
         write(&file).map_err(|e| IoError::format(path, e))?;
@@ -241,6 +219,45 @@ pub fn write_atomic_file(
         let _ = fs::remove_file(&tmp);
     }
     result
+}
+
+/// The temporary file that process `pid` writes `name` into, beside it.
+pub fn temporary_name(name: &str, pid: u32) -> String {
+    format!(".{name}.{pid}.tmp")
+}
+
+/// Removes the temporaries of `name` in `dir` left by processes that no
+/// longer run (a write killed before its rename). Best effort: a
+/// temporary that cannot be removed stays.
+pub fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    let prefix = format!(".{name}.");
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(pid) = file
+            .to_str()
+            .and_then(|f| f.strip_prefix(&prefix))
+            .and_then(|f| f.strip_suffix(".tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !process_runs(pid) {
+            let _ = fs::remove_file(entry.path());
+        }
+    }
+}
+
+/// Whether process `pid` runs (Linux: it has a `/proc` entry). Elsewhere
+/// every process counts as running, so nothing is removed.
+fn process_runs(pid: u32) -> bool {
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
 }
 
 /// Writes a scene by the extension of `path`: `.ply` as binary PLY, `.bin`
@@ -275,3 +292,52 @@ pub fn write_scene(path: &Path, scene: &Scene) -> Result<Vec<PathBuf>, IoError> 
 
 #[cfg(test)]
 mod ply_tests;
+
+#[cfg(test)]
+mod atomic_tests {
+    use super::*;
+
+    #[test]
+    fn a_write_removes_temporaries_of_dead_processes_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let target = dir.path().join("scene.support.ply");
+        // No process has an id this large; process 1 always runs.
+        let dead = dir
+            .path()
+            .join(temporary_name("scene.support.ply", 999_999_999));
+        let alive = dir.path().join(temporary_name("scene.support.ply", 1));
+        let other = dir.path().join(temporary_name("other.ply", 999_999_999));
+        for p in [&dead, &alive, &other] {
+            fs::write(p, b"half a file").unwrap();
+        }
+        write_atomic(&target, |w| {
+            w.write_all(b"ply")
+                .map_err(|e| FormatError::new(e.to_string()))
+        })
+        .unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"ply");
+        assert!(!dead.exists(), "a dead writer's temporary is removed");
+        assert!(alive.exists(), "a running writer's temporary stays");
+        assert!(other.exists(), "another file's temporary stays");
+    }
+
+    #[test]
+    fn a_missing_file_names_the_os_error_once() {
+        let dir = tempfile::tempdir().unwrap();
+        let e = read_scene(&dir.path().join("missing.ply")).unwrap_err();
+        let chain = anyhow_like(&e);
+        assert_eq!(chain.matches("os error 2").count(), 1, "{chain}");
+        assert!(std::error::Error::source(&e).is_none());
+    }
+
+    /// The message with its causes, as the CLI prints them.
+    fn anyhow_like(e: &dyn std::error::Error) -> String {
+        let mut text = e.to_string();
+        let mut cause = e.source();
+        while let Some(c) = cause {
+            text += &format!(": {c}");
+            cause = c.source();
+        }
+        text
+    }
+}

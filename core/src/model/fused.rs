@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
-use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
+use super::kernels::{Arith, Fma, Plain, exp_nonpositive, leaky_in_place, vec_mat, with_fma};
 use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
 use crate::spatial::{K, Pyramid};
@@ -30,7 +30,7 @@ const CHUNK: usize = 128;
 /// patches in parallel, splitting each op again only adds overhead).
 #[derive(Clone, Copy, Debug)]
 struct Kernels {
-    fma: bool,
+    fma: Option<Fma>,
     split: bool,
 }
 
@@ -117,42 +117,10 @@ impl Dense {
     /// `out = act(x W + start)` for one row: `start` in place of the bias.
     #[inline(always)]
     fn row_from<A: Arith>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
-        // A width known at compile time keeps the outputs in registers.
-        match self.c_out {
-            8 => self.row_n::<A, 8>(x, start, out),
-            16 => self.row_n::<A, 16>(x, start, out),
-            32 => self.row_n::<A, 32>(x, start, out),
-            64 => self.row_n::<A, 64>(x, start, out),
-            128 => self.row_n::<A, 128>(x, start, out),
-            256 => self.row_n::<A, 256>(x, start, out),
-            _ => self.row_any::<A>(x, start, out),
-        }
-    }
-
-    #[inline(always)]
-    fn row_n<A: Arith, const N: usize>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
-        let mut acc = [0.0f32; N];
-        acc.copy_from_slice(&start[..N]);
-        let (w, _) = self.wt.as_chunks::<N>();
-        for (&xi, w) in x.iter().zip(w) {
-            for o in 0..N {
-                acc[o] = A::fma(xi, w[o], acc[o]);
-            }
-        }
-        leaky(self.slope, &mut acc);
-        out[..N].copy_from_slice(&acc);
-    }
-
-    #[inline(always)]
-    fn row_any<A: Arith>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
-        out.copy_from_slice(start);
-        for (i, &xi) in x.iter().enumerate() {
-            let w = &self.wt[i * self.c_out..(i + 1) * self.c_out];
-            for (o, &wv) in out.iter_mut().zip(w) {
-                *o = A::fma(xi, wv, *o);
-            }
-        }
-        leaky(self.slope, out);
+        let out = &mut out[..self.c_out];
+        out.copy_from_slice(&start[..self.c_out]);
+        vec_mat::<A>(x, &self.wt, out);
+        leaky_in_place(self.slope, out);
     }
 
     /// The layer of inputs `..at` and the layer of inputs `at..` (no bias):
@@ -170,16 +138,6 @@ impl Dense {
         };
         let (top, bottom) = self.wt.split_at(at * self.c_out);
         Ok((part(top, at), part(bottom, self.c_in - at)))
-    }
-}
-
-/// The leaky ReLU of slope `slope`, in place; nothing without one.
-#[inline(always)]
-fn leaky(slope: Option<f32>, v: &mut [f32]) {
-    if let Some(s) = slope {
-        for x in v.iter_mut() {
-            *x = if *x < 0.0 { *x * s } else { *x };
-        }
     }
 }
 
@@ -262,7 +220,7 @@ impl FusedNet {
             .collect::<Result<Vec<_>>>()?;
         let net = FusedNet {
             kernels: Kernels {
-                fma: has_fma(),
+                fma: Fma::detect(),
                 split: true,
             },
             encoding: config.encoding,
@@ -289,7 +247,7 @@ impl FusedNet {
 
     /// The same network on the kernels without FMA.
     pub fn plain(mut self) -> FusedNet {
-        self.kernels.fma = false;
+        self.kernels.fma = None;
         self
     }
 
@@ -358,7 +316,7 @@ impl FusedNet {
                 for (v, &w) in o.iter_mut().zip(sc) {
                     *v += w;
                 }
-                leaky(Some(s), o);
+                leaky_in_place(Some(s), o);
             });
         out
     }
@@ -552,7 +510,7 @@ impl FusedBank {
     pub fn new(unit_proxies: Vec<f32>, per_class: usize, temperature: f32) -> Result<FusedBank> {
         Ok(FusedBank {
             kernels: Kernels {
-                fma: has_fma(),
+                fma: Fma::detect(),
                 split: true,
             },
             logits: Dense::from_weights(unit_proxies, vec![0.0; 2 * per_class], None)?,
@@ -681,7 +639,8 @@ fn concat_dense(d: &Dense, skip: &[f32], coarse: &[f32], up: &[u32], k: Kernels)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Model, Neighbourhoods, input_features};
+    use crate::model::{Neighbourhoods, Norm, input_features};
+    use crate::train::Model;
     use crate::train::TrainConfig;
     use candle_core::Tensor;
 
@@ -690,7 +649,8 @@ mod tests {
 
     #[test]
     fn the_bank_matches_candle() {
-        use crate::proxy::{ProxyBank, ProxyConfig, l2_normalize, nearest_proxy};
+        use crate::model::l2_normalize;
+        use crate::proxy::{ProxyBank, ProxyConfig, nearest_proxy};
         use candle_core::{DType, Device};
         use candle_nn::{VarBuilder, VarMap};
         let config = ProxyConfig {
@@ -719,7 +679,7 @@ mod tests {
             fused.clone(),
             FusedBank {
                 kernels: Kernels {
-                    fma: false,
+                    fma: None,
                     split: true,
                 },
                 ..fused.clone()
@@ -820,7 +780,10 @@ mod tests {
             let pyramid = Pyramid::new(&points, &model.config.backbone.ratios, &mut rng);
             let nh = Neighbourhoods::new(&pyramid, &model.device).unwrap();
             let features = input_features(&nh, &pyramid.order, Some(&intensity), channels).unwrap();
-            let emb = model.backbone.forward_t(&features, &nh, false).unwrap();
+            let emb = model
+                .backbone
+                .forward_t(&features, &nh, Norm::Running)
+                .unwrap();
             let t = model
                 .regression
                 .forward(&emb)

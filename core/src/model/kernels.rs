@@ -26,6 +26,61 @@ impl Arith for Plain {
     }
 }
 
+/// `out[..n] += sum_o x[o] * m[o * n ..][..n]`: a row vector times a
+/// row-major matrix, `n` outputs kept in registers.
+#[inline(always)]
+pub(crate) fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    match out.len() {
+        8 => vec_mat_n::<A, 8>(x, m, out),
+        16 => vec_mat_n::<A, 16>(x, m, out),
+        32 => vec_mat_n::<A, 32>(x, m, out),
+        64 => vec_mat_n::<A, 64>(x, m, out),
+        128 => vec_mat_n::<A, 128>(x, m, out),
+        256 => vec_mat_n::<A, 256>(x, m, out),
+        n => {
+            for (&xi, row) in x.iter().zip(m.chunks_exact(n)) {
+                for (o, &w) in out.iter_mut().zip(row) {
+                    *o = A::fma(xi, w, *o);
+                }
+            }
+        }
+    }
+}
+
+#[inline(always)]
+pub(crate) fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    let mut acc = [0.0f32; N];
+    acc.copy_from_slice(&out[..N]);
+    let (rows, _) = m.as_chunks::<N>();
+    for (&xi, row) in x.iter().zip(rows) {
+        for o in 0..N {
+            acc[o] = A::fma(xi, row[o], acc[o]);
+        }
+    }
+    out[..N].copy_from_slice(&acc);
+}
+
+/// `v * slope` where `sign < 0`, else `v`: the leaky ReLU (`sign = v`)
+/// and its gradient (`sign` the output, which has the input's sign; `v`
+/// the output's gradient) alike.
+#[inline(always)]
+pub(crate) fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
+    match slope {
+        Some(a) if sign < 0.0 => v * a,
+        _ => v,
+    }
+}
+
+/// [`leaky`] in place; nothing without a slope.
+#[inline(always)]
+pub(crate) fn leaky_in_place(slope: Option<f32>, v: &mut [f32]) {
+    if slope.is_some() {
+        for x in v.iter_mut() {
+            *x = leaky(slope, *x, *x);
+        }
+    }
+}
+
 /// `exp(x)` for `x <= 0` (softmax after subtracting the max), in plain
 /// arithmetic the compiler vectorises: `2^k * e^r` with `|r| <= ln2 / 2`
 /// and a degree-6 Taylor polynomial (relative error under 5e-7).
@@ -47,24 +102,33 @@ pub(crate) fn exp_nonpositive(x: f32) -> f32 {
     p * f32::from_bits((k + (127.0 + 8_388_608.0)).to_bits() << 23)
 }
 
-/// Whether this CPU runs the AVX2 + FMA versions of the kernels.
-pub(crate) fn has_fma() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-        *FMA.get_or_init(|| {
-            std::arch::is_x86_feature_detected!("avx2")
-                && std::arch::is_x86_feature_detected!("fma")
-        })
+/// Proof that this CPU runs AVX2 + FMA code: only [`Fma::detect`] makes
+/// one, so a kernel's AVX2 version runs only where it may.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Fma(());
+
+impl Fma {
+    /// `Some` where the CPU has AVX2 and FMA.
+    pub(crate) fn detect() -> Option<Fma> {
+        #[cfg(target_arch = "x86_64")]
+        {
+            static FMA: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+            let has = *FMA.get_or_init(|| {
+                std::arch::is_x86_feature_detected!("avx2")
+                    && std::arch::is_x86_feature_detected!("fma")
+            });
+            has.then_some(Fma(()))
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        None
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    false
 }
 
-/// Runs kernel `$generic` compiled for AVX2 + FMA where the CPU has them.
-/// `$generic` must be `#[inline(always)]`: only inlined into the AVX2
-/// function is it compiled for AVX2; called from it, its `mul_add` is a
-/// software `fmaf` (six times slower for the whole training step).
+/// Runs kernel `$generic` compiled for AVX2 + FMA where the CPU has them
+/// (`fma` is `Some`). `$generic` must be `#[inline(always)]`: only inlined
+/// into the AVX2 function is it compiled for AVX2; called from it, its
+/// `mul_add` is a software `fmaf` (six times slower for the whole training
+/// step).
 macro_rules! with_fma {
     ($generic:ident, $avx:ident, ($($arg:ident: $ty:ty),*)) => {
         #[cfg(target_arch = "x86_64")]
@@ -75,10 +139,12 @@ macro_rules! with_fma {
         }
 
         #[allow(clippy::too_many_arguments)]
-        pub(super) fn dispatch(fma: bool, $($arg: $ty),*) {
+        pub(super) fn dispatch(fma: Option<Fma>, $($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
-            if fma {
-                // SAFETY: the CPU has AVX2 and FMA (checked by `has_fma`).
+            if fma.is_some() {
+                // SAFETY: an `Fma` exists only where the CPU has AVX2 and
+                // FMA (`Fma::detect`), the features `$avx` is compiled for.
+                #[allow(unsafe_code)]
                 unsafe { $avx($($arg),*) };
                 return;
             }

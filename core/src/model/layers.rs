@@ -2,7 +2,6 @@
 //! per-point features are `(n, c)`, per-neighbour features `(n * k, c)`
 //! (neighbour `j` of point `i` in row `i * k + j`).
 
-use std::cell::Cell;
 use std::sync::Arc;
 
 use candle_core::{Module, ModuleT, Result, Tensor, Var};
@@ -13,19 +12,21 @@ use super::norm::linear_norm_leaky;
 use super::ops::{attentive_pool, leaky_relu};
 use crate::spatial::K;
 
-thread_local! {
-    /// The momentum of running-statistics updates, while [`with_norm_momentum`] runs.
-    static MOMENTUM: Cell<Option<f64>> = const { Cell::new(None) };
+/// Which statistics batch norm normalises a forward pass with.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Norm {
+    /// The running statistics (inference, and embeddings for EM).
+    Running,
+    /// The batch's own statistics; the running statistics move toward
+    /// them by `momentum` (0 leaves them alone; 1 / (i + 1) for the `i`-th
+    /// of a run of batches makes them the plain mean of the batches').
+    Batch { momentum: f64 },
 }
 
-/// Runs `f` with every training batch norm updating its running statistics
-/// at `momentum` instead of its own (1 / (i + 1) for the `i`-th of a run of
-/// batches makes them the plain mean of the batches' statistics).
-pub fn with_norm_momentum<R>(momentum: f64, f: impl FnOnce() -> R) -> R {
-    let before = MOMENTUM.replace(Some(momentum));
-    let out = f();
-    MOMENTUM.set(before);
-    out
+impl Norm {
+    /// A training step: batch statistics, running ones updated at candle's
+    /// default momentum 0.1 (a decay of 0.9).
+    pub const TRAIN: Norm = Norm::Batch { momentum: 0.1 };
 }
 
 /// A 1x1 convolution: linear over channels, batch norm, leaky ReLU (the
@@ -59,14 +60,14 @@ impl SharedMlp {
     /// the fused op; updates the running statistics as candle's
     /// `BatchNorm` does. The linear bias is left out of the product: batch
     /// norm removes it, so it only shifts the running mean.
-    fn train_norm(&self, x: &Tensor, norm: &BatchNorm) -> Result<Tensor> {
+    fn train_norm(&self, x: &Tensor, norm: &BatchNorm, momentum: f64) -> Result<Tensor> {
         let Some((gamma, beta)) = norm.weight_and_bias() else {
             candle_core::bail!("batch norm without weight and bias");
         };
         let w = self.linear.weight();
         let (z, mean, var) = linear_norm_leaky(x, w, gamma, beta, norm.eps(), self.leaky_slope)?;
         let rows = x.dim(0)? as f32;
-        let m = MOMENTUM.get().unwrap_or(norm.momentum()) as f32;
+        let m = momentum as f32;
         let bias = match self.linear.bias() {
             Some(b) => b.to_vec1::<f32>()?,
             None => vec![0.0; mean.len()],
@@ -92,13 +93,13 @@ impl SharedMlp {
     }
 
     /// The layer on `(rows, c_in)`.
-    fn forward_rows(&self, flat: &Tensor, train: bool) -> Result<Tensor> {
-        Ok(match &self.norm {
-            Some(norm) if train => self.train_norm(flat, norm)?,
-            norm => {
+    fn forward_rows(&self, flat: &Tensor, mode: Norm) -> Result<Tensor> {
+        Ok(match (&self.norm, mode) {
+            (Some(norm), Norm::Batch { momentum }) => self.train_norm(flat, norm, momentum)?,
+            (norm, _) => {
                 let mut y = self.linear.forward(flat)?;
                 if let Some(norm) = norm {
-                    y = norm.forward_t(&y, train)?;
+                    y = norm.forward_t(&y, false)?;
                 }
                 if let Some(slope) = self.leaky_slope {
                     y = leaky_relu(&y, slope)?;
@@ -109,16 +110,17 @@ impl SharedMlp {
     }
 }
 
-impl ModuleT for SharedMlp {
-    fn forward_t(&self, x: &Tensor, train: bool) -> Result<Tensor> {
+impl SharedMlp {
+    /// The layer on `(n, c_in)` or `(n, k, c_in)`.
+    pub fn forward_t(&self, x: &Tensor, norm: Norm) -> Result<Tensor> {
         // candle's backward pass gives every reshape a zeroed gradient and
         // an add, full passes over the tensor: rows stay rows without one.
         if x.rank() == 2 {
-            return self.forward_rows(x, train);
+            return self.forward_rows(x, norm);
         }
         let dims = x.dims().to_vec();
         let c_in = *dims.last().expect("rank >= 1");
-        let y = self.forward_rows(&x.reshape(((), c_in))?, train)?;
+        let y = self.forward_rows(&x.reshape(((), c_in))?, norm)?;
         let mut out_dims = dims;
         *out_dims.last_mut().expect("rank >= 1") = y.dim(1)?;
         y.reshape(out_dims)
@@ -147,9 +149,9 @@ impl LocalSpatialEncoding {
     }
 
     /// The encoded geometry of every pair, `(n * K, c_out)`.
-    pub fn forward_t(&self, xyz: &[[f32; 3]], neighbours: &[u32], train: bool) -> Result<Tensor> {
+    pub fn forward_t(&self, xyz: &[[f32; 3]], neighbours: &[u32], norm: Norm) -> Result<Tensor> {
         self.mlp
-            .forward_t(&geometry(self.encoding, xyz, neighbours)?, train)
+            .forward_t(&geometry(self.encoding, xyz, neighbours)?, norm)
     }
 }
 
@@ -201,10 +203,10 @@ impl AttentivePooling {
         f: &Tensor,
         g: &Tensor,
         neighbours: &Arc<Vec<u32>>,
-        train: bool,
+        norm: Norm,
     ) -> Result<Tensor> {
         let pooled = attentive_pool(f, g, self.score.weight(), neighbours)?;
-        self.mlp.forward_t(&pooled, train)
+        self.mlp.forward_t(&pooled, norm)
     }
 }
 
@@ -249,15 +251,15 @@ impl DilatedResidualBlock {
         x: &Tensor,
         xyz: &[[f32; 3]],
         neighbours: &Arc<Vec<u32>>,
-        train: bool,
+        norm: Norm,
     ) -> Result<Tensor> {
-        let f = self.input.forward_t(x, train)?;
-        let geometry = self.encode1.forward_t(xyz, neighbours, train)?;
-        let f = self.pool1.forward_t(&f, &geometry, neighbours, train)?;
-        let geometry = self.encode2.forward_t(&geometry, train)?;
-        let f = self.pool2.forward_t(&f, &geometry, neighbours, train)?;
-        let f = self.output.forward_t(&f, train)?;
-        let shortcut = self.shortcut.forward_t(x, train)?;
+        let f = self.input.forward_t(x, norm)?;
+        let geometry = self.encode1.forward_t(xyz, neighbours, norm)?;
+        let f = self.pool1.forward_t(&f, &geometry, neighbours, norm)?;
+        let geometry = self.encode2.forward_t(&geometry, norm)?;
+        let f = self.pool2.forward_t(&f, &geometry, neighbours, norm)?;
+        let f = self.output.forward_t(&f, norm)?;
+        let shortcut = self.shortcut.forward_t(x, norm)?;
         leaky_relu(&(f + shortcut)?, self.slope)
     }
 }

@@ -9,16 +9,12 @@ pub mod layers;
 mod norm;
 pub mod ops;
 pub mod randlanet;
-pub mod saved;
 
 use serde::{Deserialize, Serialize};
 
 pub use fused::{FusedBank, FusedNet};
-pub use layers::{
-    AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, SharedMlp, with_norm_momentum,
-};
-pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features, input_rows};
-pub use saved::{FORMAT_VERSION, Model, ModelInfo};
+pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, Norm, SharedMlp};
+pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features, input_rows, l2_normalize};
 
 /// What the local spatial encoding sees of a neighbourhood.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]

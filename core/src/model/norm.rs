@@ -17,8 +17,8 @@ use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
-use super::kernels::{Arith, Plain, has_fma, with_fma};
-use super::ops::{CHUNK, leaky, sum_in_order, tensor, values, with_values};
+use super::kernels::{Arith, Fma, Plain, leaky, with_fma};
+use super::ops::{CHUNK, sum_in_order, tensor, values, with_values};
 
 /// `linear (no bias) -> batch norm -> optional leaky ReLU` over the rows
 /// of `x (rows, c_in)`. Inputs: `x`, `W (c, c_in)`, `[gamma; beta] (2, c)`.
@@ -66,6 +66,7 @@ fn product(
     };
     // SAFETY: every element read lies inside `lhs` and `rhs` (checked
     // above) and `dst` holds the `m * n` written; nothing else aliases them.
+    #[allow(unsafe_code)]
     unsafe {
         gemm(
             m,
@@ -138,7 +139,7 @@ impl CustomOp3 for LinearNorm {
         let (gamma, beta) = gb.split_at(c);
         // W^T is W's storage read by columns, as `matmul(&w.t())` reads it.
         let y = product((rows, c, c_in), x, (c_in, 1), w, (1, c_in))?;
-        let fma = has_fma();
+        let fma = Fma::detect();
         let sum = channel_sums(rows, c, |r, acc| {
             norm_sum::dispatch(fma, &y[r.start * c..r.end * c], acc)
         });
@@ -178,7 +179,7 @@ impl CustomOp3 for LinearNorm {
         let c = mean.len();
         let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + self.eps).sqrt()).collect();
         let gamma = gb.narrow(0, 0, 1)?.flatten_all()?.to_vec1::<f32>()?;
-        let (slope, fma) = (self.slope, has_fma());
+        let (slope, fma) = (self.slope, Fma::detect());
         // The gradient of `y`, kept inside the op, then the two products.
         let (dy, dgb) = with_values(res, "res", |z| {
             with_values(grad, "grad", |g| {

@@ -20,7 +20,7 @@ use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
-use super::kernels::{Arith, Plain, exp_nonpositive, has_fma, with_fma};
+use super::kernels::{Arith, Fma, Plain, exp_nonpositive, leaky, vec_mat, vec_mat_n, with_fma};
 use crate::spatial::K;
 
 /// Points (or rows, for `norm.rs`'s batch norm: this times 64) per parallel task.
@@ -49,26 +49,6 @@ pub(super) fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R
 
 pub(super) fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
     Tensor::from_vec(v, shape, &Device::Cpu)
-}
-
-/// `out[..n] += sum_o x[o] * m[o * n ..][..n]`: a row vector times a
-/// row-major matrix, `n` outputs kept in registers.
-#[inline(always)]
-fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
-    match out.len() {
-        8 => vec_mat_n::<A, 8>(x, m, out),
-        16 => vec_mat_n::<A, 16>(x, m, out),
-        32 => vec_mat_n::<A, 32>(x, m, out),
-        64 => vec_mat_n::<A, 64>(x, m, out),
-        128 => vec_mat_n::<A, 128>(x, m, out),
-        n => {
-            for (&xi, row) in x.iter().zip(m.chunks_exact(n)) {
-                for (o, &w) in out.iter_mut().zip(row) {
-                    *o = A::fma(xi, w, *o);
-                }
-            }
-        }
-    }
 }
 
 /// `out[r] += x[r] M` for every row `r` of `out` (`n > 0` values; `x`'s rows
@@ -158,19 +138,6 @@ fn add_outer_n<A: Arith, const N: usize>(ds: &[f32], x: &[f32], dw: &mut [f32]) 
     }
 }
 
-#[inline(always)]
-fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
-    let mut acc = [0.0f32; N];
-    acc.copy_from_slice(&out[..N]);
-    let (rows, _) = m.as_chunks::<N>();
-    for (&xi, row) in x.iter().zip(rows) {
-        for o in 0..N {
-            acc[o] = A::fma(xi, row[o], acc[o]);
-        }
-    }
-    out[..N].copy_from_slice(&acc);
-}
-
 /// The element-wise sum of `parts`, in their order.
 pub(super) fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
     parts: Vec<Vec<T>>,
@@ -183,17 +150,6 @@ pub(super) fn sum_in_order<T: Copy + Default + std::ops::AddAssign>(
     total
 }
 
-/// `v * slope` where `sign < 0`, else `v`: the leaky ReLU (`sign = v`)
-/// and its gradient (`sign` the output, which has the input's sign; `v`
-/// the output's gradient) alike.
-#[inline(always)]
-pub(super) fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
-    match slope {
-        Some(a) if sign < 0.0 => v * a,
-        _ => v,
-    }
-}
-
 /// Attentive pooling over each point's `K` neighbours, fused: the
 /// neighbour's features `f` and the pair's geometry `g` concatenated,
 /// scores `W x` (no bias), softmax over the neighbours per channel, and the
@@ -201,7 +157,7 @@ pub(super) fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
 /// `c = cf + cg`; output `(n, c)`.
 struct AttentivePool {
     neighbours: Arc<Vec<u32>>,
-    fma: bool,
+    fma: Option<Fma>,
 }
 
 /// One point's neighbourhood: `x_j`, scores, and softmax weights.
@@ -502,7 +458,7 @@ pub fn attentive_pool(
 ) -> Result<Tensor> {
     let op = AttentivePool {
         neighbours: neighbours.clone(),
-        fma: has_fma(),
+        fma: Fma::detect(),
     };
     f.contiguous()?
         .apply_op3(&g.contiguous()?, &score.contiguous()?, op)
@@ -519,7 +475,7 @@ impl GatherMax {
     fn argmax(&self, x: &[f32], c: usize) -> Vec<u32> {
         let m = self.pool.len() / K;
         let mut arg = vec![0u32; m * c];
-        let fma = has_fma();
+        let fma = Fma::detect();
         arg.par_chunks_mut(CHUNK * c)
             .enumerate()
             .for_each(|(k, out)| max_rows::dispatch(fma, x, c, &self.pool, k * CHUNK, out));
@@ -634,7 +590,7 @@ impl CustomOp1 for ClassSimilarity {
         }
         let logits = values(st, l, "logits")?;
         let mut out = vec![0.0f32; 2 * n];
-        let fma = has_fma();
+        let fma = Fma::detect();
         out.par_chunks_mut(2 * CHUNK)
             .zip(logits.par_chunks(2 * k * CHUNK))
             .for_each(|(o, rows)| similarity_rows::dispatch(fma, self, rows, o));
@@ -647,7 +603,7 @@ impl CustomOp1 for ClassSimilarity {
             with_values(res, "similarity", |sim| {
                 with_values(grad, "grad", |g| {
                     let mut dl = vec![0.0f32; n * width];
-                    let fma = has_fma();
+                    let fma = Fma::detect();
                     dl.par_chunks_mut(width * CHUNK)
                         .enumerate()
                         .for_each(|(chunk, out)| {
@@ -740,7 +696,7 @@ impl CustomOp1 for LeakyRelu {
     fn cpu_fwd(&self, st: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
         let x = values(st, l, "leaky ReLU input")?;
         let a = self.slope;
-        let fma = has_fma();
+        let fma = Fma::detect();
         let mut out = vec![0.0f32; x.len()];
         out.par_chunks_mut(CHUNK * 256)
             .zip(x.par_chunks(CHUNK * 256))
@@ -752,7 +708,7 @@ impl CustomOp1 for LeakyRelu {
         let a = self.slope;
         let dx = with_values(res, "leaky ReLU output", |z| {
             with_values(grad, "grad", |g| {
-                let fma = has_fma();
+                let fma = Fma::detect();
                 let mut dx = vec![0.0f32; g.len()];
                 dx.par_chunks_mut(CHUNK * 256)
                     .zip(z.par_chunks(CHUNK * 256).zip(g.par_chunks(CHUNK * 256)))
@@ -798,7 +754,7 @@ fn attentive_pool_plain(
 ) -> Result<Tensor> {
     let op = AttentivePool {
         neighbours: neighbours.clone(),
-        fma: false,
+        fma: None,
     };
     f.contiguous()?
         .apply_op3(&g.contiguous()?, &score.contiguous()?, op)

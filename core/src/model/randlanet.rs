@@ -4,14 +4,23 @@
 
 use std::sync::Arc;
 
-use candle_core::{D, Device, ModuleT, Result, Tensor};
+use candle_core::{D, Device, Result, Tensor};
 use candle_nn::VarBuilder;
 
 use super::BackboneConfig;
-use super::layers::{DilatedResidualBlock, SharedMlp};
+use super::layers::{DilatedResidualBlock, Norm, SharedMlp};
 use super::ops::gather_max;
-use crate::proxy::l2_normalize;
 use crate::spatial::Pyramid;
+
+/// Rows of `x` scaled to unit length.
+pub fn l2_normalize(x: &Tensor) -> Result<Tensor> {
+    let norm = x
+        .sqr()?
+        .sum_keepdim(D::Minus1)?
+        .sqrt()?
+        .clamp(1e-12, f64::MAX)?;
+    x.broadcast_div(&norm)
+}
 
 /// A patch's neighbourhoods, one entry per encoder layer, from a
 /// [`Pyramid`]: the points as tensors, the neighbour lists as the plain
@@ -203,11 +212,11 @@ impl RandLaNet {
     }
 
     /// `features (n_0, c_in)` -> unit embeddings `(n_0, d)`.
-    pub fn forward_t(&self, features: &Tensor, nh: &Neighbourhoods, train: bool) -> Result<Tensor> {
-        let mut f = self.input.forward_t(features, train)?;
+    pub fn forward_t(&self, features: &Tensor, nh: &Neighbourhoods, norm: Norm) -> Result<Tensor> {
+        let mut f = self.input.forward_t(features, norm)?;
         let mut skips = Vec::new();
         for (l, block) in self.encoder.iter().enumerate() {
-            let encoded = block.forward_t(&f, &nh.points[l], &nh.neighbours[l], train)?;
+            let encoded = block.forward_t(&f, &nh.points[l], &nh.neighbours[l], norm)?;
             // Random down-sampling: max over each kept point's neighbourhood.
             let sampled = gather_max(&encoded, &nh.pool[l])?;
             if l == 0 {
@@ -216,16 +225,16 @@ impl RandLaNet {
             skips.push(sampled.clone());
             f = sampled;
         }
-        f = self.middle.forward_t(&f, train)?;
+        f = self.middle.forward_t(&f, norm)?;
         let layers = self.encoder.len();
         for (j, mlp) in self.decoder.iter().enumerate() {
             // Nearest up-sampling to layer `layers - j - 1`, then the skip.
             let up = f.index_select(&nh.up[layers - j - 1], 0)?;
             let skip = &skips[skips.len() - j - 2];
-            f = mlp.forward_t(&Tensor::cat(&[skip, &up], D::Minus1)?, train)?;
+            f = mlp.forward_t(&Tensor::cat(&[skip, &up], D::Minus1)?, norm)?;
         }
-        let f = self.fc2.forward_t(&self.fc1.forward_t(&f, train)?, train)?;
-        l2_normalize(&self.embed.forward_t(&f, train)?)
+        let f = self.fc2.forward_t(&self.fc1.forward_t(&f, norm)?, norm)?;
+        l2_normalize(&self.embed.forward_t(&f, norm)?)
     }
 }
 
@@ -248,7 +257,7 @@ impl Head {
     /// The logit before the sigmoid, `(n)`.
     pub fn logit(&self, x: &Tensor) -> Result<Tensor> {
         self.out
-            .forward_t(&self.hidden.forward_t(x, false)?, false)?
+            .forward_t(&self.hidden.forward_t(x, Norm::Running)?, Norm::Running)?
             .squeeze(1)
     }
 
@@ -301,12 +310,12 @@ mod tests {
         let alone: Vec<Vec<Vec<f32>>> = nh
             .iter()
             .map(|n| {
-                let emb = net.forward_t(&n.xyz[0], n, false).unwrap();
+                let emb = net.forward_t(&n.xyz[0], n, Norm::Running).unwrap();
                 emb.to_vec2::<f32>().unwrap()
             })
             .collect();
         let together = net
-            .forward_t(&stacked.xyz[0], &stacked, false)
+            .forward_t(&stacked.xyz[0], &stacked, Norm::Running)
             .unwrap()
             .to_vec2::<f32>()
             .unwrap();
@@ -318,8 +327,10 @@ mod tests {
             }
         }
         // With batch statistics the batch is one: the rows differ from alone.
-        let trained = net.forward_t(&stacked.xyz[0], &stacked, true).unwrap();
-        let first = net.forward_t(&nh[0].xyz[0], &nh[0], true).unwrap();
+        let trained = net
+            .forward_t(&stacked.xyz[0], &stacked, Norm::TRAIN)
+            .unwrap();
+        let first = net.forward_t(&nh[0].xyz[0], &nh[0], Norm::TRAIN).unwrap();
         let diff = (trained.narrow(0, 0, 1024).unwrap() - first)
             .unwrap()
             .abs()
@@ -348,7 +359,7 @@ mod tests {
             let net = RandLaNet::new(&config, vb.pp("backbone")).unwrap();
             let head = Head::new(config.embedding_dim, vb.pp("h")).unwrap();
             let features = nh.xyz[0].clone();
-            let emb = net.forward_t(&features, &nh, true).unwrap();
+            let emb = net.forward_t(&features, &nh, Norm::TRAIN).unwrap();
             assert_eq!(emb.dims(), &[1024, 32]);
             let norms = emb.sqr().unwrap().sum(1).unwrap().to_vec1::<f32>().unwrap();
             assert!(

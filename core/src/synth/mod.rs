@@ -35,8 +35,9 @@ use rayon::prelude::*;
 
 use crate::io::{self, IoError};
 use crate::morton::morton_order;
+use crate::scene::Role;
 use crate::scene::{Label, Scene};
-use crate::sceneset::{Role, SceneSetFile};
+use crate::sceneset::SceneSetFile;
 pub use robot::RobotLimits;
 pub use shapes::Material;
 

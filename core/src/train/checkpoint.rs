@@ -13,9 +13,9 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::data::TrainData;
+use super::model::Model;
 use super::trainer::{Trainer, check_data};
 use crate::io::IoError;
-use crate::model::Model;
 
 /// Version of `trainer.json` and `optimizer.safetensors`.
 pub const CHECKPOINT_VERSION: u32 = 1;

@@ -87,7 +87,7 @@ pub struct TrainConfig {
     pub reinit_sigma: f32,
     /// Embed the support data for EM as the loss sees it, on batch
     /// statistics next to a query patch, instead of on the running
-    /// statistics as inference does (README: results; off by default).
+    /// statistics as inference does (off by default: app/docs/TRAINING.md).
     pub reinit_batch_stats: bool,
     /// Random patches of the training scenes whose batch statistics become
     /// every batch norm's running statistics at each epoch's end (0: keep

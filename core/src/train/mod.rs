@@ -8,10 +8,14 @@ pub mod augment;
 pub mod checkpoint;
 pub mod config;
 pub mod data;
+pub mod error;
 pub mod init;
+pub mod model;
 pub mod trainer;
 
 pub use checkpoint::find_checkpoint;
 pub use config::{Objective, TrainConfig};
 pub use data::{SceneData, TrainData};
+pub use error::TrainError;
+pub use model::{FORMAT_VERSION, Model, ModelInfo, Segmenter};
 pub use trainer::{StepReport, Trainer};

@@ -2,7 +2,7 @@
 //! objective, Adam with exponential decay, the proxies-only warm-up, and
 //! re-initialisation of empty proxies at the end of each epoch.
 
-use candle_core::{DType, Device, Result, Tensor, Var, bail};
+use candle_core::{DType, Device, Tensor, Var};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -11,10 +11,15 @@ use serde::Serialize;
 use super::adam::Adam;
 use super::config::TrainConfig;
 use super::data::{Patch, SceneData, TrainData};
+use super::error::TrainError;
+
+type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
+use super::model::{Model, Segmenter};
 use crate::em;
-use crate::model::{BackboneConfig, Model, Neighbourhoods, input_features, with_norm_momentum};
-use crate::proxy::{membership, nearest_proxy, pseudo_labels, soft_triple_loss};
+use crate::loss::{bce_with_logits, mean_at, regression, soft_triple_loss, unlabeled_loss};
+use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
+use crate::proxy::{membership, nearest_proxy};
 use crate::scene::Label;
 use crate::spatial::Pyramid;
 
@@ -63,24 +68,8 @@ pub struct Trainer {
     pub(super) counts: Vec<u64>,
 }
 
-fn softplus(z: &Tensor) -> Result<Tensor> {
-    z.relu()? + (z.abs()?.neg()?.exp()? + 1.0)?.log()?
-}
-
-/// Binary cross-entropy of `sigmoid(z)` against `y`, per point, stable.
-pub fn bce_with_logits(z: &Tensor, y: &Tensor) -> Result<Tensor> {
-    softplus(z)? - (z * y)?
-}
-
-/// Mean of `values` at `idx`, or zero when there are none.
-fn mean_at(values: &Tensor, idx: &[u32]) -> Result<Tensor> {
-    if idx.is_empty() {
-        return Tensor::zeros((), values.dtype(), values.device());
-    }
-    values
-        .index_select(&Tensor::from_slice(idx, idx.len(), values.device())?, 0)?
-        .mean_all()
-}
+/// Batch statistics that leave the running ones as they are.
+const FROZEN_BATCH: Norm = Norm::Batch { momentum: 0.0 };
 
 /// A patch as the network sees it: neighbourhoods, and the labels in the
 /// pyramid's shuffled order.
@@ -140,14 +129,14 @@ impl Prepared {
 }
 
 impl Trainer {
-    pub fn new(config: TrainConfig, data: TrainData) -> Result<Trainer> {
+    pub fn new(config: TrainConfig, data: TrainData) -> std::result::Result<Trainer, TrainError> {
         check_data(&data)?;
         let model = Model::new(config.clone())?;
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         seeded_init(&model.varmap, &mut rng)?;
         let mut order: Vec<usize> = (0..data.query.len()).collect();
         order.shuffle(&mut rng);
-        Trainer::assemble(model, data, rng, order)
+        Ok(Trainer::assemble(model, data, rng, order)?)
     }
 
     /// A trainer at the start of an epoch around `model`; the caller
@@ -224,9 +213,11 @@ impl Trainer {
     }
 
     /// One episode: a query patch and a support patch, forward, loss, Adam.
-    pub fn step(&mut self) -> Result<StepReport> {
+    pub fn step(&mut self) -> std::result::Result<StepReport, TrainError> {
         if self.done() {
-            bail!("training is done: {} epochs", self.config.epochs);
+            return Err(TrainError::Done {
+                epochs: self.config.epochs,
+            });
         }
         let objective = self.config.objective;
         let n = self.config.patch_points;
@@ -241,7 +232,7 @@ impl Trainer {
         let support = Prepared::new(&support_patch, &backbone, &mut self.rng, &self.device)?;
         let (emb_q, emb_s) = if self.config.joint_norm {
             let (nh, features) = Prepared::stack(&query, &support)?;
-            let emb = self.model.backbone.forward_t(&features, &nh, true)?;
+            let emb = self.model.backbone.forward_t(&features, &nh, Norm::TRAIN)?;
             let nq = query.labels.len();
             (
                 emb.narrow(0, 0, nq)?,
@@ -250,8 +241,8 @@ impl Trainer {
         } else {
             let backbone = &self.model.backbone;
             (
-                backbone.forward_t(&query.features, &query.nh, true)?,
-                backbone.forward_t(&support.features, &support.nh, true)?,
+                backbone.forward_t(&query.features, &query.nh, Norm::TRAIN)?,
+                backbone.forward_t(&support.features, &support.nh, Norm::TRAIN)?,
             )
         };
 
@@ -271,59 +262,52 @@ impl Trainer {
         let y_s = Tensor::from_vec(y_s, support.labels.len(), &self.device)?;
         let ones_q = Tensor::ones(query.labels.len(), DType::F32, &self.device)?;
 
-        // Lreg over query positives with a known `a`.
+        // DESIGN.md's objective table: Lreg over the query positives with a
+        // known `a`, then the segmentation terms of the objective's head.
         let a = Tensor::from_slice(&query.traversability, query.labels.len(), &self.device)?;
         let t = self.model.regression.forward(&emb_q)?;
-        let regression = if q_pos_known.is_empty() {
-            Tensor::zeros((), DType::F32, &self.device)?
-        } else {
-            let idx = Tensor::from_slice(&q_pos_known, q_pos_known.len(), &self.device)?;
-            (t.index_select(&idx, 0)? - a.index_select(&idx, 0)?)?
-                .sqr()?
-                .mean_all()?
-        };
+        let regression = regression(&t, &a, &q_pos_known)?;
         let zero = Tensor::zeros((), DType::F32, &self.device)?;
-        let (segmentation, unlabeled, regulariser) =
-            match (&self.model.bank, &self.model.classifier) {
-                (Some(bank), _) => {
-                    let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
-                    let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
-                    let (margin, scale) = (bank.config.margin, bank.config.scale);
-                    let seg_q =
-                        mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
-                    let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
-                    let pseudo = pseudo_labels(&sim_q)?;
-                    let unlabeled = if objective.uses_unlabeled() {
-                        mean_at(&soft_triple_loss(&sim_q, &pseudo, margin, scale)?, &q_unl)?
-                    } else {
-                        zero.clone()
-                    };
-                    // Membership: every point with a label or a pseudo-label.
-                    let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
-                    let nearest_s = nearest_proxy(&ls)?;
-                    for (c, q) in self.counts.iter_mut().zip(counts_q) {
-                        *c += q;
-                    }
-                    for &i in &s_lab {
-                        self.counts[nearest_s[i as usize] as usize] += 1;
-                    }
-                    ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
+        let (segmentation, unlabeled, regulariser) = match &self.model.segmenter {
+            Segmenter::Bank(bank) => {
+                let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
+                let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
+                let (margin, scale) = (bank.config.margin, bank.config.scale);
+                // `proxy`: Lseg over the query positives and the support.
+                let seg_q = mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
+                let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
+                // `traverse`: plus Lu over the unlabelled query points.
+                let unlabeled = if objective.uses_unlabeled() {
+                    mean_at(&unlabeled_loss(&sim_q, margin, scale)?, &q_unl)?
+                } else {
+                    zero.clone()
+                };
+                // Membership: every point with a label or a pseudo-label.
+                let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
+                let nearest_s = nearest_proxy(&ls)?;
+                for (c, q) in self.counts.iter_mut().zip(counts_q) {
+                    *c += q;
                 }
-                (None, Some(g)) => {
-                    let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
-                    let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
-                    ((bce_q + bce_s)?, zero.clone(), zero.clone())
+                for &i in &s_lab {
+                    self.counts[nearest_s[i as usize] as usize] += 1;
                 }
-                (None, None) => unreachable!("a bank or a classifier"),
-            };
+                ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
+            }
+            // `supervised`: BCE over the query positives and the support.
+            Segmenter::Classifier(g) => {
+                let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
+                let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
+                ((bce_q + bce_s)?, zero.clone(), zero.clone())
+            }
+        };
         let loss = (((&regression + &segmentation)? + &unlabeled)? + &regulariser)?;
         let value = loss.to_scalar::<f32>()? as f64;
         if !value.is_finite() {
-            bail!(
-                "the loss became {value} at step {} (epoch {}): stopped, the last good checkpoint is kept",
-                self.step + 1,
-                self.epoch
-            );
+            return Err(TrainError::Diverged {
+                value,
+                step: self.step + 1,
+                epoch: self.epoch,
+            });
         }
         let grads = loss.backward()?;
         let warmup = objective.uses_bank() && self.epoch < self.config.warmup_epochs;
@@ -354,7 +338,7 @@ impl Trainer {
             self.calibrate_norms()?;
             // Membership is counted over spans of `membership_epochs`.
             let span_end = (self.epoch + 1).is_multiple_of(self.config.membership_epochs.max(1));
-            if self.model.bank.is_some() {
+            if self.model.bank().is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 if span_end && objective.reinitialises() && report.empty_proxies > 0 {
                     report.reinitialised = self.reinitialise()?;
@@ -404,9 +388,10 @@ impl Trainer {
                     &self.device,
                 )?;
                 let (nh, features) = Prepared::stack(&query, &support)?;
-                with_norm_momentum(1.0 / (i + 1) as f64, || {
-                    self.model.backbone.forward_t(&features, &nh, true)
-                })?;
+                let momentum = 1.0 / (i + 1) as f64;
+                self.model
+                    .backbone
+                    .forward_t(&features, &nh, Norm::Batch { momentum })?;
             }
             return Ok(());
         }
@@ -414,11 +399,12 @@ impl Trainer {
         for i in 0..count {
             let patch = scenes[i % scenes.len()].random_patch(n, &mut rng);
             let prepared = Prepared::new(&patch, backbone, &mut rng, &self.device)?;
-            with_norm_momentum(1.0 / (i + 1) as f64, || {
-                self.model
-                    .backbone
-                    .forward_t(&prepared.features, &prepared.nh, true)
-            })?;
+            let momentum = 1.0 / (i + 1) as f64;
+            self.model.backbone.forward_t(
+                &prepared.features,
+                &prepared.nh,
+                Norm::Batch { momentum },
+            )?;
         }
         Ok(())
     }
@@ -438,7 +424,7 @@ impl Trainer {
             } else {
                 self.model
                     .backbone
-                    .forward_t(&prepared.features, &prepared.nh, false)?
+                    .forward_t(&prepared.features, &prepared.nh, Norm::Running)?
             };
             let emb = emb.to_vec2::<f32>()?;
             for (row, label) in emb.iter().zip(&prepared.labels) {
@@ -478,15 +464,16 @@ impl Trainer {
     fn embed_as_trained(&mut self, support: &Prepared) -> Result<Tensor> {
         let backbone = &self.model.backbone;
         if !self.config.joint_norm {
-            return with_norm_momentum(0.0, || {
-                backbone.forward_t(&support.features, &support.nh, true)
-            });
+            return backbone.forward_t(&support.features, &support.nh, FROZEN_BATCH);
         }
         let q = rand::Rng::random_range(&mut self.rng, 0..self.data.query.len());
         let patch = self.data.query[q].random_patch(self.config.patch_points, &mut self.rng);
         let query = Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
         let (nh, features) = Prepared::stack(&query, support)?;
-        let emb = with_norm_momentum(0.0, || self.model.backbone.forward_t(&features, &nh, true))?;
+        let emb = self
+            .model
+            .backbone
+            .forward_t(&features, &nh, FROZEN_BATCH)?;
         emb.narrow(0, query.labels.len(), support.labels.len())
     }
 
@@ -497,12 +484,12 @@ impl Trainer {
 }
 
 /// Training needs both kinds of scene.
-pub(super) fn check_data(data: &TrainData) -> Result<()> {
+pub(super) fn check_data(data: &TrainData) -> std::result::Result<(), TrainError> {
     if data.query.is_empty() {
-        bail!("no query scenes to train on");
+        return Err(TrainError::Data("no query scenes to train on".into()));
     }
     if data.support.is_empty() {
-        bail!("no support scenes to train on");
+        return Err(TrainError::Data("no support scenes to train on".into()));
     }
     Ok(())
 }

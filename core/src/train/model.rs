@@ -1,5 +1,5 @@
-//! A model: backbone, heads and bank with the configuration that built
-//! them, saved as `model.safetensors` + `model.json`.
+//! A model: backbone, heads and segmenter with the configuration that
+//! built them, saved as `model.safetensors` + `model.json`.
 
 use std::collections::HashMap;
 use std::fs;
@@ -9,10 +9,10 @@ use candle_core::{DType, Device, Tensor};
 use candle_nn::{VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
 
-use super::{Head, RandLaNet};
+use super::TrainConfig;
 use crate::io::IoError;
+use crate::model::{FusedBank, FusedNet, Head, RandLaNet};
 use crate::proxy::{ProxyBank, ProxyConfig};
-use crate::train::TrainConfig;
 
 /// Version of the model folder's layout and weight names.
 pub const FORMAT_VERSION: u32 = 1;
@@ -35,10 +35,15 @@ pub struct Model {
     pub backbone: RandLaNet,
     /// `h`: traversability.
     pub regression: Head,
-    /// `g`: the supervised baseline's segmentation.
-    pub classifier: Option<Head>,
-    /// The proxy bank of the metric objectives.
-    pub bank: Option<ProxyBank>,
+    /// `g`: what says traversable or not.
+    pub segmenter: Segmenter,
+}
+
+/// The segmentation head `g`: a proxy bank for the metric objectives, a
+/// binary classifier for `supervised`.
+pub enum Segmenter {
+    Bank(ProxyBank),
+    Classifier(Head),
 }
 
 impl Model {
@@ -50,20 +55,14 @@ impl Model {
         let dim = config.backbone.embedding_dim;
         let backbone = RandLaNet::new(&config.backbone, vb.pp("backbone"))?;
         let regression = Head::new(dim, vb.pp("regression"))?;
-        let objective = config.objective;
-        let classifier = if objective.uses_bank() {
-            None
+        let segmenter = if config.objective.uses_bank() {
+            let proxy = ProxyConfig {
+                dim,
+                ..config.proxy.clone()
+            };
+            Segmenter::Bank(ProxyBank::new(proxy, vb.pp("bank"))?)
         } else {
-            Some(Head::new(dim, vb.pp("classifier"))?)
-        };
-        let proxy = ProxyConfig {
-            dim,
-            ..config.proxy.clone()
-        };
-        let bank = if objective.uses_bank() {
-            Some(ProxyBank::new(proxy, vb.pp("bank"))?)
-        } else {
-            None
+            Segmenter::Classifier(Head::new(dim, vb.pp("classifier"))?)
         };
         Ok(Model {
             config,
@@ -71,16 +70,43 @@ impl Model {
             device,
             backbone,
             regression,
-            classifier,
-            bank,
+            segmenter,
         })
+    }
+
+    /// The proxy bank, for the metric objectives.
+    pub fn bank(&self) -> Option<&ProxyBank> {
+        match &self.segmenter {
+            Segmenter::Bank(bank) => Some(bank),
+            Segmenter::Classifier(_) => None,
+        }
+    }
+
+    /// The inference network and, for the metric objectives, the bank, as
+    /// `travlab infer` runs them (no autograd, fused kernels).
+    pub fn fused(&self) -> candle_core::Result<(FusedNet, Option<FusedBank>)> {
+        let vars = self.varmap.data().lock().expect("varmap lock").clone();
+        let net = FusedNet::new(&self.config.backbone, &vars)?;
+        let bank = match self.bank() {
+            Some(bank) => Some(FusedBank::new(
+                bank.normalized()?.flatten_all()?.to_vec1()?,
+                bank.config.per_class,
+                bank.config.temperature as f32,
+            )?),
+            None => None,
+        };
+        Ok((net, bank))
     }
 
     /// Writes `dir/model.safetensors` and `dir/model.json`, each atomically.
     pub fn save(&self, dir: &Path) -> Result<(), IoError> {
         fs::create_dir_all(dir).map_err(|e| IoError::io(dir, e))?;
         let weights = dir.join("model.safetensors");
-        let tmp = dir.join(format!(".model.safetensors.{}.tmp", std::process::id()));
+        crate::io::remove_stale_temporaries(dir, "model.safetensors");
+        let tmp = dir.join(crate::io::temporary_name(
+            "model.safetensors",
+            std::process::id(),
+        ));
         let tensors: HashMap<String, Tensor> = {
             let data = self.varmap.data().lock().expect("varmap lock");
             data.iter()
@@ -165,7 +191,7 @@ impl Model {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::Neighbourhoods;
+    use crate::model::{Neighbourhoods, Norm};
     use crate::spatial::Pyramid;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
@@ -195,14 +221,17 @@ mod tests {
         let pyramid = Pyramid::new(&pts, &[4, 4], &mut ChaCha8Rng::seed_from_u64(1));
         let nh = Neighbourhoods::new(&pyramid, &Device::Cpu).unwrap();
         let predict = |m: &Model| {
-            let emb = m.backbone.forward_t(&nh.xyz[0], &nh, false).unwrap();
+            let emb = m
+                .backbone
+                .forward_t(&nh.xyz[0], &nh, Norm::Running)
+                .unwrap();
             let t = m
                 .regression
                 .forward(&emb)
                 .unwrap()
                 .to_vec1::<f32>()
                 .unwrap();
-            let bank = m.bank.as_ref().unwrap();
+            let bank = m.bank().unwrap();
             let s = bank
                 .similarity(&bank.logits(&emb).unwrap())
                 .unwrap()

@@ -1,0 +1,53 @@
+//! The one place an [`Action`] (a shortcut, a menu button) is carried out.
+
+use eframe::egui;
+
+use super::app::TravlabApp;
+use super::shortcuts::Action;
+use super::tools::{Paint, Tool};
+
+impl TravlabApp {
+    pub(super) fn act(&mut self, ctx: &egui::Context, action: Action) {
+        match action {
+            Action::Open => self.open_dialog(ctx),
+            Action::Save => self.save_active(),
+            Action::SaveAs => self.save_as_dialog(),
+            Action::Undo => self.undo(),
+            Action::Redo => self.redo(),
+            Action::Help => self.show_help = !self.show_help,
+            Action::Navigate => self.tools.tool = Tool::Navigate,
+            Action::Brush => self.tools.tool = Tool::Brush,
+            Action::Lasso => self.tools.tool = Tool::Lasso,
+            Action::PaintPositive => self.tools.paint = Paint::Positive,
+            Action::PaintNegative => self.tools.paint = Paint::Negative,
+            Action::Erase => self.tools.paint = Paint::Erase,
+            Action::BrushSmaller => self.tools.set_radius(self.tools.radius_px / 1.25),
+            Action::BrushBigger => self.tools.set_radius(self.tools.radius_px * 1.25),
+            Action::PointsSmaller => {
+                self.viewport.point_size_px = (self.viewport.point_size_px - 1.0).max(1.0)
+            }
+            Action::PointsBigger => {
+                self.viewport.point_size_px = (self.viewport.point_size_px + 1.0).min(20.0)
+            }
+            Action::ResetView => self.reframe = true,
+            Action::TopView => self.viewport.camera = self.viewport.camera.top(),
+            Action::SideView => self.viewport.camera = self.viewport.camera.side(),
+            Action::VisibleOnly => self.tools.visible_only = !self.tools.visible_only,
+            Action::Overwrite => self.tools.overwrite = !self.tools.overwrite,
+            Action::HeightBand => self.tools.height_band = !self.tools.height_band,
+            Action::Color(mode) => self.set_color_mode(mode),
+            Action::RunModel => self.run_model(),
+            Action::NextScene | Action::PreviousScene => {
+                if let Some(a) = self.active {
+                    let n = self.docs.len();
+                    let next = if action == Action::NextScene {
+                        (a + 1) % n
+                    } else {
+                        (a + n - 1) % n
+                    };
+                    self.activate(next, false);
+                }
+            }
+        }
+    }
+}

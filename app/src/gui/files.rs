@@ -1,0 +1,352 @@
+//! Everything that reads or writes files: open (dialog, path, drop, the
+//! web's inbox), save, save as, download, autosave, closing a scene and
+//! adding saved labels to the scene set. Native and web parts side by side.
+
+#[cfg(not(target_arch = "wasm32"))]
+use std::path::Path;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+use eframe::egui;
+use travlab_core::scene::Scene;
+#[cfg(not(target_arch = "wasm32"))]
+use travlab_core::sceneset::Role;
+
+use super::app::{AUTOSAVE_SECS, TravlabApp};
+use super::document::Document;
+#[cfg(not(target_arch = "wasm32"))]
+use super::scene_list::SceneList;
+
+/// A file read elsewhere (the web's file picker), handed to the next frame.
+pub(super) type Inbox = Arc<Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
+
+impl TravlabApp {
+    /// Opens a scene from bytes (the web's file picker, dropped files).
+    pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
+        let lower = name.to_ascii_lowercase();
+        let scene: Result<Scene, String> = if lower.ends_with(".bin") {
+            travlab_core::io::kitti::read_scan(bytes).map_err(|e| e.to_string())
+        } else {
+            travlab_core::io::ply::read_ply(bytes)
+                .map(|(s, _)| s)
+                .map_err(|e| e.to_string())
+        };
+        match scene.and_then(|s| {
+            if s.is_empty() {
+                Err("the scene has no points".into())
+            } else {
+                Ok(s)
+            }
+        }) {
+            Ok(scene) => {
+                self.add_document(Document::new(PathBuf::from(name), scene, None));
+                self.info(format!("opened {name}"));
+            }
+            Err(e) => self.error(format!("{name}: {e}")),
+        }
+    }
+
+    pub(super) fn take_inbox(&mut self) {
+        let incoming: Vec<_> = self
+            .inbox
+            .lock()
+            .map(|mut v| v.drain(..).collect())
+            .unwrap_or_default();
+        for (name, bytes) in incoming {
+            match bytes {
+                Ok(b) => self.open_bytes(&name, &b),
+                Err(e) => self.error(format!("{name}: {e}")),
+            }
+        }
+    }
+
+    pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
+        for file in dropped {
+            #[cfg(not(target_arch = "wasm32"))]
+            self.open_path(file.path(), ctx);
+            #[cfg(target_arch = "wasm32")]
+            {
+                // The browser reads files asynchronously: they come back through the inbox.
+                let inbox = Arc::clone(&self.inbox);
+                let ctx = ctx.clone();
+                wasm_bindgen_futures::spawn_local(async move {
+                    let name = file.path().to_string_lossy().into_owned();
+                    let bytes = file.bytes_async().await;
+                    if let Ok(mut v) = inbox.lock() {
+                        v.push((name, bytes));
+                    }
+                    ctx.request_repaint();
+                });
+            }
+        }
+    }
+
+    pub(super) fn open_dialog(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let picked = rfd::FileDialog::new()
+                .add_filter("scenes and scene sets", &["ply", "bin", "toml"])
+                .set_title("Open a scene or a scenes.toml")
+                .pick_files();
+            for path in picked.unwrap_or_default() {
+                self.open_path(&path, ctx);
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            let inbox = Arc::clone(&self.inbox);
+            let ctx = ctx.clone();
+            wasm_bindgen_futures::spawn_local(async move {
+                if let Some(files) = rfd::AsyncFileDialog::new()
+                    .add_filter("scenes", &["ply", "bin"])
+                    .pick_files()
+                    .await
+                {
+                    for f in files {
+                        let bytes = f.read().await;
+                        if let Ok(mut v) = inbox.lock() {
+                            v.push((f.file_name(), Ok(bytes)));
+                        }
+                    }
+                    ctx.request_repaint();
+                }
+            });
+        }
+    }
+
+    pub(super) fn close(&mut self, index: usize) {
+        self.finish_stroke();
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Err(e) = super::document::autosave(&mut self.docs[index]) {
+            // Keep it open: closing now would lose the labels.
+            self.error(format!("not closed, autosave failed: {e}"));
+            return;
+        }
+        self.docs.remove(index);
+        let next = match self.active {
+            Some(a) if a > index => Some(a - 1),
+            Some(a) if a == index => self.docs.len().checked_sub(1).map(|n| a.min(n)),
+            other => other,
+        };
+        self.active = None;
+        match next {
+            Some(n) => self.activate(n, false),
+            None => {
+                self.coloring = None;
+            }
+        }
+    }
+
+    /// Autosaves every document with unsaved work not yet autosaved.
+    pub fn autosave_all(&mut self) {
+        self.finish_stroke();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let mut errors = Vec::new();
+            for doc in &mut self.docs {
+                if let Err(e) = super::document::autosave(doc) {
+                    errors.push(format!("autosave failed: {e}"));
+                }
+            }
+            for e in errors {
+                self.error(e);
+            }
+        }
+    }
+
+    pub(super) fn autosave_tick(&mut self, ctx: &egui::Context) {
+        let now = ctx.input(|i| i.time);
+        let last = *self.last_autosave_s.get_or_insert(now);
+        if now - last >= AUTOSAVE_SECS {
+            self.last_autosave_s = Some(now);
+            if self.stroke.is_none() {
+                self.autosave_all();
+            }
+        }
+        if self.docs.iter().any(Document::needs_autosave) {
+            ctx.request_repaint_after(std::time::Duration::from_secs_f64(
+                (AUTOSAVE_SECS - (now - last)).max(1.0),
+            ));
+        }
+    }
+
+    pub fn save_active(&mut self) {
+        self.finish_stroke();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let Some(index) = self.active else { return };
+            match super::document::save(&mut self.docs[index]) {
+                Ok(path) => self.info(format!("saved {}", path.display())),
+                Err(e) => self.error(format!("not saved (labels kept): {e}")),
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.download_active();
+    }
+
+    pub(super) fn save_as_dialog(&mut self) {
+        self.finish_stroke();
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let Some(index) = self.active else { return };
+            let doc = &self.docs[index];
+            let suggested = doc.support_path();
+            let mut dialog = rfd::FileDialog::new()
+                .add_filter("PLY", &["ply"])
+                .set_title("Save labels as");
+            if let Some(dir) = suggested.parent() {
+                dialog = dialog.set_directory(dir);
+            }
+            if let Some(name) = suggested.file_name() {
+                dialog = dialog.set_file_name(name.to_string_lossy());
+            }
+            let Some(path) = dialog.save_file() else {
+                return;
+            };
+            if path == doc.source {
+                self.error("not saved: that is the source scan; labels go to a new file");
+                return;
+            }
+            match travlab_core::io::write_scene(&path, &doc.scene) {
+                Ok(_) => self.info(format!("saved {}", path.display())),
+                Err(e) => self.error(format!("not saved (labels kept): {e}")),
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.download_active();
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    pub(super) fn download_active(&mut self) {
+        let Some(doc) = self.document() else { return };
+        let name = doc
+            .support_path()
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        match doc.support_bytes() {
+            Ok(bytes) => {
+                wasm_bindgen_futures::spawn_local(async move {
+                    if let Some(handle) = rfd::AsyncFileDialog::new()
+                        .set_file_name(&name)
+                        .save_file()
+                        .await
+                    {
+                        let _ = handle.write(&bytes).await;
+                    }
+                });
+                if let Some(doc) = self.document_mut() {
+                    doc.mark_saved();
+                }
+            }
+            Err(e) => self.error(format!("not saved: {e}")),
+        }
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl TravlabApp {
+    /// Opens a scene file, a scene set folder or its `scenes.toml`.
+    pub fn open_path(&mut self, path: &Path, ctx: &egui::Context) {
+        if is_scene_set(path) {
+            self.open_set(path, ctx);
+        } else {
+            let role = self.scene_list.as_ref().and_then(|l| l.role_of(path));
+            self.open_scene(path, role);
+        }
+    }
+
+    /// Opens `path` at the first frame (the context is not there before).
+    /// A scene inside a scene set's folder brings its set along.
+    pub fn open_later(&mut self, path: PathBuf) {
+        if is_scene_set(&path) {
+            self.pending_set = Some(path);
+        } else {
+            self.pending_set = enclosing_set(&path);
+            self.open_scene(&path, None);
+        }
+    }
+
+    pub fn open_set(&mut self, path: &Path, ctx: &egui::Context) {
+        match travlab_core::sceneset::SceneSet::open(path) {
+            Ok(set) => {
+                self.info(format!("scene set {}", set.path.display()));
+                let list = SceneList::new(set, ctx);
+                for doc in &mut self.docs {
+                    doc.role = doc.role.or_else(|| list.role_of(&doc.source));
+                }
+                self.scene_list = Some(list);
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    pub fn open_scene(&mut self, path: &Path, role: Option<Role>) {
+        if let Some(i) = self.docs.iter().position(|d| d.source == path) {
+            self.activate(i, false);
+            return;
+        }
+        let set = self.scene_list.as_ref().map(|l| &l.set);
+        match super::document::open(path, set, role) {
+            Ok(opened) => {
+                let index = self.add_document(opened.document);
+                for note in opened.notes {
+                    self.info(note);
+                }
+                self.info(format!("opened {}", path.display()));
+                if let Some(r) = opened.recovery {
+                    self.recovery = Some((index, r));
+                }
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// Adds the active scene's saved support file to the scene set's support list.
+    pub fn add_to_set(&mut self) {
+        let (Some(doc), Some(list)) = (self.document(), self.scene_list.as_ref()) else {
+            return;
+        };
+        let support = doc.support_path();
+        let mut file = list.set.file.clone();
+        let dir = list.set.dir().to_path_buf();
+        file.support
+            .push(super::scene_list::relative_to(&support, &dir));
+        let result = file
+            .write(&dir)
+            .and_then(|p| travlab_core::sceneset::SceneSet::open(&p));
+        match result {
+            Ok(set) => {
+                let ctx = self.ctx.clone().unwrap_or_default();
+                self.info(format!(
+                    "{} is a support scene of {}",
+                    support.display(),
+                    set.path.display()
+                ));
+                self.scene_list = Some(SceneList::new(set, &ctx));
+            }
+            Err(e) => self.error(format!("scene set not changed: {e}")),
+        }
+    }
+}
+
+/// Whether `path` names a scene set: a folder, or its `scenes.toml`.
+#[cfg(not(target_arch = "wasm32"))]
+pub(super) fn is_scene_set(path: &Path) -> bool {
+    path.is_dir()
+        || path
+            .file_name()
+            .is_some_and(|n| n == travlab_core::sceneset::SCENES_TOML)
+}
+
+/// The scene set (`scenes.toml`) in a folder above `scene`, if any.
+#[cfg(not(target_arch = "wasm32"))]
+pub(super) fn enclosing_set(scene: &Path) -> Option<PathBuf> {
+    let abs = scene.canonicalize().ok()?;
+    abs.ancestors()
+        .skip(1)
+        .take(3)
+        .map(|d| d.join(travlab_core::sceneset::SCENES_TOML))
+        .find(|p| p.is_file())
+}

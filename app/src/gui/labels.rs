@@ -1,0 +1,133 @@
+//! Labels on screen: painting a stroke, undo and redo, and the colours they
+//! change.
+
+use eframe::egui;
+
+use super::app::{TravlabApp, now_ms};
+use super::colors::{ColorMode, coloring, label_color, rgba};
+use super::document::Document;
+use super::history::Stroke;
+use super::select::Region;
+use super::tools::Tool;
+
+impl TravlabApp {
+    pub fn set_color_mode(&mut self, mode: ColorMode) {
+        let Some(doc) = self.document() else {
+            self.color_mode = mode;
+            return;
+        };
+        if !mode.available(doc) {
+            let why = match mode {
+                ColorMode::Intensity => "this scene has no intensity",
+                ColorMode::Truth => "this scene has no class ids or traversability",
+                _ => "run a model first (Ctrl+R)",
+            };
+            let msg = format!("cannot colour by {}: {why}", mode.name());
+            self.info(msg);
+            return;
+        }
+        self.color_mode = mode;
+        self.recolor_all();
+    }
+
+    pub(super) fn recolor_all(&mut self) {
+        let Some(doc) = self.document() else { return };
+        let c = coloring(doc, self.color_mode);
+        self.viewport.with_gpu(|g| g.set_colors(c.colors.clone()));
+        self.coloring = Some(c);
+    }
+
+    /// Recolours the points a stroke, undo or redo touched.
+    pub(super) fn recolor(&mut self, touched: &[u32]) {
+        if self.color_mode != ColorMode::Label || touched.is_empty() {
+            return;
+        }
+        let (Some(index), Some(c)) = (self.active, self.coloring.as_mut()) else {
+            return;
+        };
+        let labels = &self.docs[index].scene.labels;
+        let (mut lo, mut hi) = (usize::MAX, 0);
+        for &i in touched {
+            let i = i as usize;
+            c.colors[i] = rgba(label_color(labels[i]));
+            lo = lo.min(i);
+            hi = hi.max(i);
+        }
+        let span = c.colors[lo..=hi].to_vec();
+        self.viewport.with_gpu(|g| g.update_colors(lo, span));
+    }
+
+    /// Paints `region` into the current stroke. Returns the points changed.
+    pub fn paint(&mut self, region: &Region) -> usize {
+        let Some(index) = self.active else { return 0 };
+        let filter = self.tools.filter(self.viewport.point_size_px);
+        let projector = self.viewport.projector();
+        let doc = &mut self.docs[index];
+        let start = now_ms();
+        let picked = doc
+            .screen_index(&projector, &filter)
+            .select_unsorted(region, filter.visible_only);
+        self.last_select_ms = (now_ms() - start) as f32;
+        let tools = self.tools.clone();
+        let stroke = self.stroke.get_or_insert_with(Stroke::default);
+        let first = stroke.len();
+        let changed = stroke.paint(&mut doc.scene.labels, &picked, tools.paint.label(), |old| {
+            tools.takes(old)
+        });
+        let touched = stroke.indices[first..].to_vec();
+        self.recolor(&touched);
+        changed
+    }
+
+    /// Projects the scene for the brush while the view holds still and a
+    /// labelling tool is out, so the first dab of a stroke does not wait.
+    pub(super) fn prepare_brush(&mut self, ui: &egui::Ui) {
+        let still = self.last_camera == Some(self.viewport.camera);
+        self.last_camera = Some(self.viewport.camera);
+        if !still || self.tools.tool == Tool::Navigate || self.stroke.is_some() {
+            return;
+        }
+        let Some(index) = self.active else { return };
+        if !ui.rect_contains_pointer(self.viewport.rect) {
+            return;
+        }
+        let filter = self.tools.filter(self.viewport.point_size_px);
+        let projector = self.viewport.projector();
+        self.docs[index].screen_index(&projector, &filter);
+    }
+
+    /// Commits the stroke in progress as one undo step.
+    pub fn finish_stroke(&mut self) {
+        let Some(stroke) = self.stroke.take() else {
+            return;
+        };
+        if let Some(doc) = self.document_mut() {
+            doc.commit(stroke);
+        }
+        self.refresh_counts();
+    }
+
+    pub fn undo(&mut self) {
+        self.finish_stroke();
+        if let Some(touched) = self.document_mut().and_then(Document::undo) {
+            self.recolor(&touched);
+            self.refresh_counts();
+        }
+    }
+
+    pub fn redo(&mut self) {
+        self.finish_stroke();
+        if let Some(touched) = self.document_mut().and_then(Document::redo) {
+            self.recolor(&touched);
+            self.refresh_counts();
+        }
+    }
+
+    pub(super) fn refresh_counts(&mut self) {
+        let Some(doc) = self.document() else { return };
+        let (path, counts) = (doc.source.clone(), doc.scene.label_counts());
+        if let Some(list) = &mut self.scene_list {
+            list.set_counts(&path, counts);
+        }
+    }
+}

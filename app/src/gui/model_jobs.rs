@@ -1,0 +1,67 @@
+//! Running a model on the open scene in the background.
+
+#[cfg(not(target_arch = "wasm32"))]
+use std::path::PathBuf;
+
+use eframe::egui;
+
+use super::app::TravlabApp;
+#[cfg(not(target_arch = "wasm32"))]
+use super::colors::ColorMode;
+
+impl TravlabApp {
+    pub(super) fn run_model(&mut self) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let Some(doc) = self.document() else { return };
+            let scene = doc.scene.clone();
+            let source = doc.source.clone();
+            if let Err(e) = self.model.start(source, scene) {
+                self.error(e);
+            } else {
+                self.info("running the model…");
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        self.info("running a model needs the desktop app for now");
+    }
+
+    pub(super) fn poll_jobs(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        if self.model.running() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = ctx;
+        #[cfg(not(target_arch = "wasm32"))]
+        if let Some((source, result)) = self.model.poll() {
+            match result {
+                Ok((prediction, secs)) => {
+                    let Some(i) = self.docs.iter().position(|d| d.source == source) else {
+                        return;
+                    };
+                    self.docs[i].prediction = Some(prediction);
+                    self.info(format!("model ran in {secs:.1} s"));
+                    if self.active == Some(i) {
+                        self.set_color_mode(ColorMode::Prediction);
+                    }
+                }
+                Err(e) => self.error(format!("model: {e}")),
+            }
+        }
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl TravlabApp {
+    /// The model folder "Run model" uses (default: `sample_scenes/model` when
+    /// the app runs from the repository).
+    pub fn set_model_dir(&mut self, dir: PathBuf) {
+        self.model.dir = Some(dir);
+    }
+
+    /// Whether a prediction is being computed.
+    pub fn model_running(&self) -> bool {
+        self.model.running()
+    }
+}

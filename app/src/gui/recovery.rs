@@ -1,0 +1,90 @@
+//! The offer to recover an autosave newer than the saved labels.
+
+#[cfg(not(target_arch = "wasm32"))]
+use std::path::Path;
+
+use eframe::egui;
+
+use super::app::TravlabApp;
+#[cfg(not(target_arch = "wasm32"))]
+use super::document::Document;
+
+impl TravlabApp {
+    pub(super) fn recovery_ui(&mut self, ctx: &egui::Context) {
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let Some((index, recovery)) = self.recovery.clone() else {
+                return;
+            };
+            let mut choice = None;
+            egui::Modal::new(egui::Id::unique("travlab recovery")).show(ctx, |ui| {
+                ui.heading("Recover unsaved labels?");
+                let name = self.docs.get(index).map(Document::name).unwrap_or_default();
+                let age = recovery
+                    .modified
+                    .elapsed()
+                    .map(|d| d.as_secs())
+                    .unwrap_or(0);
+                ui.label(format!(
+                    "{name} has an autosave from {} newer than its saved labels.",
+                    format_age(age)
+                ));
+                ui.horizontal(|ui| {
+                    if ui.button("Recover").clicked() {
+                        choice = Some(true);
+                    }
+                    if ui.button("Discard autosave").clicked() {
+                        choice = Some(false);
+                    }
+                });
+            });
+            match choice {
+                Some(true) => {
+                    self.recovery = None;
+                    self.recover(index, &recovery);
+                }
+                Some(false) => {
+                    self.recovery = None;
+                    if let Err(e) = super::document::discard_recovery(&recovery) {
+                        self.error(format!("{}: {e}", recovery.path.display()));
+                    }
+                }
+                None => {}
+            }
+        }
+        #[cfg(target_arch = "wasm32")]
+        let _ = ctx;
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+impl TravlabApp {
+    pub(super) fn recover(&mut self, index: usize, recovery: &super::document::Recovery) {
+        let result = super::document::read_recovery(&self.docs[index], recovery)
+            .and_then(|labels| self.docs[index].take_labels(&labels));
+        match result {
+            Ok(n) => {
+                self.info(format!("recovered {n} changed labels (Ctrl+Z undoes it)"));
+                if self.active == Some(index) {
+                    self.recolor_all();
+                }
+                self.refresh_counts();
+            }
+            Err(e) => self.error(format!("not recovered: {e}")),
+        }
+    }
+
+    /// The offered recovery, if any (for tests).
+    pub fn pending_recovery(&self) -> Option<&Path> {
+        self.recovery.as_ref().map(|(_, r)| r.path.as_path())
+    }
+}
+
+#[cfg(not(target_arch = "wasm32"))]
+pub(super) fn format_age(secs: u64) -> String {
+    match secs {
+        0..=59 => format!("{secs} s ago"),
+        60..=3599 => format!("{} min ago", secs / 60),
+        _ => format!("{} h ago", secs / 3600),
+    }
+}

@@ -1,0 +1,90 @@
+//! The status bar: points shown, label counts, unsaved changes, undo
+//! depth, frame and brush time, the last message.
+
+use eframe::egui;
+
+use super::app::TravlabApp;
+use super::history::Stroke;
+
+impl TravlabApp {
+    pub(super) fn status_ui(&mut self, ui: &mut egui::Ui) {
+        let dt_ms = ui.input(|i| i.unstable_dt) * 1000.0;
+        ui.horizontal(|ui| {
+            let stats = self.stats();
+            match self.document() {
+                Some(doc) => {
+                    let (shown, [u, p, n]) = stats.unwrap_or_default();
+                    ui.label(format!(
+                        "{}: {shown} of {} points shown",
+                        doc.name(),
+                        doc.scene.len()
+                    ));
+                    ui.separator();
+                    ui.label(format!("labels +{p} -{n} ?{u}"));
+                    ui.separator();
+                    if doc.is_dirty() {
+                        ui.colored_label(egui::Color32::from_rgb(240, 190, 60), "unsaved changes");
+                    } else {
+                        ui.label("saved");
+                    }
+                    ui.separator();
+                    ui.label(format!("{} undo steps", doc.history.depth()));
+                }
+                None => {
+                    ui.label("no scene open");
+                }
+            }
+            ui.separator();
+            ui.label(format!("frame {dt_ms:.1} ms"));
+            if self.last_select_ms > 0.0 {
+                ui.label(format!("brush {:.2} ms", self.last_select_ms));
+            }
+            ui.separator();
+            let log = format!("Messages ({})", self.messages.len());
+            if ui
+                .selectable_label(self.show_messages, log)
+                .on_hover_text("every message since the app opened")
+                .clicked()
+            {
+                self.show_messages = !self.show_messages;
+            }
+            if let Some(m) = self.messages.last() {
+                let color = if m.error {
+                    egui::Color32::LIGHT_RED
+                } else {
+                    ui.visuals().text_color()
+                };
+                ui.colored_label(color, &m.text);
+            }
+        });
+    }
+
+    pub(super) fn stats(&mut self) -> Option<(usize, [usize; 3])> {
+        let index = self.active?;
+        let doc = &self.docs[index];
+        let band = self.tools.band();
+        let key = (
+            index,
+            doc.edits(),
+            self.stroke.as_ref().map_or(0, Stroke::len),
+            band,
+        );
+        if let Some((k, shown, counts)) = self.stats
+            && k == key
+        {
+            return Some((shown, counts));
+        }
+        let shown = match band {
+            Some((lo, hi)) => doc
+                .scene
+                .positions_m
+                .iter()
+                .filter(|p| (lo..=hi).contains(&p[2]))
+                .count(),
+            None => doc.scene.len(),
+        };
+        let counts = doc.scene.label_counts();
+        self.stats = Some((key, shown, counts));
+        Some((shown, counts))
+    }
+}
