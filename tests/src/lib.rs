@@ -103,3 +103,24 @@ pub fn kitti_sequence() -> PathBuf {
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")
 }
+
+/// `travlab synth --out OUT --seed SEED --points POINTS --query 2 --support 1
+/// --eval 1`: a small scene set, made as a user makes one.
+pub fn synth_small_set(out: &Path, seed: u64, points: usize) {
+    let (seed, points) = (seed.to_string(), points.to_string());
+    travlab_ok(&[
+        "synth",
+        "--out",
+        s(out),
+        "--seed",
+        &seed,
+        "--points",
+        &points,
+        "--query",
+        "2",
+        "--support",
+        "1",
+        "--eval",
+        "1",
+    ]);
+}

@@ -5,7 +5,7 @@ use std::fs;
 
 use serde_json::Value;
 use travlab_core::{Label, io};
-use travlab_tests::{kitti_sequence, s, travlab_err, travlab_ok};
+use travlab_tests::{kitti_sequence, s, synth_small_set, travlab_err, travlab_ok};
 
 #[test]
 fn info_on_a_real_semantickitti_scan_matches_its_readme() {
@@ -109,22 +109,7 @@ fn convert_ascii_ply_to_binary() {
 fn synth_makes_a_scene_set_that_info_reads() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("set");
-    let args = [
-        "synth",
-        "--out",
-        s(&out),
-        "--seed",
-        "4",
-        "--points",
-        "20000",
-        "--query",
-        "2",
-        "--support",
-        "1",
-        "--eval",
-        "1",
-    ];
-    travlab_ok(&args);
+    synth_small_set(&out, 4, 20_000);
     assert!(out.join("scenes.toml").is_file());
     let info: Value = serde_json::from_str(&travlab_ok(&["info", s(&out), "--json"])).unwrap();
     assert_eq!(info["query"]["scenes"], 2);
@@ -141,9 +126,7 @@ fn synth_makes_a_scene_set_that_info_reads() {
     assert_eq!(info["support_ratio"], 0.5);
     // The same seed gives the same files.
     let again = dir.path().join("again");
-    let mut args2 = args;
-    args2[2] = s(&again);
-    travlab_ok(&args2);
+    synth_small_set(&again, 4, 20_000);
     for f in [
         "query/query_000.ply",
         "support/support_000.ply",

@@ -2,31 +2,22 @@
 //! small synthetic set with a small configuration.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use travlab_core::io::read_scene;
-use travlab_tests::{kitti_sequence, repo_root, s, travlab_err, travlab_ok};
+use travlab_tests::{kitti_sequence, repo_root, s, synth_small_set, travlab_err, travlab_ok};
 
 const SMALL: &str = "patch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
 
-fn small_set(dir: &Path) -> std::path::PathBuf {
+/// A small set and config in `dir`: (set, model folder to write, config).
+fn small(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    (small_set(dir), dir.join("model"), dir.join("small.toml"))
+}
+
+fn small_set(dir: &Path) -> PathBuf {
     let set = dir.join("set");
-    travlab_ok(&[
-        "synth",
-        "--out",
-        s(&set),
-        "--seed",
-        "3",
-        "--points",
-        "6000",
-        "--query",
-        "2",
-        "--support",
-        "1",
-        "--eval",
-        "1",
-    ]);
+    synth_small_set(&set, 3, 6000);
     fs::write(dir.join("small.toml"), SMALL).unwrap();
     set
 }
@@ -46,6 +37,11 @@ fn train(set: &Path, model: &Path, config: &Path, extra: &[&str]) {
     travlab_ok(&args);
 }
 
+/// `travlab infer --model MODEL --out OUT SCENE`, which must succeed.
+fn infer(model: &Path, out: &Path, scene: &Path) {
+    travlab_ok(&["infer", "--model", s(model), "--out", s(out), s(scene)]);
+}
+
 fn report_lines(model: &Path) -> Vec<Value> {
     fs::read_to_string(model.join("reports.jsonl"))
         .unwrap()
@@ -57,9 +53,7 @@ fn report_lines(model: &Path) -> Vec<Value> {
 #[test]
 fn train_resume_infer_and_eval() {
     let dir = tempfile::tempdir().unwrap();
-    let set = small_set(dir.path());
-    let model = dir.path().join("model");
-    let config = dir.path().join("small.toml");
+    let (set, model, config) = small(dir.path());
     train(&set, &model, &config, &["--epochs", "2", "--seed", "5"]);
     for f in ["model.safetensors", "model.json", "checkpoint/trainer.json"] {
         assert!(model.join(f).is_file(), "{f}");
@@ -100,14 +94,7 @@ fn train_resume_infer_and_eval() {
     // Inference writes the scene's own properties plus pred_*.
     let eval_scene = set.join("eval/eval_000.ply");
     let out = dir.path().join("pred");
-    travlab_ok(&[
-        "infer",
-        "--model",
-        s(&model),
-        "--out",
-        s(&out),
-        s(&eval_scene),
-    ]);
+    infer(&model, &out, &eval_scene);
     let original = read_scene(&eval_scene).unwrap();
     let predicted = read_scene(&out.join("eval_000.ply")).unwrap();
     assert_eq!(predicted.scene.positions_m, original.scene.positions_m);
@@ -167,9 +154,7 @@ fn train_resume_infer_and_eval() {
 #[test]
 fn the_supervised_baseline_trains_and_predicts() {
     let dir = tempfile::tempdir().unwrap();
-    let set = small_set(dir.path());
-    let model = dir.path().join("model");
-    let config = dir.path().join("small.toml");
+    let (set, model, config) = small(dir.path());
     train(
         &set,
         &model,
@@ -177,14 +162,7 @@ fn the_supervised_baseline_trains_and_predicts() {
         &["--epochs", "1", "--objective", "supervised"],
     );
     let out = dir.path().join("p.ply");
-    travlab_ok(&[
-        "infer",
-        "--model",
-        s(&model),
-        "--out",
-        s(&out),
-        s(&set.join("eval/eval_000.ply")),
-    ]);
+    infer(&model, &out, &set.join("eval/eval_000.ply"));
     let pred = read_scene(&out).unwrap();
     assert!(pred.properties.iter().any(|(n, _)| n == "pred_proxy"));
 }

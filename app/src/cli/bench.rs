@@ -228,7 +228,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     // One query scene per step, so no timed step ends an epoch (whose norm
     // calibration and membership count are timed apart, below).
     let data = TrainData {
-        query: (0..repeat + 1)
+        query: (0..repeat + 2)
             .map(|_| SceneData::subsampled(&query, config.grid_m))
             .collect(),
         support: vec![SceneData::subsampled(&support, config.grid_m)],

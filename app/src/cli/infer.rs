@@ -85,27 +85,13 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
         .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", input.display()))?;
         let labels = pred_labels(&pred);
         let columns = [
-            Column {
-                name: "pred_label",
-                data: ColumnData::U8(&labels),
-            },
-            Column {
-                name: "pred_traversability",
-                data: ColumnData::F32(&pred.traversability),
-            },
-            Column {
-                name: "pred_masked_traversability",
-                data: ColumnData::F32(&pred.masked),
-            },
-            Column {
-                name: "pred_margin",
-                data: ColumnData::F32(&pred.margin),
-            },
-            Column {
-                name: "pred_proxy",
-                data: ColumnData::I32(&pred.proxy),
-            },
-        ];
+            ("pred_label", ColumnData::U8(&labels)),
+            ("pred_traversability", ColumnData::F32(&pred.traversability)),
+            ("pred_masked_traversability", ColumnData::F32(&pred.masked)),
+            ("pred_margin", ColumnData::F32(&pred.margin)),
+            ("pred_proxy", ColumnData::I32(&pred.proxy)),
+        ]
+        .map(|(name, data)| Column { name, data });
         write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
         let positive = pred.positive.iter().filter(|&&p| p).count();
         println!(

@@ -456,9 +456,19 @@ pub fn attentive_pool(
     score: &Tensor,
     neighbours: &Arc<Vec<u32>>,
 ) -> Result<Tensor> {
+    attentive_pool_with(f, g, score, neighbours, Fma::detect())
+}
+
+fn attentive_pool_with(
+    f: &Tensor,
+    g: &Tensor,
+    score: &Tensor,
+    neighbours: &Arc<Vec<u32>>,
+    fma: Option<Fma>,
+) -> Result<Tensor> {
     let op = AttentivePool {
         neighbours: neighbours.clone(),
-        fma: Fma::detect(),
+        fma,
     };
     f.contiguous()?
         .apply_op3(&g.contiguous()?, &score.contiguous()?, op)
@@ -752,12 +762,7 @@ fn attentive_pool_plain(
     score: &Tensor,
     neighbours: &Arc<Vec<u32>>,
 ) -> Result<Tensor> {
-    let op = AttentivePool {
-        neighbours: neighbours.clone(),
-        fma: None,
-    };
-    f.contiguous()?
-        .apply_op3(&g.contiguous()?, &score.contiguous()?, op)
+    attentive_pool_with(f, g, score, neighbours, None)
 }
 
 #[cfg(test)]

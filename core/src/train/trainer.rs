@@ -799,38 +799,26 @@ mod tests {
         }
     }
 
+    fn bank_values(t: &Trainer) -> Vec<f32> {
+        let bank = t.bank_var.as_ref().unwrap().as_tensor();
+        bank.flatten_all().unwrap().to_vec1().unwrap()
+    }
+
+    fn network_values(t: &Trainer) -> Vec<Vec<f32>> {
+        t.network_vars()
+            .iter()
+            .map(|v| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
+            .collect()
+    }
+
     #[test]
     fn warmup_moves_only_the_proxies() {
         let mut t = tiny(Objective::Proxy, 2, 3);
-        let before: Vec<Vec<f32>> = t
-            .network_vars()
-            .iter()
-            .map(|v| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
-            .collect();
-        let proxies_before = t
-            .bank_var
-            .as_ref()
-            .unwrap()
-            .as_tensor()
-            .flatten_all()
-            .unwrap()
-            .to_vec1::<f32>()
-            .unwrap();
+        let before = network_values(&t);
+        let proxies_before = bank_values(&t);
         t.step().unwrap();
-        let after: Vec<Vec<f32>> = t
-            .network_vars()
-            .iter()
-            .map(|v| v.as_tensor().flatten_all().unwrap().to_vec1().unwrap())
-            .collect();
-        let proxies_after = t
-            .bank_var
-            .as_ref()
-            .unwrap()
-            .as_tensor()
-            .flatten_all()
-            .unwrap()
-            .to_vec1::<f32>()
-            .unwrap();
+        let after = network_values(&t);
+        let proxies_after = bank_values(&t);
         assert_eq!(before, after, "backbone and heads frozen during warm-up");
         assert_ne!(proxies_before, proxies_after);
     }
