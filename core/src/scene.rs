@@ -23,6 +23,15 @@ impl Role {
     }
 }
 
+/// A per-point vector of a scene whose length is not the scene's.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{name} has {len} entries for {points} points")]
+pub struct LengthMismatch {
+    pub name: &'static str,
+    pub len: usize,
+    pub points: usize,
+}
+
 /// Per-point class of a scene, as stored in the PLY `label` property.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[repr(u8)]
@@ -151,10 +160,10 @@ impl Scene {
     }
 
     /// Checks that every per-point vector has one entry per point.
-    pub fn check_lengths(&self) -> Result<(), String> {
-        let n = self.len();
-        let check = |name: &str, len: Option<usize>| match len {
-            Some(l) if l != n => Err(format!("{name} has {l} entries for {n} points")),
+    pub fn check_lengths(&self) -> Result<(), LengthMismatch> {
+        let points = self.len();
+        let check = |name: &'static str, len: Option<usize>| match len {
+            Some(len) if len != points => Err(LengthMismatch { name, len, points }),
             _ => Ok(()),
         };
         check("labels", Some(self.labels.len()))?;

@@ -10,6 +10,7 @@
 use std::path::{Path, PathBuf};
 
 use travlab_core::infer::Prediction;
+use travlab_core::io::FormatError;
 use travlab_core::scene::{Label, Scene};
 use travlab_core::sceneset::Role;
 
@@ -113,13 +114,13 @@ impl Document {
     }
 
     /// Takes `labels` (e.g. recovered from an autosave) as one undoable stroke.
-    pub fn take_labels(&mut self, labels: &[Label]) -> Result<usize, String> {
+    pub fn take_labels(&mut self, labels: &[Label]) -> Result<usize, FormatError> {
         if labels.len() != self.scene.len() {
-            return Err(format!(
+            return Err(FormatError(format!(
                 "{} labels for a scene of {} points",
                 labels.len(),
                 self.scene.len()
-            ));
+            )));
         }
         let mut stroke = Stroke::default();
         for (i, &l) in labels.iter().enumerate() {
@@ -156,16 +157,16 @@ impl Document {
 }
 
 /// Labels to take from a saved or autosaved support scene of the same points.
-pub fn labels_of(saved: &Scene, scene: &Scene) -> Result<Vec<Label>, String> {
+pub fn labels_of(saved: &Scene, scene: &Scene) -> Result<Vec<Label>, FormatError> {
     if saved.len() != scene.len() {
-        return Err(format!(
+        return Err(FormatError(format!(
             "it has {} points, the scan {}",
             saved.len(),
             scene.len()
-        ));
+        )));
     }
     if saved.positions_m != scene.positions_m || saved.origin_m != scene.origin_m {
-        return Err("its points are not the scan's".to_string());
+        return Err(FormatError::new("its points are not the scan's"));
     }
     Ok(saved.labels.clone())
 }
@@ -217,15 +218,14 @@ mod native {
         let mut notes = Vec::new();
         let support = document.support_path();
         if support != path && support.is_file() {
-            match io::read_scene(&support)
-                .map_err(|e| e.to_string())
-                .and_then(|saved| labels_of(&saved.scene, &document.scene))
-            {
+            match io::read_scene(&support).and_then(|saved| {
+                labels_of(&saved.scene, &document.scene).map_err(|e| IoError::format(&support, e))
+            }) {
                 Ok(labels) => {
                     document.scene.labels = labels;
                     notes.push(format!("labels from {}", support.display()));
                 }
-                Err(e) => notes.push(format!("{} not loaded: {e}", support.display())),
+                Err(e) => notes.push(format!("saved labels not loaded: {e}")),
             }
         }
         let autosave = autosave_path(path);
@@ -244,12 +244,11 @@ mod native {
     }
 
     /// Reads the labels of an autosave for `document`.
-    pub fn read_recovery(document: &Document, recovery: &Recovery) -> Result<Vec<Label>, String> {
-        let bytes =
-            fs::read(&recovery.path).map_err(|e| format!("{}: {e}", recovery.path.display()))?;
-        let (saved, _) =
-            io::ply::read_ply(&bytes).map_err(|e| format!("{}: {e}", recovery.path.display()))?;
-        labels_of(&saved, &document.scene).map_err(|e| format!("{}: {e}", recovery.path.display()))
+    pub fn read_recovery(document: &Document, recovery: &Recovery) -> Result<Vec<Label>, IoError> {
+        let path = &recovery.path;
+        let bytes = fs::read(path).map_err(|e| IoError::io(path, e))?;
+        let (saved, _) = io::ply::read_ply(&bytes).map_err(|e| IoError::format(path, e))?;
+        labels_of(&saved, &document.scene).map_err(|e| IoError::format(path, e))
     }
 
     /// Saves the labels to `NAME.support.ply`, atomically; removes the

@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use eframe::egui;
+use travlab_core::io::FormatError;
 use travlab_core::scene::Scene;
 #[cfg(not(target_arch = "wasm32"))]
 use travlab_core::sceneset::Role;
@@ -24,16 +25,14 @@ impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
         let lower = name.to_ascii_lowercase();
-        let scene: Result<Scene, String> = if lower.ends_with(".bin") {
-            travlab_core::io::kitti::read_scan(bytes).map_err(|e| e.to_string())
+        let scene: Result<Scene, FormatError> = if lower.ends_with(".bin") {
+            travlab_core::io::kitti::read_scan(bytes)
         } else {
-            travlab_core::io::ply::read_ply(bytes)
-                .map(|(s, _)| s)
-                .map_err(|e| e.to_string())
+            travlab_core::io::ply::read_ply(bytes).map(|(s, _)| s)
         };
         match scene.and_then(|s| {
             if s.is_empty() {
-                Err("the scene has no points".into())
+                Err(FormatError::new("the scene has no points"))
             } else {
                 Ok(s)
             }

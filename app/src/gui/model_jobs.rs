@@ -17,7 +17,7 @@ impl TravlabApp {
             let scene = doc.scene.clone();
             let source = doc.source.clone();
             if let Err(e) = self.model.start(source, scene) {
-                self.error(e);
+                self.error(format!("{e:#}"));
             } else {
                 self.info("running the model…");
             }
@@ -46,7 +46,7 @@ impl TravlabApp {
                         self.set_color_mode(ColorMode::Prediction);
                     }
                 }
-                Err(e) => self.error(format!("model: {e}")),
+                Err(e) => self.error(format!("model: {e:#}")),
             }
         }
     }

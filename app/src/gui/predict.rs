@@ -7,7 +7,7 @@ use travlab_core::infer::{Prediction, predict};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
-type Outcome = Result<(Prediction, f64), String>;
+type Outcome = anyhow::Result<(Prediction, f64)>;
 
 /// The model folder and the one prediction in flight.
 #[derive(Default)]
@@ -39,21 +39,24 @@ impl ModelRunner {
     }
 
     /// Predicts `scene` (opened from `source`) in a background thread.
-    pub fn start(&mut self, source: PathBuf, scene: Scene) -> Result<(), String> {
-        if self.running() {
-            return Err("the model is already running".into());
-        }
-        let dir = self
-            .model_dir()
-            .ok_or("no model: choose a model folder (Model…) or train one with `travlab train`")?;
+    pub fn start(&mut self, source: PathBuf, scene: Scene) -> anyhow::Result<()> {
+        anyhow::ensure!(!self.running(), "the model is already running");
+        let dir = self.model_dir().ok_or_else(|| {
+            anyhow::anyhow!(
+                "no model: choose a model folder (Model…) or train one with `travlab train`"
+            )
+        })?;
         let (tx, rx) = channel();
         std::thread::spawn(move || {
             let start = std::time::Instant::now();
             let outcome = Model::load(&dir)
-                .map_err(|e| e.to_string())
+                .map_err(anyhow::Error::from)
                 .and_then(|model| {
-                    predict(&model, &scene.positions_m, scene.intensity.as_deref())
-                        .map_err(|e| format!("{e:#}"))
+                    Ok(predict(
+                        &model,
+                        &scene.positions_m,
+                        scene.intensity.as_deref(),
+                    )?)
                 })
                 .map(|p| (p, start.elapsed().as_secs_f64()));
             let _ = tx.send(outcome);
@@ -69,7 +72,7 @@ impl ModelRunner {
             Ok(o) => o,
             Err(std::sync::mpsc::TryRecvError::Empty) => return None,
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                Err("the model thread stopped".into())
+                Err(anyhow::anyhow!("the model thread stopped"))
             }
         };
         let (source, _) = self.job.take()?;

@@ -61,7 +61,8 @@ impl TravlabApp {
 impl TravlabApp {
     pub(super) fn recover(&mut self, index: usize, recovery: &super::document::Recovery) {
         let result = super::document::read_recovery(&self.docs[index], recovery)
-            .and_then(|labels| self.docs[index].take_labels(&labels));
+            .map_err(anyhow::Error::from)
+            .and_then(|labels| Ok(self.docs[index].take_labels(&labels)?));
         match result {
             Ok(n) => {
                 self.info(format!("recovered {n} changed labels (Ctrl+Z undoes it)"));
@@ -70,7 +71,7 @@ impl TravlabApp {
                 }
                 self.refresh_counts();
             }
-            Err(e) => self.error(format!("not recovered: {e}")),
+            Err(e) => self.error(format!("not recovered: {e:#}")),
         }
     }
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::{Role, SceneSet};
 
-type Counts = Result<[usize; 3], String>;
+type Counts = Result<[usize; 3], travlab_core::IoError>;
 
 pub struct SceneList {
     pub set: SceneSet,
@@ -34,8 +34,7 @@ impl SceneList {
                     for path in set.scenes(role) {
                         let counts = set
                             .load(path, role)
-                            .map(|f| f.scene.label_counts())
-                            .map_err(|e| e.to_string());
+                            .map(|f| f.scene.label_counts());
                         if tx.send((path.clone(), counts)).is_err() {
                             return;
                         }

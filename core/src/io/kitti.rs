@@ -119,7 +119,7 @@ pub fn label_path_for_output(scan: &Path) -> PathBuf {
 
 /// Writes a `.bin` scan: world coordinates as f32, intensity (or 0) as remission.
 pub fn write_scan(scene: &Scene, out: &mut dyn Write) -> Result<(), FormatError> {
-    scene.check_lengths().map_err(FormatError::new)?;
+    scene.check_lengths()?;
     let mut buf = Vec::with_capacity(scene.len() * POINT_BYTES);
     let o = scene.origin_m;
     for (i, p) in scene.positions_m.iter().enumerate() {

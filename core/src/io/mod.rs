@@ -21,6 +21,12 @@ use crate::scene::Scene;
 #[error("{0}")]
 pub struct FormatError(pub String);
 
+impl From<crate::scene::LengthMismatch> for FormatError {
+    fn from(e: crate::scene::LengthMismatch) -> FormatError {
+        FormatError(e.to_string())
+    }
+}
+
 impl FormatError {
     pub fn new(message: impl Into<String>) -> FormatError {
         FormatError(message.into())

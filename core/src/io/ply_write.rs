@@ -66,7 +66,7 @@ fn layout<'a>(
     scene: &'a Scene,
     extra: &[Column<'a>],
 ) -> Result<(String, Vec<Field<'a>>, usize), FormatError> {
-    scene.check_lengths().map_err(FormatError::new)?;
+    scene.check_lengths()?;
     let n = scene.len();
     let double = scene.origin_m != [0.0; 3];
     let mut fields: Vec<(&str, Field)> = vec![
@@ -230,7 +230,7 @@ fn encode_field(
 
 /// Writes `scene` as ASCII PLY (small files, tests, hand inspection).
 pub fn write_ply_ascii<W: Write + ?Sized>(scene: &Scene, out: &mut W) -> Result<(), FormatError> {
-    scene.check_lengths().map_err(FormatError::new)?;
+    scene.check_lengths()?;
     let mut text = String::from("ply\nformat ascii 1.0\n");
     text.push_str(&format!("element vertex {}\n", scene.len()));
     text.push_str("property double x\nproperty double y\nproperty double z\n");
