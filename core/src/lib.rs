@@ -21,6 +21,7 @@ pub mod baseline;
 pub mod classmap;
 pub mod describe;
 pub mod em;
+pub mod health;
 pub mod infer;
 pub mod io;
 pub mod loss;

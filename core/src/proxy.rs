@@ -65,6 +65,11 @@ impl ProxyBank {
         Ok(ProxyBank { proxies, config })
     }
 
+    /// The proxies as stored (not normalised), `(2K, d)`.
+    pub fn raw(&self) -> &Tensor {
+        &self.proxies
+    }
+
     /// The unit proxies, `(2K, d)`.
     pub fn normalized(&self) -> Result<Tensor> {
         l2_normalize(&self.proxies)

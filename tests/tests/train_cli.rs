@@ -67,6 +67,20 @@ fn train_resume_infer_and_eval() {
     );
     assert_eq!(reports[0]["warmup"], true);
     assert_eq!(reports[3]["epoch_end"], true);
+    // Each epoch's end reports the bank's health; other steps do not.
+    for r in &reports {
+        assert_eq!(r["epoch_end"] == true, r.get("bank").is_some(), "{r}");
+    }
+    let bank = &reports[3]["bank"];
+    assert_eq!(bank["positive"]["proxies"], 8, "{bank}");
+    assert_eq!(bank["negative"]["proxies"], 8, "{bank}");
+    let occupied = bank["positive"]["occupied"].as_u64().unwrap()
+        + bank["negative"]["occupied"].as_u64().unwrap();
+    assert_eq!(
+        occupied,
+        16 - reports[3]["empty_proxies"].as_u64().unwrap(),
+        "occupied and empty proxies add up: {bank}"
+    );
 
     // A finished run says so; --epochs lengthens it.
     let e = travlab_err(&["train", "--scenes", s(&set), "--out", s(&model), "--resume"]);

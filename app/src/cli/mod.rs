@@ -5,6 +5,7 @@ mod bench_brush;
 mod convert;
 mod eval;
 mod infer;
+mod inspect;
 mod info;
 mod synth;
 mod train;
@@ -76,6 +77,20 @@ pub enum Command {
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
     },
+    /// The proxy bank's health: distinct and occupied proxies per class,
+    /// the closest positive/negative pair.
+    Inspect {
+        /// The model folder.
+        #[arg(long)]
+        model: PathBuf,
+        /// Count the points of this scene set's scenes that take each proxy.
+        #[arg(long)]
+        scenes: Option<PathBuf>,
+        /// Print one JSON object: positive and negative ({proxies, distinct,
+        /// occupied}), closest_cross_cosine, cross_pairs_above_0_9.
+        #[arg(long)]
+        json: bool,
+    },
     /// Generate a synthetic off-road scene set (a tracked robot on a mountain trail).
     Synth(synth::SynthArgs),
     /// Measure travlab's speed on this machine.
@@ -109,6 +124,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         } => eval::run(&scenes, model.as_deref(), heuristic, json),
         Command::Train(args) => train::run(&args),
         Command::Infer { model, out, scenes } => infer::run(&model, &out, &scenes),
+        Command::Inspect {
+            model,
+            scenes,
+            json,
+        } => inspect::run(&model, scenes.as_deref(), json),
         Command::Synth(args) => synth::run(&args),
         Command::Bench { what } => bench::run(what),
     }

@@ -10,6 +10,7 @@ use candle_nn::{VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
 
 use super::TrainConfig;
+use crate::health::{BankHealth, bank_health};
 use crate::io::IoError;
 use crate::model::{FusedBank, FusedNet, Head, RandLaNet};
 use crate::proxy::{ProxyBank, ProxyConfig};
@@ -80,6 +81,17 @@ impl Model {
             Segmenter::Bank(bank) => Some(bank),
             Segmenter::Classifier(_) => None,
         }
+    }
+
+    /// The proxy bank's health ([`bank_health`]); `members` counts the
+    /// points that took each proxy. `None` for `supervised`.
+    pub fn bank_health(&self, members: Option<&[u64]>) -> candle_core::Result<Option<BankHealth>> {
+        let Some(bank) = self.bank() else {
+            return Ok(None);
+        };
+        let raw = bank.raw().flatten_all()?.to_vec1::<f32>()?;
+        let (k, dim) = (bank.config.per_class, bank.config.dim);
+        Ok(Some(bank_health(&raw, k, dim, members)))
     }
 
     /// The inference network and, for the metric objectives, the bank, as

@@ -17,6 +17,7 @@ type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
 use super::model::{Model, Segmenter};
 use crate::em;
+use crate::health::BankHealth;
 use crate::loss::{bce_with_logits, mean_at, regression, soft_triple_loss, unlabeled_loss};
 use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
 use crate::proxy::{membership, nearest_proxy};
@@ -47,6 +48,10 @@ pub struct StepReport {
     pub empty_proxies: usize,
     /// Proxies re-initialised at the epoch's end.
     pub reinitialised: usize,
+    /// The bank's health at the epoch's end, before re-initialisation;
+    /// `occupied` counts the proxies points took this span.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bank: Option<BankHealth>,
 }
 
 /// A training run you step.
@@ -330,6 +335,7 @@ impl Trainer {
             warmup,
             empty_proxies: 0,
             reinitialised: 0,
+            bank: None,
         };
         self.step += 1;
         self.position += 1;
@@ -340,6 +346,7 @@ impl Trainer {
             let span_end = (self.epoch + 1).is_multiple_of(self.config.membership_epochs.max(1));
             if self.model.bank().is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
+                report.bank = self.model.bank_health(Some(&self.counts))?;
                 if span_end && objective.reinitialises() && report.empty_proxies > 0 {
                     report.reinitialised = self.reinitialise()?;
                 }
