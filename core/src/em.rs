@@ -3,7 +3,7 @@
 //! its centres. Plain slices: the trainer copies embeddings out of candle.
 
 use rand::Rng;
-use rand::seq::IndexedRandom;
+use rand::seq::{IndexedRandom, SliceRandom};
 
 /// A mixture fit: `centres` holds `m` unit rows of `dim` values.
 #[derive(Clone, Debug, PartialEq)]
@@ -112,35 +112,83 @@ pub fn fit(
     }
 }
 
-/// Re-initialises every proxy whose count is zero to a randomly chosen
-/// centre of its class plus a small Gaussian perturbation (`sigma`), then
-/// normalises it. `proxies` is `2K * dim`, positive first; `centres[c]` the
-/// class-`c` mixture. Returns the ids changed.
+/// How empty proxies are re-initialised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reinit {
+    /// Standard deviation of the Gaussian perturbation of a centre.
+    pub sigma: f32,
+    /// Empty proxies of a class take the centres in a random order, each
+    /// centre once before any twice; else each draws one at random.
+    pub share_centres: bool,
+    /// A new proxy gets the mean norm of its class's proxies that stay,
+    /// else norm 1.
+    pub bank_scale: bool,
+}
+
+/// Re-initialises every proxy whose count is zero to a centre of its
+/// class plus a small Gaussian perturbation (`reinit.sigma`), normalised,
+/// then scaled as `reinit` says. `proxies` is `2K * dim`, positive first;
+/// `centres[c]` the class-`c` mixture. Returns the ids changed.
 pub fn reinit_empty(
     proxies: &mut [f32],
     counts: &[u64],
     centres: [&Mixture; 2],
-    sigma: f32,
+    reinit: &Reinit,
     rng: &mut impl Rng,
 ) -> Vec<usize> {
     let per_class = counts.len() / 2;
     let dim = proxies.len() / counts.len();
     let mut changed = Vec::new();
-    for (id, &count) in counts.iter().enumerate() {
-        let mixture = centres[id / per_class];
-        if count > 0 || mixture.is_empty() {
+    for (class, mixture) in centres.iter().enumerate() {
+        let ids = class * per_class..(class + 1) * per_class;
+        let empty: Vec<usize> = ids.clone().filter(|&id| counts[id] == 0).collect();
+        if empty.is_empty() || mixture.is_empty() {
             continue;
         }
-        let components: Vec<usize> = (0..mixture.len()).collect();
-        let &m = components.choose(rng).expect("non-empty mixture");
-        let p = &mut proxies[id * dim..(id + 1) * dim];
-        for (v, c) in p.iter_mut().zip(mixture.centre(m)) {
-            // Box-Muller for the perturbation.
-            let (u1, u2): (f32, f32) = (rng.random_range(1e-7..1.0), rng.random());
-            *v = c + sigma * (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos();
+        let scale = if reinit.bank_scale {
+            let kept: Vec<f32> = ids
+                .filter(|&id| counts[id] > 0)
+                .map(|id| {
+                    dot(
+                        &proxies[id * dim..(id + 1) * dim],
+                        &proxies[id * dim..(id + 1) * dim],
+                    )
+                    .sqrt()
+                })
+                .collect();
+            if kept.is_empty() {
+                1.0
+            } else {
+                kept.iter().sum::<f32>() / kept.len() as f32
+            }
+        } else {
+            1.0
+        };
+        let mut order: Vec<usize> = Vec::new();
+        for id in empty {
+            let m = if reinit.share_centres {
+                if order.is_empty() {
+                    order = (0..mixture.len()).collect();
+                    order.shuffle(rng);
+                }
+                order.pop().expect("refilled")
+            } else {
+                let components: Vec<usize> = (0..mixture.len()).collect();
+                *components.choose(rng).expect("non-empty mixture")
+            };
+            let p = &mut proxies[id * dim..(id + 1) * dim];
+            for (v, c) in p.iter_mut().zip(mixture.centre(m)) {
+                // Box-Muller for the perturbation.
+                let (u1, u2): (f32, f32) = (rng.random_range(1e-7..1.0), rng.random());
+                *v =
+                    c + reinit.sigma * (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos();
+            }
+            normalize(p);
+            if scale != 1.0 {
+                p.iter_mut().for_each(|v| *v *= scale);
+            }
+            changed.push(id);
         }
-        normalize(p);
-        changed.push(id);
     }
     changed
 }
@@ -222,7 +270,12 @@ mod tests {
             centres: vec![0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0],
             weights: vec![0.5, 0.5],
         };
-        let changed = reinit_empty(&mut proxies, &counts, [&pos, &neg], 0.01, &mut rng);
+        let reinit = Reinit {
+            sigma: 0.01,
+            share_centres: false,
+            bank_scale: false,
+        };
+        let changed = reinit_empty(&mut proxies, &counts, [&pos, &neg], &reinit, &mut rng);
         assert_eq!(changed, vec![1, 4, 5]);
         for id in [0, 2, 3] {
             assert_eq!(
@@ -246,5 +299,90 @@ mod tests {
                 "negative proxy {id}: {p:?}"
             );
         }
+    }
+
+    /// `m` centres along the first `m` axes of `dim`.
+    fn axes(m: usize, dim: usize) -> Mixture {
+        let mut centres = vec![0.0; m * dim];
+        for c in 0..m {
+            centres[c * dim + c] = 1.0;
+        }
+        Mixture {
+            dim,
+            centres,
+            weights: vec![1.0 / m as f32; m],
+        }
+    }
+
+    /// The centre each proxy lies nearest.
+    fn nearest_centre(p: &[f32], mixture: &Mixture) -> usize {
+        (0..mixture.len())
+            .max_by(|&a, &b| dot(p, mixture.centre(a)).total_cmp(&dot(p, mixture.centre(b))))
+            .unwrap()
+    }
+
+    #[test]
+    fn shared_centres_are_each_taken_once_before_any_twice() {
+        let (dim, k) = (8, 12);
+        let mixture = axes(5, dim);
+        let reinit = Reinit {
+            sigma: 0.001,
+            share_centres: true,
+            bank_scale: false,
+        };
+        for seed in 0..20 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            // Positive proxies 0..12: 0 and 6 are occupied, the other ten empty.
+            let mut counts = vec![0u64; 2 * k];
+            counts[0] = 3;
+            counts[6] = 1;
+            counts[k..].iter_mut().for_each(|c| *c = 1);
+            let mut proxies = vec![0.5f32; 2 * k * dim];
+            let changed = reinit_empty(
+                &mut proxies,
+                &counts,
+                [&mixture, &mixture],
+                &reinit,
+                &mut rng,
+            );
+            assert_eq!(changed.len(), 10);
+            let taken: Vec<usize> = changed
+                .iter()
+                .map(|&id| nearest_centre(&proxies[id * dim..(id + 1) * dim], &mixture))
+                .collect();
+            // Ten proxies, five centres: the first five and the next five
+            // each cover every centre once.
+            for round in taken.chunks(5) {
+                let mut r = round.to_vec();
+                r.sort();
+                assert_eq!(r, vec![0, 1, 2, 3, 4], "seed {seed}: {taken:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn bank_scale_gives_new_proxies_the_norm_of_the_rest() {
+        let dim = 4;
+        let mixture = axes(2, dim);
+        let reinit = Reinit {
+            sigma: 0.0,
+            share_centres: true,
+            bank_scale: true,
+        };
+        // Positive: proxy 0 (norm 6) stays, proxy 1 is empty; negative: both stay.
+        let mut proxies = vec![
+            6.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0,
+        ];
+        let changed = reinit_empty(
+            &mut proxies,
+            &[2, 0, 1, 1],
+            [&mixture, &mixture],
+            &reinit,
+            &mut ChaCha8Rng::seed_from_u64(1),
+        );
+        assert_eq!(changed, vec![1]);
+        let p = &proxies[dim..2 * dim];
+        assert!((dot(p, p).sqrt() - 6.0).abs() < 1e-5, "{p:?}");
+        assert_eq!(&proxies[8..], &[0.0, 3.0, 0.0, 0.0, 0.0, 0.0, 4.0, 0.0]);
     }
 }

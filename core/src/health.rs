@@ -66,9 +66,7 @@ pub fn bank_health(
     let class = |rows: &[Vec<f64>], first: usize| ClassHealth {
         proxies: rows.len(),
         distinct: (0..rows.len())
-            .filter(|&i| {
-                (0..rows.len()).all(|j| j == i || dot(&rows[i], &rows[j]) < NEAR_COSINE)
-            })
+            .filter(|&i| (0..rows.len()).all(|j| j == i || dot(&rows[i], &rows[j]) < NEAR_COSINE))
             .count(),
         occupied: members.map(|m| {
             m.iter()

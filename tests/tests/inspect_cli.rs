@@ -21,7 +21,11 @@ fn inspect_agrees_with_the_weights_only_reader() {
         .arg(&model)
         .output()
         .expect("python3 runs");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let theirs: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(ours["positive"]["proxies"], theirs["proxies_per_class"]);
     assert_eq!(ours["negative"]["proxies"], theirs["proxies_per_class"]);
@@ -71,7 +75,10 @@ fn inspect_counts_the_points_each_proxy_takes() {
         );
     }
     let text = travlab_ok(&["inspect", "--model", s(&model)]);
-    assert!(text.contains("distinct") && text.contains("cosine"), "{text}");
+    assert!(
+        text.contains("distinct") && text.contains("cosine"),
+        "{text}"
+    );
 }
 
 #[test]

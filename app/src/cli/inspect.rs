@@ -42,8 +42,12 @@ fn members(model: &Model, set: &SceneSet, proxies: usize) -> Result<Vec<u64>> {
     for role in Role::ALL {
         for path in set.scenes(role) {
             let file = set.load(path, role)?;
-            let pred = predict(model, &file.scene.positions_m, file.scene.intensity.as_deref())
-                .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", path.display()))?;
+            let pred = predict(
+                model,
+                &file.scene.positions_m,
+                file.scene.intensity.as_deref(),
+            )
+            .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", path.display()))?;
             for &p in &pred.proxy {
                 if let Some(c) = usize::try_from(p).ok().and_then(|p| counts.get_mut(p)) {
                     *c += 1;

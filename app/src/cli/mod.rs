@@ -5,8 +5,8 @@ mod bench_brush;
 mod convert;
 mod eval;
 mod infer;
-mod inspect;
 mod info;
+mod inspect;
 mod synth;
 mod train;
 

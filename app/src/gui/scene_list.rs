@@ -32,9 +32,7 @@ impl SceneList {
             std::thread::spawn(move || {
                 for role in Role::ALL {
                     for path in set.scenes(role) {
-                        let counts = set
-                            .load(path, role)
-                            .map(|f| f.scene.label_counts());
+                        let counts = set.load(path, role).map(|f| f.scene.label_counts());
                         if tx.send((path.clone(), counts)).is_err() {
                             return;
                         }

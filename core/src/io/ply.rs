@@ -302,6 +302,33 @@ impl Columns for RowColumns {
     }
 }
 
+/// Refuses a header that declares a property name twice in one element:
+/// ply-rs keeps one of them, so the rows would be read with the wrong width.
+fn check_unique_properties(header: &[u8]) -> Result<(), FormatError> {
+    let text = String::from_utf8_lossy(header);
+    let mut element = String::new();
+    let mut seen: Vec<String> = Vec::new();
+    for line in text.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["element", name, ..] => {
+                element = name.to_string();
+                seen.clear();
+            }
+            ["property", .., name] => {
+                if seen.iter().any(|s| s == name) {
+                    return Err(FormatError::new(format!(
+                        "bad PLY header: element '{element}' declares property '{name}' twice"
+                    )));
+                }
+                seen.push(name.to_string());
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
 /// Reads a PLY file held in memory.
 pub fn read_ply(bytes: &[u8]) -> Result<(Scene, PlyInfo), FormatError> {
     read_ply_with(bytes, true)
@@ -319,8 +346,9 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
     let header = parser
         .read_header(&mut cursor)
         .map_err(|e| FormatError::new(format!("bad PLY header: {}", one_line(&e.to_string()))))?;
-    let mut layout = vertex_layout(&header)?;
     let payload_start = cursor.position() as usize;
+    check_unique_properties(&bytes[..payload_start])?;
+    let mut layout = vertex_layout(&header)?;
     let payload = &bytes[payload_start..];
     let vertex = &header.elements["vertex"];
     let rows = vertex.count;

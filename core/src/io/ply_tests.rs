@@ -152,6 +152,16 @@ fn bad_files_give_clear_errors() {
     assert!(err(float_label).contains("wrong property type"));
     let list_x = b"ply\nformat ascii 1.0\nelement vertex 1\nproperty list uchar float x\nproperty float y\nproperty float z\nend_header\n1 1 2 3\n";
     assert!(err(list_x).contains("wrong property type"));
+    // A property declared twice (found by fuzzing: the rows were read
+    // with the width of the properties ply-rs kept, and a read overran).
+    let twice = b"ply\nformat binary_big_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty double z\nproperty ushort class\ncomment x\nproperty float x\nproperty float y\nproperty float z\nproperty uchar lab\nend_header\n1 2 3 1 0.\0\0AU\\\xc0\0\0\0\0@Y\0\0\0\0\0\0\x000\n";
+    let e = err(twice);
+    assert!(e.contains("property 'x' twice"), "{e}");
+    assert!(read_ply_generic(twice).is_err());
+    // The file the fuzzer found: it made the fast path index past a row.
+    let found = include_bytes!("testdata/duplicate_property.ply");
+    assert!(err(found).contains("twice"));
+    assert!(read_ply_generic(found).is_err());
     let empty = b"ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
     assert!(err(empty).contains("empty scene"));
     let absurd = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n\0\0\0\0";

@@ -58,6 +58,25 @@ impl Adam {
         Ok(())
     }
 
+    /// Zeroes both moments of rows `rows` of variable `name` (a 2-D
+    /// variable; rows of a re-initialised proxy start afresh).
+    pub fn reset_rows(&mut self, name: &str, rows: &[usize]) -> Result<()> {
+        let Some(i) = self.vars.iter().position(|(n, _)| n == name) else {
+            bail!("no variable '{name}' to reset");
+        };
+        for moment in [&mut self.first[i], &mut self.second[i]] {
+            let (n, d) = moment.dims2()?;
+            let mut values = moment.flatten_all()?.to_vec1::<f32>()?;
+            for &r in rows {
+                if r < n {
+                    values[r * d..(r + 1) * d].fill(0.0);
+                }
+            }
+            *moment = Tensor::from_vec(values, (n, d), moment.device())?;
+        }
+        Ok(())
+    }
+
     /// The moments, named `PREFIX.m.VAR` and `PREFIX.v.VAR`.
     pub fn state(&self, prefix: &str) -> HashMap<String, Tensor> {
         let mut out = HashMap::new();

@@ -180,7 +180,7 @@ impl Trainer {
         if let Some(bank) = &mut t.adam_bank {
             bank.load_state(&tensors, "bank", state.bank_steps)
                 .map_err(|e| IoError::format(&optimizer, e))?;
-            bank.learning_rate = state.learning_rate;
+            bank.learning_rate = state.learning_rate * t.config.proxy_learning_rate_factor;
         }
         t.adam_network.learning_rate = state.learning_rate;
         t.epoch = state.epoch;

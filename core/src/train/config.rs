@@ -85,6 +85,24 @@ pub struct TrainConfig {
     pub em_concentration: f32,
     /// Perturbation of a re-initialised proxy.
     pub reinit_sigma: f32,
+    /// Empty proxies of a class take its EM centres in turn (a random
+    /// order of the centres, again once all are taken), instead of each
+    /// drawing one at random: drawn with replacement, many land on one
+    /// spot where only one can win.
+    pub reinit_share_centres: bool,
+    /// A re-initialised proxy gets the mean norm of its class's other
+    /// proxies instead of norm 1, so that Adam turns it as fast as them.
+    pub reinit_bank_scale: bool,
+    /// Adam's moments of a re-initialised proxy start again from zero.
+    pub reinit_reset_moments: bool,
+    /// No re-initialisation in this many last epochs, so the bank settles
+    /// before the model is saved.
+    pub reinit_stop_epochs: usize,
+    /// Balanced patches of each support scene embedded for EM.
+    pub reinit_support_patches: usize,
+    /// The proxies' learning rate as a multiple of the network's
+    /// (SoftTriple's code gives proxies 100 times the model's).
+    pub proxy_learning_rate_factor: f64,
     /// Embed the support data for EM as the loss sees it, on batch
     /// statistics next to a query patch, instead of on the running
     /// statistics as inference does (off by default: app/docs/TRAINING.md).
@@ -123,6 +141,12 @@ impl Default for TrainConfig {
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
+            reinit_share_centres: false,
+            reinit_bank_scale: false,
+            reinit_reset_moments: false,
+            reinit_stop_epochs: 0,
+            reinit_support_patches: 1,
+            proxy_learning_rate_factor: 1.0,
             reinit_batch_stats: false,
             norm_calibration_patches: 16,
             joint_norm: true,

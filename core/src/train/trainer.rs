@@ -172,7 +172,7 @@ impl Trainer {
             .map(|v| {
                 Adam::new(
                     vec![("bank.proxies".into(), v.clone())],
-                    config.learning_rate,
+                    config.learning_rate * config.proxy_learning_rate_factor,
                 )
             })
             .transpose()?;
@@ -347,7 +347,8 @@ impl Trainer {
             if self.model.bank().is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 report.bank = self.model.bank_health(Some(&self.counts))?;
-                if span_end && objective.reinitialises() && report.empty_proxies > 0 {
+                let settling = self.epoch + self.config.reinit_stop_epochs >= self.config.epochs;
+                if span_end && objective.reinitialises() && report.empty_proxies > 0 && !settling {
                     report.reinitialised = self.reinitialise()?;
                 }
             }
@@ -360,7 +361,7 @@ impl Trainer {
             self.learning_rate *= self.config.learning_rate_decay;
             self.adam_network.learning_rate = self.learning_rate;
             if let Some(adam) = &mut self.adam_bank {
-                adam.learning_rate = self.learning_rate;
+                adam.learning_rate = self.learning_rate * self.config.proxy_learning_rate_factor;
             }
         }
         Ok(report)
@@ -422,7 +423,8 @@ impl Trainer {
         let dim = self.config.backbone.embedding_dim;
         let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
         let n = self.config.patch_points;
-        for s in 0..self.data.support.len() {
+        let patches = self.config.reinit_support_patches.max(1);
+        for s in (0..self.data.support.len()).flat_map(|s| std::iter::repeat_n(s, patches)) {
             let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
             let prepared =
                 Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
@@ -454,14 +456,24 @@ impl Trainer {
             .as_ref()
             .expect("metric objectives have a bank");
         let mut proxies = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
+        let reinit = em::Reinit {
+            sigma: self.config.reinit_sigma,
+            share_centres: self.config.reinit_share_centres,
+            bank_scale: self.config.reinit_bank_scale,
+        };
         let changed = em::reinit_empty(
             &mut proxies,
             &self.counts,
             [&pos, &neg],
-            self.config.reinit_sigma,
+            &reinit,
             &mut self.rng,
         );
         var.set(&Tensor::from_vec(proxies, var.shape(), &self.device)?)?;
+        if self.config.reinit_reset_moments
+            && let Some(adam) = &mut self.adam_bank
+        {
+            adam.reset_rows("bank.proxies", &changed)?;
+        }
         Ok(changed.len())
     }
 
@@ -804,6 +816,104 @@ mod tests {
                 "embedding the support data (batch statistics: {batch_stats}) changes no weight and no running statistic"
             );
         }
+    }
+
+    #[test]
+    fn a_healthy_reinitialisation_resets_moments_and_keeps_the_bank_scale() {
+        let config = TrainConfig {
+            reinit_share_centres: true,
+            reinit_bank_scale: true,
+            reinit_reset_moments: true,
+            ..tiny_config(Objective::Traverse, 2, 4)
+        };
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        while !t.done() {
+            t.step().unwrap();
+        }
+        let before = bank_values(&t);
+        let weights = weights_but_the_bank(&t);
+        let moments = |t: &Trainer| -> Vec<Vec<f32>> {
+            let state = t.adam_bank.as_ref().unwrap().state("bank");
+            ["bank.m.bank.proxies", "bank.v.bank.proxies"]
+                .iter()
+                .map(|k| state[*k].flatten_all().unwrap().to_vec1().unwrap())
+                .collect()
+        };
+        let moments_before = moments(&t);
+        let n = t.counts.len();
+        t.counts = (0..n).map(|i| (i % 2) as u64).collect();
+        assert_eq!(t.reinitialise().unwrap(), n / 2);
+        let (after, moments_after) = (bank_values(&t), moments(&t));
+        let dim = before.len() / n;
+        let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
+        for class in 0..2 {
+            let ids = class * n / 2..(class + 1) * n / 2;
+            let kept: Vec<f32> = ids
+                .clone()
+                .filter(|i| i % 2 == 1)
+                .map(|i| norm(&before[i * dim..(i + 1) * dim]))
+                .collect();
+            let scale = kept.iter().sum::<f32>() / kept.len() as f32;
+            for i in ids {
+                let row = i * dim..(i + 1) * dim;
+                if i % 2 == 1 {
+                    assert_eq!(&after[row.clone()], &before[row.clone()], "proxy {i} stays");
+                    for m in 0..2 {
+                        assert_eq!(
+                            &moments_after[m][row.clone()],
+                            &moments_before[m][row.clone()]
+                        );
+                    }
+                } else {
+                    assert!(
+                        (norm(&after[row.clone()]) - scale).abs() < 1e-3 * scale,
+                        "proxy {i} at the bank's scale {scale}"
+                    );
+                    for m in 0..2 {
+                        assert!(moments_after[m][row.clone()].iter().all(|&v| v == 0.0));
+                    }
+                }
+            }
+        }
+        assert!(weights == weights_but_the_bank(&t), "no other weight moves");
+    }
+
+    #[test]
+    fn no_reinitialisation_in_the_last_epochs_and_proxies_learn_faster() {
+        let config = TrainConfig {
+            membership_epochs: 1,
+            reinit_stop_epochs: 2,
+            proxy_learning_rate_factor: 10.0,
+            ..tiny_config(Objective::Traverse, 4, 4)
+        };
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        assert_eq!(
+            t.adam_bank.as_ref().unwrap().learning_rate,
+            10.0 * t.adam_network.learning_rate
+        );
+        let mut reinit_by_epoch = Vec::new();
+        while !t.done() {
+            let r = t.step().unwrap();
+            if r.epoch_end {
+                reinit_by_epoch.push((r.empty_proxies, r.reinitialised));
+            }
+        }
+        assert_eq!(reinit_by_epoch.len(), 4);
+        for &(empty, reinit) in &reinit_by_epoch[..2] {
+            assert_eq!(reinit, empty, "before the last epochs: {reinit_by_epoch:?}");
+        }
+        for &(empty, reinit) in &reinit_by_epoch[2..] {
+            assert!(
+                empty > 0 && reinit == 0,
+                "the last two epochs: {reinit_by_epoch:?}"
+            );
+        }
+        assert!(
+            (t.adam_bank.as_ref().unwrap().learning_rate - 10.0 * t.adam_network.learning_rate)
+                .abs()
+                < 1e-15,
+            "the factor holds through the decay"
+        );
     }
 
     fn bank_values(t: &Trainer) -> Vec<f32> {
