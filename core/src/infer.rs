@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::model::{FusedBank, FusedNet, input_rows};
+use crate::spacing::{Resampling, resampling_for};
 use crate::spatial::{Pyramid, grid_subsample, local_order, nearest, patch, shuffled, tree};
 use crate::train::{Model, Segmenter};
 
@@ -32,6 +33,9 @@ pub struct Prediction {
     pub patches: usize,
     /// Points after grid sub-sampling.
     pub subsampled: usize,
+    /// The grid the scene was sub-sampled at, and the spacing that gave
+    /// (0 where the model recorded none to bring the scene to).
+    pub resampling: Resampling,
 }
 
 impl Prediction {
@@ -44,6 +48,11 @@ impl Prediction {
             proxy: vec![-1; n],
             patches: 0,
             subsampled: n,
+            resampling: Resampling {
+                cell_m: 0.0,
+                spacing_m: 0.0,
+                coarsened: false,
+            },
         }
     }
 
@@ -65,6 +74,7 @@ impl Prediction {
             proxy: from.iter().map(|&i| self.proxy[i as usize]).collect(),
             patches: self.patches,
             subsampled: self.subsampled,
+            resampling: self.resampling,
         }
     }
 }
@@ -137,7 +147,9 @@ pub fn predict(
     positions: &[[f32; 3]],
     intensity: Option<&[f32]>,
 ) -> Result<Prediction> {
-    let grid = model.config.grid_m;
+    // A scene denser than the model's spacing is sub-sampled to it.
+    let resampling = resampling_for(positions, model.config.grid_m, model.config.point_spacing_m);
+    let grid = resampling.cell_m;
     let kept: Option<Vec<u32>> = (grid > 0.0).then(|| grid_subsample(positions, grid));
     let sub: Vec<[f32; 3]> = match &kept {
         Some(k) => k.iter().map(|&i| positions[i as usize]).collect(),
@@ -148,6 +160,7 @@ pub fn predict(
         None => v.to_vec(),
     });
     let mut pred = Prediction::filled(sub.len());
+    pred.resampling = resampling;
     if sub.is_empty() {
         return Ok(pred);
     }

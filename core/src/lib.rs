@@ -31,6 +31,7 @@ pub mod morton;
 pub mod proxy;
 pub mod scene;
 pub mod sceneset;
+pub mod spacing;
 pub mod spatial;
 pub mod synth;
 pub mod train;

@@ -124,3 +124,39 @@ pub fn synth_small_set(out: &Path, seed: u64, points: usize) {
         "1",
     ]);
 }
+
+/// The `uchar` vertex property `name` of a binary little-endian PLY whose
+/// vertex properties are all scalars (as travlab writes them).
+pub fn ply_u8_column(path: &Path, name: &str) -> Vec<u8> {
+    let bytes = std::fs::read(path).expect("a PLY file");
+    let end = bytes
+        .windows(11)
+        .position(|w| w == b"end_header\n")
+        .expect("a PLY header")
+        + 11;
+    let header = String::from_utf8_lossy(&bytes[..end]);
+    assert!(header.contains("binary_little_endian"), "{header}");
+    let (mut rows, mut stride, mut at) = (0usize, 0usize, None);
+    for line in header.lines() {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        match words.as_slice() {
+            ["element", "vertex", n] => rows = n.parse().expect("a count"),
+            ["property", ty, prop] => {
+                if *prop == name {
+                    assert_eq!(*ty, "uchar", "{name} is {ty}");
+                    at = Some(stride);
+                }
+                stride += match *ty {
+                    "char" | "uchar" | "int8" | "uint8" => 1,
+                    "short" | "ushort" | "int16" | "uint16" => 2,
+                    "int" | "uint" | "float" | "int32" | "uint32" | "float32" => 4,
+                    "double" | "float64" => 8,
+                    other => panic!("property type {other}"),
+                };
+            }
+            _ => {}
+        }
+    }
+    let at = at.unwrap_or_else(|| panic!("no property {name} in {}", path.display()));
+    (0..rows).map(|r| bytes[end + r * stride + at]).collect()
+}

@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use travlab_core::io::read_scene;
-use travlab_tests::{kitti_sequence, repo_root, s, synth_small_set, travlab_err, travlab_ok};
+use travlab_tests::{
+    kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, travlab_err, travlab_ok,
+};
 
 const SMALL: &str = "patch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
 
@@ -282,4 +284,79 @@ fn semantickitti_trains_segmentation_alone() {
     .unwrap();
     assert!(m["tpe"].is_null(), "{m}");
     assert!(m["miou"].as_f64().unwrap() > 0.0);
+}
+
+#[test]
+fn a_denser_copy_of_a_scene_is_predicted_as_the_scene() {
+    use travlab_core::Scene;
+    use travlab_core::io::ply::write_ply;
+    let dir = tempfile::tempdir().unwrap();
+    let (set, model, config) = small(dir.path());
+    train(&set, &model, &config, &["--epochs", "3", "--seed", "2"]);
+    let info: Value =
+        serde_json::from_str(&fs::read_to_string(model.join("model.json")).unwrap()).unwrap();
+    let spacing = info["config"]["point_spacing_m"].as_f64().unwrap();
+    assert!(spacing > 0.0, "the model records its spacing: {spacing}");
+    // The eval scene's points, then three copies of them jittered by up
+    // to a fifth of the spacing: four times as dense.
+    let eval = set.join("eval/eval_000.ply");
+    let original = read_scene(&eval).unwrap().scene.positions_m;
+    let n = original.len();
+    let mut positions = original.clone();
+    for copy in 1..4u32 {
+        positions.extend(original.iter().enumerate().map(|(i, p)| {
+            let h = (i as u32)
+                .wrapping_mul(2_654_435_761)
+                .wrapping_add(copy * 40_503);
+            let jitter = |v: u32| ((v % 1000) as f32 / 1000.0 - 0.5) * 0.4 * spacing as f32;
+            [p[0] + jitter(h), p[1] + jitter(h / 1000), p[2]]
+        }));
+    }
+    let dense_path = dir.path().join("dense.ply");
+    let mut bytes = Vec::new();
+    write_ply(&Scene::from_positions(positions), &[], &mut bytes).unwrap();
+    fs::write(&dense_path, bytes).unwrap();
+    let (a, b) = (dir.path().join("a.ply"), dir.path().join("b.ply"));
+    infer(&model, &a, &eval);
+    let said = travlab_ok(&[
+        "infer",
+        "--model",
+        s(&model),
+        "--out",
+        s(&b),
+        s(&dense_path),
+    ]);
+    assert!(
+        said.contains("denser than the model's point spacing"),
+        "{said}"
+    );
+    // The same model without a recorded spacing predicts the copy at its grid.
+    let unscaled = dir.path().join("unscaled");
+    fs::create_dir_all(&unscaled).unwrap();
+    fs::copy(
+        model.join("model.safetensors"),
+        unscaled.join("model.safetensors"),
+    )
+    .unwrap();
+    let json = fs::read_to_string(model.join("model.json")).unwrap();
+    let at = json.find("\"point_spacing_m\": ").unwrap() + "\"point_spacing_m\": ".len();
+    let end = at + json[at..].find(',').unwrap();
+    fs::write(
+        unscaled.join("model.json"),
+        format!("{}0.0{}", &json[..at], &json[end..]),
+    )
+    .unwrap();
+    let c = dir.path().join("c.ply");
+    infer(&unscaled, &c, &dense_path);
+    let la = ply_u8_column(&a, "pred_label");
+    let agree = |p: &Path| {
+        let lb = ply_u8_column(p, "pred_label");
+        assert_eq!((la.len(), lb.len()), (n, 4 * n));
+        (0..n).filter(|&i| la[i] == lb[i]).count() as f64 / n as f64
+    };
+    let (brought, unbrought) = (agree(&b), agree(&c));
+    assert!(
+        brought >= 0.7 && brought >= unbrought + 0.1,
+        "labels kept in the denser copy: {brought:.3} brought to the model's spacing, {unbrought:.3} at the grid"
+    );
 }

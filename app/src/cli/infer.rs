@@ -94,6 +94,17 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
         .map(|(name, data)| Column { name, data });
         write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
         let positive = pred.positive.iter().filter(|&&p| p).count();
+        let r = pred.resampling;
+        if r.coarsened {
+            println!(
+                "{}: denser than the model's point spacing ({:.3} m): sub-sampled at {:.3} m instead of {:.3} m (spacing {:.3} m)",
+                input.display(),
+                model.config.point_spacing_m,
+                r.cell_m,
+                model.config.grid_m,
+                r.spacing_m
+            );
+        }
         println!(
             "{} -> {}: {} points ({} after grid sub-sampling, {} patches), {:.1} % traversable, {:.1} s",
             input.display(),

@@ -10,10 +10,11 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use travlab_core::train::ModelInfo;
+use travlab_core::train::data::grid_scene;
 use travlab_core::train::{
-    Objective, SceneData, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
+    Objective, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
 };
-use travlab_core::{Role, SceneSet};
+use travlab_core::{Role, Scene, SceneSet};
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -121,9 +122,10 @@ fn checkpoint_config(out: &Path) -> Result<TrainConfig> {
     Ok(info.config)
 }
 
-/// The query and support scenes of `set`, grid sub-sampled as `config` says.
-pub fn load_data(set: &SceneSet, config: &TrainConfig) -> Result<TrainData> {
-    let load = |role: Role| -> Result<Vec<SceneData>> {
+/// The query and support scenes of `set`, grid sub-sampled as `config`
+/// says and brought to one point spacing, which `config` records.
+pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<TrainData> {
+    let load = |role: Role| -> Result<Vec<Scene>> {
         set.scenes(role)
             .iter()
             .map(|p| {
@@ -134,14 +136,26 @@ pub fn load_data(set: &SceneSet, config: &TrainConfig) -> Result<TrainData> {
                         p.display()
                     );
                 }
-                Ok(SceneData::subsampled(&file.scene, config.grid_m))
+                Ok(grid_scene(&file.scene, config.grid_m))
             })
             .collect()
     };
-    let data = TrainData {
-        query: load(Role::Query)?,
-        support: load(Role::Support)?,
-    };
+    let (data, spacing) = TrainData::at_one_spacing(
+        load(Role::Query)?,
+        load(Role::Support)?,
+        config.point_spacing_m,
+    );
+    let coarsened = spacing.scenes.iter().filter(|r| r.coarsened).count();
+    eprintln!(
+        "point spacing {:.3} m (median distance to the 16th neighbour){}",
+        spacing.spacing_m,
+        if coarsened > 0 {
+            format!(": {coarsened} denser scenes sub-sampled to it")
+        } else {
+            String::new()
+        }
+    );
+    config.point_spacing_m = spacing.spacing_m;
     if data.query.is_empty() {
         bail!("{}: the scene set has no query scenes", set.path.display());
     }
@@ -213,11 +227,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 "--seed and --config cannot change a run being resumed: it keeps its configuration"
             );
         }
-        let data = load_data(&set, &saved)?;
+        let mut saved = saved;
+        let data = load_data(&set, &mut saved)?;
         Trainer::resume(out, data, args.epochs)?
     } else {
-        let config = fresh_config(args)?;
-        let data = load_data(&set, &config)?;
+        let mut config = fresh_config(args)?;
+        let data = load_data(&set, &mut config)?;
         if find_checkpoint(out).is_some() {
             eprintln!(
                 "{}: replacing the run there (pass --resume to continue it)",

@@ -40,8 +40,17 @@ impl TravlabApp {
                     let Some(i) = self.docs.iter().position(|d| d.source == source) else {
                         return;
                     };
+                    let r = prediction.resampling;
                     self.docs[i].prediction = Some(prediction);
-                    self.info(format!("model ran in {secs:.1} s"));
+                    let resampled = if r.coarsened {
+                        format!(
+                            " (denser than the model's points: sub-sampled at {:.2} m)",
+                            r.cell_m
+                        )
+                    } else {
+                        String::new()
+                    };
+                    self.info(format!("model ran in {secs:.1} s{resampled}"));
                     if self.active == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);
                     }

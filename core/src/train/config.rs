@@ -74,6 +74,11 @@ pub struct TrainConfig {
     /// Grid sub-sampling cell of every scene, in training and inference
     /// (RandLA-Net's 0.06 m); 0 keeps every point.
     pub grid_m: f32,
+    /// The point spacing (median distance to the 16th neighbour, after the
+    /// grid) the training scenes are brought to and inference brings every
+    /// scene to. 0: `travlab train` takes the sparsest training scene's and
+    /// records it here; a model whose `model.json` has 0 predicts at `grid_m`.
+    pub point_spacing_m: f32,
     /// Epochs over which proxy membership is counted: empty proxies are
     /// re-initialised at the end of each such span (the paper: every epoch,
     /// of 98 query scenes; an epoch of a few scenes sees few patches).
@@ -136,6 +141,7 @@ impl Default for TrainConfig {
             warmup_epochs: 5,
             patch_points: 45_056,
             grid_m: 0.06,
+            point_spacing_m: 0.0,
             membership_epochs: 1,
             em_components: 16,
             em_iterations: 20,

@@ -3,6 +3,7 @@
 use rand::Rng;
 
 use crate::scene::{Label, Scene};
+use crate::spacing::{Resampling, resampling_for};
 use crate::spatial::{Tree, grid_subsample, patch, tree};
 
 /// One scene ready for sampling: positions, labels, traversability and a
@@ -54,15 +55,7 @@ impl SceneData {
     /// `scene` grid sub-sampled at `cell_m` (0: every point), as training
     /// and inference both see it.
     pub fn subsampled(scene: &Scene, cell_m: f32) -> SceneData {
-        if cell_m > 0.0 {
-            let kept: Vec<usize> = grid_subsample(&scene.positions_m, cell_m)
-                .into_iter()
-                .map(|i| i as usize)
-                .collect();
-            SceneData::new(&scene.select(&kept))
-        } else {
-            SceneData::new(scene)
-        }
+        SceneData::new(&grid_scene(scene, cell_m))
     }
 
     pub fn len(&self) -> usize {
@@ -139,6 +132,80 @@ impl SceneData {
 pub struct TrainData {
     pub query: Vec<SceneData>,
     pub support: Vec<SceneData>,
+}
+
+/// `scene` grid sub-sampled at `cell_m` (0: as it is).
+pub fn grid_scene(scene: &Scene, cell_m: f32) -> Scene {
+    if cell_m > 0.0 {
+        let kept: Vec<usize> = grid_subsample(&scene.positions_m, cell_m)
+            .into_iter()
+            .map(|i| i as usize)
+            .collect();
+        scene.select(&kept)
+    } else {
+        scene.clone()
+    }
+}
+
+/// How the scenes of a training run were brought to one point spacing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpacingReport {
+    pub spacing_m: f32,
+    /// Per scene (query first), how it was sub-sampled beyond the grid.
+    pub scenes: Vec<Resampling>,
+}
+
+impl TrainData {
+    /// Query and support scenes, each already grid sub-sampled
+    /// ([`grid_scene`]), at one point spacing: `spacing_m`, or where that is
+    /// 0 the sparsest scene's. A scene denser than that is sub-sampled
+    /// further to it (a scene as sparse is kept as it is).
+    pub fn at_one_spacing(
+        query: Vec<Scene>,
+        support: Vec<Scene>,
+        spacing_m: f32,
+    ) -> (TrainData, SpacingReport) {
+        let measured: Vec<f32> = query
+            .iter()
+            .chain(&support)
+            .map(|s| crate::spacing::point_spacing_m(&s.positions_m))
+            .collect();
+        let target = if spacing_m > 0.0 {
+            spacing_m
+        } else {
+            measured.iter().copied().fold(0.0, f32::max)
+        };
+        let mut scenes = Vec::new();
+        let mut bring = |scene: Scene, own: f32| {
+            let r = if own >= crate::spacing::DENSER * target {
+                Resampling {
+                    cell_m: 0.0,
+                    spacing_m: own,
+                    coarsened: false,
+                }
+            } else {
+                resampling_for(&scene.positions_m, 0.0, target)
+            };
+            scenes.push(r);
+            SceneData::new(&grid_scene(&scene, r.cell_m))
+        };
+        let nq = query.len();
+        let query: Vec<SceneData> = query
+            .into_iter()
+            .zip(&measured)
+            .map(|(s, &m)| bring(s, m))
+            .collect();
+        let support: Vec<SceneData> = support
+            .into_iter()
+            .zip(&measured[nq..])
+            .map(|(s, &m)| bring(s, m))
+            .collect();
+        let report = SpacingReport {
+            spacing_m: target,
+            scenes,
+        };
+        (TrainData { query, support }, report)
+    }
 }
 
 #[cfg(test)]

@@ -869,8 +869,8 @@ mod tests {
                         (norm(&after[row.clone()]) - scale).abs() < 1e-3 * scale,
                         "proxy {i} at the bank's scale {scale}"
                     );
-                    for m in 0..2 {
-                        assert!(moments_after[m][row.clone()].iter().all(|&v| v == 0.0));
+                    for moment in &moments_after {
+                        assert!(moment[row.clone()].iter().all(|&v| v == 0.0));
                     }
                 }
             }
