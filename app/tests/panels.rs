@@ -1,19 +1,16 @@
 //! The panels that hold logic of their own, driven through egui_kittest:
 //! message toasts and the message log, the help window's key names.
 
-use eframe::egui::{Key, Vec2};
+use eframe::egui::Key;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_app::gui::messages::{MAX_TOASTS, TOAST_SECS};
 
+/// The app with no scene open, in a window of the default size.
 fn harness<'a>() -> Harness<'a, TravlabApp> {
-    Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .build_ui_state(
-            |ui, app: &mut TravlabApp| app.ui(ui),
-            TravlabApp::new(false),
-        )
+    let app = TravlabApp::new(false);
+    Harness::new_ui_state(|ui, app: &mut TravlabApp| app.ui(ui), app)
 }
 
 /// Runs frames until `secs` of the app's time have passed.
