@@ -10,7 +10,7 @@ use travlab_tests::{
     kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, travlab_err, travlab_ok,
 };
 
-const SMALL: &str = "patch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
+const SMALL: &str = "steps_per_epoch = 0\npatch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
 
 /// A small set and config in `dir`: (set, model folder to write, config).
 fn small(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {

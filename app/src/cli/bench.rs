@@ -213,6 +213,8 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     let threads = rayon::current_num_threads();
     let config = TrainConfig {
         patch_points: points,
+        // One query scene a step (below).
+        steps_per_epoch: 0,
         // Every timed step trains the whole network.
         warmup_epochs: 0,
         ..TrainConfig::default()

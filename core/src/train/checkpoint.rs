@@ -162,7 +162,7 @@ impl Trainer {
         let mut rng = ChaCha8Rng::from_seed(seed);
         rng.set_stream(state.rng_stream);
         rng.set_word_pos(word_pos);
-        if state.order.len() != data.query.len()
+        if state.order.len() != model.config.epoch_steps(data.query.len())
             || state.order.iter().any(|&i| i >= data.query.len())
             || state.position > state.order.len()
             || state.counts.len() != 2 * model.config.proxy.per_class

@@ -62,6 +62,10 @@ impl Objective {
 pub struct TrainConfig {
     pub objective: Objective,
     pub epochs: usize,
+    /// Steps (episodes) an epoch: the schedule's unit, so that a set of one
+    /// scan and a set of a hundred both train that many steps an epoch.
+    /// Query scenes are taken in shuffled turns. 0: one step per query scene.
+    pub steps_per_epoch: usize,
     pub seed: u64,
     /// Adam's initial learning rate.
     pub learning_rate: f64,
@@ -130,11 +134,23 @@ pub struct TrainConfig {
     pub proxy: ProxyConfig,
 }
 
+impl TrainConfig {
+    /// Steps an epoch with `query_scenes` query scenes.
+    pub fn epoch_steps(&self, query_scenes: usize) -> usize {
+        match self.steps_per_epoch {
+            0 => query_scenes,
+            n => n,
+        }
+    }
+}
+
 impl Default for TrainConfig {
     fn default() -> TrainConfig {
         TrainConfig {
             objective: Objective::Traverse,
             epochs: 50,
+            // The paper's epoch: one episode per each of its 98 query scenes.
+            steps_per_epoch: 98,
             seed: 0,
             learning_rate: 1e-4,
             learning_rate_decay: 0.95,

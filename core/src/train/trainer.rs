@@ -139,8 +139,11 @@ impl Trainer {
         let model = Model::new(config.clone())?;
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         seeded_init(&model.varmap, &mut rng)?;
-        let mut order: Vec<usize> = (0..data.query.len()).collect();
-        order.shuffle(&mut rng);
+        let order = epoch_order(
+            data.query.len(),
+            config.epoch_steps(data.query.len()),
+            &mut rng,
+        );
         Ok(Trainer::assemble(model, data, rng, order)?)
     }
 
@@ -357,7 +360,13 @@ impl Trainer {
             }
             self.position = 0;
             self.epoch += 1;
-            self.order.shuffle(&mut self.rng);
+            let n = self.data.query.len();
+            let steps = self.config.epoch_steps(n);
+            if steps == n {
+                self.order.shuffle(&mut self.rng);
+            } else {
+                self.order = epoch_order(n, steps, &mut self.rng);
+            }
             self.learning_rate *= self.config.learning_rate_decay;
             self.adam_network.learning_rate = self.learning_rate;
             if let Some(adam) = &mut self.adam_bank {
@@ -502,6 +511,18 @@ impl Trainer {
     }
 }
 
+/// The query scene of each step of an epoch: shuffled turns through the
+/// `n` query scenes until `steps` are taken.
+pub(super) fn epoch_order(n: usize, steps: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut order = Vec::with_capacity(steps);
+    while order.len() < steps && n > 0 {
+        let mut turn: Vec<usize> = (0..n).collect();
+        turn.shuffle(rng);
+        order.extend(turn.into_iter().take(steps - order.len()));
+    }
+    order
+}
+
 /// Training needs both kinds of scene.
 pub(super) fn check_data(data: &TrainData) -> std::result::Result<(), TrainError> {
     if data.query.is_empty() {
@@ -568,6 +589,7 @@ mod tests {
         TrainConfig {
             objective,
             epochs,
+            steps_per_epoch: 0,
             seed,
             learning_rate: 1e-2,
             warmup_epochs: 1,
@@ -730,6 +752,56 @@ mod tests {
             );
             assert!(accuracy > 0.95, "seed {seed}: accuracy {accuracy}");
         }
+    }
+
+    #[test]
+    fn one_query_scene_trains_an_epoch_of_steps_and_overfits() {
+        // One query scene: an epoch is still the default's steps, not one.
+        let config = TrainConfig {
+            steps_per_epoch: TrainConfig::default().steps_per_epoch,
+            warmup_epochs: 0,
+            ..tiny_config(Objective::Traverse, 1, 1)
+        };
+        let data = TrainData {
+            query: vec![SceneData::new(&scene(1, true))],
+            support: vec![SceneData::new(&scene(3, false))],
+        };
+        let mut t = Trainer::new(config, data).unwrap();
+        assert_eq!(t.steps_per_epoch(), 98);
+        let mut reports = Vec::new();
+        while !t.done() {
+            reports.push(t.step().unwrap());
+        }
+        assert_eq!(reports.len(), 98);
+        assert!(reports[97].epoch_end && !reports[96].epoch_end);
+        let support = scene(3, false);
+        let pred = crate::infer::predict(&t.model, &support.positions_m, None).unwrap();
+        let labelled: Vec<(bool, bool)> = pred
+            .positive
+            .iter()
+            .zip(&support.labels)
+            .filter(|(_, l)| **l != Label::Unlabeled)
+            .map(|(&p, l)| (p, *l == Label::Positive))
+            .collect();
+        let right = labelled.iter().filter(|(p, l)| p == l).count();
+        let accuracy = right as f64 / labelled.len() as f64;
+        assert!(
+            accuracy > 0.95,
+            "accuracy {accuracy} after one epoch of one scene"
+        );
+    }
+
+    #[test]
+    fn an_epoch_takes_query_scenes_in_shuffled_turns() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let order = epoch_order(3, 8, &mut rng);
+        assert_eq!(order.len(), 8);
+        for turn in order.chunks(3).take(2) {
+            let mut t = turn.to_vec();
+            t.sort();
+            assert_eq!(t, vec![0, 1, 2], "{order:?}");
+        }
+        assert!(epoch_order(0, 5, &mut rng).is_empty());
     }
 
     #[test]
