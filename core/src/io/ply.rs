@@ -363,25 +363,40 @@ fn read_ply_with(bytes: &[u8], allow_fast: bool) -> Result<(Scene, PlyInfo), For
         )));
     }
     let binary = header.encoding != Encoding::Ascii;
-    // Refuse counts the file cannot hold before anything is allocated.
-    let min_row_bytes = if binary {
-        vertex
-            .properties
-            .values()
-            .map(|p| match &p.data_type {
-                PropertyType::Scalar(s) => scalar_size(s),
-                PropertyType::List(i, _) => scalar_size(i),
-            })
-            .sum::<usize>()
-    } else {
-        2 * vertex.properties.len()
+    // Refuse counts the file cannot hold before anything is allocated: the
+    // vertices', and every other element's (ply-rs reserves their rows too).
+    let min_row_bytes = |element: &ElementDef| {
+        let bytes = if binary {
+            element
+                .properties
+                .values()
+                .map(|p| match &p.data_type {
+                    PropertyType::Scalar(s) => scalar_size(s),
+                    PropertyType::List(i, _) => scalar_size(i),
+                })
+                .sum::<usize>()
+        } else {
+            2 * element.properties.len()
+        };
+        // Rows of no properties count a byte, so their count is bounded too.
+        bytes.max(1)
     };
-    let needed = rows.saturating_mul(min_row_bytes);
+    let needed = rows.saturating_mul(min_row_bytes(vertex));
     if needed > payload.len() {
         return Err(FormatError::new(format!(
             "truncated: the header declares {rows} vertices, which need at least {needed} bytes, but only {} follow the header",
             payload.len()
         )));
+    }
+    for (name, element) in &header.elements {
+        let needed = element.count.saturating_mul(min_row_bytes(element));
+        if needed > payload.len() {
+            return Err(FormatError::new(format!(
+                "truncated: the header declares {} rows of '{name}', which need at least {needed} bytes, but only {} follow the header",
+                element.count,
+                payload.len()
+            )));
+        }
     }
 
     // Byte offset of the vertex rows, if every element before them has fixed-size rows.

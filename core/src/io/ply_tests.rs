@@ -162,6 +162,13 @@ fn bad_files_give_clear_errors() {
     let found = include_bytes!("testdata/duplicate_property.ply");
     assert!(err(found).contains("twice"));
     assert!(read_ply_generic(found).is_err());
+    // Another: an element before the vertices claims 11e9 rows, which
+    // ply-rs's parser reserved memory for.
+    let huge = include_bytes!("testdata/huge_other_element.ply");
+    let e = err(huge);
+    assert!(e.contains("truncated") && e.contains("rows of"), "{e}");
+    let small = b"ply\nformat ascii 1.0\nelement face 1000\nproperty uchar n\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1\n1 2 3\n";
+    assert!(err(small).contains("rows of 'face'"));
     let empty = b"ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
     assert!(err(empty).contains("empty scene"));
     let absurd = b"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\nproperty float x\nproperty float y\nproperty float z\nend_header\n\0\0\0\0";
