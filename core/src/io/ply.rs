@@ -621,6 +621,12 @@ fn decode_rows(c: &ByteColumns, layout: &Layout) -> Result<Scene, FormatError> {
             .map(|(o, t)| (*o, Ty::from(t)))
     };
     let axes = [Known::X, Known::Y, Known::Z].map(|k| field(k).expect("xyz checked"));
+    let f32_xyz = axes.iter().all(|a| a.1 == Ty::F32);
+    if !f32_xyz && !axes.iter().all(|a| a.1 == Ty::F64) {
+        // Float and double axes in one row (found by fuzzing): the
+        // monomorphised loops read all three alike, so decode value by value.
+        return build_scene(c, n, layout);
+    }
     let big = c.big_endian;
     let first = &c.data[..c.stride];
     let origin = axes.map(|f| match (f.1, big) {
@@ -669,7 +675,6 @@ fn decode_rows(c: &ByteColumns, layout: &Layout) -> Result<Scene, FormatError> {
             )
         })
         .collect();
-    let f32_xyz = axes.iter().all(|a| a.1 == Ty::F32);
     // Monomorphised by byte order and coordinate type: the hot layouts run
     // without a dispatch per coordinate.
     let ok = jobs

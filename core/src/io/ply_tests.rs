@@ -167,6 +167,29 @@ fn bad_files_give_clear_errors() {
     let huge = include_bytes!("testdata/huge_other_element.ply");
     let e = err(huge);
     assert!(e.contains("truncated") && e.contains("rows of"), "{e}");
+    // And one whose x and y are double and z float: the row decoder read
+    // z as a double, past the row's end.
+    let mixed = include_bytes!("testdata/mixed_axis_types.ply");
+    assert!(err(mixed).contains("too far from the scene origin"));
+    let scene = Scene::from_positions(vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]]);
+    let mut rows = b"ply\nformat binary_little_endian 1.0\nelement vertex 2\nproperty double x\nproperty double y\nproperty float z\nend_header\n".to_vec();
+    for p in &scene.positions_m {
+        rows.extend((p[0] as f64).to_le_bytes());
+        rows.extend((p[1] as f64).to_le_bytes());
+        rows.extend(p[2].to_le_bytes());
+    }
+    let (back, info) = read_ply(&rows).unwrap();
+    assert!(info.fast_path);
+    let absolute: Vec<[f64; 3]> = back
+        .positions_m
+        .iter()
+        .map(|p| [0, 1, 2].map(|a| p[a] as f64 + back.origin_m[a]))
+        .collect();
+    assert_eq!(
+        absolute,
+        vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]],
+        "mixed axis types read right"
+    );
     let small = b"ply\nformat ascii 1.0\nelement face 1000\nproperty uchar n\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1\n1 2 3\n";
     assert!(err(small).contains("rows of 'face'"));
     let empty = b"ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n";
