@@ -112,10 +112,10 @@ mod tests {
 
     #[test]
     fn spacing_of_a_grid_by_hand() {
-        // On a square grid the 16th neighbour lies at distance 2 steps:
-        // 4 at 1, 4 at sqrt 2, 4 at 2, then 8 at sqrt 5.
+        // On a square grid the neighbours lie 4 at 1 step, 4 at sqrt 2,
+        // 4 at 2, then 8 at sqrt 5: the 16th at sqrt 5 steps.
         let s = point_spacing_m(&plane(100, 0.1));
-        assert!((s - 0.2).abs() < 1e-4, "{s}");
+        assert!((s - 0.1 * 5f32.sqrt()).abs() < 1e-4, "{s}");
         assert_eq!(point_spacing_m(&plane(4, 1.0)[..10]), 0.0);
     }
 
