@@ -123,8 +123,9 @@ fn checkpoint_config(out: &Path) -> Result<TrainConfig> {
 }
 
 /// The query and support scenes of `set`, grid sub-sampled as `config`
-/// says and brought to one point spacing, which `config` records.
-pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<TrainData> {
+/// says and brought to one point spacing, which `config` records; with
+/// how many scenes were denser and sub-sampled to it.
+pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<(TrainData, usize)> {
     let load = |role: Role| -> Result<Vec<Scene>> {
         set.scenes(role)
             .iter()
@@ -146,15 +147,6 @@ pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<TrainData> 
         config.point_spacing_m,
     );
     let coarsened = spacing.scenes.iter().filter(|r| r.coarsened).count();
-    eprintln!(
-        "point spacing {:.3} m (median distance to the 16th neighbour){}",
-        spacing.spacing_m,
-        if coarsened > 0 {
-            format!(": {coarsened} denser scenes sub-sampled to it")
-        } else {
-            String::new()
-        }
-    );
     config.point_spacing_m = spacing.spacing_m;
     if data.query.is_empty() {
         bail!("{}: the scene set has no query scenes", set.path.display());
@@ -165,7 +157,7 @@ pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<TrainData> 
             set.path.display()
         );
     }
-    Ok(data)
+    Ok((data, coarsened))
 }
 
 /// Means of the reports of one epoch.
@@ -212,6 +204,7 @@ impl EpochSums {
 pub fn run(args: &TrainArgs) -> Result<()> {
     let set = SceneSet::open(&args.scenes)?;
     let out = &args.out;
+    let coarsened;
     let mut trainer = if args.resume {
         let saved = checkpoint_config(out)?;
         if let Some(name) = &args.objective
@@ -228,11 +221,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             );
         }
         let mut saved = saved;
-        let data = load_data(&set, &mut saved)?;
+        let (data, denser) = load_data(&set, &mut saved)?;
+        coarsened = denser;
         Trainer::resume(out, data, args.epochs)?
     } else {
         let mut config = fresh_config(args)?;
-        let data = load_data(&set, &mut config)?;
+        let (data, denser) = load_data(&set, &mut config)?;
+        coarsened = denser;
         if find_checkpoint(out).is_some() {
             eprintln!(
                 "{}: replacing the run there (pass --resume to continue it)",
@@ -252,7 +247,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     }
     let config = trainer.config.clone();
     eprintln!(
-        "training {} on {} ({} query, {} support scenes), {} epochs of {} steps, patches of {} points, grid {} m",
+        "training {} on {} ({} query, {} support scenes), {} epochs of {} steps, patches of {} points, grid {} m, point spacing {:.3} m{}",
         config.objective.name(),
         set.path.display(),
         set.query.len(),
@@ -260,7 +255,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         config.epochs,
         trainer.steps_per_epoch(),
         config.patch_points,
-        config.grid_m
+        config.grid_m,
+        config.point_spacing_m,
+        if coarsened > 0 {
+            format!(" ({coarsened} denser scenes sub-sampled to it)")
+        } else {
+            String::new()
+        }
     );
     let reports_path = out.join("reports.jsonl");
     let mut reports = fs::OpenOptions::new()
