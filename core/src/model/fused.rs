@@ -15,7 +15,9 @@ use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
-use super::kernels::{Arith, Fma, Plain, exp_nonpositive, leaky_in_place, vec_mat, with_fma};
+use super::kernels::{
+    Arith, Fma, Plain, exp_nonpositive, leaky_in_place, mat_acc, vec_mat, with_fma,
+};
 use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
 use crate::spatial::{K, Pyramid};
@@ -117,10 +119,31 @@ impl Dense {
     /// `out = act(x W + start)` for one row: `start` in place of the bias.
     #[inline(always)]
     fn row_from<A: Arith>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
-        let out = &mut out[..self.c_out];
-        out.copy_from_slice(&start[..self.c_out]);
-        vec_mat::<A>(x, &self.wt, out);
-        leaky_in_place(self.slope, out);
+        // A width known at compile time keeps the outputs in registers
+        // through the activation.
+        match self.c_out {
+            8 => self.row_n::<A, 8>(x, start, out),
+            16 => self.row_n::<A, 16>(x, start, out),
+            32 => self.row_n::<A, 32>(x, start, out),
+            64 => self.row_n::<A, 64>(x, start, out),
+            128 => self.row_n::<A, 128>(x, start, out),
+            256 => self.row_n::<A, 256>(x, start, out),
+            _ => {
+                let out = &mut out[..self.c_out];
+                out.copy_from_slice(&start[..self.c_out]);
+                vec_mat::<A>(x, &self.wt, out);
+                leaky_in_place(self.slope, out);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn row_n<A: Arith, const N: usize>(&self, x: &[f32], start: &[f32], out: &mut [f32]) {
+        let mut acc = [0.0f32; N];
+        acc.copy_from_slice(&start[..N]);
+        mat_acc::<A, N>(x, &self.wt, &mut acc);
+        leaky_in_place(self.slope, &mut acc);
+        out[..N].copy_from_slice(&acc);
     }
 
     /// The layer of inputs `..at` and the layer of inputs `at..` (no bias):

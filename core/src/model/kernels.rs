@@ -47,16 +47,22 @@ pub(crate) fn vec_mat<A: Arith>(x: &[f32], m: &[f32], out: &mut [f32]) {
     }
 }
 
+/// `acc += sum_o x[o] * m[o * N ..][..N]`, the sums kept in registers.
 #[inline(always)]
-pub(crate) fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
-    let mut acc = [0.0f32; N];
-    acc.copy_from_slice(&out[..N]);
+pub(crate) fn mat_acc<A: Arith, const N: usize>(x: &[f32], m: &[f32], acc: &mut [f32; N]) {
     let (rows, _) = m.as_chunks::<N>();
     for (&xi, row) in x.iter().zip(rows) {
         for o in 0..N {
             acc[o] = A::fma(xi, row[o], acc[o]);
         }
     }
+}
+
+#[inline(always)]
+pub(crate) fn vec_mat_n<A: Arith, const N: usize>(x: &[f32], m: &[f32], out: &mut [f32]) {
+    let mut acc = [0.0f32; N];
+    acc.copy_from_slice(&out[..N]);
+    mat_acc::<A, N>(x, m, &mut acc);
     out[..N].copy_from_slice(&acc);
 }
 
@@ -74,9 +80,10 @@ pub(crate) fn leaky(slope: Option<f32>, sign: f32, v: f32) -> f32 {
 /// [`leaky`] in place; nothing without a slope.
 #[inline(always)]
 pub(crate) fn leaky_in_place(slope: Option<f32>, v: &mut [f32]) {
-    if slope.is_some() {
+    // The slope out of the loop, so that it vectorises.
+    if let Some(a) = slope {
         for x in v.iter_mut() {
-            *x = leaky(slope, *x, *x);
+            *x = if *x < 0.0 { *x * a } else { *x };
         }
     }
 }
