@@ -11,8 +11,8 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::model::{FusedBank, FusedNet, input_rows};
-use crate::spacing::{Resampling, resampling_for};
-use crate::spatial::{Pyramid, grid_subsample, local_order, nearest, patch, shuffled, tree};
+use crate::spacing::{Resampling, subsample_for};
+use crate::spatial::{Pyramid, local_order, nearest, patch, shuffled, tree};
 use crate::train::{Model, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -148,9 +148,8 @@ pub fn predict(
     intensity: Option<&[f32]>,
 ) -> Result<Prediction> {
     // A scene denser than the model's spacing is sub-sampled to it.
-    let resampling = resampling_for(positions, model.config.grid_m, model.config.point_spacing_m);
-    let grid = resampling.cell_m;
-    let kept: Option<Vec<u32>> = (grid > 0.0).then(|| grid_subsample(positions, grid));
+    let (resampling, kept) =
+        subsample_for(positions, model.config.grid_m, model.config.point_spacing_m);
     let sub: Vec<[f32; 3]> = match &kept {
         Some(k) => k.iter().map(|&i| positions[i as usize]).collect(),
         None => positions.to_vec(),

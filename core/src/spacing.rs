@@ -53,43 +53,58 @@ pub struct Resampling {
 /// spacing to about `target_m`. A target of 0 (a model that recorded
 /// none) keeps `grid_m` and measures nothing (`spacing_m` 0).
 pub fn resampling_for(positions: &[[f32; 3]], grid_m: f32, target_m: f32) -> Resampling {
-    let spacing_at = |cell: f32| {
-        if cell > 0.0 {
-            let kept = grid_subsample(positions, cell);
-            let sub: Vec<[f32; 3]> = kept.iter().map(|&i| positions[i as usize]).collect();
+    subsample_for(positions, grid_m, target_m).0
+}
+
+/// [`resampling_for`], with the indices of the points it keeps (`None`:
+/// every point, for a cell of 0), so the sub-sampling is not done again.
+pub fn subsample_for(
+    positions: &[[f32; 3]],
+    grid_m: f32,
+    target_m: f32,
+) -> (Resampling, Option<Vec<u32>>) {
+    let kept_at = |cell: f32| (cell > 0.0).then(|| grid_subsample(positions, cell));
+    let spacing_of = |kept: &Option<Vec<u32>>| match kept {
+        Some(k) => {
+            let sub: Vec<[f32; 3]> = k.iter().map(|&i| positions[i as usize]).collect();
             point_spacing_m(&sub)
-        } else {
-            point_spacing_m(positions)
         }
+        None => point_spacing_m(positions),
     };
+    let kept = kept_at(grid_m);
     if target_m <= 0.0 {
-        return Resampling {
+        let r = Resampling {
             cell_m: grid_m,
             spacing_m: 0.0,
             coarsened: false,
         };
+        return (r, kept);
     }
-    let own = spacing_at(grid_m);
-    let keep = Resampling {
-        cell_m: grid_m,
-        spacing_m: own,
-        coarsened: false,
-    };
+    let own = spacing_of(&kept);
+    let mut best = (
+        Resampling {
+            cell_m: grid_m,
+            spacing_m: own,
+            coarsened: false,
+        },
+        kept,
+    );
     if own <= 0.0 || own >= DENSER * target_m {
-        return keep;
+        return best;
     }
     // The spacing grows about linearly with the cell once the cell is
     // coarser than the points: a few secant steps find it.
-    let mut best = keep;
     let mut cell = grid_m.max(own / 4.0) * target_m / own;
     for _ in 0..8 {
-        let s = spacing_at(cell);
-        if (s - target_m).abs() < (best.spacing_m - target_m).abs() {
-            best = Resampling {
+        let kept = kept_at(cell);
+        let s = spacing_of(&kept);
+        if (s - target_m).abs() < (best.0.spacing_m - target_m).abs() {
+            let r = Resampling {
                 cell_m: cell,
                 spacing_m: s,
                 coarsened: true,
             };
+            best = (r, kept);
         }
         if s <= 0.0 || (s / target_m - 1.0).abs() < TOLERANCE {
             break;
