@@ -811,13 +811,7 @@ mod tests {
             ..tiny_config(Objective::Traverse, 4, 2)
         };
         let mut t = Trainer::new(config, tiny_data()).unwrap();
-        let mut ends = Vec::new();
-        while !t.done() {
-            let r = t.step().unwrap();
-            if r.epoch_end {
-                ends.push((r.empty_proxies, r.reinitialised));
-            }
-        }
+        let ends = epoch_ends(&mut t);
         assert_eq!(ends.len(), 4);
         for span in ends.chunks(2) {
             let ((first, none), (second, filled)) = (span[0], span[1]);
@@ -851,21 +845,12 @@ mod tests {
             while !t.done() {
                 t.step().unwrap();
             }
-            let bank = |t: &Trainer| {
-                t.bank_var
-                    .as_ref()
-                    .unwrap()
-                    .flatten_all()
-                    .unwrap()
-                    .to_vec1::<f32>()
-                    .unwrap()
-            };
-            let (before, weights) = (bank(&t), weights_but_the_bank(&t));
+            let (before, weights) = (bank_values(&t), weights_but_the_bank(&t));
             // Half the proxies marked empty, the other half kept.
             let n = t.counts.len();
             t.counts = (0..n).map(|i| (i % 2) as u64).collect();
             assert_eq!(t.reinitialise().unwrap(), n / 2);
-            let after = bank(&t);
+            let after = bank_values(&t);
             let dim = before.len() / n;
             for i in 0..n {
                 let (b, a) = (
@@ -963,13 +948,7 @@ mod tests {
             t.adam_bank.as_ref().unwrap().learning_rate,
             10.0 * t.adam_network.learning_rate
         );
-        let mut reinit_by_epoch = Vec::new();
-        while !t.done() {
-            let r = t.step().unwrap();
-            if r.epoch_end {
-                reinit_by_epoch.push((r.empty_proxies, r.reinitialised));
-            }
-        }
+        let reinit_by_epoch = epoch_ends(&mut t);
         assert_eq!(reinit_by_epoch.len(), 4);
         for &(empty, reinit) in &reinit_by_epoch[..2] {
             assert_eq!(reinit, empty, "before the last epochs: {reinit_by_epoch:?}");
@@ -986,6 +965,18 @@ mod tests {
                 < 1e-15,
             "the factor holds through the decay"
         );
+    }
+
+    /// Runs `t` to its end; (empty, re-initialised) proxies at each epoch's end.
+    fn epoch_ends(t: &mut Trainer) -> Vec<(usize, usize)> {
+        let mut ends = Vec::new();
+        while !t.done() {
+            let r = t.step().unwrap();
+            if r.epoch_end {
+                ends.push((r.empty_proxies, r.reinitialised));
+            }
+        }
+        ends
     }
 
     fn bank_values(t: &Trainer) -> Vec<f32> {
