@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# The test command: installs the virtual display the screenshot test uses,
-# builds the travlab binary the end-to-end tests drive, then runs every
-# test of the workspace.
+# The test command: installs the virtual display the screenshot test uses
+# and the Rerun SDK the recording tests read .rrd files with, builds the
+# travlab binary the end-to-end tests drive, then runs every test of the
+# workspace.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The screenshot test needs a virtual display: installed when missing.
 bash tests/install_display.sh
+# The recording tests read .rrd back with rerun-sdk (a venv under ~/.cache).
+bash tests/install_rerun.sh >/dev/null
 cargo build -p travlab-app --bin travlab
 cargo test --workspace

@@ -1,6 +1,8 @@
 //! travlab-app: the desktop app (also started by the web build), the
-//! command line, and (later) the Rerun inspection.
+//! command line, and the Rerun inspection.
 
 #[cfg(not(target_arch = "wasm32"))]
 pub mod cli;
 pub mod gui;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod recording;

@@ -20,6 +20,16 @@ fn main() -> ExitCode {
     unsafe {
         libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1)
     };
+    // candle captures a backtrace into every error where RUST_BACKTRACE is
+    // set, and its message prints it: errors for users stay one line.
+    // Panics keep their backtraces (RUST_BACKTRACE still applies to them).
+    if std::env::var_os("RUST_LIB_BACKTRACE").is_none() {
+        // SAFETY: set once, before any other thread exists.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::env::set_var("RUST_LIB_BACKTRACE", "0")
+        };
+    }
     let cli = travlab_app::cli::Cli::parse();
     match travlab_app::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,

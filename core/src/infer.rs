@@ -48,11 +48,7 @@ impl Prediction {
             proxy: vec![-1; n],
             patches: 0,
             subsampled: n,
-            resampling: Resampling {
-                cell_m: 0.0,
-                spacing_m: 0.0,
-                coarsened: false,
-            },
+            resampling: Resampling::default(),
         }
     }
 
@@ -148,8 +144,8 @@ pub fn predict(
     intensity: Option<&[f32]>,
 ) -> Result<Prediction> {
     // A scene denser than the model's spacing is sub-sampled to it.
-    let (resampling, kept) =
-        subsample_for(positions, model.config.grid_m, model.config.point_spacing_m);
+    let c = &model.config;
+    let (resampling, kept) = subsample_for(positions, c.grid_m, c.point_spacing_m, c.resample_by);
     let sub: Vec<[f32; 3]> = match &kept {
         Some(k) => k.iter().map(|&i| positions[i as usize]).collect(),
         None => positions.to_vec(),

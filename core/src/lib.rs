@@ -28,6 +28,7 @@ pub mod loss;
 pub mod metrics;
 pub mod model;
 pub mod morton;
+pub mod projection;
 pub mod proxy;
 pub mod scene;
 pub mod sceneset;

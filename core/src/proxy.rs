@@ -14,7 +14,7 @@ use crate::model::l2_normalize;
 
 /// The bank's size and the SoftTriple constants (the paper's defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct ProxyConfig {
     /// Proxies per class, `K`.
     pub per_class: usize,

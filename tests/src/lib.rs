@@ -128,6 +128,15 @@ pub fn synth_small_set(out: &Path, seed: u64, points: usize) {
 /// The `uchar` vertex property `name` of a binary little-endian PLY whose
 /// vertex properties are all scalars (as travlab writes them).
 pub fn ply_u8_column(path: &Path, name: &str) -> Vec<u8> {
+    ply_column(path, name)
+        .into_iter()
+        .map(|v| v as u8)
+        .collect()
+}
+
+/// The scalar vertex property `name` of a binary little-endian PLY whose
+/// vertex properties are all scalars (as travlab writes them), as f64.
+pub fn ply_column(path: &Path, name: &str) -> Vec<f64> {
     let bytes = std::fs::read(path).expect("a PLY file");
     let end = bytes
         .windows(11)
@@ -142,21 +151,81 @@ pub fn ply_u8_column(path: &Path, name: &str) -> Vec<u8> {
         match words.as_slice() {
             ["element", "vertex", n] => rows = n.parse().expect("a count"),
             ["property", ty, prop] => {
+                let ty = match *ty {
+                    "int8" => "char",
+                    "uint8" => "uchar",
+                    "int16" => "short",
+                    "uint16" => "ushort",
+                    "int32" => "int",
+                    "uint32" => "uint",
+                    "float32" => "float",
+                    "float64" => "double",
+                    other => other,
+                };
                 if *prop == name {
-                    assert_eq!(*ty, "uchar", "{name} is {ty}");
-                    at = Some(stride);
+                    at = Some((stride, ty));
                 }
-                stride += match *ty {
-                    "char" | "uchar" | "int8" | "uint8" => 1,
-                    "short" | "ushort" | "int16" | "uint16" => 2,
-                    "int" | "uint" | "float" | "int32" | "uint32" | "float32" => 4,
-                    "double" | "float64" => 8,
+                stride += match ty {
+                    "char" | "uchar" => 1,
+                    "short" | "ushort" => 2,
+                    "int" | "uint" | "float" => 4,
+                    "double" => 8,
                     other => panic!("property type {other}"),
                 };
             }
             _ => {}
         }
     }
-    let at = at.unwrap_or_else(|| panic!("no property {name} in {}", path.display()));
-    (0..rows).map(|r| bytes[end + r * stride + at]).collect()
+    let (at, ty) = at.unwrap_or_else(|| panic!("no property {name} in {}", path.display()));
+    (0..rows)
+        .map(|r| {
+            let b = &bytes[end + r * stride + at..];
+            match ty {
+                "char" => b[0] as i8 as f64,
+                "uchar" => b[0] as f64,
+                "short" => i16::from_le_bytes([b[0], b[1]]) as f64,
+                "ushort" => u16::from_le_bytes([b[0], b[1]]) as f64,
+                "int" => i32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                "uint" => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                "float" => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+                _ => f64::from_le_bytes(b[..8].try_into().expect("8 bytes")),
+            }
+        })
+        .collect()
+}
+
+/// The Python of the virtual environment `tests/install_rerun.sh` makes
+/// (rerun-sdk of the rerun crate's version), or `$TRAVLAB_RERUN_PYTHON`.
+pub fn rerun_python() -> PathBuf {
+    if let Some(p) = std::env::var_os("TRAVLAB_RERUN_PYTHON") {
+        return PathBuf::from(p);
+    }
+    let home = std::env::var_os("HOME").expect("HOME is set");
+    let venv = std::env::var_os("TRAVLAB_RERUN_VENV")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(home).join(".cache/travlab-rerun-venv"));
+    let python = venv.join("bin/python");
+    assert!(
+        python.is_file(),
+        "{} is missing: run `bash tests/install_rerun.sh` (tests/run.sh does)",
+        python.display()
+    );
+    python
+}
+
+/// A recording read back by the Rerun SDK (`tests/rrd_dump.py`): its chunks
+/// as JSON, `recordings` and `blueprints`.
+pub fn rrd_dump(rrd: &Path) -> serde_json::Value {
+    let out = Command::new(rerun_python())
+        .arg(repo_root().join("tests/rrd_dump.py"))
+        .arg(rrd)
+        .output()
+        .expect("python runs");
+    assert!(
+        out.status.success(),
+        "reading {} failed: {}",
+        rrd.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).expect("rrd_dump.py prints JSON")
 }

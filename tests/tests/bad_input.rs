@@ -153,3 +153,36 @@ fn bad_semantickitti_files() {
         "{e}"
     );
 }
+
+#[test]
+fn a_scene_without_what_the_model_takes_is_one_line_even_with_backtraces_on() {
+    use travlab_core::Scene;
+    use travlab_core::io::ply::write_ply;
+    let dir = tempfile::tempdir().unwrap();
+    // The bundled model takes intensity; this scene has none.
+    let scene = Scene::from_positions((0..200).map(|i| [i as f32 * 0.1, 0.0, 0.0]).collect());
+    let mut bytes = Vec::new();
+    write_ply(&scene, &[], &mut bytes).unwrap();
+    let path = dir.path().join("xyz.ply");
+    fs::write(&path, bytes).unwrap();
+    let model = travlab_tests::repo_root().join("sample_scenes/model");
+    let out = std::process::Command::new(travlab_tests::travlab_bin())
+        .args([
+            "infer",
+            "--model",
+            s(&model),
+            "--out",
+            s(&dir.path().join("p.ply")),
+            s(&path),
+        ])
+        .env("RUST_BACKTRACE", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.contains("takes intensity") && !stderr.contains("candle_core::"),
+        "{stderr}"
+    );
+}

@@ -268,10 +268,15 @@ fn semantickitti_trains_segmentation_alone() {
         reports.iter().all(|r| r["regression"] == 0.0),
         "{reports:?}"
     );
+    // Segmentation trains: from a loss to less (at 100x, the proxies can
+    // separate the support's labels within the warm-up: down to 0).
+    let seg: Vec<f64> = reports
+        .iter()
+        .map(|r| r["segmentation"].as_f64().unwrap())
+        .collect();
     assert!(
-        reports
-            .iter()
-            .all(|r| r["segmentation"].as_f64().unwrap() > 0.0)
+        seg[0] > 0.0 && seg.iter().all(|s| s.is_finite() && *s <= seg[0]),
+        "{seg:?}"
     );
     let m: Value = serde_json::from_str(&travlab_ok(&[
         "eval",
@@ -291,33 +296,41 @@ fn a_denser_copy_of_a_scene_is_predicted_as_the_scene() {
     use travlab_core::Scene;
     use travlab_core::io::ply::write_ply;
     let dir = tempfile::tempdir().unwrap();
-    let (set, model, config) = small(dir.path());
-    train(&set, &model, &config, &["--epochs", "3", "--seed", "2"]);
+    // The bundled model and an eval scene of its set, with intensity.
+    let model = repo_root().join("sample_scenes/model");
     let info: Value =
         serde_json::from_str(&fs::read_to_string(model.join("model.json")).unwrap()).unwrap();
-    let spacing = info["config"]["point_spacing_m"].as_f64().unwrap();
+    let spacing = info["config"]["point_spacing_m"].as_f64().unwrap() as f32;
     assert!(spacing > 0.0, "the model records its spacing: {spacing}");
-    // The eval scene's points, then three copies of them jittered by up
-    // to a fifth of the spacing: four times as dense.
-    let eval = set.join("eval/eval_000.ply");
-    let original = read_scene(&eval).unwrap().scene.positions_m;
-    let n = original.len();
-    let mut positions = original.clone();
+    let eval = repo_root().join("sample_scenes/eval/eval_000.ply");
+    let scene = read_scene(&eval).unwrap().scene;
+    let n = scene.len();
+    let mut original = Scene::from_positions(scene.positions_m.clone());
+    original.intensity = scene.intensity.clone();
+    // The scene's points, then three copies of them jittered by up to a
+    // fifth of the spacing: four times as dense.
+    let mut positions = original.positions_m.clone();
     for copy in 1..4u32 {
-        positions.extend(original.iter().enumerate().map(|(i, p)| {
+        positions.extend(original.positions_m.iter().enumerate().map(|(i, p)| {
             let h = (i as u32)
                 .wrapping_mul(2_654_435_761)
                 .wrapping_add(copy * 40_503);
-            let jitter = |v: u32| ((v % 1000) as f32 / 1000.0 - 0.5) * 0.4 * spacing as f32;
+            let jitter = |v: u32| ((v % 1000) as f32 / 1000.0 - 0.5) * 0.4 * spacing;
             [p[0] + jitter(h), p[1] + jitter(h / 1000), p[2]]
         }));
     }
-    let dense_path = dir.path().join("dense.ply");
-    let mut bytes = Vec::new();
-    write_ply(&Scene::from_positions(positions), &[], &mut bytes).unwrap();
-    fs::write(&dense_path, bytes).unwrap();
+    let mut dense = Scene::from_positions(positions);
+    dense.intensity = Some(original.intensity.clone().unwrap().repeat(4));
+    let write = |scene: &Scene, name: &str| {
+        let path = dir.path().join(name);
+        let mut bytes = Vec::new();
+        write_ply(scene, &[], &mut bytes).unwrap();
+        fs::write(&path, bytes).unwrap();
+        path
+    };
+    let (original_path, dense_path) = (write(&original, "scene.ply"), write(&dense, "dense.ply"));
     let (a, b) = (dir.path().join("a.ply"), dir.path().join("b.ply"));
-    infer(&model, &a, &eval);
+    infer(&model, &a, &original_path);
     let said = travlab_ok(&[
         "infer",
         "--model",
@@ -327,7 +340,7 @@ fn a_denser_copy_of_a_scene_is_predicted_as_the_scene() {
         s(&dense_path),
     ]);
     assert!(
-        said.contains("denser than the model's point spacing"),
+        said.contains("denser than the model's point spacing") && said.contains("thinned to"),
         "{said}"
     );
     // The same model without a recorded spacing predicts the copy at its grid.
@@ -355,8 +368,10 @@ fn a_denser_copy_of_a_scene_is_predicted_as_the_scene() {
         (0..n).filter(|&i| la[i] == lb[i]).count() as f64 / n as f64
     };
     let (brought, unbrought) = (agree(&b), agree(&c));
+    // Measured 0.939 (thinned) against 0.8 at the grid: the rest are points
+    // by a class boundary that take a jittered neighbour's label.
     assert!(
-        brought >= 0.7 && brought >= unbrought + 0.1,
+        brought >= 0.93 && brought >= unbrought + 0.1,
         "labels kept in the denser copy: {brought:.3} brought to the model's spacing, {unbrought:.3} at the grid"
     );
 }

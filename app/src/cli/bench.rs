@@ -61,6 +61,16 @@ pub enum BenchCommand {
         #[arg(long)]
         scene: Option<PathBuf>,
     },
+    /// Logging a training run to Rerun: the same run with and without
+    /// `--rrd`, and the overhead.
+    Log {
+        #[arg(long, default_value = "sample_scenes")]
+        scenes: PathBuf,
+        #[arg(long, default_value = "sample_scenes/train.toml")]
+        config: PathBuf,
+        #[arg(long, default_value_t = 10)]
+        epochs: usize,
+    },
     /// Neighbour search: the 16 nearest neighbours of every point of a
     /// synthetic scene (tree build and query).
     Knn {
@@ -84,6 +94,11 @@ pub fn run(what: BenchCommand) -> Result<()> {
             scene,
         } => super::bench_brush::run(points, events.max(1), scene),
         BenchCommand::Knn { points, repeat } => knn_bench(points, repeat.max(1)),
+        BenchCommand::Log {
+            scenes,
+            config,
+            epochs,
+        } => super::bench_log::run(&scenes, &config, epochs.max(1)),
         BenchCommand::Step { points, repeat } => step_bench(points, repeat.max(1)),
         BenchCommand::Infer {
             points,

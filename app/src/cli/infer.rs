@@ -11,6 +11,10 @@ use travlab_core::io::write_atomic_file;
 use travlab_core::sceneset::read_labelled;
 use travlab_core::train::Model;
 
+use crate::recording::{
+    self, BankView, LabelsAre, Layout, Occupancy, SceneViews, SinkArgs, Timing,
+};
+
 /// `pred_label` as PLY stores it: 1 positive, 2 negative.
 fn pred_labels(pred: &Prediction) -> Vec<u8> {
     pred.positive
@@ -43,7 +47,26 @@ fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
     Ok(out.join(format!("{stem}.ply")))
 }
 
-pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
+/// A name for each scene in the recording: its file stem, made unique.
+fn scene_names(scenes: &[PathBuf]) -> Vec<String> {
+    let mut names: Vec<String> = Vec::new();
+    for p in scenes {
+        let stem = p
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into());
+        let mut name = stem.clone();
+        let mut n = 2;
+        while names.contains(&name) {
+            name = format!("{stem}_{n}");
+            n += 1;
+        }
+        names.push(name);
+    }
+    names
+}
+
+pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf], sinks: &SinkArgs) -> Result<()> {
     if scenes.is_empty() {
         bail!("name at least one scene to predict");
     }
@@ -74,7 +97,27 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
         std::fs::create_dir_all(out)
             .with_context(|| format!("{}: cannot create", out.display()))?;
     }
-    for (input, target) in scenes.iter().zip(&targets) {
+    let names = scene_names(scenes);
+    let rec = if sinks.any() {
+        let roots: Vec<String> = names.iter().map(|n| recording::scene_root(n)).collect();
+        let bp = recording::blueprint(&roots, Layout::Inference, LabelsAre::Labels);
+        let opened = recording::open(sinks, &format!("infer {}", model_dir.display()), bp);
+        // Inference is what was asked for with the recording: no half a run.
+        if let Some(e) = opened.failed.into_iter().next() {
+            return Err(e);
+        }
+        opened.stream
+    } else {
+        None
+    };
+    let per_class = model.bank().map(|b| b.config.per_class);
+    let bank = if rec.is_some() {
+        BankView::of(&model)?
+    } else {
+        None
+    };
+    let mut occupancy = bank.as_ref().map(|b| Occupancy::new(b.proxies()));
+    for (i, (input, target)) in scenes.iter().zip(&targets).enumerate() {
         let started = Instant::now();
         let file = read_labelled(input)?;
         let pred = predict(
@@ -93,15 +136,40 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
         ]
         .map(|(name, data)| Column { name, data });
         write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
+        if let Some(rec) = &rec {
+            rec.set_time_sequence("scene", i as i64);
+            if i > 0 {
+                // One scene at a time: the last one's views go.
+                rec.log(
+                    recording::scene_root(&names[i - 1]),
+                    &rerun::Clear::recursive(),
+                )?;
+            }
+            let mut views =
+                SceneViews::new(&names[i], file.scene.positions_m.clone(), Timing::Timed);
+            views.log_contexts(rec)?;
+            if file
+                .scene
+                .labels
+                .iter()
+                .any(|&l| l != travlab_core::Label::Unlabeled)
+            {
+                views.log_labels(rec, &file.scene.labels, LabelsAre::Labels)?;
+            }
+            views.log_prediction(rec, &pred, per_class)?;
+            if let (Some(o), Some(b)) = (&mut occupancy, &bank) {
+                o.add(&pred);
+                let h = recording::log_bank(rec, b, o, Timing::Timed)?;
+                recording::log_health(rec, &h, None)?;
+            }
+        }
         let positive = pred.positive.iter().filter(|&&p| p).count();
         let r = pred.resampling;
-        if r.coarsened {
+        if let Some(how) = r.how() {
             println!(
-                "{}: denser than the model's point spacing ({:.3} m): sub-sampled at {:.3} m instead of {:.3} m (spacing {:.3} m)",
+                "{}: denser than the model's point spacing ({:.3} m): {how} (spacing {:.3} m)",
                 input.display(),
                 model.config.point_spacing_m,
-                r.cell_m,
-                model.config.grid_m,
                 r.spacing_m
             );
         }
@@ -115,6 +183,10 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf]) -> Result<()> {
             100.0 * positive as f64 / pred.len().max(1) as f64,
             started.elapsed().as_secs_f64()
         );
+    }
+    if let Some(rec) = rec {
+        rec.flush_blocking()
+            .map_err(|e| anyhow::anyhow!("rerun: the recording could not be sent in full: {e}"))?;
     }
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 mod bench;
 mod bench_brush;
+mod bench_log;
 mod convert;
 mod eval;
 mod infer;
@@ -76,6 +77,8 @@ pub enum Command {
         /// Scenes to predict (.ply or SemanticKITTI .bin).
         #[arg(required = true)]
         scenes: Vec<PathBuf>,
+        #[command(flatten)]
+        rerun: crate::recording::SinkArgs,
     },
     /// The proxy bank's health: distinct and occupied proxies per class,
     /// the closest positive/negative pair.
@@ -123,7 +126,12 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             json,
         } => eval::run(&scenes, model.as_deref(), heuristic, json),
         Command::Train(args) => train::run(&args),
-        Command::Infer { model, out, scenes } => infer::run(&model, &out, &scenes),
+        Command::Infer {
+            model,
+            out,
+            scenes,
+            rerun,
+        } => infer::run(&model, &out, &scenes, &rerun),
         Command::Inspect {
             model,
             scenes,

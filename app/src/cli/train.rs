@@ -16,6 +16,8 @@ use travlab_core::train::{
 };
 use travlab_core::{Role, Scene, SceneSet};
 
+use crate::recording::{self, LabelsAre, Layout, SinkArgs, TrainingLog};
+
 #[derive(Debug, Args)]
 pub struct TrainArgs {
     /// The scene set (folder or scenes.toml): its query and support scenes are trained on.
@@ -42,6 +44,8 @@ pub struct TrainArgs {
     /// folder for `infer` and `eval`).
     #[arg(long)]
     pub keep_epochs: bool,
+    #[command(flatten)]
+    pub rerun: SinkArgs,
 }
 
 /// The configuration a fresh run trains with: defaults, then the file,
@@ -145,6 +149,7 @@ pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<(TrainData,
         load(Role::Query)?,
         load(Role::Support)?,
         config.point_spacing_m,
+        config.resample_by,
     );
     let coarsened = spacing.scenes.iter().filter(|r| r.coarsened).count();
     config.point_spacing_m = spacing.spacing_m;
@@ -263,6 +268,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             String::new()
         }
     );
+    let mut log = open_log(args, &set, out);
     let reports_path = out.join("reports.jsonl");
     let mut reports = fs::OpenOptions::new()
         .create(true)
@@ -297,6 +303,15 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             }
         };
         sums.add(&report);
+        if let Some(l) = &mut log
+            && let Err(e) = l.step(&report, &trainer.model, trainer.done())
+        {
+            // Logging is for looking: a failure costs the recording, not the run.
+            bar.println(format!(
+                "rerun: {e:#}; training goes on without the recording"
+            ));
+            log = None;
+        }
         writeln!(reports, "{}", serde_json::to_string(&report)?)
             .with_context(|| format!("{}: cannot write", reports_path.display()))?;
         bar.set_message(format!(
@@ -326,6 +341,16 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     trainer.model.save(out)?;
+    if let Some(l) = log {
+        let (overhead, predicted) = (l.overhead(), l.predicted.len());
+        match l.finish() {
+            Ok(()) => eprintln!(
+                "rerun: logged {predicted} eval-scene predictions; logging took {:.1} % of the run",
+                100.0 * overhead
+            ),
+            Err(e) => eprintln!("{e:#}"),
+        }
+    }
     eprintln!(
         "trained in {:.1} s; model in {}",
         started.elapsed().as_secs_f64(),
@@ -338,4 +363,42 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         super::eval::print_metrics(&metrics, &what, &set);
     }
     Ok(())
+}
+
+/// The recording of a run, where `--rerun`, `--connect` or `--rrd` ask for
+/// one: a sink that does not open is one line, and training goes on.
+fn open_log(args: &TrainArgs, set: &SceneSet, out: &Path) -> Option<TrainingLog> {
+    if !args.rerun.any() {
+        return None;
+    }
+    let eval = match set.scenes(Role::Eval).first() {
+        Some(path) => match set.load(path, Role::Eval) {
+            Ok(file) => {
+                let name = path
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_else(|| "eval".into());
+                Some((name, file.scene))
+            }
+            Err(e) => {
+                eprintln!("rerun: {e}; the recording has no eval scene");
+                None
+            }
+        },
+        None => None,
+    };
+    let roots: Vec<String> = eval.iter().map(|(n, _)| recording::scene_root(n)).collect();
+    let bp = recording::blueprint(&roots, Layout::Training, LabelsAre::Truth);
+    let opened = recording::open(&args.rerun, &format!("train {}", out.display()), bp);
+    for e in &opened.failed {
+        eprintln!("{e:#}; training goes on without it");
+    }
+    let stream = opened.stream?;
+    match TrainingLog::new(stream, eval) {
+        Ok(l) => Some(l),
+        Err(e) => {
+            eprintln!("rerun: {e:#}; training goes on without the recording");
+            None
+        }
+    }
 }

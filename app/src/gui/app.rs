@@ -41,6 +41,8 @@ pub struct TravlabApp {
     pub(super) inbox: Inbox,
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) model: super::predict::ModelRunner,
+    #[cfg(not(target_arch = "wasm32"))]
+    pub(super) rerun: super::rerun_link::RerunPanel,
     /// A scene set to open once a frame gives us the context.
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) pending_set: Option<PathBuf>,
@@ -76,6 +78,8 @@ impl TravlabApp {
             inbox: Inbox::default(),
             #[cfg(not(target_arch = "wasm32"))]
             model: Default::default(),
+            #[cfg(not(target_arch = "wasm32"))]
+            rerun: Default::default(),
             #[cfg(not(target_arch = "wasm32"))]
             pending_set: None,
             ctx: None,
@@ -179,6 +183,8 @@ impl TravlabApp {
         shortcuts::help_ui(&ctx, &mut self.show_help);
         self.message_log_ui(&ctx);
         self.recovery_ui(&ctx);
+        #[cfg(not(target_arch = "wasm32"))]
+        self.sync_rerun();
     }
 }
 

@@ -45,6 +45,8 @@ pub struct Document {
     /// The points as the brush sees them from the current view.
     screen: Option<ScreenIndex>,
     pub prediction: Option<Prediction>,
+    /// Bumped by every new prediction (what a viewer was sent is compared with it).
+    pub predicted: u64,
     /// Bumped by every change of labels; compared with the saved value.
     edits: u64,
     saved_edits: u64,
@@ -60,6 +62,7 @@ impl Document {
             history: History::default(),
             screen: None,
             prediction: None,
+            predicted: 0,
             edits: 0,
             saved_edits: 0,
             autosaved_edits: 0,

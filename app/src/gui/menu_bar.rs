@@ -52,6 +52,7 @@ impl TravlabApp {
                 {
                     self.model.dir = Some(dir);
                 }
+                self.rerun_menu_ui(ui);
                 ui.separator();
             }
             ui.add(

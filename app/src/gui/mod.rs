@@ -18,6 +18,8 @@ mod predict;
 mod recovery;
 pub mod region;
 mod renderer;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod rerun_link;
 pub mod scene_list;
 mod scenes_panel;
 pub mod select;

@@ -42,14 +42,11 @@ impl TravlabApp {
                     };
                     let r = prediction.resampling;
                     self.docs[i].prediction = Some(prediction);
-                    let resampled = if r.coarsened {
-                        format!(
-                            " (denser than the model's points: sub-sampled at {:.2} m)",
-                            r.cell_m
-                        )
-                    } else {
-                        String::new()
-                    };
+                    self.docs[i].predicted += 1;
+                    let resampled = r
+                        .how()
+                        .map(|how| format!(" (denser than the model's points: {how})"))
+                        .unwrap_or_default();
                     self.info(format!("model ran in {secs:.1} s{resampled}"));
                     if self.active == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);

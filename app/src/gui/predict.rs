@@ -7,14 +7,19 @@ use travlab_core::infer::{Prediction, predict};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
+use crate::recording::BankView;
+
 type Outcome = anyhow::Result<(Prediction, f64)>;
+type Job = (Prediction, f64, Option<BankView>);
 
 /// The model folder and the one prediction in flight.
 #[derive(Default)]
 pub struct ModelRunner {
     /// The model folder; `sample_scenes/model` when it is there and none was chosen.
     pub dir: Option<PathBuf>,
-    job: Option<(PathBuf, Receiver<Outcome>)>,
+    job: Option<(PathBuf, Receiver<anyhow::Result<Job>>)>,
+    /// The proxy bank of the model that made the last prediction.
+    pub bank: Option<BankView>,
 }
 
 const BUNDLED: &str = "sample_scenes/model";
@@ -52,13 +57,9 @@ impl ModelRunner {
             let outcome = Model::load(&dir)
                 .map_err(anyhow::Error::from)
                 .and_then(|model| {
-                    Ok(predict(
-                        &model,
-                        &scene.positions_m,
-                        scene.intensity.as_deref(),
-                    )?)
-                })
-                .map(|p| (p, start.elapsed().as_secs_f64()));
+                    let p = predict(&model, &scene.positions_m, scene.intensity.as_deref())?;
+                    Ok((p, start.elapsed().as_secs_f64(), BankView::of(&model)?))
+                });
             let _ = tx.send(outcome);
         });
         self.job = Some((source, rx));
@@ -76,6 +77,12 @@ impl ModelRunner {
             }
         };
         let (source, _) = self.job.take()?;
-        Some((source, outcome))
+        Some((
+            source,
+            outcome.map(|(p, secs, bank)| {
+                self.bank = bank;
+                (p, secs)
+            }),
+        ))
     }
 }

@@ -38,7 +38,7 @@ impl Encoding {
 /// The backbone's shape. Widths follow the official RandLA-Net
 /// (SemanticKITTI: 16, 64, 128, 256 for four layers; the first two here).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct BackboneConfig {
     /// Input feature channels (3: xyz relative to the patch centre; 4 with intensity).
     pub input_channels: usize,

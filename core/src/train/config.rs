@@ -3,6 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::spacing::ResampleBy;
+
 use super::augment::AugmentConfig;
 use crate::model::BackboneConfig;
 use crate::proxy::ProxyConfig;
@@ -83,6 +85,9 @@ pub struct TrainConfig {
     /// scene to. 0: `travlab train` takes the sparsest training scene's and
     /// records it here; a model whose `model.json` has 0 predicts at `grid_m`.
     pub point_spacing_m: f32,
+    /// How a scene denser than `point_spacing_m` is brought to it: `thin`
+    /// (a seeded random share of its points) or `grid` (a coarser cell).
+    pub resample_by: ResampleBy,
     /// Epochs over which proxy membership is counted: empty proxies are
     /// re-initialised at the end of each such span (the paper: every epoch,
     /// of 98 query scenes; an epoch of a few scenes sees few patches).
@@ -158,17 +163,19 @@ impl Default for TrainConfig {
             patch_points: 45_056,
             grid_m: 0.06,
             point_spacing_m: 0.0,
+            resample_by: ResampleBy::Thin,
             membership_epochs: 1,
             em_components: 16,
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
-            reinit_share_centres: false,
-            reinit_bank_scale: false,
-            reinit_reset_moments: false,
-            reinit_stop_epochs: 0,
-            reinit_support_patches: 1,
-            proxy_learning_rate_factor: 1.0,
+            // A bank that stays healthy (app/docs/experiments/healthy-bank.md).
+            reinit_share_centres: true,
+            reinit_bank_scale: true,
+            reinit_reset_moments: true,
+            reinit_stop_epochs: 5,
+            reinit_support_patches: 4,
+            proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: false,
             norm_calibration_patches: 16,
             joint_norm: true,
@@ -198,5 +205,11 @@ mod tests {
             toml::from_str::<TrainConfig>("epoch = 3").is_err(),
             "unknown keys are refused"
         );
+        // A key written below a table lands in it: refused there too, not
+        // silently dropped.
+        for table in ["backbone", "proxy", "augment"] {
+            let text = format!("[{table}]\nreinit_share_centres = false\n");
+            assert!(toml::from_str::<TrainConfig>(&text).is_err(), "{table}");
+        }
     }
 }

@@ -3,7 +3,7 @@
 use rand::Rng;
 
 use crate::scene::{Label, Scene};
-use crate::spacing::{Resampling, resampling_for};
+use crate::spacing::{ResampleBy, Resampling, subsample_for};
 use crate::spatial::{Tree, grid_subsample, patch, tree};
 
 /// One scene ready for sampling: positions, labels, traversability and a
@@ -158,12 +158,13 @@ pub struct SpacingReport {
 impl TrainData {
     /// Query and support scenes, each already grid sub-sampled
     /// ([`grid_scene`]), at one point spacing: `spacing_m`, or where that is
-    /// 0 the sparsest scene's. A scene denser than that is sub-sampled
-    /// further to it (a scene as sparse is kept as it is).
+    /// 0 the sparsest scene's. A scene denser than that is brought to it
+    /// `by` thinning or a coarser grid (a scene as sparse is kept as it is).
     pub fn at_one_spacing(
         query: Vec<Scene>,
         support: Vec<Scene>,
         spacing_m: f32,
+        by: ResampleBy,
     ) -> (TrainData, SpacingReport) {
         let measured: Vec<f32> = query
             .iter()
@@ -177,17 +178,19 @@ impl TrainData {
         };
         let mut scenes = Vec::new();
         let mut bring = |scene: Scene, own: f32| {
-            let r = if own >= crate::spacing::DENSER * target {
-                Resampling {
-                    cell_m: 0.0,
-                    spacing_m: own,
-                    coarsened: false,
-                }
+            let (r, kept) = if own >= crate::spacing::DENSER * target {
+                (Resampling::at_grid(0.0, own), None)
             } else {
-                resampling_for(&scene.positions_m, 0.0, target)
+                subsample_for(&scene.positions_m, 0.0, target, by)
             };
             scenes.push(r);
-            SceneData::new(&grid_scene(&scene, r.cell_m))
+            match kept {
+                Some(k) => {
+                    let k: Vec<usize> = k.into_iter().map(|i| i as usize).collect();
+                    SceneData::new(&scene.select(&k))
+                }
+                None => SceneData::new(&scene),
+            }
         };
         let nq = query.len();
         let query: Vec<SceneData> = query

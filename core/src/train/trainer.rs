@@ -595,6 +595,8 @@ mod tests {
             warmup_epochs: 1,
             patch_points: 512,
             em_components: 4,
+            // Runs of a few epochs: re-initialisation to the last one.
+            reinit_stop_epochs: 0,
             proxy: crate::proxy::ProxyConfig {
                 per_class: 8,
                 ..Default::default()
@@ -839,6 +841,7 @@ mod tests {
         for batch_stats in [true, false] {
             let config = TrainConfig {
                 reinit_batch_stats: batch_stats,
+                reinit_bank_scale: false,
                 ..tiny_config(Objective::Traverse, 2, 4)
             };
             let mut t = Trainer::new(config, tiny_data()).unwrap();

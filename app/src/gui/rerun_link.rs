@@ -1,0 +1,206 @@
+//! "Send to Rerun": the open scene with its labels and, once a model ran,
+//! its predictions and proxy bank, to a viewer the app spawns (bound to
+//! 127.0.0.1) or connects to. It keeps following the app: a stroke sends
+//! the labels' class ids again (positions went once), a new prediction its
+//! views, another scene its views and a blueprint for them.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use eframe::egui;
+use rerun::RecordingStream;
+use rerun::blueprint::BlueprintActivation;
+
+use super::app::TravlabApp;
+use super::document::Document;
+use crate::recording::{
+    self, BankView, LabelsAre, Layout, Occupancy, SceneViews, SinkArgs, Timing,
+};
+use travlab_core::Role;
+
+impl Drop for RerunLink {
+    fn drop(&mut self) {
+        // What is buffered reaches the viewer (or the file) before it goes.
+        let _ = self.rec.flush_blocking();
+    }
+}
+
+/// What the viewer was last sent.
+struct Sent {
+    source: PathBuf,
+    views: SceneViews,
+    edits: u64,
+    predicted: u64,
+}
+
+/// A live recording of the app's open scene.
+pub struct RerunLink {
+    rec: RecordingStream,
+    sent: Option<Sent>,
+}
+
+impl RerunLink {
+    /// Spawns a viewer (`url` `None`) or connects to the one at `url`.
+    pub fn open(url: Option<&str>, doc: &Document) -> Result<RerunLink> {
+        let sinks = SinkArgs {
+            rerun: url.is_none(),
+            connect: url.map(str::to_string),
+            rrd: None,
+        };
+        RerunLink::with_sinks(&sinks, doc)
+    }
+
+    /// A link to any sinks (the tests save a recording).
+    pub fn with_sinks(sinks: &SinkArgs, doc: &Document) -> Result<RerunLink> {
+        let bp = recording::blueprint(&[root_of(doc)], Layout::App, labels_are(doc));
+        let opened = recording::open(sinks, "travlab app", bp);
+        if let Some(e) = opened.failed.into_iter().next() {
+            return Err(e);
+        }
+        let rec = opened
+            .stream
+            .ok_or_else(|| anyhow::anyhow!("rerun: no recording"))?;
+        Ok(RerunLink { rec, sent: None })
+    }
+
+    /// Sends what changed in `doc` since the last call.
+    pub fn sync(&mut self, doc: &Document, bank: Option<&BankView>) -> Result<()> {
+        let are = labels_are(doc);
+        if self.sent.as_ref().is_none_or(|s| s.source != doc.source) {
+            if self.sent.is_some() {
+                recording::blueprint(&[root_of(doc)], Layout::App, labels_are(doc)).send(
+                    &self.rec,
+                    BlueprintActivation {
+                        make_active: true,
+                        make_default: false,
+                    },
+                )?;
+            }
+            let views =
+                SceneViews::new(&name_of(doc), doc.scene.positions_m.clone(), Timing::Static);
+            views.log_contexts(&self.rec)?;
+            self.sent = Some(Sent {
+                source: doc.source.clone(),
+                views,
+                edits: u64::MAX,
+                predicted: 0,
+            });
+        }
+        let sent = self.sent.as_mut().expect("set above");
+        if sent.edits != doc.edits() {
+            sent.views.log_labels(&self.rec, &doc.scene.labels, are)?;
+            sent.edits = doc.edits();
+        }
+        if let Some(pred) = &doc.prediction
+            && sent.predicted != doc.predicted
+        {
+            sent.views
+                .log_prediction(&self.rec, pred, bank.map(|b| b.per_class))?;
+            if let Some(b) = bank {
+                let h = recording::log_bank(
+                    &self.rec,
+                    b,
+                    &Occupancy::of(pred, b.proxies()),
+                    Timing::Static,
+                )?;
+                recording::log_health(&self.rec, &h, None)?;
+            }
+            sent.predicted = doc.predicted;
+        }
+        Ok(())
+    }
+}
+
+/// An eval scene's labels are its ground truth.
+fn labels_are(doc: &Document) -> LabelsAre {
+    if doc.role == Some(Role::Eval) {
+        LabelsAre::Truth
+    } else {
+        LabelsAre::Labels
+    }
+}
+
+fn name_of(doc: &Document) -> String {
+    doc.source
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into())
+}
+
+fn root_of(doc: &Document) -> String {
+    recording::scene_root(&name_of(doc))
+}
+
+/// The menu's Rerun state: the URL to connect to and the live link.
+pub struct RerunPanel {
+    pub url: String,
+    pub link: Option<RerunLink>,
+}
+
+impl Default for RerunPanel {
+    fn default() -> RerunPanel {
+        RerunPanel {
+            url: format!("rerun+http://127.0.0.1:{}/proxy", recording::SPAWN_PORT),
+            link: None,
+        }
+    }
+}
+
+impl TravlabApp {
+    /// The "Rerun" menu: spawn a viewer or connect to one, or stop.
+    pub(super) fn rerun_menu_ui(&mut self, ui: &mut egui::Ui) {
+        let live = self.rerun.link.is_some();
+        ui.menu_button(if live { "Rerun ●" } else { "Rerun" }, |ui| {
+            let has_doc = self.active.is_some();
+            if live {
+                if ui.button("Stop sending to Rerun").clicked() {
+                    self.rerun.link = None;
+                    self.info("stopped sending to Rerun");
+                }
+                return;
+            }
+            if ui
+                .add_enabled(has_doc, egui::Button::new("Send to Rerun (spawn a viewer)"))
+                .clicked()
+            {
+                self.send_to_rerun(None);
+            }
+            ui.horizontal(|ui| {
+                ui.add(egui::TextEdit::singleline(&mut self.rerun.url).desired_width(260.0));
+                if ui
+                    .add_enabled(has_doc, egui::Button::new("Connect"))
+                    .clicked()
+                {
+                    let url = self.rerun.url.clone();
+                    self.send_to_rerun(Some(&url));
+                }
+            });
+        });
+    }
+
+    pub(super) fn send_to_rerun(&mut self, url: Option<&str>) {
+        let Some(doc) = self.document() else { return };
+        match RerunLink::open(url, doc) {
+            Ok(link) => {
+                self.rerun.link = Some(link);
+                self.info("sending the scene to Rerun");
+                self.sync_rerun();
+            }
+            Err(e) => self.error(format!("{e:#}")),
+        }
+    }
+
+    /// Each frame: what changed goes to the viewer.
+    pub(super) fn sync_rerun(&mut self) {
+        let Some(link) = &mut self.rerun.link else {
+            return;
+        };
+        let Some(doc) = self.active.and_then(|a| self.docs.get(a)) else {
+            return;
+        };
+        if let Err(e) = link.sync(doc, self.model.bank.as_ref()) {
+            self.rerun.link = None;
+            self.error(format!("rerun: {e:#}; stopped sending"));
+        }
+    }
+}
