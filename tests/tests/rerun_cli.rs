@@ -4,7 +4,7 @@
 //! one clear line.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use travlab_tests::{
@@ -12,6 +12,45 @@ use travlab_tests::{
 };
 
 const SMALL: &str = "steps_per_epoch = 0\npatch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\nmembership_epochs = 1\nreinit_stop_epochs = 0\n[proxy]\nper_class = 8\n";
+
+/// A small synthetic set and a short config in `dir`.
+fn small(dir: &Path, seed: u64, points: usize) -> (PathBuf, PathBuf) {
+    let set = dir.join("set");
+    synth_small_set(&set, seed, points);
+    let config = dir.join("small.toml");
+    fs::write(&config, SMALL).unwrap();
+    (set, config)
+}
+
+/// `travlab train` of `set` into `model` for `epochs`, with the sink flags.
+fn train(
+    set: &Path,
+    model: &Path,
+    config: &Path,
+    epochs: &str,
+    sinks: &[&str],
+) -> std::process::Output {
+    let mut args = vec![
+        "train",
+        "--scenes",
+        s(set),
+        "--out",
+        s(model),
+        "--config",
+        s(config),
+    ];
+    args.extend(["--epochs", epochs]);
+    args.extend(sinks);
+    travlab(&args)
+}
+
+/// A recording opens in our layout.
+fn assert_has_blueprint(dump: &Value) {
+    assert!(
+        !dump["blueprints"].as_array().unwrap().is_empty(),
+        "a blueprint"
+    );
+}
 
 /// The chunks of `entity` in the recording.
 fn chunks<'a>(dump: &'a Value, entity: &str) -> Vec<&'a Value> {
@@ -111,36 +150,18 @@ fn infer_rrd_holds_each_scene_on_the_scene_timeline_with_the_ply_values() {
             assert_eq!(pos[0].0, i, "{view} on the scene timeline");
             assert_eq!(pos[0].1.as_array().unwrap().len(), n, "{view}: every point");
         }
-        assert_same(
-            &at(&d, &e("s"), "Points3D:class_ids", "scene", i),
-            &ply_column(&ply, "pred_label"),
-            "s",
-        );
-        assert_same(
-            &at(&d, &e("t"), "t", "scene", i),
-            &ply_column(&ply, "pred_traversability"),
-            "t",
-        );
-        assert_same(
-            &at(&d, &e("T"), "T", "scene", i),
-            &ply_column(&ply, "pred_masked_traversability"),
-            "T",
-        );
-        assert_same(
-            &at(&d, &e("margin"), "margin", "scene", i),
-            &ply_column(&ply, "pred_margin"),
-            "margin",
-        );
-        assert_same(
-            &at(&d, &e("proxy"), "Points3D:class_ids", "scene", i),
-            &ply_column(&ply, "pred_proxy"),
-            "proxy",
-        );
-        assert_same(
-            &at(&d, &e("labels"), "Points3D:class_ids", "scene", i),
-            &ply_column(&ply, "label"),
-            "labels",
-        );
+        // Each view's values are the PLY's column.
+        for (view, component, column) in [
+            ("s", "Points3D:class_ids", "pred_label"),
+            ("t", "t", "pred_traversability"),
+            ("T", "T", "pred_masked_traversability"),
+            ("margin", "margin", "pred_margin"),
+            ("proxy", "Points3D:class_ids", "pred_proxy"),
+            ("labels", "Points3D:class_ids", "label"),
+        ] {
+            let logged = at(&d, &e(view), component, "scene", i);
+            assert_same(&logged, &ply_column(&ply, column), view);
+        }
         // Each point of t and T has a colour.
         assert_eq!(at(&d, &e("t"), "Points3D:colors", "scene", i).len(), n);
     }
@@ -186,33 +207,15 @@ fn infer_rrd_holds_each_scene_on_the_scene_timeline_with_the_ply_values() {
     );
     assert_eq!(pairs.len(), 1);
     // A blueprint comes with it.
-    assert!(
-        !d["blueprints"].as_array().unwrap().is_empty(),
-        "a blueprint"
-    );
+    assert_has_blueprint(&d);
 }
 
 #[test]
 fn train_rrd_holds_curves_health_bank_and_the_eval_scene_each_epoch() {
     let dir = tempfile::tempdir().unwrap();
-    let set = dir.path().join("set");
-    synth_small_set(&set, 3, 6000);
-    let config = dir.path().join("small.toml");
-    fs::write(&config, SMALL).unwrap();
+    let (set, config) = small(dir.path(), 3, 6000);
     let (model, rrd) = (dir.path().join("model"), dir.path().join("train.rrd"));
-    let out = travlab(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&model),
-        "--config",
-        s(&config),
-        "--epochs",
-        "3",
-        "--rrd",
-        s(&rrd),
-    ]);
+    let out = train(&set, &model, &config, "3", &["--rrd", s(&rrd)]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     assert!(stderr.contains("logging took"), "{stderr}");
@@ -293,36 +296,22 @@ fn train_rrd_holds_curves_health_bank_and_the_eval_scene_each_epoch() {
         &ply_column(&pred, "pred_label"),
         "s",
     );
-    assert!(
-        !d["blueprints"].as_array().unwrap().is_empty(),
-        "a blueprint"
-    );
+    assert_has_blueprint(&d);
 }
 
 #[test]
 fn bad_sinks_are_one_line_and_do_not_stop_training() {
     let dir = tempfile::tempdir().unwrap();
-    let set = dir.path().join("set");
-    synth_small_set(&set, 4, 3000);
-    let config = dir.path().join("small.toml");
-    fs::write(&config, SMALL).unwrap();
+    let (set, config) = small(dir.path(), 4, 3000);
     let model = dir.path().join("model");
     let unwritable = Path::new("/nonexistent-dir/x.rrd");
-    let out = travlab(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&model),
-        "--config",
-        s(&config),
-        "--epochs",
-        "1",
+    let sinks = [
         "--connect",
         "rerun+http://127.0.0.1:1/proxy",
         "--rrd",
         s(unwritable),
-    ]);
+    ];
+    let out = train(&set, &model, &config, "1", &sinks);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "training goes on: {stderr}");
     assert!(model.join("model.safetensors").is_file());

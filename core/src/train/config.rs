@@ -169,12 +169,13 @@ impl Default for TrainConfig {
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
-            // A bank that stays healthy (app/docs/experiments/healthy-bank.md).
-            reinit_share_centres: true,
+            // A bank that stays healthy, chosen on a validation set of other
+            // worlds (app/docs/experiments/healthy-bank.md).
+            reinit_share_centres: false,
             reinit_bank_scale: true,
             reinit_reset_moments: true,
             reinit_stop_epochs: 5,
-            reinit_support_patches: 4,
+            reinit_support_patches: 1,
             proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: false,
             norm_calibration_patches: 16,
