@@ -290,6 +290,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let started = Instant::now();
     let mut epoch_started = Instant::now();
     let mut sums = EpochSums::default();
+    let mut last_report = None;
     while !trainer.done() {
         bar.set_prefix(format!("{}/{}", trainer.epoch() + 1, config.epochs));
         let report = match trainer.step() {
@@ -303,6 +304,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             }
         };
         sums.add(&report);
+        last_report = Some(report.clone());
         if let Some(l) = &mut log
             && let Err(e) = l.step(&report, &trainer.model, trainer.done())
         {
@@ -341,7 +343,32 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     }
     bar.finish_and_clear();
     trainer.model.save(out)?;
-    if let Some(l) = log {
+    eprintln!(
+        "trained in {:.1} s; model in {}",
+        started.elapsed().as_secs_f64(),
+        out.display()
+    );
+    // What the annotator or researcher wants next: how good is it? (Its
+    // prediction of the first eval scene is the recording's last.)
+    let mut first = None;
+    let metrics = if set.eval.is_empty() {
+        None
+    } else {
+        let keep = |i: usize, p: &travlab_core::infer::Prediction| {
+            if i == 0 && log.is_some() {
+                first = Some(p.clone());
+            }
+        };
+        Some(super::eval::evaluate_with(
+            &set,
+            Some(&trainer.model),
+            keep,
+        )?)
+    };
+    if let (Some(mut l), Some(last)) = (log, last_report) {
+        if let Err(e) = l.final_prediction(first.as_ref(), &trainer.model, &last) {
+            eprintln!("rerun: {e:#}");
+        }
         let (overhead, predicted) = (l.overhead(), l.predicted.len());
         match l.finish() {
             Ok(()) => eprintln!(
@@ -351,14 +378,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             Err(e) => eprintln!("{e:#}"),
         }
     }
-    eprintln!(
-        "trained in {:.1} s; model in {}",
-        started.elapsed().as_secs_f64(),
-        out.display()
-    );
-    // What the annotator or researcher wants next: how good is it?
-    if !set.eval.is_empty() {
-        let metrics = super::eval::evaluate(&set, Some(&trainer.model))?;
+    if let Some(metrics) = metrics {
         let what = format!("model {} ({})", out.display(), config.objective.name());
         super::eval::print_metrics(&metrics, &what, &set);
     }

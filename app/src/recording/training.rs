@@ -8,15 +8,16 @@ use std::time::{Duration, Instant};
 use anyhow::{Result, anyhow};
 use rerun::{RecordingStream, Scalars, SeriesLines};
 use travlab_core::Scene;
-use travlab_core::infer::predict;
+use travlab_core::infer::{Prediction, predict};
 use travlab_core::train::{Model, StepReport};
 
 use super::bank::{BankView, Occupancy, log_bank, log_health};
 use super::scene::{LabelsAre, SceneViews, Timing};
 
 /// The share of training time that logging may take: the eval scene's
-/// prediction is skipped at an epoch's end when it would go over.
-pub const BUDGET: f64 = 0.04;
+/// prediction is skipped at an epoch's end when it would go over (the
+/// SDK's own threads take about as much again on 2 cores).
+pub const BUDGET: f64 = 0.025;
 
 struct EvalScene {
     views: SceneViews,
@@ -79,7 +80,9 @@ impl TrainingLog {
     }
 
     /// The step's scalars; at an epoch's end also the bank and, within
-    /// [`BUDGET`] or at the last epoch, the eval scene's prediction.
+    /// [`BUDGET`], the eval scene's prediction. At the last epoch
+    /// (`last`) the prediction waits for [`TrainingLog::final_prediction`]:
+    /// the run's own evaluation makes it.
     pub fn step(&mut self, r: &StepReport, model: &Model, last: bool) -> Result<()> {
         let t0 = Instant::now();
         self.at(r);
@@ -112,21 +115,55 @@ impl TrainingLog {
         }
         let elapsed = self.started.elapsed().as_secs_f64();
         let affordable = (self.spent + self.predict_cost).as_secs_f64() <= BUDGET * elapsed;
-        if let Some(eval) = &mut self.eval
-            && (affordable || last)
+        if let Some(eval) = &self.eval
+            && affordable
+            && !last
         {
             let t0 = Instant::now();
             let s = &eval.scene;
             let pred = predict(model, &s.positions_m, s.intensity.as_deref())
                 .map_err(|e| anyhow!("predicting the eval scene: {e}"))?;
             self.predict_cost = t0.elapsed();
-            let per_class = model.bank().map(|b| b.config.per_class);
-            eval.views.log_prediction(&self.rec, &pred, per_class)?;
-            if let Some(k) = per_class {
-                self.occupancy = Some(Occupancy::of(&pred, 2 * k));
-            }
-            self.predicted.push(r.epoch);
+            self.log_prediction(&pred, model, r.epoch)?;
         }
+        if !last {
+            self.log_bank(model)?;
+        }
+        Ok(())
+    }
+
+    fn log_prediction(&mut self, pred: &Prediction, model: &Model, epoch: usize) -> Result<()> {
+        let per_class = model.bank().map(|b| b.config.per_class);
+        if let Some(eval) = &mut self.eval {
+            eval.views.log_prediction(&self.rec, pred, per_class)?;
+            self.predicted.push(epoch);
+        }
+        if let Some(k) = per_class {
+            self.occupancy = Some(Occupancy::of(pred, 2 * k));
+        }
+        Ok(())
+    }
+
+    /// The last epoch's prediction of the eval scene (`None` for a set
+    /// without one), made by the run's evaluation of the saved model, at
+    /// the last step; then the bank.
+    pub fn final_prediction(
+        &mut self,
+        pred: Option<&Prediction>,
+        model: &Model,
+        last: &StepReport,
+    ) -> Result<()> {
+        let t0 = Instant::now();
+        self.at(last);
+        if let Some(p) = pred {
+            self.log_prediction(p, model, last.epoch)?;
+        }
+        self.log_bank(model)?;
+        self.spent += t0.elapsed();
+        Ok(())
+    }
+
+    fn log_bank(&mut self, model: &Model) -> Result<()> {
         if let Some(bank) = BankView::of(model)? {
             let occupancy = self
                 .occupancy
