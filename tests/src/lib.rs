@@ -99,6 +99,27 @@ pub fn kitti_sequence() -> PathBuf {
     shared
 }
 
+/// `train --scenes SET --out MODEL --config CONFIG EXTRA...`, the arguments
+/// of a `travlab train` run.
+pub fn train_args<'a>(
+    set: &'a Path,
+    model: &'a Path,
+    config: &'a Path,
+    extra: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![
+        "train",
+        "--scenes",
+        s(set),
+        "--out",
+        s(model),
+        "--config",
+        s(config),
+    ];
+    args.extend(extra);
+    args
+}
+
 /// Path as &str for command lines.
 pub fn s(p: &Path) -> &str {
     p.to_str().expect("utf-8 path")

@@ -8,7 +8,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use travlab_tests::{
-    ply_column, repo_root, rrd_dump, s, synth_small_set, travlab, travlab_err, travlab_ok,
+    ply_column, repo_root, rrd_dump, s, synth_small_set, train_args, travlab, travlab_err,
+    travlab_ok,
 };
 
 const SMALL: &str = "steps_per_epoch = 0\npatch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\nmembership_epochs = 1\nreinit_stop_epochs = 0\n[proxy]\nper_class = 8\n";
@@ -30,16 +31,7 @@ fn train(
     epochs: &str,
     sinks: &[&str],
 ) -> std::process::Output {
-    let mut args = vec![
-        "train",
-        "--scenes",
-        s(set),
-        "--out",
-        s(model),
-        "--config",
-        s(config),
-    ];
-    args.extend(["--epochs", epochs]);
+    let mut args = train_args(set, model, config, &["--epochs", epochs]);
     args.extend(sinks);
     travlab(&args)
 }

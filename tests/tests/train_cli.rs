@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use travlab_core::io::read_scene;
 use travlab_tests::{
-    kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, travlab_err, travlab_ok,
+    kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, train_args, travlab_err,
+    travlab_ok,
 };
 
 const SMALL: &str = "steps_per_epoch = 0\npatch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\n[proxy]\nper_class = 8\n";
@@ -26,17 +27,7 @@ fn small_set(dir: &Path) -> PathBuf {
 
 /// `travlab train --scenes SET --out MODEL --config CONFIG EXTRA...`, which must succeed.
 fn train(set: &Path, model: &Path, config: &Path, extra: &[&str]) {
-    let mut args = vec![
-        "train",
-        "--scenes",
-        s(set),
-        "--out",
-        s(model),
-        "--config",
-        s(config),
-    ];
-    args.extend(extra);
-    travlab_ok(&args);
+    travlab_ok(&train_args(set, model, config, extra));
 }
 
 /// `travlab infer --model MODEL --out OUT SCENE`, which must succeed.
