@@ -109,33 +109,23 @@ fn survives(i: u32, share: f32) -> bool {
     ((z >> 40) as f32) < share * (1u64 << 24) as f32
 }
 
-/// How `positions` are sub-sampled for a model: at `grid_m`, and where that
-/// leaves the scene denser than [`DENSER`] of `target_m`, brought to about
-/// `target_m` `by` thinning or a coarser cell. A target of 0 (a model that
-/// recorded none) keeps `grid_m` and measures nothing (`spacing_m` 0).
-pub fn resampling_for(
-    positions: &[[f32; 3]],
-    grid_m: f32,
-    target_m: f32,
-    by: ResampleBy,
-) -> Resampling {
-    subsample_for(positions, grid_m, target_m, by).0
-}
-
-/// [`resampling_for`], with the indices of the points it keeps (`None`:
-/// every point, for a cell of 0), so the sub-sampling is not done again.
+/// How `positions` are sub-sampled for a model, and the indices of the
+/// points kept (`None`: every point, for a cell of 0): at `grid_m`, and
+/// where that leaves the scene denser than [`DENSER`] of `target_m`,
+/// brought to about `target_m` `by` thinning or a coarser cell. A target
+/// of 0 (a model that recorded none) keeps `grid_m` and measures nothing
+/// (`spacing_m` 0).
 pub fn subsample_for(
     positions: &[[f32; 3]],
     grid_m: f32,
     target_m: f32,
     by: ResampleBy,
 ) -> (Resampling, Option<Vec<u32>>) {
-    let kept_at = |cell: f32| (cell > 0.0).then(|| grid_subsample(positions, cell));
-    let kept = kept_at(grid_m);
+    let kept = (grid_m > 0.0).then(|| grid_subsample(positions, grid_m));
     if target_m <= 0.0 {
         return (Resampling::at_grid(grid_m, 0.0), kept);
     }
-    let own = spacing_of(positions, &kept);
+    let own = spacing_of(positions, kept.as_deref());
     let best = (Resampling::at_grid(grid_m, own), kept);
     if own <= 0.0 || own >= DENSER * target_m {
         return best;
@@ -146,7 +136,7 @@ pub fn subsample_for(
     }
 }
 
-fn spacing_of(positions: &[[f32; 3]], kept: &Option<Vec<u32>>) -> f32 {
+fn spacing_of(positions: &[[f32; 3]], kept: Option<&[u32]>) -> f32 {
     match kept {
         Some(k) => {
             let sub: Vec<[f32; 3]> = k.iter().map(|&i| positions[i as usize]).collect();
@@ -175,7 +165,7 @@ fn thinned(positions: &[[f32; 3]], grid: Subsample, target_m: f32) -> Subsample 
             .copied()
             .filter(|&i| survives(i, share))
             .collect();
-        let s = spacing_of(positions, &Some(kept.clone()));
+        let s = spacing_of(positions, Some(&kept));
         if (s - target_m).abs() < (best.0.spacing_m - target_m).abs() {
             let r = Resampling {
                 share,
@@ -203,7 +193,7 @@ fn coarser_grid(positions: &[[f32; 3]], grid: Subsample, target_m: f32) -> Subsa
     let mut cell = grid_m.max(own / 4.0) * target_m / own;
     for _ in 0..8 {
         let kept = Some(grid_subsample(positions, cell));
-        let s = spacing_of(positions, &kept);
+        let s = spacing_of(positions, kept.as_deref());
         if (s - target_m).abs() < (best.0.spacing_m - target_m).abs() {
             let r = Resampling {
                 cell_m: cell,
@@ -263,10 +253,10 @@ mod tests {
             }
             // A scene already as sparse keeps its grid.
             let sparse = plane(100, 0.1);
-            let r = resampling_for(&sparse, 0.06, 0.2, by);
+            let r = subsample_for(&sparse, 0.06, 0.2, by).0;
             assert_eq!((r.cell_m, r.share, r.coarsened), (0.06, 1.0, false));
             // A model without a recorded spacing keeps its grid.
-            assert_eq!(resampling_for(&dense, 0.06, 0.0, by).cell_m, 0.06);
+            assert_eq!(subsample_for(&dense, 0.06, 0.0, by).0.cell_m, 0.06);
         }
     }
 
