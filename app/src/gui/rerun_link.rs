@@ -20,8 +20,11 @@ use travlab_core::Role;
 
 impl Drop for RerunLink {
     fn drop(&mut self) {
-        // What is buffered reaches the viewer (or the file) before it goes.
-        let _ = self.rec.flush_blocking();
+        // What is buffered reaches the viewer (or the file) before it goes;
+        // on the UI thread, a viewer that went away may hold it 2 s at most.
+        let _ = self
+            .rec
+            .flush_with_timeout(std::time::Duration::from_secs(2));
     }
 }
 
