@@ -51,10 +51,7 @@ fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
 fn scene_names(scenes: &[PathBuf]) -> Vec<String> {
     let mut names: Vec<String> = Vec::new();
     for p in scenes {
-        let stem = p
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "scene".into());
+        let stem = recording::scene_name(p);
         let mut name = stem.clone();
         let mut n = 2;
         while names.contains(&name) {

@@ -10,6 +10,8 @@ use travlab_core::infer::predict;
 use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
 
+use crate::recording::Occupancy;
+
 pub fn run(model_dir: &Path, scenes: Option<&Path>, json: bool) -> Result<()> {
     let model = Model::load(model_dir)?;
     let Some(bank) = model.bank() else {
@@ -38,7 +40,7 @@ pub fn run(model_dir: &Path, scenes: Option<&Path>, json: bool) -> Result<()> {
 /// How many points of every scene of `set` take each proxy as their most
 /// similar.
 fn members(model: &Model, set: &SceneSet, proxies: usize) -> Result<Vec<u64>> {
-    let mut counts = vec![0u64; proxies];
+    let mut occupancy = Occupancy::new(proxies);
     for role in Role::ALL {
         for path in set.scenes(role) {
             let file = set.load(path, role)?;
@@ -48,14 +50,10 @@ fn members(model: &Model, set: &SceneSet, proxies: usize) -> Result<Vec<u64>> {
                 file.scene.intensity.as_deref(),
             )
             .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", path.display()))?;
-            for &p in &pred.proxy {
-                if let Some(c) = usize::try_from(p).ok().and_then(|p| counts.get_mut(p)) {
-                    *c += 1;
-                }
-            }
+            occupancy.add(&pred);
         }
     }
-    Ok(counts)
+    Ok(occupancy.counts)
 }
 
 fn print_health(h: &BankHealth, model_dir: &Path, scenes: Option<&Path>) {

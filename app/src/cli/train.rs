@@ -393,13 +393,7 @@ fn open_log(args: &TrainArgs, set: &SceneSet, out: &Path) -> Option<TrainingLog>
     }
     let eval = match set.scenes(Role::Eval).first() {
         Some(path) => match set.load(path, Role::Eval) {
-            Ok(file) => {
-                let name = path
-                    .file_stem()
-                    .map(|s| s.to_string_lossy().into_owned())
-                    .unwrap_or_else(|| "eval".into());
-                Some((name, file.scene))
-            }
+            Ok(file) => Some((recording::scene_name(path), file.scene)),
             Err(e) => {
                 eprintln!("rerun: {e}; the recording has no eval scene");
                 None

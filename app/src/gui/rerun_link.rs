@@ -124,10 +124,7 @@ fn labels_are(doc: &Document) -> LabelsAre {
 }
 
 fn name_of(doc: &Document) -> String {
-    doc.source
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "scene".into())
+    recording::scene_name(&doc.source)
 }
 
 fn root_of(doc: &Document) -> String {

@@ -19,7 +19,7 @@ mod training;
 
 pub use bank::{BankView, Occupancy, log_bank, log_health};
 pub use blueprint::{Layout, blueprint};
-pub use scene::{LabelsAre, SceneViews, Timing, scene_root};
+pub use scene::{LabelsAre, SceneViews, Timing, scene_name, scene_root};
 pub use sinks::{Opened, SPAWN_PORT, SinkArgs, open};
 pub use training::TrainingLog;
 

@@ -169,6 +169,13 @@ impl SceneViews {
     }
 }
 
+/// A scene's name in a recording: its file's stem.
+pub fn scene_name(path: &std::path::Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into())
+}
+
 /// `scene/NAME`, with the characters an entity path reserves replaced.
 pub fn scene_root(name: &str) -> String {
     let clean: String = name
