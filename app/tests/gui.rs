@@ -142,7 +142,7 @@ fn brush_undo_redo_save_and_reopen() {
 
     h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
     h.run();
-    assert_eq!(labels(&h), before, "undo restores every label");
+    assert!(labels(&h) == before, "undo restores every label");
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.run();
     assert_eq!(labels(&h), after, "redo repaints the stroke");
@@ -462,4 +462,453 @@ fn the_bundled_model_runs_on_an_open_scene() {
         h.state().color_mode,
         travlab_app::gui::colors::ColorMode::Margin
     );
+}
+
+// ---- Training, proxies, where to label next, the grow brush ----
+
+use std::time::{Duration, Instant};
+
+use travlab_app::gui::colors::ColorMode;
+use travlab_core::infer::Prediction;
+use travlab_core::synth::{SynthConfig, write_set};
+
+/// The training configuration of the small test sets: a handful of steps.
+const SMALL: &str = "epochs = 2\nsteps_per_epoch = 0\npatch_points = 1024\nwarmup_epochs = 1\nlearning_rate = 0.005\nem_components = 4\nmembership_epochs = 1\nreinit_stop_epochs = 0\n[proxy]\nper_class = 8\n";
+
+/// A synthetic set (2 query, 1 support, 1 eval scenes of `points`) with
+/// `SMALL` as its train.toml, `epochs` long.
+fn small_set(points: usize, epochs: usize) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let config = SynthConfig {
+        seed: 3,
+        points,
+        query: 2,
+        support: 1,
+        eval: 1,
+        ..Default::default()
+    };
+    write_set(dir.path(), &config, |_, _, _| {}).unwrap();
+    let toml = SMALL.replace("epochs = 2\n", &format!("epochs = {epochs}\n"));
+    fs::write(dir.path().join("train.toml"), toml).unwrap();
+    dir
+}
+
+/// Steps frames until `done` holds, at most `secs` seconds.
+fn wait_for(
+    h: &mut Harness<'_, TravlabApp>,
+    secs: u64,
+    what: &str,
+    done: impl Fn(&TravlabApp) -> bool,
+) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(secs),
+            "{what}: {:?}",
+            h.state().messages
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    }
+    h.step();
+}
+
+fn open_set(h: &mut Harness<'_, TravlabApp>, dir: &Path) {
+    let ctx = h.ctx.clone();
+    h.state_mut().open_path(dir, &ctx);
+    settle(h);
+    assert!(h.state().scene_list.is_some(), "{:?}", h.state().messages);
+}
+
+fn run_model_and_wait(h: &mut Harness<'_, TravlabApp>) {
+    h.key_press_modifiers(Modifiers::COMMAND, Key::R);
+    h.run_steps(2);
+    wait_for(h, 300, "the model's run", |a| !a.model_running());
+    assert!(
+        h.state().document().unwrap().prediction.is_some(),
+        "{:?}",
+        h.state().messages
+    );
+}
+
+#[test]
+fn train_panel_steps_plots_and_cancel_leaves_the_app_usable() {
+    let set = small_set(6000, 50);
+    let mut h = harness();
+    open_set(&mut h, set.path());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::T);
+    h.run();
+    assert!(h.state().training.open);
+    // Defaults come from the set's train.toml.
+    assert_eq!(h.state().training.epochs, 50);
+    h.get_by_label("Train").click();
+    h.run_steps(2);
+    assert!(h.state().training_running(), "{:?}", h.state().messages);
+    wait_for(&mut h, 300, "three steps", |a| {
+        a.training_run().is_some_and(|r| r.reports.len() >= 3)
+    });
+    let run = h.state().training_run().unwrap();
+    assert_eq!(run.total_steps, 100, "50 epochs of 2 steps");
+    assert!(run.reports.iter().all(|r| r.loss.is_finite()));
+    assert!(
+        run.progress_text().starts_with("epoch "),
+        "{}",
+        run.progress_text()
+    );
+    // The window stays responsive: frames keep coming while it trains.
+    let start = Instant::now();
+    h.run_steps(5);
+    assert!(start.elapsed() < Duration::from_secs(5));
+    h.get_by_label("Pause").click();
+    h.run_steps(2);
+    assert!(h.state().training_run().unwrap().paused);
+    h.get_by_label("Cancel").click();
+    wait_for(&mut h, 120, "the cancel", |a| !a.training_running());
+    let run = h.state().training_run().unwrap();
+    assert!(
+        matches!(&run.ended, Some(Ok(t)) if t.contains("cancelled")),
+        "{:?}",
+        run.ended
+    );
+    assert!(run.reports.len() < 100);
+    // Still usable: open a scene from the list and brush it (the panel
+    // closed, so the stroke lands on the points).
+    h.key_press_modifiers(Modifiers::COMMAND, Key::T);
+    h.get_by_label("support/support_000.ply").click();
+    h.run();
+    h.key_press(Key::B);
+    h.key_press(Key::Num3);
+    h.run();
+    let before = labels(&h);
+    let c = h.state().viewport.rect.center();
+    drag(&mut h, c, c + Vec2::new(40.0, 0.0));
+    assert!(
+        !changed(&before, &labels(&h)).is_empty(),
+        "the stroke erased labels"
+    );
+}
+
+#[test]
+fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
+    let set = small_set(6000, 2);
+    let mut h = harness();
+    open_set(&mut h, set.path());
+    h.get_by_label("support/support_000.ply").click();
+    h.run();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::T);
+    h.run();
+    let out = PathBuf::from(&h.state().training.out);
+    assert!(
+        out.starts_with(set.path().join("models")),
+        "{}",
+        out.display()
+    );
+    h.get_by_label("Train").click();
+    h.run_steps(2);
+    wait_for(&mut h, 600, "the run", |a| !a.training_running());
+    let run = h.state().training_run().unwrap();
+    assert!(matches!(run.ended, Some(Ok(_))), "{:?}", run.ended);
+    assert_eq!(run.reports.len(), 4);
+    assert!(run.after.is_some() && run.before.is_none());
+    for f in [
+        "model.json",
+        "model.safetensors",
+        "reports.jsonl",
+        "checkpoint/trainer.json",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    // The CLI reads the model the app wrote.
+    let eval = std::process::Command::new(env!("CARGO_BIN_EXE_travlab"))
+        .args(["eval", "--json", "--scenes"])
+        .arg(set.path())
+        .arg("--model")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        eval.status.success(),
+        "{}",
+        String::from_utf8_lossy(&eval.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&eval.stdout).unwrap();
+    let miou = json["miou"].as_f64().unwrap();
+    assert!(
+        (miou - run.after.as_ref().unwrap().miou).abs() < 1e-9,
+        "{json}"
+    );
+    // When it ends, the open scene is predicted with the new model.
+    wait_for(&mut h, 300, "the prediction", |a| !a.model_running());
+    assert!(h.state().document().unwrap().prediction.is_some());
+    assert_eq!(h.state().color_mode, ColorMode::Prediction);
+
+    // Brush the support scene, leave it unsaved, fine-tune.
+    h.key_press_modifiers(Modifiers::COMMAND, Key::T);
+    h.key_press(Key::F4);
+    h.key_press(Key::B);
+    h.key_press(Key::Num2);
+    h.run();
+    let c = h.state().viewport.rect.center();
+    drag(&mut h, c, c + Vec2::new(80.0, 20.0));
+    let brushed = labels(&h);
+    let source = h.state().document().unwrap().source.clone();
+    assert!(h.state().document().unwrap().is_dirty());
+    h.key_press_modifiers(Modifiers::COMMAND, Key::T);
+    h.run();
+    let tune_out = PathBuf::from(&h.state().training.out);
+    assert_ne!(tune_out, out, "a new folder for the next run");
+    h.get_by_label("Fine-tune").click();
+    h.run_steps(2);
+    assert!(
+        autosave_path(&source).is_file(),
+        "autosaved before training"
+    );
+    wait_for(&mut h, 600, "the fine-tune", |a| !a.training_running());
+    let run = h.state().training_run().unwrap();
+    assert!(
+        run.fine_tune && matches!(run.ended, Some(Ok(_))),
+        "{:?}",
+        run.ended
+    );
+    assert!(run.before.is_some() && run.after.is_some());
+    assert!(
+        (run.before.as_ref().unwrap().miou - miou).abs() < 1e-9,
+        "before is the trained model's figure"
+    );
+    let tuned = std::fs::read_to_string(tune_out.join("model.json")).unwrap();
+    assert!(tuned.contains("\"warmup_epochs\": 0"), "{tuned}");
+    assert!(labels(&h) == brushed, "the labels on screen are untouched");
+}
+
+/// The bundled model run on a 20,000-point synthetic eval scene.
+fn predicted_scene() -> (tempfile::TempDir, Harness<'static, TravlabApp>) {
+    let set = small_set(20_000, 2);
+    let mut h = harness();
+    h.state_mut().set_model_dir(sample("model"));
+    open(&mut h, &set.path().join("eval/eval_000.ply"));
+    run_model_and_wait(&mut h);
+    (set, h)
+}
+
+#[test]
+fn proxy_inspector_counts_match_the_prediction_and_a_click_selects_its_points() {
+    let (_set, mut h) = predicted_scene();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::P);
+    h.run();
+    let pred = h.state().document().unwrap().prediction.clone().unwrap();
+    let mut histogram = vec![0u64; 256];
+    for &p in &pred.proxy {
+        histogram[p as usize] += 1;
+    }
+    let (_, rows, health) = h
+        .state()
+        .proxies
+        .rows
+        .clone()
+        .expect("rows for the prediction");
+    assert_eq!(rows.len(), 256);
+    for r in &rows {
+        assert_eq!(r.members, histogram[r.id], "proxy {}", r.id);
+        assert_eq!(r.empty(), histogram[r.id] == 0);
+    }
+    let occupied = histogram[..128].iter().filter(|&&c| c > 0).count();
+    assert_eq!(health.positive.occupied, Some(occupied));
+    // Sorting by points: a click on the header, then another for descending.
+    h.get_by_label("points").click();
+    h.run();
+    h.get_by_label("points (asc)").click();
+    h.run();
+    let sorted = h.state().proxies.sorted();
+    assert!(sorted.windows(2).all(|w| w[0].members >= w[1].members));
+    let busiest = sorted[0].id;
+    h.get_by_label(&format!("proxy {busiest}")).click();
+    h.run();
+    let camera = h.state().viewport.camera;
+    let want: Vec<u32> = (0..pred.proxy.len() as u32)
+        .filter(|&i| pred.proxy[i as usize] == busiest as i32)
+        .collect();
+    let got = h
+        .state()
+        .highlighted()
+        .expect("a highlight")
+        .indices
+        .clone();
+    assert_eq!(got, want, "exactly its points");
+    h.get_by_label("Clear highlight").click();
+    h.run();
+    assert!(h.state().highlighted().is_none());
+    assert_eq!(h.state().viewport.camera, camera, "clearing keeps the view");
+}
+
+#[test]
+fn label_next_regions_are_ordered_by_margin_and_show_the_change() {
+    let (_set, mut h) = predicted_scene();
+    h.key_press_modifiers(Modifiers::COMMAND, Key::L);
+    h.run();
+    let lists = h
+        .state()
+        .label_next
+        .lists
+        .clone()
+        .expect("lists for the prediction");
+    assert!(lists.unsure.len() >= 5, "{}", lists.unsure.len());
+    let margins: Vec<f32> = lists
+        .unsure
+        .iter()
+        .map(|e| e.region.mean_abs_margin)
+        .collect();
+    assert!(margins.windows(2).all(|w| w[0] <= w[1]), "{margins:?}");
+    let shares: Vec<f32> = lists
+        .disagree
+        .iter()
+        .map(|e| e.region.disagree_share)
+        .collect();
+    assert!(shares.windows(2).all(|w| w[0] >= w[1]), "{shares:?}");
+    // The least sure region is less sure than the scene as a whole.
+    let pred = h.state().document().unwrap().prediction.clone().unwrap();
+    let mean = pred.margin.iter().map(|m| m.abs()).sum::<f32>() / pred.margin.len() as f32;
+    assert!(margins[0] < mean, "{} vs {mean}", margins[0]);
+    let camera = h.state().viewport.camera;
+    h.get_by_label("unsure 1").click();
+    h.run();
+    assert_eq!(
+        h.state().highlighted().unwrap().indices,
+        lists.unsure[0].region.indices
+    );
+    assert_ne!(h.state().viewport.camera, camera, "framed");
+    h.get_by_label("Colour by doubt (F11)").click();
+    h.run();
+    assert_eq!(h.state().color_mode, ColorMode::LabelNext);
+    // A new prediction: each region shows its margin under it.
+    run_model_and_wait(&mut h);
+    let after = h.state().label_next.lists.clone().unwrap();
+    for e in &after.unsure {
+        let a = e.after.expect("the new margin");
+        assert!(
+            (a - e.region.mean_abs_margin).abs() < 1e-4,
+            "the same model again"
+        );
+    }
+}
+
+/// A 60 x 60 plane at 0.1 m whose 20 x 20 block in the middle embeds
+/// differently from the rest, and a twin block across a gap that embeds
+/// like it.
+fn planted_plane(dir: &Path) -> (PathBuf, Vec<bool>, Prediction) {
+    let (mut pts, mut emb, mut planted) = (Vec::new(), Vec::new(), Vec::new());
+    for iy in 0..60 {
+        for ix in 0..60 {
+            pts.push([ix as f32 * 0.1, iy as f32 * 0.1, 0.0]);
+            let block = (20..40).contains(&ix) && (20..40).contains(&iy);
+            let twin = (50..58).contains(&ix) && (50..58).contains(&iy);
+            let mut e = vec![0i8; 32];
+            if block || twin {
+                e[0] = 120;
+                e[1] = 30;
+            } else {
+                e[1] = 127;
+            }
+            emb.extend(e);
+            planted.push(block);
+        }
+    }
+    let n = pts.len();
+    let scene = travlab_core::Scene::from_positions(pts);
+    let path = dir.join("plane.ply");
+    travlab_core::io::write_scene(&path, &scene).unwrap();
+    let pred = Prediction {
+        positive: vec![true; n],
+        traversability: vec![0.5; n],
+        masked: vec![0.5; n],
+        margin: vec![1.0; n],
+        proxy: vec![0; n],
+        embedding: emb,
+        embedding_dim: 32,
+        ..Default::default()
+    };
+    (path, planted, pred)
+}
+
+#[test]
+fn grow_takes_the_planted_cluster_stops_at_its_edge_and_undo_restores() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, planted, pred) = planted_plane(dir.path());
+    let mut h = harness();
+    open(&mut h, &path);
+    {
+        let app = h.state_mut();
+        let doc = app.document_mut().unwrap();
+        doc.prediction = Some(pred);
+        doc.predicted += 1;
+        app.tools.radius_px = 4.0;
+    }
+    h.key_press(Key::M);
+    h.key_press(Key::Num2);
+    h.run();
+    let before = labels(&h);
+    // The block's middle on screen.
+    let projector = h.state().viewport.projector();
+    let (at, _) = projector.project([2.95, 2.95, 0.0]).unwrap();
+    drag(&mut h, at, at + Vec2::new(2.0, 0.0));
+    let preview = h.state().grow.preview.clone().expect("a preview");
+    let want: Vec<u32> = (0..planted.len() as u32)
+        .filter(|&i| planted[i as usize])
+        .collect();
+    assert_eq!(
+        preview.indices, want,
+        "the block, not the rest nor its twin"
+    );
+    assert!(labels(&h) == before, "a preview paints nothing");
+    assert_eq!(h.state().highlighted().unwrap().indices, want);
+    // A lower threshold than the two embeddings' cosine takes the plane too.
+    h.state_mut().grow.min_cosine = 0.2;
+    h.state_mut().regrow();
+    assert_eq!(h.state().grow.preview.as_ref().unwrap().indices.len(), 3600);
+    h.state_mut().grow.min_cosine = 0.9;
+    h.state_mut().regrow();
+    h.key_press(Key::Enter);
+    h.run();
+    let after = labels(&h);
+    for (i, (&l, &p)) in after.iter().zip(&planted).enumerate() {
+        let expect = if p { Label::Negative } else { before[i] };
+        assert_eq!(l, expect, "point {i}");
+    }
+    assert_eq!(
+        h.state().document().unwrap().history.depth(),
+        1,
+        "one stroke"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(labels(&h) == before, "undo restores every label");
+}
+
+#[test]
+fn the_model_run_shows_progress_and_cancels() {
+    let (_dir, path) = scene_copy("eval/eval_000.ply");
+    let mut h = harness();
+    h.state_mut().set_model_dir(sample("model"));
+    open(&mut h, &path);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::R);
+    h.step();
+    assert!(
+        h.state().model_progress().is_some(),
+        "a progress while it runs"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Period);
+    h.step();
+    wait_for(&mut h, 300, "the cancel", |a| !a.model_running());
+    assert!(h.state().document().unwrap().prediction.is_none());
+    assert!(
+        h.state()
+            .messages
+            .last()
+            .unwrap()
+            .text
+            .contains("cancelled"),
+        "{:?}",
+        h.state().messages
+    );
+    // The app goes on: the next run completes.
+    run_model_and_wait(&mut h);
 }

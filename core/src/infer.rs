@@ -29,6 +29,10 @@ pub struct Prediction {
     pub margin: Vec<f32>,
     /// The most similar of the 2K proxies (`0..K` positive); -1 without a bank.
     pub proxy: Vec<i32>,
+    /// Each point's unit embedding, quantised to `i8` (x 127), `embedding_dim`
+    /// values a point; empty unless asked for ([`Watch::embeddings`]).
+    pub embedding: Vec<i8>,
+    pub embedding_dim: usize,
     /// Patches the scene took.
     pub patches: usize,
     /// Points after grid sub-sampling.
@@ -46,6 +50,8 @@ impl Prediction {
             masked: vec![f32::NAN; n],
             margin: vec![f32::NAN; n],
             proxy: vec![-1; n],
+            embedding: Vec::new(),
+            embedding_dim: 0,
             patches: 0,
             subsampled: n,
             resampling: Resampling::default(),
@@ -60,6 +66,12 @@ impl Prediction {
         self.positive.is_empty()
     }
 
+    /// Point `i`'s quantised unit embedding (empty when none were kept).
+    pub fn embedding_of(&self, i: usize) -> &[i8] {
+        let d = self.embedding_dim;
+        self.embedding.get(i * d..(i + 1) * d).unwrap_or(&[])
+    }
+
     fn gather(&self, from: &[u32]) -> Prediction {
         let pick = |v: &[f32]| from.iter().map(|&i| v[i as usize]).collect();
         Prediction {
@@ -68,6 +80,11 @@ impl Prediction {
             masked: pick(&self.masked),
             margin: pick(&self.margin),
             proxy: from.iter().map(|&i| self.proxy[i as usize]).collect(),
+            embedding: from
+                .iter()
+                .flat_map(|&i| self.embedding_of(i as usize).iter().copied())
+                .collect(),
+            embedding_dim: self.embedding_dim,
             patches: self.patches,
             subsampled: self.subsampled,
             resampling: self.resampling,
@@ -85,6 +102,23 @@ struct PatchOutput {
     traversability: Vec<f32>,
     margin: Vec<f32>,
     proxy: Vec<i32>,
+    /// Quantised unit embeddings, when kept.
+    embedding: Vec<i8>,
+}
+
+/// What a caller of [`predict_with`] watches and asks for.
+pub struct Watch<'a> {
+    /// Keep each point's embedding (`d` bytes a point).
+    pub embeddings: bool,
+    /// Called after each batch of patches with (patches done, patches in
+    /// all); `false` cancels.
+    pub progress: &'a mut dyn FnMut(usize, usize) -> bool,
+}
+
+/// A unit vector as `i8` (x 127): a quarter of the memory, cosines to 1 %.
+fn quantise(e: &[f32], out: &mut Vec<i8>) {
+    let norm = e.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
+    out.extend(e.iter().map(|v| (v / norm * 127.0).round() as i8));
 }
 
 fn run_patch(
@@ -94,6 +128,7 @@ fn run_patch(
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
     order: Vec<u32>,
+    keep_embeddings: bool,
 ) -> Result<PatchOutput> {
     let ratios = &model.config.backbone.ratios;
     let pyramid = Pyramid::with_order(points, ratios, local_order(points, ratios, order));
@@ -112,7 +147,7 @@ fn run_patch(
             (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
         (None, Segmenter::Classifier(g)) => {
-            let emb = Tensor::from_vec(emb, (points.len(), d), &model.device)?;
+            let emb = Tensor::from_vec(emb.clone(), (points.len(), d), &model.device)?;
             (
                 g.logit(&emb)?.flatten_all()?.to_vec1::<f32>()?,
                 vec![-1; points.len()],
@@ -125,12 +160,21 @@ fn run_patch(
         traversability: vec![0.0; points.len()],
         margin: vec![0.0; points.len()],
         proxy: vec![-1; points.len()],
+        embedding: Vec::new(),
     };
+    let mut row_of = vec![0; points.len()];
     for (j, &i) in pyramid.order.iter().enumerate() {
         let i = i as usize;
         out.traversability[i] = t[j];
         out.margin[i] = margin[j];
         out.proxy[i] = proxy[j];
+        row_of[i] = j;
+    }
+    if keep_embeddings {
+        out.embedding.reserve(points.len() * d);
+        for &j in &row_of {
+            quantise(&emb[j * d..(j + 1) * d], &mut out.embedding);
+        }
     }
     Ok(out)
 }
@@ -143,6 +187,22 @@ pub fn predict(
     positions: &[[f32; 3]],
     intensity: Option<&[f32]>,
 ) -> Result<Prediction> {
+    let mut go_on = |_: usize, _: usize| true;
+    let watch = Watch {
+        embeddings: false,
+        progress: &mut go_on,
+    };
+    Ok(predict_with(model, positions, intensity, watch)?.unwrap_or_default())
+}
+
+/// [`predict`], reporting progress and cancellable (`None` when cancelled),
+/// with each point's embedding when asked.
+pub fn predict_with(
+    model: &Model,
+    positions: &[[f32; 3]],
+    intensity: Option<&[f32]>,
+    watch: Watch<'_>,
+) -> Result<Option<Prediction>> {
     // A scene denser than the model's spacing is sub-sampled to it.
     let c = &model.config;
     let (resampling, kept) = subsample_for(positions, c.grid_m, c.point_spacing_m, c.resample_by);
@@ -157,7 +217,12 @@ pub fn predict(
     let mut pred = Prediction::filled(sub.len());
     pred.resampling = resampling;
     if sub.is_empty() {
-        return Ok(pred);
+        return Ok(Some(pred));
+    }
+    let d = model.config.backbone.embedding_dim;
+    if watch.embeddings {
+        pred.embedding_dim = d;
+        pred.embedding = vec![0; sub.len() * d];
     }
     let (net, fused_bank) = model.fused()?;
     // Patches run in parallel, so each op runs as one task.
@@ -209,12 +274,14 @@ pub fn predict(
             &local,
             patch_intensity.as_deref(),
             order.clone(),
+            watch.embeddings,
         )?;
         Ok((local, out))
     };
     let mut best = vec![f32::INFINITY; sub.len()];
     // Weighted votes: margin, traversability, weight; summed in patch order.
     let mut votes = vec![[0.0f32; 3]; sub.len()];
+    let total = plans.len();
     for batch in plans.chunks(PATCHES_AT_ONCE) {
         let outputs: Vec<Result<(Vec<[f32; 3]>, PatchOutput)>> =
             batch.par_iter().map(run).collect();
@@ -237,6 +304,10 @@ pub fn predict(
                 if d2 < best[i] {
                     best[i] = d2;
                     pred.proxy[i] = out.proxy[j];
+                    if !out.embedding.is_empty() {
+                        pred.embedding[i * d..(i + 1) * d]
+                            .copy_from_slice(&out.embedding[j * d..(j + 1) * d]);
+                    }
                 }
             }
             // More than `n` points at the seed's spot: it takes its twin's output.
@@ -246,7 +317,14 @@ pub fn predict(
                 best[seed] = 0.0;
                 votes[seed] = votes[twin];
                 pred.proxy[seed] = pred.proxy[twin];
+                if !pred.embedding.is_empty() {
+                    pred.embedding
+                        .copy_within(twin * d..(twin + 1) * d, seed * d);
+                }
             }
+        }
+        if !(watch.progress)(pred.patches, total) {
+            return Ok(None);
         }
     }
     for (i, &[margin, t, w]) in votes.iter().enumerate() {
@@ -259,13 +337,13 @@ pub fn predict(
             0.0
         };
     }
-    Ok(match kept {
+    Ok(Some(match kept {
         Some(_) => {
             let from = nearest(&sub_tree, positions);
             pred.gather(&from)
         }
         None => pred,
-    })
+    }))
 }
 
 #[cfg(test)]
@@ -344,5 +422,43 @@ mod tests {
             predict(&back, &pts, None).unwrap()
         );
         assert!(predict(&m, &[], None).unwrap().is_empty());
+    }
+
+    #[test]
+    fn watched_prediction_keeps_embeddings_and_cancels() {
+        let pts = scene(3000);
+        let m = model(0.0, 256);
+        let plain = predict(&m, &pts, None).unwrap();
+        let mut calls = Vec::new();
+        let mut record = |done: usize, total: usize| {
+            calls.push((done, total));
+            true
+        };
+        let watch = Watch {
+            embeddings: true,
+            progress: &mut record,
+        };
+        let kept = predict_with(&m, &pts, None, watch).unwrap().unwrap();
+        assert_eq!(kept.positive, plain.positive);
+        assert_eq!(kept.proxy, plain.proxy);
+        assert_eq!(kept.embedding_dim, 32);
+        assert_eq!(kept.embedding.len(), pts.len() * 32);
+        for i in [0, 1500, 2999] {
+            let norm: f32 = kept
+                .embedding_of(i)
+                .iter()
+                .map(|&v| (v as f32 / 127.0).powi(2))
+                .sum();
+            assert!((norm - 1.0).abs() < 0.05, "{norm}");
+        }
+        let last = *calls.last().unwrap();
+        assert_eq!(last, (plain.patches, plain.patches));
+        assert!(calls.windows(2).all(|w| w[0].0 < w[1].0));
+        let mut stop = |_: usize, _: usize| false;
+        let watch = Watch {
+            embeddings: false,
+            progress: &mut stop,
+        };
+        assert!(predict_with(&m, &pts, None, watch).unwrap().is_none());
     }
 }

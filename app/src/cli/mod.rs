@@ -4,12 +4,12 @@ mod bench;
 mod bench_brush;
 mod bench_log;
 mod convert;
-mod eval;
+pub mod eval;
 mod infer;
 mod info;
 mod inspect;
 mod synth;
-mod train;
+pub mod train;
 
 use std::path::PathBuf;
 

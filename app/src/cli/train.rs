@@ -130,18 +130,31 @@ fn checkpoint_config(out: &Path) -> Result<TrainConfig> {
 /// says and brought to one point spacing, which `config` records; with
 /// how many scenes were denser and sub-sampled to it.
 pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<(TrainData, usize)> {
+    load_data_with(set, config, &|_| None)
+}
+
+/// [`load_data`], where `on_screen` gives the scene of a support path as
+/// the app holds it (labels not yet saved), instead of the file's.
+pub fn load_data_with(
+    set: &SceneSet,
+    config: &mut TrainConfig,
+    on_screen: &dyn Fn(&Path) -> Option<Scene>,
+) -> Result<(TrainData, usize)> {
     let load = |role: Role| -> Result<Vec<Scene>> {
         set.scenes(role)
             .iter()
             .map(|p| {
-                let file = set.load(p, role)?;
-                if config.backbone.input_channels == 4 && file.scene.intensity.is_none() {
+                let scene = match on_screen(p).filter(|_| role == Role::Support) {
+                    Some(scene) => scene,
+                    None => set.load(p, role)?.scene,
+                };
+                if config.backbone.input_channels == 4 && scene.intensity.is_none() {
                     bail!(
                         "{}: no intensity, and the configuration's backbone takes it (backbone.input_channels = 4; use 3 for xyz only)",
                         p.display()
                     );
                 }
-                Ok(grid_scene(&file.scene, config.grid_m))
+                Ok(grid_scene(&scene, config.grid_m))
             })
             .collect()
     };
@@ -163,6 +176,45 @@ pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<(TrainData,
         );
     }
     Ok((data, coarsened))
+}
+
+/// The files a run writes into its model folder: `reports.jsonl` line by
+/// line, the checkpoint at each epoch's end, the model at the end.
+pub struct RunFolder {
+    pub out: PathBuf,
+    reports_path: PathBuf,
+    reports: fs::File,
+}
+
+impl RunFolder {
+    /// `fresh`: a new run replaces any reports there; else they are appended to.
+    pub fn open(out: &Path, fresh: bool) -> Result<RunFolder> {
+        fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+        let reports_path = out.join("reports.jsonl");
+        if fresh {
+            let _ = fs::remove_file(&reports_path);
+        }
+        let reports = fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(&reports_path)
+            .with_context(|| format!("{}: cannot open", reports_path.display()))?;
+        Ok(RunFolder {
+            out: out.to_path_buf(),
+            reports_path,
+            reports,
+        })
+    }
+
+    /// Appends `report`; at an epoch's end, writes the checkpoint too.
+    pub fn step(&mut self, report: &StepReport, trainer: &Trainer) -> Result<()> {
+        writeln!(self.reports, "{}", serde_json::to_string(report)?)
+            .with_context(|| format!("{}: cannot write", self.reports_path.display()))?;
+        if report.epoch_end {
+            trainer.save_checkpoint(&self.out)?;
+        }
+        Ok(())
+    }
 }
 
 /// Means of the reports of one epoch.
@@ -239,8 +291,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 out.display()
             );
         }
-        fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
-        let _ = fs::remove_file(out.join("reports.jsonl"));
         Trainer::new(config, data)?
     };
     if trainer.done() {
@@ -268,13 +318,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             String::new()
         }
     );
+    let mut folder = RunFolder::open(out, !args.resume)?;
     let mut log = open_log(args, &set, out);
-    let reports_path = out.join("reports.jsonl");
-    let mut reports = fs::OpenOptions::new()
-        .create(true)
-        .append(true)
-        .open(&reports_path)
-        .with_context(|| format!("{}: cannot open", reports_path.display()))?;
     let bar = ProgressBar::with_draw_target(
         Some(trainer.total_steps() as u64),
         ProgressDrawTarget::stderr_with_hz(4),
@@ -314,15 +359,13 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             ));
             log = None;
         }
-        writeln!(reports, "{}", serde_json::to_string(&report)?)
-            .with_context(|| format!("{}: cannot write", reports_path.display()))?;
+        folder.step(&report, &trainer)?;
         bar.set_message(format!(
             "loss {:.4} (reg {:.4} seg {:.4} unl {:.4})",
             report.loss, report.regression, report.segmentation, report.unlabeled
         ));
         bar.inc(1);
         if report.epoch_end {
-            trainer.save_checkpoint(out)?;
             if args.keep_epochs {
                 let dir = out.join("epochs").join(format!("{:02}", report.epoch + 1));
                 trainer.model.save(&dir)?;

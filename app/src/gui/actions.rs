@@ -18,6 +18,9 @@ impl TravlabApp {
             Action::Navigate => self.tools.tool = Tool::Navigate,
             Action::Brush => self.tools.tool = Tool::Brush,
             Action::Lasso => self.tools.tool = Tool::Lasso,
+            Action::Grow => self.tools.tool = Tool::Grow,
+            Action::ApplyGrow => self.apply_grow(),
+            Action::CancelGrow => self.cancel_grow(),
             Action::PaintPositive => self.tools.paint = Paint::Positive,
             Action::PaintNegative => self.tools.paint = Paint::Negative,
             Action::Erase => self.tools.paint = Paint::Erase,
@@ -37,6 +40,16 @@ impl TravlabApp {
             Action::HeightBand => self.tools.height_band = !self.tools.height_band,
             Action::Color(mode) => self.set_color_mode(mode),
             Action::RunModel => self.run_model(),
+            Action::CancelModel => self.cancel_model(),
+            #[cfg(not(target_arch = "wasm32"))]
+            Action::ShowTraining => self.toggle_training(),
+            #[cfg(not(target_arch = "wasm32"))]
+            Action::ShowProxies => self.toggle_proxies(),
+            #[cfg(target_arch = "wasm32")]
+            Action::ShowTraining | Action::ShowProxies => {
+                self.info("training and the proxy inspector need the desktop app for now")
+            }
+            Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
             Action::NextScene | Action::PreviousScene => {
                 if let Some(a) = self.active {
                     let n = self.docs.len();

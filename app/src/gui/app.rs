@@ -43,6 +43,14 @@ pub struct TravlabApp {
     pub(super) model: super::predict::ModelRunner,
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) rerun: super::rerun_link::RerunPanel,
+    #[cfg(not(target_arch = "wasm32"))]
+    pub training: super::train_panel::TrainPanel,
+    #[cfg(not(target_arch = "wasm32"))]
+    pub proxies: super::proxy_inspector::ProxyInspector,
+    pub label_next: super::label_next::LabelNext,
+    pub grow: super::grow_tool::GrowState,
+    /// Points picked out in the viewport.
+    pub(super) highlighted: Option<super::highlight::Highlight>,
     /// A scene set to open once a frame gives us the context.
     #[cfg(not(target_arch = "wasm32"))]
     pub(super) pending_set: Option<PathBuf>,
@@ -81,6 +89,13 @@ impl TravlabApp {
             #[cfg(not(target_arch = "wasm32"))]
             rerun: Default::default(),
             #[cfg(not(target_arch = "wasm32"))]
+            training: Default::default(),
+            #[cfg(not(target_arch = "wasm32"))]
+            proxies: Default::default(),
+            label_next: Default::default(),
+            grow: Default::default(),
+            highlighted: None,
+            #[cfg(not(target_arch = "wasm32"))]
             pending_set: None,
             ctx: None,
             reframe: false,
@@ -110,6 +125,7 @@ impl TravlabApp {
             return;
         }
         self.finish_stroke();
+        self.cancel_grow();
         self.active = Some(index);
         self.stats = None;
         let doc = &self.docs[index];
@@ -181,6 +197,12 @@ impl TravlabApp {
             self.messages_ui(ui);
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.training_ui(&ctx);
+            self.proxies_ui(&ctx);
+        }
+        self.label_next_ui(&ctx);
         self.message_log_ui(&ctx);
         self.recovery_ui(&ctx);
         #[cfg(not(target_arch = "wasm32"))]

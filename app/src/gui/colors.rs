@@ -22,10 +22,12 @@ pub enum ColorMode {
     Masked,
     Proxy,
     Margin,
+    /// Where to label next: doubt, disagreements of `t` and `s` marked.
+    LabelNext,
 }
 
 impl ColorMode {
-    pub const ALL: [ColorMode; 9] = [
+    pub const ALL: [ColorMode; 10] = [
         ColorMode::Height,
         ColorMode::Intensity,
         ColorMode::Label,
@@ -35,6 +37,7 @@ impl ColorMode {
         ColorMode::Masked,
         ColorMode::Proxy,
         ColorMode::Margin,
+        ColorMode::LabelNext,
     ];
 
     pub fn name(self) -> &'static str {
@@ -48,13 +51,14 @@ impl ColorMode {
             ColorMode::Masked => "masked T",
             ColorMode::Proxy => "proxy id",
             ColorMode::Margin => "margin",
+            ColorMode::LabelNext => "where to label next",
         }
     }
 
-    /// F2 to F10, in the order of [`ColorMode::ALL`].
+    /// F2 to F11, in the order of [`ColorMode::ALL`].
     pub fn key(self) -> egui::Key {
         use egui::Key::*;
-        [F2, F3, F4, F5, F6, F7, F8, F9, F10][self as usize]
+        [F2, F3, F4, F5, F6, F7, F8, F9, F10, F11][self as usize]
     }
 
     /// Whether `doc` has what this mode shows.
@@ -66,7 +70,8 @@ impl ColorMode {
             ColorMode::Prediction
             | ColorMode::Traversability
             | ColorMode::Masked
-            | ColorMode::Margin => doc.prediction.is_some(),
+            | ColorMode::Margin
+            | ColorMode::LabelNext => doc.prediction.is_some(),
             ColorMode::Proxy => doc
                 .prediction
                 .as_ref()
@@ -224,6 +229,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
         (ColorMode::Traversability, Some(p)) => by_value("t = h(x)", &p.traversability, (0.0, 1.0)),
         (ColorMode::Masked, Some(p)) => by_value("T = t * s", &p.masked, (0.0, 1.0)),
         (ColorMode::Proxy, Some(p)) => proxies(&p.proxy),
+        (ColorMode::LabelNext, Some(p)) => label_next(p),
         (ColorMode::Margin, Some(p)) => {
             let (lo, hi) = robust_range(p.margin.iter().copied());
             let scale = lo.abs().max(hi.abs()).max(1e-6);
@@ -246,6 +252,35 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
         colors,
         legend,
     }
+}
+
+/// Disagreements of `t` and `s` in magenta; elsewhere the doubt ramp.
+pub const DISAGREE: Color32 = Color32::from_rgb(235, 60, 235);
+
+fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
+    let doubt = travlab_core::label_next::doubt(p);
+    let colors = doubt
+        .iter()
+        .enumerate()
+        .map(|(i, &d)| {
+            if travlab_core::label_next::disagrees(p, i) {
+                rgba(DISAGREE)
+            } else if d.is_finite() {
+                rgba(ramp(d))
+            } else {
+                rgba(UNLABELED)
+            }
+        })
+        .collect();
+    (
+        colors,
+        Legend::Ramp {
+            title: "doubt (1 at margin 0); magenta: t and s disagree".into(),
+            lo: 0.0,
+            hi: 1.0,
+            diverging: false,
+        },
+    )
 }
 
 fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, Legend) {

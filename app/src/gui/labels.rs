@@ -6,6 +6,7 @@ use eframe::egui;
 use super::app::{TravlabApp, now_ms};
 use super::colors::{ColorMode, coloring, label_color, rgba};
 use super::document::Document;
+use super::highlight::dimmed;
 use super::history::Stroke;
 use super::select::Region;
 use super::tools::Tool;
@@ -33,7 +34,11 @@ impl TravlabApp {
     pub(super) fn recolor_all(&mut self) {
         let Some(doc) = self.document() else { return };
         let c = coloring(doc, self.color_mode);
-        self.viewport.with_gpu(|g| g.set_colors(c.colors.clone()));
+        let shown = match self.highlighted() {
+            Some(h) => dimmed(&c.colors, &h.indices),
+            None => c.colors.clone(),
+        };
+        self.viewport.with_gpu(|g| g.set_colors(shown));
         self.coloring = Some(c);
     }
 
@@ -53,21 +58,45 @@ impl TravlabApp {
             lo = lo.min(i);
             hi = hi.max(i);
         }
-        let span = c.colors[lo..=hi].to_vec();
+        let mut span = c.colors[lo..=hi].to_vec();
+        if let Some(h) = self.highlighted.as_ref().filter(|h| h.doc == index) {
+            span = dimmed(&span, &[]);
+            for &i in h
+                .indices
+                .iter()
+                .filter(|&&i| (lo..=hi).contains(&(i as usize)))
+            {
+                span[i as usize - lo] = c.colors[i as usize];
+            }
+        }
         self.viewport.with_gpu(|g| g.update_colors(lo, span));
     }
 
-    /// Paints `region` into the current stroke. Returns the points changed.
-    pub fn paint(&mut self, region: &Region) -> usize {
-        let Some(index) = self.active else { return 0 };
+    /// The points of the active scene under `region`, as the brush takes them.
+    pub(super) fn pick(&mut self, region: &Region) -> Vec<u32> {
+        let Some(index) = self.active else {
+            return Vec::new();
+        };
         let filter = self.tools.filter(self.viewport.point_size_px);
         let projector = self.viewport.projector();
-        let doc = &mut self.docs[index];
         let start = now_ms();
-        let picked = doc
+        let picked = self.docs[index]
             .screen_index(&projector, &filter)
             .select_unsorted(region, filter.visible_only);
         self.last_select_ms = (now_ms() - start) as f32;
+        picked
+    }
+
+    /// Paints `region` into the current stroke (with the grow tool: adds
+    /// its points to the seeds). Returns the points changed.
+    pub fn paint(&mut self, region: &Region) -> usize {
+        let Some(index) = self.active else { return 0 };
+        let picked = self.pick(region);
+        if self.tools.tool == Tool::Grow {
+            self.grow.seeds.extend(picked);
+            return 0;
+        }
+        let doc = &mut self.docs[index];
         let tools = self.tools.clone();
         let stroke = self.stroke.get_or_insert_with(Stroke::default);
         let first = stroke.len();
@@ -98,6 +127,9 @@ impl TravlabApp {
 
     /// Commits the stroke in progress as one undo step.
     pub fn finish_stroke(&mut self) {
+        if !self.grow.seeds.is_empty() {
+            self.preview_grow();
+        }
         let Some(stroke) = self.stroke.take() else {
             return;
         };

@@ -52,9 +52,19 @@ impl TravlabApp {
                 {
                     self.model.dir = Some(dir);
                 }
+                if ui.button("Train… (Ctrl+T)").clicked() {
+                    self.toggle_training();
+                }
+                if ui.button("Proxies (Ctrl+P)").clicked() {
+                    self.toggle_proxies();
+                }
                 self.rerun_menu_ui(ui);
                 ui.separator();
             }
+            if ui.button("Label next (Ctrl+L)").clicked() {
+                self.label_next.open = !self.label_next.open;
+            }
+            ui.separator();
             ui.add(
                 egui::Slider::new(&mut self.viewport.point_size_px, 1.0..=12.0).text("point size"),
             );

@@ -7,7 +7,10 @@ pub mod camera;
 pub mod colors;
 pub mod document;
 mod files;
+pub mod grow_tool;
+pub mod highlight;
 pub mod history;
+pub mod label_next;
 mod labels;
 pub mod legend;
 mod menu_bar;
@@ -15,6 +18,8 @@ pub mod messages;
 mod model_jobs;
 #[cfg(not(target_arch = "wasm32"))]
 mod predict;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod proxy_inspector;
 mod recovery;
 pub mod region;
 mod renderer;
@@ -27,6 +32,10 @@ pub mod shortcuts;
 mod status_bar;
 pub mod tools;
 mod tools_panel;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod train_job;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod train_panel;
 pub mod viewport;
 
 pub use app::TravlabApp;

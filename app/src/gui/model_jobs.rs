@@ -10,6 +10,11 @@ use super::app::TravlabApp;
 use super::colors::ColorMode;
 
 impl TravlabApp {
+    pub(super) fn cancel_model(&mut self) {
+        #[cfg(not(target_arch = "wasm32"))]
+        self.model.cancel();
+    }
+
     pub(super) fn run_model(&mut self) {
         #[cfg(not(target_arch = "wasm32"))]
         {
@@ -31,18 +36,22 @@ impl TravlabApp {
         if self.model.running() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
+        #[cfg(not(target_arch = "wasm32"))]
+        self.poll_training();
         #[cfg(target_arch = "wasm32")]
         let _ = ctx;
         #[cfg(not(target_arch = "wasm32"))]
         if let Some((source, result)) = self.model.poll() {
             match result {
-                Ok((prediction, secs)) => {
+                Ok(None) => self.info("the model's run was cancelled"),
+                Ok(Some((prediction, secs))) => {
                     let Some(i) = self.docs.iter().position(|d| d.source == source) else {
                         return;
                     };
                     let r = prediction.resampling;
                     self.docs[i].prediction = Some(prediction);
                     self.docs[i].predicted += 1;
+                    self.label_next.prediction_arrived(i, &self.docs[i]);
                     let resampled = r
                         .how()
                         .map(|how| format!(" (denser than the model's points: {how})"))
@@ -69,5 +78,10 @@ impl TravlabApp {
     /// Whether a prediction is being computed.
     pub fn model_running(&self) -> bool {
         self.model.running()
+    }
+
+    /// Patches done and in all of the prediction in flight.
+    pub fn model_progress(&self) -> Option<(u32, u32)> {
+        self.model.progress()
     }
 }

@@ -1,23 +1,36 @@
 //! Runs a trained model on an open scene, off the UI thread.
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, channel};
 
-use travlab_core::infer::{Prediction, predict};
+use travlab_core::infer::{Prediction, Watch, predict_with};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
 use crate::recording::BankView;
 
-type Outcome = anyhow::Result<(Prediction, f64)>;
-type Job = (Prediction, f64, Option<BankView>);
+/// A prediction and its seconds; `None` when cancelled.
+type Outcome = anyhow::Result<Option<(Prediction, f64)>>;
+type Done = Option<(Prediction, f64, Option<BankView>)>;
+
+/// A prediction in flight: the scene it is for, its result to come, how
+/// far it is, and the flag that cancels it.
+struct Job {
+    source: PathBuf,
+    rx: Receiver<anyhow::Result<Done>>,
+    /// Patches done (high 32 bits) and in all (low 32).
+    progress: Arc<AtomicU64>,
+    cancel: Arc<AtomicBool>,
+}
 
 /// The model folder and the one prediction in flight.
 #[derive(Default)]
 pub struct ModelRunner {
     /// The model folder; `sample_scenes/model` when it is there and none was chosen.
     pub dir: Option<PathBuf>,
-    job: Option<(PathBuf, Receiver<anyhow::Result<Job>>)>,
+    job: Option<Job>,
     /// The proxy bank of the model that made the last prediction.
     pub bank: Option<BankView>,
 }
@@ -25,7 +38,7 @@ pub struct ModelRunner {
 const BUNDLED: &str = "sample_scenes/model";
 
 impl ModelRunner {
-    fn model_dir(&self) -> Option<PathBuf> {
+    pub fn model_dir(&self) -> Option<PathBuf> {
         self.dir.clone().or_else(|| {
             let bundled = PathBuf::from(BUNDLED);
             bundled.join("model.json").is_file().then_some(bundled)
@@ -43,6 +56,19 @@ impl ModelRunner {
         self.job.is_some()
     }
 
+    /// Patches done and in all (0 of 0 while the model loads).
+    pub fn progress(&self) -> Option<(u32, u32)> {
+        let p = self.job.as_ref()?.progress.load(Ordering::Relaxed);
+        Some(((p >> 32) as u32, p as u32))
+    }
+
+    /// Asks the prediction in flight to stop after its current patches.
+    pub fn cancel(&self) {
+        if let Some(job) = &self.job {
+            job.cancel.store(true, Ordering::Relaxed);
+        }
+    }
+
     /// Predicts `scene` (opened from `source`) in a background thread.
     pub fn start(&mut self, source: PathBuf, scene: Scene) -> anyhow::Result<()> {
         anyhow::ensure!(!self.running(), "the model is already running");
@@ -52,36 +78,63 @@ impl ModelRunner {
             )
         })?;
         let (tx, rx) = channel();
+        let progress = Arc::new(AtomicU64::new(0));
+        let cancel = Arc::new(AtomicBool::new(false));
+        let (p, c) = (progress.clone(), cancel.clone());
         std::thread::spawn(move || {
             let start = std::time::Instant::now();
+            let mut report = |done: usize, total: usize| {
+                p.store(((done as u64) << 32) | total as u64, Ordering::Relaxed);
+                !c.load(Ordering::Relaxed)
+            };
             let outcome = Model::load(&dir)
                 .map_err(anyhow::Error::from)
                 .and_then(|model| {
-                    let p = predict(&model, &scene.positions_m, scene.intensity.as_deref())?;
-                    Ok((p, start.elapsed().as_secs_f64(), BankView::of(&model)?))
+                    // Embeddings too: the grow brush compares them.
+                    let watch = Watch {
+                        embeddings: true,
+                        progress: &mut report,
+                    };
+                    let positions = &scene.positions_m;
+                    let Some(p) =
+                        predict_with(&model, positions, scene.intensity.as_deref(), watch)?
+                    else {
+                        return Ok(None);
+                    };
+                    Ok(Some((
+                        p,
+                        start.elapsed().as_secs_f64(),
+                        BankView::of(&model)?,
+                    )))
                 });
             let _ = tx.send(outcome);
         });
-        self.job = Some((source, rx));
+        self.job = Some(Job {
+            source,
+            rx,
+            progress,
+            cancel,
+        });
         Ok(())
     }
 
     /// The finished prediction, once, with the scene it is for.
     pub fn poll(&mut self) -> Option<(PathBuf, Outcome)> {
-        let (_, rx) = self.job.as_ref()?;
-        let outcome = match rx.try_recv() {
+        let outcome = match self.job.as_ref()?.rx.try_recv() {
             Ok(o) => o,
             Err(std::sync::mpsc::TryRecvError::Empty) => return None,
             Err(std::sync::mpsc::TryRecvError::Disconnected) => {
                 Err(anyhow::anyhow!("the model thread stopped"))
             }
         };
-        let (source, _) = self.job.take()?;
+        let source = self.job.take()?.source;
         Some((
             source,
-            outcome.map(|(p, secs, bank)| {
-                self.bank = bank;
-                (p, secs)
+            outcome.map(|done| {
+                done.map(|(p, secs, bank)| {
+                    self.bank = bank;
+                    (p, secs)
+                })
             }),
         ))
     }

@@ -74,6 +74,11 @@ impl SceneList {
             .find(|&r| self.set.scenes(r).contains(listed))
     }
 
+    /// The set's own path of `path`, if it is one of its scenes.
+    pub fn listed(&self, path: &Path) -> Option<&PathBuf> {
+        self.canonical.get(&canonical(path))
+    }
+
     /// Counts of a scene whose labels changed in the app.
     pub fn set_counts(&mut self, path: &Path, counts: [usize; 3]) {
         if let Some(listed) = self.canonical.get(&canonical(path)) {

@@ -35,6 +35,8 @@ impl TravlabApp {
                 }
             }
             ui.separator();
+            #[cfg(not(target_arch = "wasm32"))]
+            self.jobs_status_ui(ui);
             ui.label(format!("frame {dt_ms:.1} ms"));
             if self.last_select_ms > 0.0 {
                 ui.label(format!("brush {:.2} ms", self.last_select_ms));
@@ -57,6 +59,46 @@ impl TravlabApp {
                 ui.colored_label(color, &m.text);
             }
         });
+    }
+
+    /// The model's run on the scene (with Cancel) and the training run.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn jobs_status_ui(&mut self, ui: &mut egui::Ui) {
+        if let Some((done, total)) = self.model.progress() {
+            let share = if total > 0 {
+                done as f32 / total as f32
+            } else {
+                0.0
+            };
+            ui.add(
+                egui::ProgressBar::new(share)
+                    .desired_width(160.0)
+                    .text(format!("model: {done}/{total} patches")),
+            );
+            if ui.button("Cancel model (Ctrl+.)").clicked() {
+                self.cancel_model();
+            }
+            ui.separator();
+        }
+        if let Some(run) = self.training_run().filter(|r| r.running()) {
+            let text = format!("training: {}", run.progress_text());
+            if ui
+                .link(text)
+                .on_hover_text("the training panel (Ctrl+T)")
+                .clicked()
+            {
+                self.training.open = true;
+            }
+            ui.separator();
+        }
+        if let Some(h) = self.highlighted() {
+            ui.label(format!(
+                "highlighted: {} ({} points)",
+                h.what,
+                h.indices.len()
+            ));
+            ui.separator();
+        }
     }
 
     pub(super) fn stats(&mut self) -> Option<(usize, [usize; 3])> {

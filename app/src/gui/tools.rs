@@ -14,6 +14,9 @@ pub enum Tool {
     Brush,
     /// Draw a closed outline; what it encloses is painted on release.
     Lasso,
+    /// Brush seeds; the connected points with embeddings like theirs are
+    /// previewed, then painted as one stroke.
+    Grow,
 }
 
 /// What a stroke writes.
@@ -103,6 +106,7 @@ impl Tools {
             ui.selectable_value(&mut self.tool, Tool::Navigate, "Navigate (V)");
             ui.selectable_value(&mut self.tool, Tool::Brush, "Brush (B)");
             ui.selectable_value(&mut self.tool, Tool::Lasso, "Lasso (L)");
+            ui.selectable_value(&mut self.tool, Tool::Grow, "Grow (M)");
         });
         ui.label("Paint");
         ui.horizontal(|ui| {

@@ -13,6 +13,9 @@ impl TravlabApp {
             .map(|(lo, hi)| (lo[2], hi[2]))
             .unwrap_or((-1.0, 3.0));
         self.tools.ui(ui, z);
+        if self.tools.tool == super::tools::Tool::Grow {
+            self.grow_ui(ui);
+        }
         ui.separator();
         ui.label("Colour by");
         let modes: Vec<(ColorMode, bool)> = ColorMode::ALL

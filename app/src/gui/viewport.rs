@@ -85,7 +85,7 @@ impl Viewport {
         let painting = has_scene && tools.tool != Tool::Navigate && !modifiers.shift;
         let pressed_here = response.is_pointer_button_down_on() && primary_down;
         match tools.tool {
-            Tool::Brush if painting && pressed_here => {
+            Tool::Brush | Tool::Grow if painting && pressed_here => {
                 if let Some(pos) = pointer {
                     // Dabs along the pointer's path, so a fast stroke has no gaps.
                     let from = self.last_brush_pos.unwrap_or(pos);
@@ -175,7 +175,7 @@ impl Viewport {
             closed.push(self.lasso[0]);
             painter.add(egui::Shape::line(closed, outline));
         }
-        if tools.tool == Tool::Brush
+        if matches!(tools.tool, Tool::Brush | Tool::Grow)
             && has_scene
             && let Some(pos) = response.hover_pos()
         {

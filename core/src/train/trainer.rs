@@ -147,6 +147,29 @@ impl Trainer {
         Ok(Trainer::assemble(model, data, rng, order)?)
     }
 
+    /// Goes on training `model` (a finished run's) on `data` for `epochs`
+    /// more, from `learning_rate`: a fresh schedule, fresh Adam moments and
+    /// no warm-up (its bank is already trained). The model's configuration
+    /// records the fine-tune's epochs and starting rate.
+    pub fn fine_tune(
+        mut model: Model,
+        epochs: usize,
+        learning_rate: f64,
+        data: TrainData,
+    ) -> std::result::Result<Trainer, TrainError> {
+        check_data(&data)?;
+        model.config.epochs = epochs;
+        model.config.learning_rate = learning_rate;
+        model.config.warmup_epochs = 0;
+        let mut rng = ChaCha8Rng::seed_from_u64(model.config.seed ^ 0x5eed_f1e7);
+        let order = epoch_order(
+            data.query.len(),
+            model.config.epoch_steps(data.query.len()),
+            &mut rng,
+        );
+        Ok(Trainer::assemble(model, data, rng, order)?)
+    }
+
     /// A trainer at the start of an epoch around `model`; the caller
     /// restores any saved progress.
     pub(super) fn assemble(
@@ -654,6 +677,39 @@ mod tests {
             .unwrap()
             .to_string();
         assert!(e.contains("no checkpoint"), "{e}");
+    }
+
+    #[test]
+    fn a_fine_tune_starts_from_the_model_without_warm_up() {
+        let mut t = tiny(Objective::Traverse, 2, 7);
+        while !t.done() {
+            t.step().unwrap();
+        }
+        let weights = |m: &Model| {
+            let vars = m.varmap.data().lock().unwrap();
+            let mut names: Vec<_> = vars.keys().cloned().collect();
+            names.sort();
+            names
+                .iter()
+                .map(|n| {
+                    vars[n]
+                        .as_tensor()
+                        .flatten_all()
+                        .unwrap()
+                        .to_vec1::<f32>()
+                        .unwrap()
+                })
+                .collect::<Vec<_>>()
+        };
+        let trained = weights(&t.model);
+        let mut f = Trainer::fine_tune(t.model, 3, 1e-3, tiny_data()).unwrap();
+        assert_eq!(weights(&f.model), trained, "it starts where the run ended");
+        assert_eq!((f.config.epochs, f.config.learning_rate), (3, 1e-3));
+        let first = f.step().unwrap();
+        assert!(!first.warmup && first.loss.is_finite());
+        assert_eq!(first.learning_rate, 1e-3);
+        assert_ne!(weights(&f.model), trained, "and moves the network");
+        assert_eq!(f.total_steps(), 3 * f.steps_per_epoch());
     }
 
     #[test]

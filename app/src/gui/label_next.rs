@@ -1,0 +1,182 @@
+//! "Where to label next": the regions of the open scene where the model is
+//! least sure and where `t` and `s` disagree, ranked; a click frames one.
+//! After a new prediction (a fine-tune) each listed region shows how its
+//! margin changed.
+
+use eframe::egui;
+use travlab_core::label_next::{Options, Region, regions};
+use travlab_core::sceneset::Role;
+
+use super::app::TravlabApp;
+use super::colors::ColorMode;
+use super::document::Document;
+
+/// One suggested region, and its margin under a later prediction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Entry {
+    pub region: Region,
+    /// Mean `|margin|` of its points under the newest prediction, once the
+    /// list's own has been replaced.
+    pub after: Option<f32>,
+}
+
+/// The lists of one document, from one of its predictions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lists {
+    pub doc: usize,
+    /// `Document::predicted` of the prediction they were ranked on.
+    pub predicted: u64,
+    pub unsure: Vec<Entry>,
+    pub disagree: Vec<Entry>,
+}
+
+#[derive(Default)]
+pub struct LabelNext {
+    pub open: bool,
+    pub lists: Option<Lists>,
+}
+
+/// Labelled points are left out, unless the labels are the scene's truth.
+fn skips_labelled(doc: &Document) -> bool {
+    doc.role != Some(Role::Eval) && doc.scene.class_ids.is_none()
+}
+
+impl LabelNext {
+    /// Ranks the regions of `doc` (index `i`) on its prediction.
+    pub fn rank(&mut self, i: usize, doc: &Document) {
+        let Some(pred) = doc
+            .prediction
+            .as_ref()
+            .filter(|p| p.len() == doc.scene.len())
+        else {
+            self.lists = None;
+            return;
+        };
+        let labels = skips_labelled(doc).then_some(doc.scene.labels.as_slice());
+        let (unsure, disagree) = regions(&doc.scene.positions_m, pred, labels, &Options::default());
+        let entries = |v: Vec<Region>| {
+            v.into_iter()
+                .map(|region| Entry {
+                    region,
+                    after: None,
+                })
+                .collect()
+        };
+        self.lists = Some(Lists {
+            doc: i,
+            predicted: doc.predicted,
+            unsure: entries(unsure),
+            disagree: entries(disagree),
+        });
+    }
+
+    /// A new prediction of `doc`: listed regions learn their new margin.
+    pub fn prediction_arrived(&mut self, i: usize, doc: &Document) {
+        let Some(pred) = &doc.prediction else { return };
+        match &mut self.lists {
+            Some(l) if l.doc == i && l.predicted != doc.predicted => {
+                for e in l.unsure.iter_mut().chain(l.disagree.iter_mut()) {
+                    e.after = e.region.mean_abs_margin_in(pred);
+                }
+            }
+            _ => {}
+        }
+    }
+}
+
+impl TravlabApp {
+    pub(super) fn label_next_ui(&mut self, ctx: &egui::Context) {
+        if !self.label_next.open {
+            return;
+        }
+        let mut open = true;
+        let mut clicked = None;
+        let mut rerank = false;
+        let mut colour = false;
+        let active = self.active;
+        let fresh = self
+            .label_next
+            .lists
+            .as_ref()
+            .is_some_and(|l| Some(l.doc) == active);
+        if !fresh && let Some(i) = active {
+            self.label_next.rank(i, &self.docs[i]);
+        }
+        egui::Window::new("Where to label next (Ctrl+L)")
+            .open(&mut open)
+            .default_width(380.0)
+            .default_pos([300.0, 420.0])
+            .show(ctx, |ui| {
+                let Some(lists) = &self.label_next.lists else {
+                    ui.label(
+                        "Run a model on the open scene (Ctrl+R) to see where it is least sure.",
+                    );
+                    return;
+                };
+                ui.horizontal(|ui| {
+                    colour = ui.button("Colour by doubt (F11)").clicked();
+                    rerank = ui
+                        .button("New suggestions")
+                        .on_hover_text("rank again on the newest prediction")
+                        .clicked();
+                });
+                ui.label("Click a region to frame it; brush it, then fine-tune.");
+                egui::ScrollArea::vertical()
+                    .max_height(460.0)
+                    .show(ui, |ui| {
+                        for (title, entries, key) in [
+                            (
+                                "Least sure (smallest |S_pos - S_neg|)",
+                                &lists.unsure,
+                                "unsure",
+                            ),
+                            (
+                                "t and s disagree (share of points)",
+                                &lists.disagree,
+                                "disagree",
+                            ),
+                        ] {
+                            ui.strong(title);
+                            if entries.is_empty() {
+                                ui.label("none");
+                            }
+                            egui::Grid::new(key).striped(true).show(ui, |ui| {
+                                for head in
+                                    ["region", "points", "|margin|", "t, s disagree", "after"]
+                                {
+                                    ui.label(head);
+                                }
+                                ui.end_row();
+                                for (rank, e) in entries.iter().enumerate() {
+                                    let name = format!("{key} {}", rank + 1);
+                                    if ui.button(&name).clicked() {
+                                        clicked = Some((e.region.indices.clone(), name));
+                                    }
+                                    ui.label(e.region.indices.len().to_string());
+                                    ui.label(format!("{:.3}", e.region.mean_abs_margin));
+                                    ui.label(format!("{:.0} %", 100.0 * e.region.disagree_share));
+                                    match e.after {
+                                        Some(a) => {
+                                            let d = a - e.region.mean_abs_margin;
+                                            ui.label(format!("{a:.3} ({d:+.3})"))
+                                        }
+                                        None => ui.label("-"),
+                                    };
+                                    ui.end_row();
+                                }
+                            });
+                        }
+                    });
+            });
+        self.label_next.open = open;
+        if colour {
+            self.set_color_mode(ColorMode::LabelNext);
+        }
+        if rerank && let Some(i) = active {
+            self.label_next.rank(i, &self.docs[i]);
+        }
+        if let Some((indices, name)) = clicked {
+            self.highlight(indices, name, true);
+        }
+    }
+}

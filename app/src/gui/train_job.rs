@@ -1,0 +1,175 @@
+//! A training run of the app, on its own thread: it writes the same model
+//! folder as `travlab train` (reports, a checkpoint each epoch, the model),
+//! evaluates the set's eval scenes before (a fine-tune) and after, and can
+//! be paused and cancelled between steps.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result};
+use eframe::egui;
+use travlab_core::metrics::Metrics;
+use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
+use travlab_core::{Scene, SceneSet};
+
+use crate::cli::eval::evaluate;
+use crate::cli::train::{RunFolder, load_data_with};
+
+/// What a run is asked to do.
+pub struct TrainSpec {
+    pub set: SceneSet,
+    /// A new run's whole configuration; a fine-tune takes its epochs and
+    /// learning rate.
+    pub config: TrainConfig,
+    /// Fine-tune the model in this folder instead of training a new one.
+    pub from: Option<PathBuf>,
+    pub out: PathBuf,
+    /// Support scenes as the app holds them (labels not yet saved), by path.
+    pub on_screen: Vec<(PathBuf, Scene)>,
+}
+
+/// What the run tells the app.
+#[derive(Clone, Debug)]
+pub enum Event {
+    Status(String),
+    Started {
+        total_steps: usize,
+        steps_per_epoch: usize,
+    },
+    Step(StepReport),
+    /// The eval scenes' figures of the starting model (a fine-tune).
+    Before(Metrics),
+    After(Metrics),
+    Finished {
+        out: PathBuf,
+        secs: f64,
+    },
+    Cancelled {
+        out: PathBuf,
+        epoch: usize,
+    },
+    Failed(String),
+}
+
+#[derive(Default)]
+pub struct Control {
+    pub pause: AtomicBool,
+    pub cancel: AtomicBool,
+}
+
+/// A run in flight.
+pub struct TrainJob {
+    rx: Receiver<Event>,
+    pub control: Arc<Control>,
+}
+
+impl TrainJob {
+    /// Starts `spec` on a new thread; `ctx` is repainted at each event.
+    pub fn start(spec: TrainSpec, ctx: egui::Context) -> TrainJob {
+        let (tx, rx) = channel();
+        let control = Arc::new(Control::default());
+        let c = control.clone();
+        std::thread::spawn(move || {
+            let send = |e: Event| {
+                let _ = tx.send(e);
+                ctx.request_repaint();
+            };
+            if let Err(e) = run(spec, &c, &send) {
+                send(Event::Failed(format!("{e:#}")));
+            }
+        });
+        TrainJob { rx, control }
+    }
+
+    /// Events since the last call.
+    pub fn events(&self) -> Vec<Event> {
+        self.rx.try_iter().collect()
+    }
+
+    pub fn set_paused(&self, paused: bool) {
+        self.control.pause.store(paused, Ordering::Relaxed);
+    }
+
+    pub fn cancel(&self) {
+        self.control.cancel.store(true, Ordering::Relaxed);
+    }
+}
+
+fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
+    let started = Instant::now();
+    let TrainSpec {
+        set,
+        config,
+        from,
+        out,
+        on_screen,
+    } = spec;
+    let on_screen = |p: &Path| {
+        on_screen
+            .iter()
+            .find(|(q, _)| q == p)
+            .map(|(_, s)| s.clone())
+    };
+    send(Event::Status("loading the scenes…".into()));
+    let mut trainer = match &from {
+        Some(dir) => {
+            let model = Model::load(dir)?;
+            if !set.eval.is_empty() {
+                send(Event::Status(
+                    "evaluating the model before fine-tuning…".into(),
+                ));
+                send(Event::Before(evaluate(&set, Some(&model))?));
+            }
+            // The model's own grid and spacing, so the support it learns
+            // from looks like what it was trained on.
+            let mut base = model.config.clone();
+            let (data, _) = load_data_with(&set, &mut base, &on_screen)?;
+            Trainer::fine_tune(model, config.epochs, config.learning_rate, data)?
+        }
+        None => {
+            let mut config = config;
+            let (data, _) = load_data_with(&set, &mut config, &on_screen)?;
+            Trainer::new(config, data)?
+        }
+    };
+    let mut folder = RunFolder::open(&out, true)?;
+    send(Event::Started {
+        total_steps: trainer.total_steps(),
+        steps_per_epoch: trainer.steps_per_epoch(),
+    });
+    while !trainer.done() {
+        if control.cancel.load(Ordering::Relaxed) {
+            send(Event::Cancelled {
+                out,
+                epoch: trainer.epoch(),
+            });
+            return Ok(());
+        }
+        if control.pause.load(Ordering::Relaxed) {
+            std::thread::sleep(Duration::from_millis(50));
+            continue;
+        }
+        let report = trainer.step().map_err(|e| {
+            anyhow::anyhow!(
+                "training stopped: {e} (the last good checkpoint is in {})",
+                out.join("checkpoint").display()
+            )
+        })?;
+        folder.step(&report, &trainer)?;
+        send(Event::Step(report));
+    }
+    trainer
+        .model
+        .save(&out)
+        .with_context(|| format!("{}: cannot save the model", out.display()))?;
+    let secs = started.elapsed().as_secs_f64();
+    if !set.eval.is_empty() {
+        send(Event::Status("evaluating the trained model…".into()));
+        send(Event::After(evaluate(&set, Some(&trainer.model))?));
+    }
+    send(Event::Finished { out, secs });
+    Ok(())
+}

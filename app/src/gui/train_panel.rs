@@ -1,0 +1,644 @@
+//! The training panel: train a model on the open scene set, or fine-tune
+//! the current one on the support scenes as they are on screen; progress,
+//! live loss curves, and the eval scenes' figures before and after.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use eframe::egui;
+use egui_plot::{Legend, Line, Plot, PlotPoints};
+use travlab_core::metrics::Metrics;
+use travlab_core::sceneset::{Role, SCENES_TOML};
+use travlab_core::train::{Model, Objective, StepReport, TrainConfig};
+use travlab_core::{Scene, SceneSet};
+
+use super::app::TravlabApp;
+use super::train_job::{Event, TrainJob, TrainSpec};
+
+/// The configuration file a scene set brings beside its `scenes.toml`.
+pub const TRAIN_TOML: &str = "train.toml";
+
+/// A run started from the panel: in flight, or the last one.
+pub struct Run {
+    pub fine_tune: bool,
+    pub out: PathBuf,
+    pub job: Option<TrainJob>,
+    pub paused: bool,
+    pub status: String,
+    pub total_steps: usize,
+    pub steps_per_epoch: usize,
+    pub reports: Vec<StepReport>,
+    pub before: Option<Metrics>,
+    pub after: Option<Metrics>,
+    /// When the step rate was last measured from, and the steps done then.
+    rate_origin: Option<(Instant, usize)>,
+    /// How it ended, when it has.
+    pub ended: Option<Result<String, String>>,
+}
+
+impl Run {
+    pub fn running(&self) -> bool {
+        self.job.is_some()
+    }
+
+    pub fn steps_done(&self) -> usize {
+        self.reports.last().map_or(0, |r| r.step)
+    }
+
+    /// "epoch 3/30, step 17/180, 41 s left".
+    pub fn progress_text(&self) -> String {
+        let done = self.steps_done();
+        let per = self.steps_per_epoch.max(1);
+        let epochs = self.total_steps.div_ceil(per);
+        let epoch = (done / per + 1).min(epochs.max(1));
+        let mut text = format!("epoch {epoch}/{epochs}, step {done}/{}", self.total_steps);
+        if let Some((t0, s0)) = self.rate_origin
+            && done > s0
+            && !self.paused
+        {
+            let per_step = t0.elapsed().as_secs_f64() / (done - s0) as f64;
+            let left = per_step * (self.total_steps.saturating_sub(done)) as f64;
+            text += &format!(", ETA {}", duration_text(left));
+        }
+        text
+    }
+}
+
+fn duration_text(secs: f64) -> String {
+    let s = secs.round() as u64;
+    if s >= 60 {
+        format!("{} min {:02} s", s / 60, s % 60)
+    } else {
+        format!("{s} s")
+    }
+}
+
+pub struct TrainPanel {
+    pub open: bool,
+    pub set: Option<SceneSet>,
+    /// Why the set or its configuration could not be read.
+    pub problem: Option<String>,
+    /// The set's `train.toml`, or the defaults.
+    pub base: TrainConfig,
+    pub base_from: String,
+    pub objective: Objective,
+    pub epochs: usize,
+    pub learning_rate: f64,
+    pub seed: u64,
+    pub tune_epochs: usize,
+    pub tune_learning_rate: f64,
+    /// The model the fine-tune fields were filled from.
+    tune_from: Option<PathBuf>,
+    pub out: String,
+    pub run: Option<Run>,
+}
+
+impl Default for TrainPanel {
+    fn default() -> TrainPanel {
+        let base = TrainConfig::default();
+        TrainPanel {
+            open: false,
+            set: None,
+            problem: None,
+            objective: base.objective,
+            epochs: base.epochs,
+            learning_rate: base.learning_rate,
+            seed: base.seed,
+            tune_epochs: 10,
+            tune_learning_rate: base.learning_rate,
+            tune_from: None,
+            base,
+            base_from: "travlab's defaults".into(),
+            out: String::new(),
+            run: None,
+        }
+    }
+}
+
+/// `models/NN-name` in the set's folder, the first not yet there.
+fn free_model_dir(set: &SceneSet, name: &str) -> PathBuf {
+    let models = set.dir().join("models");
+    (1..)
+        .map(|i| models.join(format!("{i:02}-{name}")))
+        .find(|p| !p.exists())
+        .expect("some number is free")
+}
+
+/// The scene set `path` belongs to: a `scenes.toml` in its folder or one
+/// of the two above that lists it.
+fn set_of(path: &Path) -> Option<SceneSet> {
+    let scan = path.canonicalize().ok()?;
+    scan.ancestors().skip(1).take(3).find_map(|dir| {
+        let toml = dir.join(SCENES_TOML);
+        let set = SceneSet::open(&toml).ok().filter(|_| toml.is_file())?;
+        let listed = Role::ALL.iter().any(|&r| {
+            set.scenes(r)
+                .iter()
+                .any(|p| p.canonicalize().is_ok_and(|p| p == scan))
+        });
+        listed.then_some(set)
+    })
+}
+
+impl TrainPanel {
+    /// Takes `set` and the configuration it brings.
+    fn take_set(&mut self, set: SceneSet) {
+        self.problem = None;
+        let toml = set.dir().join(TRAIN_TOML);
+        (self.base, self.base_from) = if toml.is_file() {
+            match fs::read_to_string(&toml)
+                .map_err(|e| e.to_string())
+                .and_then(|t| toml::from_str::<TrainConfig>(&t).map_err(|e| e.to_string()))
+            {
+                Ok(c) => (c, toml.display().to_string()),
+                Err(e) => {
+                    self.problem = Some(format!(
+                        "{}: {}; using the defaults",
+                        toml.display(),
+                        travlab_core::io::one_line(&e)
+                    ));
+                    (TrainConfig::default(), "travlab's defaults".into())
+                }
+            }
+        } else {
+            (TrainConfig::default(), "travlab's defaults".into())
+        };
+        self.objective = self.base.objective;
+        self.epochs = self.base.epochs;
+        self.learning_rate = self.base.learning_rate;
+        self.seed = self.base.seed;
+        self.out = free_model_dir(&set, self.objective.name())
+            .display()
+            .to_string();
+        self.set = Some(set);
+    }
+
+    /// Fills the fine-tune fields from `model`: the rate its run ended at.
+    fn take_model(&mut self, dir: &Path) {
+        if self.tune_from.as_deref() == Some(dir) {
+            return;
+        }
+        self.tune_from = Some(dir.to_path_buf());
+        if let Ok(m) = Model::load(dir) {
+            let c = &m.config;
+            self.tune_learning_rate = c.learning_rate
+                * c.learning_rate_decay
+                    .powi(c.epochs.saturating_sub(1) as i32);
+            self.tune_epochs = (c.epochs / 3).max(1);
+        }
+    }
+}
+
+impl TravlabApp {
+    pub(super) fn toggle_training(&mut self) {
+        self.training.open = !self.training.open;
+    }
+
+    /// The set the panel trains on: the open scene set, else the one the
+    /// open scene belongs to.
+    fn resolve_training_set(&mut self) {
+        let wanted = match &self.scene_list {
+            Some(l) => Some(l.set.path.clone()),
+            None => self
+                .document()
+                .and_then(|d| set_of(&d.source))
+                .map(|s| s.path),
+        };
+        let have = self.training.set.as_ref().map(|s| s.path.clone());
+        if wanted.is_none() || wanted == have {
+            return;
+        }
+        let set = match &self.scene_list {
+            Some(l) => Some(l.set.clone()),
+            None => wanted.and_then(|p| SceneSet::open(&p).ok()),
+        };
+        if let Some(set) = set {
+            self.training.take_set(set);
+        }
+    }
+
+    /// The support scenes as they are on screen (every open support scene
+    /// of the set, saved or not).
+    fn on_screen_support(&self) -> Vec<(PathBuf, Scene)> {
+        let Some(set) = &self.training.set else {
+            return Vec::new();
+        };
+        let canon = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        set.support
+            .iter()
+            .filter_map(|p| {
+                let want = canon(p);
+                self.docs
+                    .iter()
+                    .find(|d| canon(&d.source) == want)
+                    .map(|d| (p.clone(), d.scene.clone()))
+            })
+            .collect()
+    }
+
+    /// Starts a new run from the panel's settings (`fine_tune`: from the
+    /// current model).
+    pub fn start_training(&mut self, fine_tune: bool) {
+        if self.training.run.as_ref().is_some_and(Run::running) {
+            self.info("a training run is in flight: cancel it first");
+            return;
+        }
+        self.resolve_training_set();
+        let Some(set) = self.training.set.clone() else {
+            self.error("training needs a scene set: open one (a folder with scenes.toml)");
+            return;
+        };
+        let from = if fine_tune {
+            match self.model.model_dir() {
+                Some(d) => Some(d),
+                None => {
+                    self.error("nothing to fine-tune: train a model or choose one (Model…)");
+                    return;
+                }
+            }
+        } else {
+            None
+        };
+        // Unsaved labels go to the autosave first: a failed run loses nothing.
+        self.autosave_all();
+        let on_screen = self.on_screen_support();
+        let p = &self.training;
+        let config = if fine_tune {
+            TrainConfig {
+                epochs: p.tune_epochs,
+                learning_rate: p.tune_learning_rate,
+                ..p.base.clone()
+            }
+        } else {
+            TrainConfig {
+                objective: p.objective,
+                epochs: p.epochs,
+                learning_rate: p.learning_rate,
+                seed: p.seed,
+                ..p.base.clone()
+            }
+        };
+        if config.epochs == 0 {
+            self.error("epochs must be at least 1");
+            return;
+        }
+        let out = PathBuf::from(p.out.trim());
+        if out.as_os_str().is_empty() {
+            self.error("choose an output folder for the model");
+            return;
+        }
+        if from.as_deref() == Some(out.as_path()) {
+            self.error("the fine-tuned model needs a folder of its own, not the model's");
+            return;
+        }
+        if let Err(e) = fs::create_dir_all(&out) {
+            self.error(format!("{}: cannot create: {e}", out.display()));
+            return;
+        }
+        let Some(ctx) = self.ctx.clone() else { return };
+        let n = on_screen.len();
+        let spec = TrainSpec {
+            set: set.clone(),
+            config,
+            from,
+            out: out.clone(),
+            on_screen,
+        };
+        self.training.run = Some(Run {
+            fine_tune,
+            out: out.clone(),
+            job: Some(TrainJob::start(spec, ctx)),
+            paused: false,
+            status: "starting…".into(),
+            total_steps: 0,
+            steps_per_epoch: 1,
+            reports: Vec::new(),
+            before: None,
+            after: None,
+            rate_origin: None,
+            ended: None,
+        });
+        let next = if fine_tune {
+            "finetune"
+        } else {
+            self.training.objective.name()
+        };
+        self.training.out = free_model_dir(&set, next).display().to_string();
+        self.info(format!(
+            "{} into {} ({n} support scenes as on screen)",
+            if fine_tune { "fine-tuning" } else { "training" },
+            out.display()
+        ));
+    }
+
+    pub fn pause_training(&mut self, paused: bool) {
+        if let Some(run) = &mut self.training.run
+            && let Some(job) = &run.job
+        {
+            job.set_paused(paused);
+            run.paused = paused;
+            if !paused {
+                run.rate_origin = Some((Instant::now(), run.steps_done()));
+            }
+        }
+    }
+
+    pub fn cancel_training(&mut self) {
+        if let Some(job) = self.training.run.as_ref().and_then(|r| r.job.as_ref()) {
+            job.cancel();
+        }
+    }
+
+    /// Whether a training run is in flight.
+    pub fn training_running(&self) -> bool {
+        self.training.run.as_ref().is_some_and(Run::running)
+    }
+
+    /// The panel's run, for tests and the status bar.
+    pub fn training_run(&self) -> Option<&Run> {
+        self.training.run.as_ref()
+    }
+
+    /// Takes the run's news; a finished run's model runs on the open scene.
+    pub(super) fn poll_training(&mut self) {
+        let Some(run) = &mut self.training.run else {
+            return;
+        };
+        let Some(job) = &run.job else { return };
+        let mut finished = None;
+        let mut notes = Vec::new();
+        for event in job.events() {
+            match event {
+                Event::Status(s) => run.status = s,
+                Event::Started {
+                    total_steps,
+                    steps_per_epoch,
+                } => {
+                    run.total_steps = total_steps;
+                    run.steps_per_epoch = steps_per_epoch.max(1);
+                    run.status = "training".into();
+                    run.rate_origin = Some((Instant::now(), 0));
+                }
+                Event::Step(r) => run.reports.push(r),
+                Event::Before(m) => run.before = Some(m),
+                Event::After(m) => run.after = Some(m),
+                Event::Finished { out, secs } => {
+                    let text = format!(
+                        "trained in {}; model in {}",
+                        duration_text(secs),
+                        out.display()
+                    );
+                    run.ended = Some(Ok(text.clone()));
+                    notes.push(Ok(text));
+                    finished = Some(out);
+                }
+                Event::Cancelled { out, epoch } => {
+                    let text = format!(
+                        "cancelled in epoch {}; the last epoch's checkpoint is in {}",
+                        epoch + 1,
+                        out.join("checkpoint").display()
+                    );
+                    run.ended = Some(Ok(text.clone()));
+                    notes.push(Ok(text));
+                }
+                Event::Failed(e) => {
+                    run.ended = Some(Err(e.clone()));
+                    notes.push(Err(format!("training: {e}")));
+                }
+            }
+        }
+        if run.ended.is_some() {
+            run.job = None;
+            run.status = "done".into();
+        }
+        for n in notes {
+            match n {
+                Ok(t) => self.info(t),
+                Err(e) => self.error(e),
+            }
+        }
+        if let Some(out) = finished {
+            self.model.dir = Some(out);
+            if self.active.is_some() && !self.model.running() {
+                self.run_model();
+            }
+        }
+    }
+
+    pub(super) fn training_ui(&mut self, ctx: &egui::Context) {
+        if !self.training.open {
+            return;
+        }
+        self.resolve_training_set();
+        if let Some(dir) = self.model.model_dir() {
+            self.training.take_model(&dir);
+        }
+        let model_text = self.model.dir_text();
+        let on_screen = self.on_screen_support();
+        let unsaved = on_screen
+            .iter()
+            .filter(|(p, _)| {
+                self.docs
+                    .iter()
+                    .any(|d| d.is_dirty() && d.source.canonicalize().ok() == p.canonicalize().ok())
+            })
+            .count();
+        let mut open = true;
+        let mut start = None;
+        let mut pause = None;
+        let mut cancel = false;
+        let mut choose = false;
+        let running = self.training_running();
+        let p = &mut self.training;
+        egui::Window::new("Training (Ctrl+T)")
+            .open(&mut open)
+            .default_width(460.0)
+            .default_pos([290.0, 60.0])
+            .show(ctx, |ui| {
+                ui.horizontal(|ui| {
+                    match &p.set {
+                        Some(set) => ui.label(format!("scene set {}", set.path.display())),
+                        None => ui.label("no scene set: open a folder with scenes.toml"),
+                    };
+                    choose = ui.button("Choose…").clicked();
+                });
+                if let Some(set) = &p.set {
+                    ui.label(format!(
+                        "{} query, {} support, {} eval scenes; defaults from {}",
+                        set.query.len(),
+                        set.support.len(),
+                        set.eval.len(),
+                        p.base_from
+                    ));
+                }
+                if let Some(problem) = &p.problem {
+                    ui.colored_label(egui::Color32::LIGHT_RED, problem);
+                }
+                ui.separator();
+                ui.add_enabled_ui(!running, |ui| {
+                    ui.strong("New model");
+                    ui.horizontal(|ui| {
+                        egui::ComboBox::from_label("objective")
+                            .selected_text(p.objective.name())
+                            .show_ui(ui, |ui| {
+                                for o in Objective::ALL {
+                                    ui.selectable_value(&mut p.objective, o, o.name());
+                                }
+                            });
+                        ui.add(egui::DragValue::new(&mut p.epochs).range(1..=1000).prefix("epochs "));
+                    });
+                    ui.horizontal(|ui| {
+                        ui.add(
+                            egui::DragValue::new(&mut p.learning_rate)
+                                .range(1e-6..=1.0)
+                                .speed(1e-4)
+                                .prefix("learning rate "),
+                        );
+                        ui.add(egui::DragValue::new(&mut p.seed).prefix("seed "));
+                        if ui.button("Train").clicked() {
+                            start = Some(false);
+                        }
+                    });
+                    ui.separator();
+                    ui.strong(format!("Fine-tune the current {model_text}"));
+                    ui.label(format!(
+                        "on {} support scenes as on screen ({unsaved} with unsaved labels, autosaved first)",
+                        on_screen.len()
+                    ));
+                    ui.horizontal(|ui| {
+                        ui.add(egui::DragValue::new(&mut p.tune_epochs).range(1..=1000).prefix("epochs "));
+                        ui.add(
+                            egui::DragValue::new(&mut p.tune_learning_rate)
+                                .range(1e-6..=1.0)
+                                .speed(1e-5)
+                                .prefix("learning rate "),
+                        );
+                        if ui.button("Fine-tune").clicked() {
+                            start = Some(true);
+                        }
+                    });
+                    ui.horizontal(|ui| {
+                        let label = ui.label("model folder");
+                        ui.text_edit_singleline(&mut p.out).labelled_by(label.id);
+                    });
+                });
+                let Some(run) = &p.run else { return };
+                ui.separator();
+                ui.strong(format!(
+                    "{} into {}",
+                    if run.fine_tune { "Fine-tune" } else { "Training" },
+                    run.out.display()
+                ));
+                let done = run.steps_done();
+                let share = done as f32 / run.total_steps.max(1) as f32;
+                ui.add(egui::ProgressBar::new(share).text(run.progress_text()));
+                ui.horizontal(|ui| {
+                    if run.running() {
+                        let label = if run.paused { "Resume" } else { "Pause" };
+                        if ui.button(label).clicked() {
+                            pause = Some(!run.paused);
+                        }
+                        cancel = ui.button("Cancel").clicked();
+                    }
+                    ui.label(&run.status);
+                });
+                match &run.ended {
+                    Some(Ok(t)) => {
+                        ui.label(t);
+                    }
+                    Some(Err(e)) => {
+                        ui.colored_label(egui::Color32::LIGHT_RED, e);
+                    }
+                    None => {}
+                }
+                loss_plot(ui, &run.reports);
+                metrics_ui(ui, run);
+            });
+        self.training.open = open;
+        if choose
+            && let Some(path) = rfd::FileDialog::new()
+                .set_title("Scene set (scenes.toml)")
+                .add_filter("scenes.toml", &["toml"])
+                .pick_file()
+        {
+            match SceneSet::open(&path) {
+                Ok(set) => self.training.take_set(set),
+                Err(e) => self.error(e.to_string()),
+            }
+        }
+        if let Some(paused) = pause {
+            self.pause_training(paused);
+        }
+        if cancel {
+            self.cancel_training();
+        }
+        if let Some(fine_tune) = start {
+            self.start_training(fine_tune);
+        }
+    }
+}
+
+/// Every loss term by step; the empty proxies at each epoch's end.
+fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
+    let series = |f: fn(&StepReport) -> f64| -> PlotPoints<'static> {
+        reports
+            .iter()
+            .map(|r| [r.step as f64, f(r)])
+            .collect::<Vec<_>>()
+            .into()
+    };
+    Plot::new("losses")
+        .height(170.0)
+        .legend(Legend::default())
+        .x_axis_label("step")
+        .show(ui, |plot| {
+            plot.line(Line::new("total", series(|r| r.loss)));
+            plot.line(Line::new("regression", series(|r| r.regression)));
+            plot.line(Line::new("segmentation", series(|r| r.segmentation)));
+            plot.line(Line::new("unlabeled", series(|r| r.unlabeled)));
+            plot.line(Line::new("regulariser", series(|r| r.regulariser)));
+        });
+    let empty: Vec<[f64; 2]> = reports
+        .iter()
+        .filter(|r| r.epoch_end)
+        .map(|r| [r.step as f64, r.empty_proxies as f64])
+        .collect();
+    Plot::new("empty proxies")
+        .height(90.0)
+        .legend(Legend::default())
+        .x_axis_label("step")
+        .show(ui, |plot| {
+            plot.line(Line::new("empty proxies", PlotPoints::from(empty)));
+        });
+}
+
+/// `travlab eval`'s figures on the set's eval scenes, before and after.
+fn metrics_ui(ui: &mut egui::Ui, run: &Run) {
+    if run.before.is_none() && run.after.is_none() {
+        return;
+    }
+    ui.strong("Eval scenes (travlab eval)");
+    egui::Grid::new("eval figures")
+        .striped(true)
+        .show(ui, |ui| {
+            for head in ["", "mIoU", "IoU traversable", "IoU not", "TPE"] {
+                ui.label(head);
+            }
+            ui.end_row();
+            for (name, m) in [("before", &run.before), ("after", &run.after)] {
+                let Some(m) = m else { continue };
+                ui.label(name);
+                ui.label(format!("{:.3}", m.miou));
+                ui.label(format!("{:.3}", m.iou_positive));
+                ui.label(format!("{:.3}", m.iou_negative));
+                ui.label(m.tpe.map_or("-".into(), |t| format!("{t:.3}")));
+                ui.end_row();
+            }
+            if let (Some(b), Some(a)) = (&run.before, &run.after) {
+                ui.label("change");
+                ui.label(format!("{:+.3}", a.miou - b.miou));
+                ui.end_row();
+            }
+        });
+}
