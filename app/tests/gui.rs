@@ -655,8 +655,12 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
     assert!(h.state().document().unwrap().is_dirty());
     h.key_press_modifiers(Modifiers::COMMAND, Key::T);
     h.run();
-    let tune_out = PathBuf::from(&h.state().training.out);
-    assert_ne!(tune_out, out, "a new folder for the next run");
+    assert_ne!(
+        PathBuf::from(&h.state().training.out),
+        out,
+        "a new folder for the next run"
+    );
+    let tune_out = set.path().join("models/01-finetune");
     h.get_by_label("Fine-tune").click();
     h.run_steps(2);
     assert!(
@@ -675,8 +679,11 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
         (run.before.as_ref().unwrap().miou - miou).abs() < 1e-9,
         "before is the trained model's figure"
     );
+    assert_eq!(run.out, tune_out, "a fine-tune's own folder");
     let tuned = std::fs::read_to_string(tune_out.join("model.json")).unwrap();
     assert!(tuned.contains("\"warmup_epochs\": 0"), "{tuned}");
+    // No proxy re-initialised in a fine-tune.
+    assert!(run.reports.iter().all(|r| r.reinitialised == 0));
     assert!(labels(&h) == brushed, "the labels on screen are untouched");
 }
 

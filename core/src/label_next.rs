@@ -1,16 +1,55 @@
 //! Where to label next: regions of a scene where the model is least sure
 //! (small `|S_pos - S_neg|`) and where traversability and segmentation
 //! disagree (high `t` with `s` negative, or low `t` with `s` positive).
+//!
+//! "High" and "low" are the scene's own: `h` is trained on traversable
+//! points only, so its `t` on obstacles is not near 0 (the bundled model on
+//! sample eval scene 0: 0.57 to 0.73 on points segmented non-traversable,
+//! 0.79 to 0.88 on the others, 10th to 90th percentile). A point disagrees
+//! where its `t` is as high as the median of the points segmented
+//! traversable while `s` says no, or as low as the median of the others
+//! while `s` says yes.
 
 use std::collections::HashMap;
 
 use crate::infer::Prediction;
 use crate::scene::Label;
 
-/// `t` at or above this with `s` negative is a disagreement.
-pub const HIGH_T: f32 = 0.5;
-/// `t` below this with `s` positive is one too.
-pub const LOW_T: f32 = 0.2;
+/// The `t` above which a non-traversable point, and below which a
+/// traversable one, disagrees with its segmentation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Thresholds {
+    pub high_t: f32,
+    pub low_t: f32,
+}
+
+impl Thresholds {
+    /// The medians of `t` over each side of `s`. Where `t` does not rank
+    /// the two sides (or one is empty), nothing disagrees.
+    pub fn of(pred: &Prediction) -> Thresholds {
+        let median = |positive: bool| {
+            let mut v: Vec<f32> = pred
+                .traversability
+                .iter()
+                .zip(&pred.positive)
+                .filter(|(t, s)| **s == positive && t.is_finite())
+                .map(|(t, _)| *t)
+                .collect();
+            if v.is_empty() {
+                return None;
+            }
+            let at = (v.len() - 1) / 2;
+            Some(*v.select_nth_unstable_by(at, f32::total_cmp).1)
+        };
+        match (median(true), median(false)) {
+            (Some(high_t), Some(low_t)) if high_t > low_t => Thresholds { high_t, low_t },
+            _ => Thresholds {
+                high_t: f32::INFINITY,
+                low_t: f32::NEG_INFINITY,
+            },
+        }
+    }
+}
 
 /// Why a region is suggested.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -45,13 +84,13 @@ impl Region {
 }
 
 /// Whether point `i`'s `t` and `s` disagree.
-pub fn disagrees(pred: &Prediction, i: usize) -> bool {
+pub fn disagrees(pred: &Prediction, th: &Thresholds, i: usize) -> bool {
     let t = pred.traversability[i];
     t.is_finite()
         && if pred.positive[i] {
-            t < LOW_T
+            t <= th.low_t
         } else {
-            t >= HIGH_T
+            t >= th.high_t
         }
 }
 
@@ -80,8 +119,8 @@ pub struct Options {
 impl Default for Options {
     fn default() -> Options {
         Options {
-            cell_m: 2.0,
-            min_points: 30,
+            cell_m: 3.0,
+            min_points: 60,
             keep: 20,
             min_disagree_share: 0.25,
         }
@@ -99,6 +138,7 @@ pub fn regions(
 ) -> (Vec<Region>, Vec<Region>) {
     let n = positions.len().min(pred.len());
     let cell = options.cell_m.max(1e-3);
+    let th = Thresholds::of(pred);
     let mut cells: HashMap<[i32; 3], Vec<u32>> = HashMap::new();
     for (i, p) in positions.iter().enumerate().take(n) {
         if !pred.margin[i].is_finite()
@@ -122,7 +162,7 @@ pub fn regions(
             }
             let disagree = indices
                 .iter()
-                .filter(|&&i| disagrees(pred, i as usize))
+                .filter(|&&i| disagrees(pred, &th, i as usize))
                 .count();
             Region {
                 why: Why::Unsure,
@@ -194,7 +234,7 @@ mod tests {
     /// (one cell's `t` high with `s` negative).
     fn scene() -> (Vec<[f32; 3]>, Prediction) {
         let (mut pts, mut margin, mut t) = (Vec::new(), Vec::new(), Vec::new());
-        for (c, (m, tv)) in [(0.1f32, 0.8f32), (2.0, 0.8), (-0.5, 0.9), (-4.0, 0.0)]
+        for (c, (m, tv)) in [(0.1f32, 0.8f32), (2.0, 0.8), (-0.5, 0.9), (-4.0, 0.1)]
             .into_iter()
             .enumerate()
         {
@@ -219,10 +259,18 @@ mod tests {
         (pts, pred)
     }
 
+    /// The test scene's cells.
+    const CELLS: Options = Options {
+        cell_m: 2.0,
+        min_points: 30,
+        keep: 20,
+        min_disagree_share: 0.25,
+    };
+
     #[test]
     fn least_sure_first_and_disagreements_by_share() {
         let (pts, pred) = scene();
-        let (unsure, disagree) = regions(&pts, &pred, None, &Options::default());
+        let (unsure, disagree) = regions(&pts, &pred, None, &CELLS);
         let margins: Vec<f32> = unsure.iter().map(|r| r.mean_abs_margin).collect();
         assert_eq!(margins, vec![0.1, 0.5, 2.0, 4.0]);
         assert!(
@@ -243,13 +291,28 @@ mod tests {
         for l in &mut labels[..30] {
             *l = Label::Positive;
         }
-        let (unsure, _) = regions(&pts, &pred, Some(&labels), &Options::default());
+        let (unsure, _) = regions(&pts, &pred, Some(&labels), &CELLS);
         assert_eq!(unsure.len(), 3, "20 points left in the first cell");
         let after = Prediction {
             margin: vec![1.5; 200],
             ..pred.clone()
         };
         assert_eq!(unsure[0].mean_abs_margin_in(&after), Some(1.5));
+    }
+
+    #[test]
+    fn thresholds_are_the_medians_of_each_side() {
+        let (_, mut pred) = scene();
+        let th = Thresholds::of(&pred);
+        assert_eq!((th.high_t, th.low_t), (0.8, 0.1));
+        assert!(disagrees(&pred, &th, 100) && !disagrees(&pred, &th, 0));
+        // A traversable point with an obstacle's t.
+        pred.traversability[0] = 0.05;
+        assert!(disagrees(&pred, &th, 0));
+        // t that does not rank the sides flags nothing.
+        pred.traversability = vec![0.5; 200];
+        let flat = Thresholds::of(&pred);
+        assert!((0..200).all(|i| !disagrees(&pred, &flat, i)));
     }
 
     #[test]

@@ -159,6 +159,85 @@ fn train_resume_infer_and_eval() {
 }
 
 #[test]
+fn a_fine_tune_goes_on_from_a_model_with_its_configuration() {
+    let dir = tempfile::tempdir().unwrap();
+    let (set, model, config) = small(dir.path());
+    train(&set, &model, &config, &["--epochs", "2"]);
+    let tuned = dir.path().join("tuned");
+    let over = dir.path().join("over.toml");
+    fs::write(&over, "patch_points = 512\n").unwrap();
+    let args = [
+        "train",
+        "--scenes",
+        s(&set),
+        "--from",
+        s(&model),
+        "--out",
+        s(&tuned),
+        "--epochs",
+        "1",
+        "--learning-rate",
+        "0.001",
+        "--config",
+        s(&over),
+    ];
+    travlab_ok(&args);
+    let info: Value =
+        serde_json::from_str(&fs::read_to_string(tuned.join("model.json")).unwrap()).unwrap();
+    let c = &info["config"];
+    assert_eq!(c["epochs"], 1);
+    assert_eq!(c["learning_rate"], 0.001);
+    assert_eq!(c["warmup_epochs"], 0);
+    assert_eq!(
+        c["patch_points"], 512,
+        "the file's key laid over the model's"
+    );
+    assert_eq!(c["proxy"]["per_class"], 8, "the model's own kept");
+    let reports = report_lines(&tuned);
+    assert_eq!(reports.len(), 2);
+    assert!(
+        reports
+            .iter()
+            .all(|r| r["reinitialised"] == 0 && r["warmup"] == false)
+    );
+    let eval = travlab_ok(&["eval", "--scenes", s(&set), "--model", s(&tuned), "--json"]);
+    assert!(eval.contains("miou"), "{eval}");
+    // What a fine-tune cannot take.
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--from",
+        s(&model),
+        "--out",
+        s(&model),
+    ]);
+    assert!(e.contains("folder of its own"), "{e}");
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--from",
+        s(&model),
+        "--out",
+        s(&tuned),
+        "--seed",
+        "3",
+    ]);
+    assert!(e.contains("do not apply"), "{e}");
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&tuned),
+        "--learning-rate",
+        "0.1",
+    ]);
+    assert!(e.contains("--from"), "{e}");
+}
+
+#[test]
 fn the_supervised_baseline_trains_and_predicts() {
     let dir = tempfile::tempdir().unwrap();
     let (set, model, config) = small(dir.path());

@@ -9,8 +9,9 @@ use std::time::Instant;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use travlab_core::train::ModelInfo;
+use serde::Deserialize;
 use travlab_core::train::data::grid_scene;
+use travlab_core::train::{Model, ModelInfo};
 use travlab_core::train::{
     Objective, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
 };
@@ -40,6 +41,15 @@ pub struct TrainArgs {
     /// Go on from the last checkpoint in --out (its configuration; --epochs may lengthen the run).
     #[arg(long)]
     pub resume: bool,
+    /// Fine-tune the model in this folder instead of training a new one: its
+    /// configuration, --config's keys laid over it, --epochs more epochs
+    /// (default: a third of its run's) from --learning-rate (default: the
+    /// rate its run ended at), no warm-up.
+    #[arg(long, value_name = "MODEL")]
+    pub from: Option<PathBuf>,
+    /// The starting learning rate of a fine-tune (--from).
+    #[arg(long)]
+    pub learning_rate: Option<f64>,
     /// Also keep the model of every epoch, as --out/epochs/NN (each a model
     /// folder for `infer` and `eval`).
     #[arg(long)]
@@ -108,6 +118,58 @@ fn check(config: &TrainConfig) -> Result<()> {
         bail!("learning_rate must be positive");
     }
     Ok(())
+}
+
+/// `base` with the keys of the TOML file `path` laid over it (tables key
+/// by key), so a fine-tune keeps every field of its model the file leaves out.
+pub fn overlay_config(base: &TrainConfig, path: &Path) -> Result<TrainConfig> {
+    fn merge(into: &mut toml::Table, from: toml::Table) {
+        for (k, v) in from {
+            match (into.get_mut(&k), v) {
+                (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
+                (_, v) => {
+                    into.insert(k, v);
+                }
+            }
+        }
+    }
+    let text =
+        fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let bad = |e: &dyn std::fmt::Display| {
+        anyhow::anyhow!(
+            "{}: {}",
+            path.display(),
+            travlab_core::io::one_line(&e.to_string())
+        )
+    };
+    let over: toml::Table = toml::from_str(&text).map_err(|e| bad(&e))?;
+    let mut table = toml::Table::try_from(base).map_err(|e| bad(&e))?;
+    merge(&mut table, over);
+    TrainConfig::deserialize(table).map_err(|e| bad(&e))
+}
+
+/// The trainer of a fine-tune of the model in `from` on `set`.
+fn fine_tune_trainer(args: &TrainArgs, from: &Path, set: &SceneSet) -> Result<(Trainer, usize)> {
+    if args.resume || args.objective.is_some() || args.seed.is_some() {
+        bail!("--from fine-tunes a model as it is: --resume, --objective and --seed do not apply");
+    }
+    if same_folder(from, &args.out) {
+        bail!("--out must be a folder of its own, not the model being fine-tuned");
+    }
+    let mut model = Model::load(from)?;
+    if let Some(path) = &args.config {
+        model.config = overlay_config(&model.config, path)?;
+        check(&model.config)?;
+    }
+    let (epochs, rate) = model.config.fine_tune_defaults();
+    let epochs = args.epochs.unwrap_or(epochs);
+    let rate = args.learning_rate.unwrap_or(rate);
+    if epochs == 0 || !(rate > 0.0 && rate.is_finite()) {
+        bail!("a fine-tune needs at least 1 epoch and a positive learning rate");
+    }
+    let mut config = model.config.clone();
+    let (data, denser) = load_data(set, &mut config)?;
+    Ok((Trainer::fine_tune(model, epochs, rate, data)?, denser))
 }
 
 /// The configuration of the run checkpointed in `out`.
@@ -217,6 +279,13 @@ impl RunFolder {
     }
 }
 
+fn same_folder(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => a == b,
+    }
+}
+
 /// Means of the reports of one epoch.
 #[derive(Default)]
 struct EpochSums {
@@ -262,7 +331,16 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let set = SceneSet::open(&args.scenes)?;
     let out = &args.out;
     let coarsened;
-    let mut trainer = if args.resume {
+    if args.learning_rate.is_some() && args.from.is_none() {
+        bail!(
+            "--learning-rate is for a fine-tune (--from MODEL); a new run takes it from --config"
+        );
+    }
+    let mut trainer = if let Some(from) = &args.from {
+        let (t, denser) = fine_tune_trainer(args, from, &set)?;
+        coarsened = denser;
+        t
+    } else if args.resume {
         let saved = checkpoint_config(out)?;
         if let Some(name) = &args.objective
             && objective(name)? != saved.objective

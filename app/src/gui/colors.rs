@@ -259,11 +259,12 @@ pub const DISAGREE: Color32 = Color32::from_rgb(235, 60, 235);
 
 fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
     let doubt = travlab_core::label_next::doubt(p);
+    let th = travlab_core::label_next::Thresholds::of(p);
     let colors = doubt
         .iter()
         .enumerate()
         .map(|(i, &d)| {
-            if travlab_core::label_next::disagrees(p, i) {
+            if travlab_core::label_next::disagrees(p, &th, i) {
                 rgba(DISAGREE)
             } else if d.is_finite() {
                 rgba(ramp(d))
@@ -275,7 +276,7 @@ fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
     (
         colors,
         Legend::Ramp {
-            title: "doubt (1 at margin 0); magenta: t and s disagree".into(),
+            title: "doubt (magenta: t/s differ)".into(),
             lo: 0.0,
             hi: 1.0,
             diverging: false,

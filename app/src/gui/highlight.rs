@@ -17,7 +17,10 @@ pub struct Highlight {
 }
 
 /// How much of its colour a point outside the highlight keeps.
-const DIM: f32 = 0.22;
+const DIM: f32 = 0.35;
+
+/// The smallest extent framing a highlight shows, in metres.
+const MIN_FRAME_M: f32 = 8.0;
 
 /// `colors` with every point not in the sorted `indices` dimmed.
 pub fn dimmed(colors: &[[u8; 4]], indices: &[u32]) -> Vec<[u8; 4]> {
@@ -48,8 +51,9 @@ impl TravlabApp {
                 .filter_map(|&i| positions.get(i as usize).copied())
                 .collect();
             if let Some((lo, hi)) = framing_bounds(&picked) {
-                // A single point or a flat patch still gets a view of a few metres.
-                let pad = |a: usize| (2.0 - (hi[a] - lo[a])).max(0.0) * 0.5;
+                // A few points still get a view with some of their
+                // surroundings (8 m across at least).
+                let pad = |a: usize| (MIN_FRAME_M - (hi[a] - lo[a])).max(0.0) * 0.5;
                 let lo = [0, 1, 2].map(|a| lo[a] - pad(a));
                 let hi = [0, 1, 2].map(|a| hi[a] + pad(a));
                 self.viewport.camera = Camera::framing_in((lo, hi), self.viewport.rect);
@@ -87,6 +91,6 @@ mod tests {
         let out = dimmed(&colors, &[1, 3, 9]);
         assert_eq!(out[1], colors[1]);
         assert_eq!(out[3], colors[3]);
-        assert_eq!(out[0], [44, 22, 11, 255]);
+        assert_eq!(out[0], [70, 35, 17, 255]);
     }
 }

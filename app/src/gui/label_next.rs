@@ -105,7 +105,7 @@ impl TravlabApp {
         egui::Window::new("Where to label next (Ctrl+L)")
             .open(&mut open)
             .default_width(380.0)
-            .default_pos([300.0, 420.0])
+            .default_pos([270.0, 380.0])
             .show(ctx, |ui| {
                 let Some(lists) = &self.label_next.lists else {
                     ui.label(
@@ -122,7 +122,7 @@ impl TravlabApp {
                 });
                 ui.label("Click a region to frame it; brush it, then fine-tune.");
                 egui::ScrollArea::vertical()
-                    .max_height(460.0)
+                    .max_height(250.0)
                     .show(ui, |ui| {
                         for (title, entries, key) in [
                             (

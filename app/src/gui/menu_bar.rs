@@ -42,28 +42,34 @@ impl TravlabApp {
                 {
                     self.run_model();
                 }
-                if ui
-                    .button("Model…")
-                    .on_hover_text(self.model.dir_text())
-                    .clicked()
-                    && let Some(dir) = rfd::FileDialog::new()
-                        .set_title("Model folder")
-                        .pick_folder()
-                {
-                    self.model.dir = Some(dir);
-                }
-                if ui.button("Train… (Ctrl+T)").clicked() {
-                    self.toggle_training();
-                }
-                if ui.button("Proxies (Ctrl+P)").clicked() {
-                    self.toggle_proxies();
-                }
                 self.rerun_menu_ui(ui);
-                ui.separator();
             }
-            if ui.button("Label next (Ctrl+L)").clicked() {
-                self.label_next.open = !self.label_next.open;
-            }
+            ui.menu_button("Model", |ui| {
+                #[cfg(not(target_arch = "wasm32"))]
+                {
+                    if ui
+                        .button("Choose a model folder…")
+                        .on_hover_text(self.model.dir_text())
+                        .clicked()
+                        && let Some(dir) = rfd::FileDialog::new()
+                            .set_title("Model folder")
+                            .pick_folder()
+                    {
+                        self.model.dir = Some(dir);
+                    }
+                    ui.label(egui::RichText::new(self.model.dir_text()).small().weak());
+                    ui.separator();
+                    if ui.button("Train / fine-tune… (Ctrl+T)").clicked() {
+                        self.toggle_training();
+                    }
+                    if ui.button("Proxy inspector (Ctrl+P)").clicked() {
+                        self.toggle_proxies();
+                    }
+                }
+                if ui.button("Where to label next (Ctrl+L)").clicked() {
+                    self.label_next.open = !self.label_next.open;
+                }
+            });
             ui.separator();
             ui.add(
                 egui::Slider::new(&mut self.viewport.point_size_px, 1.0..=12.0).text("point size"),

@@ -178,7 +178,7 @@ impl TravlabApp {
         egui::Window::new("Proxies (Ctrl+P)")
             .open(&mut open)
             .default_width(420.0)
-            .default_pos([300.0, 80.0])
+            .default_pos([270.0, 380.0])
             .show(ctx, |ui| {
                 let Some((_, _, health)) = &p.rows else {
                     ui.label("Run a model with a proxy bank on the open scene (Ctrl+R) to inspect its proxies.");
@@ -207,7 +207,7 @@ impl TravlabApp {
                     ui.label("Click a proxy to highlight its points.");
                     clear = ui.button("Clear highlight").clicked();
                 });
-                egui::ScrollArea::vertical().max_height(480.0).show(ui, |ui| {
+                egui::ScrollArea::vertical().max_height(230.0).show(ui, |ui| {
                     egui::Grid::new("proxy table").striped(true).show(ui, |ui| {
                         for (column, head) in [
                             (Column::Id, "proxy"),
@@ -255,7 +255,8 @@ impl TravlabApp {
                 });
             });
         self.proxies.open = open;
-        if clear {
+        // Closing the inspector drops the highlight it made.
+        if clear || (!open && self.proxies.selected.is_some()) {
             self.proxies.selected = None;
             self.clear_highlight();
         }

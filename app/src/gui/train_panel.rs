@@ -91,6 +91,9 @@ pub struct TrainPanel {
     /// The model the fine-tune fields were filled from.
     tune_from: Option<PathBuf>,
     pub out: String,
+    /// The folder name the panel chose (a fine-tune gets one of its own
+    /// while the field still holds it).
+    auto_out: String,
     pub run: Option<Run>,
 }
 
@@ -111,6 +114,7 @@ impl Default for TrainPanel {
             base,
             base_from: "travlab's defaults".into(),
             out: String::new(),
+            auto_out: String::new(),
             run: None,
         }
     }
@@ -171,6 +175,7 @@ impl TrainPanel {
         self.out = free_model_dir(&set, self.objective.name())
             .display()
             .to_string();
+        self.auto_out = self.out.clone();
         self.set = Some(set);
     }
 
@@ -181,11 +186,7 @@ impl TrainPanel {
         }
         self.tune_from = Some(dir.to_path_buf());
         if let Ok(m) = Model::load(dir) {
-            let c = &m.config;
-            self.tune_learning_rate = c.learning_rate
-                * c.learning_rate_decay
-                    .powi(c.epochs.saturating_sub(1) as i32);
-            self.tune_epochs = (c.epochs / 3).max(1);
+            (self.tune_epochs, self.tune_learning_rate) = m.config.fine_tune_defaults();
         }
     }
 }
@@ -283,7 +284,16 @@ impl TravlabApp {
             self.error("epochs must be at least 1");
             return;
         }
-        let out = PathBuf::from(p.out.trim());
+        let out = if p.out == p.auto_out {
+            let kind = if fine_tune {
+                "finetune"
+            } else {
+                p.objective.name()
+            };
+            free_model_dir(&set, kind)
+        } else {
+            PathBuf::from(p.out.trim())
+        };
         if out.as_os_str().is_empty() {
             self.error("choose an output folder for the model");
             return;
@@ -319,12 +329,9 @@ impl TravlabApp {
             rate_origin: None,
             ended: None,
         });
-        let next = if fine_tune {
-            "finetune"
-        } else {
-            self.training.objective.name()
-        };
-        self.training.out = free_model_dir(&set, next).display().to_string();
+        let next = free_model_dir(&set, self.training.objective.name());
+        self.training.out = next.display().to_string();
+        self.training.auto_out = self.training.out.clone();
         self.info(format!(
             "{} into {} ({n} support scenes as on screen)",
             if fine_tune { "fine-tuning" } else { "training" },
@@ -435,6 +442,7 @@ impl TravlabApp {
             self.training.take_model(&dir);
         }
         let model_text = self.model.dir_text();
+        let has_model = self.model.model_dir().is_some();
         let on_screen = self.on_screen_support();
         let unsaved = on_screen
             .iter()
@@ -501,7 +509,12 @@ impl TravlabApp {
                         }
                     });
                     ui.separator();
-                    ui.strong(format!("Fine-tune the current {model_text}"));
+                    ui.strong("Fine-tune the current model");
+                    ui.label(if has_model {
+                        format!("from the {model_text}")
+                    } else {
+                        "no model yet: train one first (or choose one: Model > Choose a model folder)".into()
+                    });
                     ui.label(format!(
                         "on {} support scenes as on screen ({unsaved} with unsaved labels, autosaved first)",
                         on_screen.len()
@@ -514,7 +527,7 @@ impl TravlabApp {
                                 .speed(1e-5)
                                 .prefix("learning rate "),
                         );
-                        if ui.button("Fine-tune").clicked() {
+                        if ui.add_enabled(has_model, egui::Button::new("Fine-tune")).clicked() {
                             start = Some(true);
                         }
                     });
@@ -622,7 +635,7 @@ fn metrics_ui(ui: &mut egui::Ui, run: &Run) {
     egui::Grid::new("eval figures")
         .striped(true)
         .show(ui, |ui| {
-            for head in ["", "mIoU", "IoU traversable", "IoU not", "TPE"] {
+            for head in ["", "mIoU", "IoU traversable", "IoU not traversable", "TPE"] {
                 ui.label(head);
             }
             ui.end_row();

@@ -140,6 +140,16 @@ pub struct TrainConfig {
 }
 
 impl TrainConfig {
+    /// A fine-tune's epochs and starting rate by default: a third of this
+    /// run's epochs, from the rate its last epoch trained at.
+    pub fn fine_tune_defaults(&self) -> (usize, f64) {
+        let last = self.epochs.saturating_sub(1) as i32;
+        (
+            (self.epochs / 3).max(1),
+            self.learning_rate * self.learning_rate_decay.powi(last),
+        )
+    }
+
     /// Steps an epoch with `query_scenes` query scenes.
     pub fn epoch_steps(&self, query_scenes: usize) -> usize {
         match self.steps_per_epoch {

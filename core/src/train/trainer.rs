@@ -148,9 +148,11 @@ impl Trainer {
     }
 
     /// Goes on training `model` (a finished run's) on `data` for `epochs`
-    /// more, from `learning_rate`: a fresh schedule, fresh Adam moments and
-    /// no warm-up (its bank is already trained). The model's configuration
-    /// records the fine-tune's epochs and starting rate.
+    /// more, from `learning_rate`: a fresh schedule, fresh Adam moments, no
+    /// warm-up and no re-initialisation (its bank is trained; re-initialising
+    /// empties in a short run at a low rate cost the bundled model 0.008 to
+    /// 0.010 mIoU on the sample eval scenes, app/docs/TRAINING.md). The
+    /// model's configuration records the fine-tune's epochs and rate.
     pub fn fine_tune(
         mut model: Model,
         epochs: usize,
@@ -161,6 +163,7 @@ impl Trainer {
         model.config.epochs = epochs;
         model.config.learning_rate = learning_rate;
         model.config.warmup_epochs = 0;
+        model.config.reinit_stop_epochs = epochs;
         let mut rng = ChaCha8Rng::seed_from_u64(model.config.seed ^ 0x5eed_f1e7);
         let order = epoch_order(
             data.query.len(),
@@ -710,6 +713,9 @@ mod tests {
         assert_eq!(first.learning_rate, 1e-3);
         assert_ne!(weights(&f.model), trained, "and moves the network");
         assert_eq!(f.total_steps(), 3 * f.steps_per_epoch());
+        while !f.done() {
+            assert_eq!(f.step().unwrap().reinitialised, 0, "no re-initialisation");
+        }
     }
 
     #[test]
