@@ -25,7 +25,7 @@ impl Default for GrowState {
     fn default() -> GrowState {
         GrowState {
             seeds: Vec::new(),
-            min_cosine: 0.9,
+            min_cosine: 0.8,
             preview: None,
             index: None,
         }

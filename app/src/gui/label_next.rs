@@ -36,9 +36,15 @@ pub struct LabelNext {
     pub lists: Option<Lists>,
 }
 
-/// Labelled points are left out, unless the labels are the scene's truth.
+/// Labelled points are left out (they are labelled already), unless the
+/// labels are the scene's truth: an eval scene's, or a lone scan's made from
+/// its class ids.
 fn skips_labelled(doc: &Document) -> bool {
-    doc.role != Some(Role::Eval) && doc.scene.class_ids.is_none()
+    match doc.role {
+        Some(Role::Eval) => false,
+        Some(Role::Query | Role::Support) => true,
+        None => doc.scene.class_ids.is_none(),
+    }
 }
 
 impl LabelNext {
