@@ -123,17 +123,22 @@ mod tests {
         (pts, emb, planted)
     }
 
+    /// Growing over the plane, neighbours 0.15 m apart at most.
+    fn over<'a>(pts: &'a [[f32; 3]], t: &'a Tree, emb: &'a [i8]) -> Grow<'a> {
+        Grow {
+            positions: pts,
+            tree: t,
+            embedding: emb,
+            dim: 4,
+            step_m: 0.15,
+        }
+    }
+
     #[test]
     fn grows_over_the_planted_block_and_stops_at_its_edge() {
         let (pts, emb, planted) = plane();
         let t = tree(&pts);
-        let g = Grow {
-            positions: &pts,
-            tree: &t,
-            embedding: &emb,
-            dim: 4,
-            step_m: 0.15,
-        };
+        let g = over(&pts, &t, &emb);
         let seed = (15 * 40 + 15) as u32;
         let got = g.select(&[seed], 0.9, |_| true);
         let want: Vec<u32> = (0..pts.len() as u32)
@@ -153,13 +158,7 @@ mod tests {
     fn cosine_of_quantised_unit_vectors() {
         let (pts, emb, _) = plane();
         let t = tree(&pts);
-        let g = Grow {
-            positions: &pts,
-            tree: &t,
-            embedding: &emb,
-            dim: 4,
-            step_m: 0.15,
-        };
+        let g = over(&pts, &t, &emb);
         let r = g.reference(&[0]).unwrap();
         let expect = (10.0 * 10.0 + 126.0 * 126.0) / (126.4f32 * 127.0);
         assert!(

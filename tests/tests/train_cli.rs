@@ -203,37 +203,16 @@ fn a_fine_tune_goes_on_from_a_model_with_its_configuration() {
     let eval = travlab_ok(&["eval", "--scenes", s(&set), "--model", s(&tuned), "--json"]);
     assert!(eval.contains("miou"), "{eval}");
     // What a fine-tune cannot take.
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--from",
-        s(&model),
-        "--out",
-        s(&model),
-    ]);
+    let refused = |out: &Path, extra: &[&str]| {
+        let mut args = vec!["train", "--scenes", s(&set), "--out", s(out)];
+        args.extend(extra);
+        travlab_err(&args)
+    };
+    let e = refused(&model, &["--from", s(&model)]);
     assert!(e.contains("folder of its own"), "{e}");
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--from",
-        s(&model),
-        "--out",
-        s(&tuned),
-        "--seed",
-        "3",
-    ]);
+    let e = refused(&tuned, &["--from", s(&model), "--seed", "3"]);
     assert!(e.contains("do not apply"), "{e}");
-    let e = travlab_err(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&tuned),
-        "--learning-rate",
-        "0.1",
-    ]);
+    let e = refused(&tuned, &["--learning-rate", "0.1"]);
     assert!(e.contains("--from"), "{e}");
 }
 
