@@ -123,6 +123,8 @@ impl TravlabApp {
             return;
         }
         self.docs.remove(index);
+        // What was kept by document index points at another one now.
+        self.forget_views();
         let next = match self.active {
             Some(a) if a > index => Some(a - 1),
             Some(a) if a == index => self.docs.len().checked_sub(1).map(|n| a.min(n)),

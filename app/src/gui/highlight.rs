@@ -73,6 +73,19 @@ impl TravlabApp {
         }
     }
 
+    /// Drops what is kept by document index (the highlight, the grow
+    /// preview and its index, the ranked regions, the proxy rows).
+    pub(super) fn forget_views(&mut self) {
+        self.highlighted = None;
+        self.grow = Default::default();
+        self.label_next.lists = None;
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            self.proxies.rows = None;
+            self.proxies.selected = None;
+        }
+    }
+
     /// The highlight of the active scene, if any.
     pub fn highlighted(&self) -> Option<&Highlight> {
         self.highlighted

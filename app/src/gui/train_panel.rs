@@ -91,6 +91,9 @@ pub struct TrainPanel {
     /// The model the fine-tune fields were filled from.
     tune_from: Option<PathBuf>,
     pub out: String,
+    /// What the set was last resolved for (the scene list's set or the
+    /// active scene), so it is looked up once, not every frame.
+    resolved_for: Option<PathBuf>,
     /// The folder name the panel chose (a fine-tune gets one of its own
     /// while the field still holds it).
     auto_out: String,
@@ -114,6 +117,7 @@ impl Default for TrainPanel {
             base,
             base_from: "travlab's defaults".into(),
             out: String::new(),
+            resolved_for: None,
             auto_out: String::new(),
             run: None,
         }
@@ -199,6 +203,14 @@ impl TravlabApp {
     /// The set the panel trains on: the open scene set, else the one the
     /// open scene belongs to.
     fn resolve_training_set(&mut self) {
+        let key = match &self.scene_list {
+            Some(l) => Some(l.set.path.clone()),
+            None => self.document().map(|d| d.source.clone()),
+        };
+        if key.is_none() || key == self.training.resolved_for {
+            return;
+        }
+        self.training.resolved_for = key;
         let wanted = match &self.scene_list {
             Some(l) => Some(l.set.path.clone()),
             None => self
