@@ -145,6 +145,7 @@ impl TravlabApp {
                             ui.strong(title);
                             if entries.is_empty() {
                                 ui.label("none");
+                                continue;
                             }
                             egui::Grid::new(key).striped(true).show(ui, |ui| {
                                 for head in
