@@ -919,3 +919,42 @@ fn the_model_run_shows_progress_and_cancels() {
     // The app goes on: the next run completes.
     run_model_and_wait(&mut h);
 }
+
+#[test]
+fn label_next_lists_go_when_a_scene_before_theirs_closes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, _, pred) = planted_plane(dir.path());
+    let (_a, first) = scene_copy("query/query_000.ply");
+    let (_c, last) = scene_copy("query/query_001.ply");
+    let mut h = harness();
+    open(&mut h, &first);
+    open(&mut h, &path);
+    {
+        let doc = h.state_mut().document_mut().unwrap();
+        doc.prediction = Some(pred);
+        doc.predicted += 1;
+    }
+    h.key_press_modifiers(Modifiers::COMMAND, Key::L);
+    h.run();
+    let lists = h
+        .state()
+        .label_next
+        .lists
+        .clone()
+        .expect("the plane's regions");
+    assert_eq!(lists.doc, 1);
+    // The window closed, the lists stay as they were.
+    h.state_mut().label_next.open = false;
+    open(&mut h, &last);
+    assert_eq!(h.state().label_next.lists.as_ref().map(|l| l.doc), Some(1));
+    // The plane moves from index 1 to 0 and the last scene (no prediction)
+    // takes index 1: the plane's regions must not pass for its.
+    h.state_mut().close(0);
+    h.state_mut().label_next.open = true;
+    h.run();
+    assert_eq!(h.state().active, Some(1));
+    assert!(
+        h.state().label_next.lists.is_none(),
+        "no regions without a prediction"
+    );
+}

@@ -114,7 +114,8 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn close(&mut self, index: usize) {
+    /// Closes open scene `index`, autosaving its unsaved labels first.
+    pub fn close(&mut self, index: usize) {
         self.finish_stroke();
         #[cfg(not(target_arch = "wasm32"))]
         if let Err(e) = super::document::autosave(&mut self.docs[index]) {

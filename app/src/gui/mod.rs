@@ -36,6 +36,8 @@ mod tools_panel;
 pub mod train_job;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod train_panel;
+#[cfg(not(target_arch = "wasm32"))]
+mod train_run;
 pub mod viewport;
 
 pub use app::TravlabApp;

@@ -7,72 +7,17 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use eframe::egui;
-use egui_plot::{Legend, Line, Plot, PlotPoints};
-use travlab_core::metrics::Metrics;
 use travlab_core::sceneset::{Role, SCENES_TOML};
-use travlab_core::train::{Model, Objective, StepReport, TrainConfig};
+use travlab_core::train::{Model, Objective, TrainConfig};
 use travlab_core::{Scene, SceneSet};
 
 use super::app::TravlabApp;
 use super::train_job::{Event, TrainJob, TrainSpec};
+pub use super::train_run::Run;
+use super::train_run::{duration_text, loss_plot, metrics_ui};
 
 /// The configuration file a scene set brings beside its `scenes.toml`.
 pub const TRAIN_TOML: &str = "train.toml";
-
-/// A run started from the panel: in flight, or the last one.
-pub struct Run {
-    pub fine_tune: bool,
-    pub out: PathBuf,
-    pub job: Option<TrainJob>,
-    pub paused: bool,
-    pub status: String,
-    pub total_steps: usize,
-    pub steps_per_epoch: usize,
-    pub reports: Vec<StepReport>,
-    pub before: Option<Metrics>,
-    pub after: Option<Metrics>,
-    /// When the step rate was last measured from, and the steps done then.
-    rate_origin: Option<(Instant, usize)>,
-    /// How it ended, when it has.
-    pub ended: Option<Result<String, String>>,
-}
-
-impl Run {
-    pub fn running(&self) -> bool {
-        self.job.is_some()
-    }
-
-    pub fn steps_done(&self) -> usize {
-        self.reports.last().map_or(0, |r| r.step)
-    }
-
-    /// "epoch 3/30, step 17/180, 41 s left".
-    pub fn progress_text(&self) -> String {
-        let done = self.steps_done();
-        let per = self.steps_per_epoch.max(1);
-        let epochs = self.total_steps.div_ceil(per);
-        let epoch = (done / per + 1).min(epochs.max(1));
-        let mut text = format!("epoch {epoch}/{epochs}, step {done}/{}", self.total_steps);
-        if let Some((t0, s0)) = self.rate_origin
-            && done > s0
-            && !self.paused
-        {
-            let per_step = t0.elapsed().as_secs_f64() / (done - s0) as f64;
-            let left = per_step * (self.total_steps.saturating_sub(done)) as f64;
-            text += &format!(", ETA {}", duration_text(left));
-        }
-        text
-    }
-}
-
-fn duration_text(secs: f64) -> String {
-    let s = secs.round() as u64;
-    if s >= 60 {
-        format!("{} min {:02} s", s / 60, s % 60)
-    } else {
-        format!("{s} s")
-    }
-}
 
 pub struct TrainPanel {
     pub open: bool,
@@ -602,68 +547,4 @@ impl TravlabApp {
             self.start_training(fine_tune);
         }
     }
-}
-
-/// Every loss term by step; the empty proxies at each epoch's end.
-fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
-    let series = |f: fn(&StepReport) -> f64| -> PlotPoints<'static> {
-        reports
-            .iter()
-            .map(|r| [r.step as f64, f(r)])
-            .collect::<Vec<_>>()
-            .into()
-    };
-    Plot::new("losses")
-        .height(170.0)
-        .legend(Legend::default())
-        .x_axis_label("step")
-        .show(ui, |plot| {
-            plot.line(Line::new("total", series(|r| r.loss)));
-            plot.line(Line::new("regression", series(|r| r.regression)));
-            plot.line(Line::new("segmentation", series(|r| r.segmentation)));
-            plot.line(Line::new("unlabeled", series(|r| r.unlabeled)));
-            plot.line(Line::new("regulariser", series(|r| r.regulariser)));
-        });
-    let empty: Vec<[f64; 2]> = reports
-        .iter()
-        .filter(|r| r.epoch_end)
-        .map(|r| [r.step as f64, r.empty_proxies as f64])
-        .collect();
-    Plot::new("empty proxies")
-        .height(90.0)
-        .legend(Legend::default())
-        .x_axis_label("step")
-        .show(ui, |plot| {
-            plot.line(Line::new("empty proxies", PlotPoints::from(empty)));
-        });
-}
-
-/// `travlab eval`'s figures on the set's eval scenes, before and after.
-fn metrics_ui(ui: &mut egui::Ui, run: &Run) {
-    if run.before.is_none() && run.after.is_none() {
-        return;
-    }
-    ui.strong("Eval scenes (travlab eval)");
-    egui::Grid::new("eval figures")
-        .striped(true)
-        .show(ui, |ui| {
-            for head in ["", "mIoU", "IoU traversable", "IoU not traversable", "TPE"] {
-                ui.label(head);
-            }
-            ui.end_row();
-            for (name, m) in [("before", &run.before), ("after", &run.after)] {
-                let Some(m) = m else { continue };
-                ui.label(name);
-                ui.label(format!("{:.3}", m.miou));
-                ui.label(format!("{:.3}", m.iou_positive));
-                ui.label(format!("{:.3}", m.iou_negative));
-                ui.label(m.tpe.map_or("-".into(), |t| format!("{t:.3}")));
-                ui.end_row();
-            }
-            if let (Some(b), Some(a)) = (&run.before, &run.after) {
-                ui.label("change");
-                ui.label(format!("{:+.3}", a.miou - b.miou));
-                ui.end_row();
-            }
-        });
 }
