@@ -176,9 +176,9 @@ impl TravlabApp {
         }
     }
 
-    /// The support scenes as they are on screen (every open support scene
-    /// of the set, saved or not).
-    fn on_screen_support(&self) -> Vec<(PathBuf, Scene)> {
+    /// The set's support scenes that are open, each with its document's
+    /// index: they train as they are on screen, saved or not.
+    fn open_support(&self) -> Vec<(PathBuf, usize)> {
         let Some(set) = &self.training.set else {
             return Vec::new();
         };
@@ -187,10 +187,8 @@ impl TravlabApp {
             .iter()
             .filter_map(|p| {
                 let want = canon(p);
-                self.docs
-                    .iter()
-                    .find(|d| canon(&d.source) == want)
-                    .map(|d| (p.clone(), d.scene.clone()))
+                let i = self.docs.iter().position(|d| canon(&d.source) == want)?;
+                Some((p.clone(), i))
             })
             .collect()
     }
@@ -220,7 +218,11 @@ impl TravlabApp {
         };
         // Unsaved labels go to the autosave first: a failed run loses nothing.
         self.autosave_all();
-        let on_screen = self.on_screen_support();
+        let on_screen: Vec<(PathBuf, Scene)> = self
+            .open_support()
+            .into_iter()
+            .map(|(p, i)| (p, self.docs[i].scene.clone()))
+            .collect();
         let p = &self.training;
         let config = if fine_tune {
             TrainConfig {
@@ -395,19 +397,16 @@ impl TravlabApp {
             return;
         }
         self.resolve_training_set();
-        if let Some(dir) = self.model.model_dir() {
-            self.training.take_model(&dir);
+        let model_dir = self.model.model_dir();
+        if let Some(dir) = &model_dir {
+            self.training.take_model(dir);
         }
         let model_text = self.model.dir_text();
-        let has_model = self.model.model_dir().is_some();
-        let on_screen = self.on_screen_support();
+        let has_model = model_dir.is_some();
+        let on_screen = self.open_support();
         let unsaved = on_screen
             .iter()
-            .filter(|(p, _)| {
-                self.docs
-                    .iter()
-                    .any(|d| d.is_dirty() && d.source.canonicalize().ok() == p.canonicalize().ok())
-            })
+            .filter(|(_, i)| self.docs[*i].is_dirty())
             .count();
         let mut open = true;
         let mut start = None;
