@@ -93,6 +93,18 @@ fn settle(h: &mut Harness<'_, TravlabApp>) {
     panic!("the app kept repainting");
 }
 
+/// The stroke is one undo step, and Ctrl+Z brings back every label of `before`.
+fn one_step_then_undo(h: &mut Harness<'_, TravlabApp>, before: &[Label]) {
+    assert_eq!(
+        h.state().document().unwrap().history.depth(),
+        1,
+        "one stroke, one undo step"
+    );
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(labels(h) == before, "undo restores every label");
+}
+
 fn changed(a: &[Label], b: &[Label]) -> Vec<u32> {
     (0..a.len() as u32)
         .filter(|&i| a[i as usize] != b[i as usize])
@@ -134,15 +146,7 @@ fn brush_undo_redo_save_and_reopen() {
             .all(|&i| after[i as usize] == Label::Negative)
     );
     assert!(h.state().document().unwrap().is_dirty());
-    assert_eq!(
-        h.state().document().unwrap().history.depth(),
-        1,
-        "one stroke, one undo step"
-    );
-
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.run();
-    assert!(labels(&h) == before, "undo restores every label");
+    one_step_then_undo(&mut h, &before);
     h.key_press_modifiers(Modifiers::COMMAND | Modifiers::SHIFT, Key::Z);
     h.run();
     assert_eq!(labels(&h), after, "redo repaints the stroke");
@@ -880,14 +884,7 @@ fn grow_takes_the_planted_cluster_stops_at_its_edge_and_undo_restores() {
         let expect = if p { Label::Negative } else { before[i] };
         assert_eq!(l, expect, "point {i}");
     }
-    assert_eq!(
-        h.state().document().unwrap().history.depth(),
-        1,
-        "one stroke"
-    );
-    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
-    h.run();
-    assert!(labels(&h) == before, "undo restores every label");
+    one_step_then_undo(&mut h, &before);
 }
 
 #[test]
