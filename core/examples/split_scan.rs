@@ -3,9 +3,10 @@
 //! even azimuth sectors (around the sensor) become the query scene
 //! (unlabelled) and the support scene (brush strokes on evident points of
 //! the ground truth, as an annotator would paint them); the odd sectors,
-//! with their ground truth, the eval scene.
+//! with their ground truth, the eval scene. Fold 1 swaps the two halves,
+//! so one scan gives two folds.
 //!
-//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED]`
+//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD]`
 
 use std::f32::consts::TAU;
 use std::path::PathBuf;
@@ -20,10 +21,14 @@ use travlab_core::{Label, Scene};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [scan, out, rest @ ..] = args.as_slice() else {
-        return Err("usage: split_scan SCAN OUT [SECTORS] [SEED]".into());
+        return Err("usage: split_scan SCAN OUT [SECTORS] [SEED] [FOLD]".into());
     };
     let sectors: usize = rest.first().map_or(Ok(8), |s| s.parse())?;
     let seed: u64 = rest.get(1).map_or(Ok(0), |s| s.parse())?;
+    let fold: usize = rest.get(2).map_or(Ok(0), |s| s.parse())?;
+    if fold > 1 {
+        return Err("FOLD is 0 (even sectors train) or 1 (odd sectors train)".into());
+    }
     let file = read_labelled(&PathBuf::from(scan))?;
     let scene = file.scene;
     let sector_of = |p: &[f32; 3]| {
@@ -32,7 +37,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let (mut train, mut eval) = (Vec::new(), Vec::new());
     for (i, p) in scene.positions_m.iter().enumerate() {
-        if sector_of(p) % 2 == 0 {
+        if sector_of(p) % 2 == fold {
             train.push(i);
         } else {
             eval.push(i);

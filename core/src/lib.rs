@@ -32,6 +32,7 @@ pub mod model;
 pub mod morton;
 pub mod projection;
 pub mod proxy;
+pub mod reinit;
 pub mod scene;
 pub mod sceneset;
 pub mod spacing;

@@ -7,7 +7,7 @@
 //! | `proxy` | [`regression`] + [`soft_triple_loss`] over query positives and support |
 //! | `traverse-no-reinit`, `traverse` | `proxy` + [`unlabeled_loss`] over the unlabelled query points |
 //!
-//! plus SoftTriple's optional proxy-spreading [`soft_triple_regulariser`].
+//! plus SoftTriple's optional proxy-merging [`soft_triple_regulariser`].
 //! Per-point losses come back as `(n)`; [`mean_at`] takes the mean over the
 //! points a term is for.
 
@@ -103,9 +103,11 @@ pub fn unlabeled_loss(similarity: &Tensor, margin: f64, scale: f64) -> Result<Te
 }
 
 /// SoftTriple's regulariser over unit proxies `(2K, d)` (positive rows
-/// first): `tau * sum over pairs of proxies of one class of
-/// sqrt(2 + 1e-5 - 2 p.p')`, normalised by `cN K (K - 1)`; zero when `tau`
-/// is 0.
+/// first): `tau * sum over unordered pairs of proxies of one class of
+/// sqrt(2 + 1e-5 - 2 p.p')`, normalised by `cN K (K - 1)` with `cN = 2`
+/// classes, as SoftTriple's code does; zero when `tau` is 0. Minimising it
+/// pulls a class's proxies *together*, so that near ones merge (SoftTriple's
+/// adaptive number of centres): it does not spread them.
 pub fn soft_triple_regulariser(
     unit_proxies: &Tensor,
     per_class: usize,
@@ -121,8 +123,9 @@ pub fn soft_triple_regulariser(
         let pc = unit_proxies.narrow(0, c * k, k)?;
         let gram = pc.matmul(&pc.t()?)?;
         let dist = ((gram * -2.0)? + (2.0 + 1e-5))?.sqrt()?;
-        // Off-diagonal pairs only: the diagonal is sqrt(1e-5) each.
-        let off = (dist.sum_all()? - (k as f64) * 1e-5f64.sqrt())?;
+        // Off-diagonal entries only (the diagonal is sqrt(1e-5) each); the
+        // Gram matrix holds each pair twice.
+        let off = ((dist.sum_all()? - (k as f64) * 1e-5f64.sqrt())? * 0.5)?;
         total = (total + off)?;
     }
     total * (tau / (2.0 * (k * (k.max(2) - 1)) as f64))
@@ -220,8 +223,9 @@ mod tests {
             .unwrap()
             .to_scalar::<f64>()
             .unwrap();
-        // Pairs (both orders): 2 * sqrt(2 + 1e-5) + 2 * sqrt(4 + 1e-5), over 2 * 2 * 1.
-        let want = (2.0 * (2.0f64 + 1e-5).sqrt() + 2.0 * (4.0f64 + 1e-5).sqrt()) / 4.0;
+        // One pair a class: sqrt(2 + 1e-5) (orthogonal) and sqrt(4 + 1e-5)
+        // (opposite), over cN K (K - 1) = 2 * 2 * 1.
+        let want = ((2.0f64 + 1e-5).sqrt() + (4.0f64 + 1e-5).sqrt()) / 4.0;
         assert!((r - want).abs() < 1e-9, "{r} vs {want}");
         let off = soft_triple_regulariser(&p, 2, 0.0).unwrap();
         assert_eq!(off.to_scalar::<f64>().unwrap(), 0.0);

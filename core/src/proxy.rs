@@ -26,7 +26,8 @@ pub struct ProxyConfig {
     pub margin: f64,
     /// `lambda`, the scale.
     pub scale: f64,
-    /// `tau`, weight of SoftTriple's proxy-spreading regulariser (0: off).
+    /// `tau`, weight of SoftTriple's regulariser, which pulls a class's
+    /// proxies together so that near ones merge (0: off).
     pub regulariser: f64,
 }
 

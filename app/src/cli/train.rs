@@ -111,8 +111,11 @@ fn check(config: &TrainConfig) -> Result<()> {
     if !matches!(config.backbone.input_channels, 3 | 4) {
         bail!("backbone.input_channels must be 3 (xyz) or 4 (xyz and intensity)");
     }
-    if config.proxy.per_class == 0 || config.em_components == 0 {
-        bail!("the bank needs at least one proxy and one EM component per class");
+    if config.proxy.per_class == 0 {
+        bail!("the bank needs at least one proxy per class");
+    }
+    if !(config.reinit_sigma >= 0.0 && config.reinit_sigma.is_finite()) {
+        bail!("reinit_sigma must be 0 or positive");
     }
     if !(config.learning_rate > 0.0 && config.learning_rate.is_finite()) {
         bail!("learning_rate must be positive");
@@ -307,6 +310,27 @@ impl EpochSums {
 
     fn line(&self, r: &StepReport, epochs: usize, seconds: f64) -> String {
         let n = self.steps.max(1) as f64;
+        let distinct = |h: &travlab_core::health::BankHealth| {
+            format!("{}/{}", h.positive.distinct, h.negative.distinct)
+        };
+        let bank = match (&r.bank, &r.bank_after_reinit) {
+            (Some(before), Some(after)) => {
+                let lost = r.reinit_lost_distinct();
+                format!(
+                    "  distinct {} (re-initialised {}: distinct {}{})",
+                    distinct(before),
+                    r.reinitialised,
+                    distinct(after),
+                    if lost.is_empty() {
+                        String::new()
+                    } else {
+                        format!(", FEWER {} distinct than before", lost.join(" and "))
+                    }
+                )
+            }
+            (Some(before), None) => format!("  distinct {}", distinct(before)),
+            _ => String::new(),
+        };
         format!(
             "epoch {:>3}/{epochs}  loss {:.4}  reg {:.4}  seg {:.4}  unl {:.4}  lr {:.2e}  empty proxies {}{}{}  {:.0} s",
             r.epoch + 1,
@@ -316,11 +340,7 @@ impl EpochSums {
             self.unlabeled / n,
             r.learning_rate,
             r.empty_proxies,
-            if r.reinitialised > 0 {
-                format!(" (re-initialised {})", r.reinitialised)
-            } else {
-                String::new()
-            },
+            bank,
             if r.warmup { "  warm-up" } else { "" },
             seconds,
         )
@@ -375,18 +395,24 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         bail!(
             "{}: the run has done all its {} epochs (pass a larger --epochs to go on)",
             out.display(),
-            trainer.config.epochs
+            trainer.config.run_epochs()
         );
     }
     let config = trainer.config.clone();
     eprintln!(
-        "training {} on {} ({} query, {} support scenes), {} epochs of {} steps, patches of {} points, grid {} m, point spacing {:.3} m{}",
+        "training {} on {} ({} query, {} support scenes), {} epochs of {} steps ({} network steps{}), patches of {} points, grid {} m, point spacing {:.3} m{}",
         config.objective.name(),
         set.path.display(),
         set.query.len(),
         set.support.len(),
-        config.epochs,
+        config.run_epochs(),
         trainer.steps_per_epoch(),
+        config.network_epochs() * trainer.steps_per_epoch(),
+        match (config.warmup_at(0), config.warmup_on_top) {
+            (false, _) => "",
+            (true, false) => "; the warm-up is the first epochs",
+            (true, true) => "; the warm-up on top",
+        },
         config.patch_points,
         config.grid_m,
         config.point_spacing_m,
@@ -415,7 +441,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let mut sums = EpochSums::default();
     let mut last_report = None;
     while !trainer.done() {
-        bar.set_prefix(format!("{}/{}", trainer.epoch() + 1, config.epochs));
+        bar.set_prefix(format!("{}/{}", trainer.epoch() + 1, config.run_epochs()));
         let report = match trainer.step() {
             Ok(r) => r,
             Err(e) => {
@@ -450,7 +476,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             }
             let line = sums.line(
                 &report,
-                config.epochs,
+                config.run_epochs(),
                 epoch_started.elapsed().as_secs_f64(),
             );
             if bar.is_hidden() {
@@ -465,8 +491,9 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     bar.finish_and_clear();
     trainer.model.save(out)?;
     eprintln!(
-        "trained in {:.1} s; model in {}",
+        "trained in {:.1} s ({} network steps); model in {}",
         started.elapsed().as_secs_f64(),
+        trainer.network_steps(),
         out.display()
     );
     // What the annotator or researcher wants next: how good is it? (Its

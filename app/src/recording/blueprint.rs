@@ -55,6 +55,7 @@ pub fn blueprint(roots: &[String], layout: Layout, labels: LabelsAre) -> Bluepri
             .with_contents([
                 "/health/occupied/**",
                 "/health/distinct/**",
+                "/health/distinct_after_reinit/**",
                 "/health/reinitialised",
             ])
             .into(),

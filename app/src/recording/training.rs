@@ -113,6 +113,15 @@ impl TrainingLog {
         if let Some(h) = &r.bank {
             log_health(&self.rec, h, Some(r.reinitialised))?;
         }
+        // Distinct proxies right after a re-initialisation: it must not lower them.
+        if let Some(h) = &r.bank_after_reinit {
+            for (class, c) in [("positive", &h.positive), ("negative", &h.negative)] {
+                self.rec.log(
+                    format!("health/distinct_after_reinit/{class}"),
+                    &Scalars::single(c.distinct as f64),
+                )?;
+            }
+        }
         let elapsed = self.started.elapsed().as_secs_f64();
         let affordable = (self.spent + self.predict_cost).as_secs_f64() <= BUDGET * elapsed;
         if let Some(eval) = &self.eval

@@ -8,6 +8,7 @@ use crate::spacing::ResampleBy;
 use super::augment::AugmentConfig;
 use crate::model::BackboneConfig;
 use crate::proxy::ProxyConfig;
+pub use crate::reinit::ReinitFrom;
 
 /// The four objectives of the paper's table, by name.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -75,6 +76,12 @@ pub struct TrainConfig {
     pub learning_rate_decay: f64,
     /// Epochs at the start in which only the proxy bank is optimised.
     pub warmup_epochs: usize,
+    /// The warm-up comes on top of `epochs` (the network trains `epochs`
+    /// epochs whatever the objective, and its rate decays only after the
+    /// warm-up), so that objectives compare at equal network steps; else
+    /// the paper's protocol: the warm-up is the first of `epochs`, and the
+    /// bank objectives train their network for fewer steps than `supervised`.
+    pub warmup_on_top: bool,
     /// Points per patch (the k nearest of a random seed point).
     pub patch_points: usize,
     /// Grid sub-sampling cell of every scene, in training and inference
@@ -92,17 +99,23 @@ pub struct TrainConfig {
     /// re-initialised at the end of each such span (the paper: every epoch,
     /// of 98 query scenes; an epoch of a few scenes sees few patches).
     pub membership_epochs: usize,
-    /// Mixture components per class for re-initialisation (DESIGN.md: 16).
+    /// Mixture components per class for re-initialisation; 0: as many as
+    /// the class has empty proxies (at least one).
     pub em_components: usize,
     pub em_iterations: usize,
     /// vMF concentration of the EM components.
     pub em_concentration: f32,
-    /// Perturbation of a re-initialised proxy.
+    /// Perturbation of a re-initialised proxy (per coordinate, before it is
+    /// normalised); a draw within cosine 0.9 of another proxy of its class
+    /// is drawn again, the perturbation doubling every 8 tries.
     pub reinit_sigma: f32,
-    /// Empty proxies of a class take its EM centres in turn (a random
-    /// order of the centres, again once all are taken), instead of each
-    /// drawing one at random: drawn with replacement, many land on one
-    /// spot where only one can win.
+    /// What an empty proxy is drawn from: an EM centre of its class
+    /// (`centres`), or a support embedding drawn by a centre's
+    /// responsibility (`members`).
+    pub reinit_from: ReinitFrom,
+    /// With `reinit_from = "centres"`: empty proxies of a class take its EM
+    /// centres in turn (a random order of the centres, again once all are
+    /// taken), instead of each drawing one at random.
     pub reinit_share_centres: bool,
     /// A re-initialised proxy gets the mean norm of its class's other
     /// proxies instead of norm 1, so that Adam turns it as fast as them.
@@ -112,8 +125,13 @@ pub struct TrainConfig {
     /// No re-initialisation in this many last epochs, so the bank settles
     /// before the model is saved.
     pub reinit_stop_epochs: usize,
-    /// Balanced patches of each support scene embedded for EM.
+    /// Balanced patches of each support scene embedded for EM; 0: as many
+    /// as its labelled points fill (the whole support set, as the paper's
+    /// Algorithm 1 feeds it).
     pub reinit_support_patches: usize,
+    /// At most this many labelled support points per class go to EM (a
+    /// seeded random share of those embedded); 0: all of them.
+    pub reinit_support_points: usize,
     /// The proxies' learning rate as a multiple of the network's
     /// (SoftTriple's code gives proxies 100 times the model's).
     pub proxy_learning_rate_factor: f64,
@@ -150,6 +168,29 @@ impl TrainConfig {
         )
     }
 
+    /// Whether the network is frozen in epoch `epoch` (the warm-up of the
+    /// bank objectives).
+    pub fn warmup_at(&self, epoch: usize) -> bool {
+        self.objective.uses_bank() && epoch < self.warmup_epochs
+    }
+
+    /// Epochs of the whole run: `epochs`, plus the warm-up when it comes on
+    /// top.
+    pub fn run_epochs(&self) -> usize {
+        if self.warmup_on_top && self.objective.uses_bank() {
+            self.epochs + self.warmup_epochs
+        } else {
+            self.epochs
+        }
+    }
+
+    /// Epochs in which the network trains.
+    pub fn network_epochs(&self) -> usize {
+        (0..self.run_epochs())
+            .filter(|&e| !self.warmup_at(e))
+            .count()
+    }
+
     /// Steps an epoch with `query_scenes` query scenes.
     pub fn epoch_steps(&self, query_scenes: usize) -> usize {
         match self.steps_per_epoch {
@@ -170,6 +211,7 @@ impl Default for TrainConfig {
             learning_rate: 1e-4,
             learning_rate_decay: 0.95,
             warmup_epochs: 5,
+            warmup_on_top: false,
             patch_points: 45_056,
             grid_m: 0.06,
             point_spacing_m: 0.0,
@@ -179,13 +221,15 @@ impl Default for TrainConfig {
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
+            reinit_from: ReinitFrom::Members,
             // A bank that stays healthy, chosen on a validation set of other
             // worlds (app/docs/experiments/healthy-bank.md).
-            reinit_share_centres: false,
+            reinit_share_centres: true,
             reinit_bank_scale: true,
             reinit_reset_moments: true,
             reinit_stop_epochs: 5,
-            reinit_support_patches: 1,
+            reinit_support_patches: 0,
+            reinit_support_points: 16_384,
             proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: false,
             norm_calibration_patches: 16,

@@ -66,6 +66,11 @@ impl SceneData {
         self.positions.is_empty()
     }
 
+    /// Points with a label.
+    pub fn labelled_count(&self) -> usize {
+        self.labelled.len()
+    }
+
     /// The `n` points nearest to point `seed`.
     pub fn patch_at(&self, seed: usize, n: usize) -> Patch {
         let centre = self.positions[seed];

@@ -18,9 +18,12 @@ use super::init::seeded_init;
 use super::model::{Model, Segmenter};
 use crate::em;
 use crate::health::BankHealth;
+#[cfg(test)]
+use crate::health::bank_health;
 use crate::loss::{bce_with_logits, mean_at, regression, soft_triple_loss, unlabeled_loss};
 use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
 use crate::proxy::{membership, nearest_proxy};
+use crate::reinit;
 use crate::scene::Label;
 use crate::spatial::Pyramid;
 
@@ -48,10 +51,43 @@ pub struct StepReport {
     pub empty_proxies: usize,
     /// Proxies re-initialised at the epoch's end.
     pub reinitialised: usize,
+    /// Of those, the ones drawn again because their first draw lay within
+    /// cosine 0.9 of another proxy of the class.
+    #[serde(skip_serializing_if = "is_zero")]
+    pub reinit_redrawn: usize,
+    /// Steps so far, this one included, in which the network was trained
+    /// (not frozen by the warm-up).
+    pub network_steps: usize,
     /// The bank's health at the epoch's end, before re-initialisation;
     /// `occupied` counts the proxies points took this span.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub bank: Option<BankHealth>,
+    /// The bank's health right after a re-initialisation (`occupied` as in
+    /// `bank`: the moved proxies had no points).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bank_after_reinit: Option<BankHealth>,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
+}
+
+impl StepReport {
+    /// The classes (`"positive"`, `"negative"`) a re-initialisation left
+    /// with fewer distinct proxies than it found.
+    pub fn reinit_lost_distinct(&self) -> Vec<&'static str> {
+        let (Some(before), Some(after)) = (&self.bank, &self.bank_after_reinit) else {
+            return Vec::new();
+        };
+        let mut lost = Vec::new();
+        if after.positive.distinct < before.positive.distinct {
+            lost.push("positive");
+        }
+        if after.negative.distinct < before.negative.distinct {
+            lost.push("negative");
+        }
+        lost
+    }
 }
 
 /// A training run you step.
@@ -83,6 +119,8 @@ struct Prepared {
     features: Tensor,
     labels: Vec<Label>,
     traversability: Vec<f32>,
+    /// The patch index of each row.
+    order: Vec<u32>,
 }
 
 impl Prepared {
@@ -115,6 +153,7 @@ impl Prepared {
             features,
             labels,
             traversability,
+            order: pyramid.order,
         })
     }
 
@@ -237,20 +276,25 @@ impl Trainer {
         self.step
     }
 
-    /// Steps of the whole run.
+    /// Steps of the whole run (the warm-up's included).
     pub fn total_steps(&self) -> usize {
-        self.config.epochs * self.order.len()
+        self.config.run_epochs() * self.order.len()
+    }
+
+    /// Steps so far in which the network was trained.
+    pub fn network_steps(&self) -> usize {
+        self.adam_network.steps as usize
     }
 
     pub fn done(&self) -> bool {
-        self.epoch >= self.config.epochs
+        self.epoch >= self.config.run_epochs()
     }
 
     /// One episode: a query patch and a support patch, forward, loss, Adam.
     pub fn step(&mut self) -> std::result::Result<StepReport, TrainError> {
         if self.done() {
             return Err(TrainError::Done {
-                epochs: self.config.epochs,
+                epochs: self.config.run_epochs(),
             });
         }
         let objective = self.config.objective;
@@ -344,7 +388,7 @@ impl Trainer {
             });
         }
         let grads = loss.backward()?;
-        let warmup = objective.uses_bank() && self.epoch < self.config.warmup_epochs;
+        let warmup = self.config.warmup_at(self.epoch);
         if let Some(adam) = &mut self.adam_bank {
             adam.step(&grads)?;
         }
@@ -364,7 +408,10 @@ impl Trainer {
             warmup,
             empty_proxies: 0,
             reinitialised: 0,
+            reinit_redrawn: 0,
+            network_steps: self.network_steps(),
             bank: None,
+            bank_after_reinit: None,
         };
         self.step += 1;
         self.position += 1;
@@ -376,9 +423,13 @@ impl Trainer {
             if self.model.bank().is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 report.bank = self.model.bank_health(Some(&self.counts))?;
-                let settling = self.epoch + self.config.reinit_stop_epochs >= self.config.epochs;
+                let settling =
+                    self.epoch + self.config.reinit_stop_epochs >= self.config.run_epochs();
                 if span_end && objective.reinitialises() && report.empty_proxies > 0 && !settling {
-                    report.reinitialised = self.reinitialise()?;
+                    let moved = self.reinitialise()?;
+                    report.reinitialised = moved.iter().map(|c| c.moved.len()).sum();
+                    report.reinit_redrawn = moved.iter().map(|c| c.redrawn).sum();
+                    report.bank_after_reinit = self.model.bank_health(Some(&self.counts))?;
                 }
             }
             if span_end {
@@ -393,7 +444,10 @@ impl Trainer {
             } else {
                 self.order = epoch_order(n, steps, &mut self.rng);
             }
-            self.learning_rate *= self.config.learning_rate_decay;
+            // With the warm-up on top, the network's schedule starts after it.
+            if !(self.config.warmup_on_top && warmup) {
+                self.learning_rate *= self.config.learning_rate_decay;
+            }
             self.adam_network.learning_rate = self.learning_rate;
             if let Some(adam) = &mut self.adam_bank {
                 adam.learning_rate = self.learning_rate * self.config.proxy_learning_rate_factor;
@@ -452,64 +506,101 @@ impl Trainer {
         Ok(())
     }
 
-    /// Embeds a patch of every support scene, fits EM per class, and moves
-    /// each empty proxy to a perturbed centre of its class.
-    fn reinitialise(&mut self) -> Result<usize> {
+    /// Embeds the support set (as many balanced patches of each support
+    /// scene as `reinit_support_patches` says, each point once), fits EM
+    /// per class, and moves each empty proxy to a perturbed draw of its
+    /// class's data, distinct from every other proxy of the class.
+    fn reinitialise(&mut self) -> Result<[reinit::ClassReinit; 2]> {
         let dim = self.config.backbone.embedding_dim;
         let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
         let n = self.config.patch_points;
-        let patches = self.config.reinit_support_patches.max(1);
-        for s in (0..self.data.support.len()).flat_map(|s| std::iter::repeat_n(s, patches)) {
-            let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
-            let prepared =
-                Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
-            let emb = if self.config.reinit_batch_stats {
-                self.embed_as_trained(&prepared)?
-            } else {
-                self.model
-                    .backbone
-                    .forward_t(&prepared.features, &prepared.nh, Norm::Running)?
+        for s in 0..self.data.support.len() {
+            let scene = &self.data.support[s];
+            let patches = match self.config.reinit_support_patches {
+                0 => scene.labelled_count().div_ceil(n.max(1)).max(1),
+                p => p,
             };
-            let emb = emb.to_vec2::<f32>()?;
-            for (row, label) in emb.iter().zip(&prepared.labels) {
-                match label {
-                    Label::Positive => by_class[0].extend(row),
-                    Label::Negative => by_class[1].extend(row),
-                    Label::Unlabeled => {}
+            let mut seen = vec![false; scene.len()];
+            for _ in 0..patches {
+                let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
+                let prepared =
+                    Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
+                let emb = if self.config.reinit_batch_stats {
+                    self.embed_as_trained(&prepared)?
+                } else {
+                    self.model.backbone.forward_t(
+                        &prepared.features,
+                        &prepared.nh,
+                        Norm::Running,
+                    )?
+                };
+                let emb = emb.to_vec2::<f32>()?;
+                for ((row, label), &point) in emb.iter().zip(&prepared.labels).zip(&prepared.order)
+                {
+                    let point = patch.indices[point as usize] as usize;
+                    if std::mem::replace(&mut seen[point], true) {
+                        continue;
+                    }
+                    match label {
+                        Label::Positive => by_class[0].extend(row),
+                        Label::Negative => by_class[1].extend(row),
+                        Label::Unlabeled => {}
+                    }
                 }
             }
         }
-        let (m, iters, kappa) = (
-            self.config.em_components,
-            self.config.em_iterations,
-            self.config.em_concentration,
-        );
-        let pos = em::fit(&by_class[0], dim, m, iters, kappa, &mut self.rng);
-        let neg = em::fit(&by_class[1], dim, m, iters, kappa, &mut self.rng);
+        let cap = self.config.reinit_support_points;
+        for rows in &mut by_class {
+            if cap > 0 && rows.len() / dim > cap {
+                *rows = sample_rows(rows, dim, cap, &mut self.rng);
+            }
+        }
+        let (iters, kappa) = (self.config.em_iterations, self.config.em_concentration);
+        let k = self.config.proxy.per_class;
+        let mixtures: Vec<em::Mixture> = (0..2)
+            .map(|c| {
+                let empty = self.counts[c * k..(c + 1) * k]
+                    .iter()
+                    .filter(|&&n| n == 0)
+                    .count();
+                let m = match self.config.em_components {
+                    0 => empty.max(1),
+                    m => m,
+                };
+                em::fit(&by_class[c], dim, m, iters, kappa, &mut self.rng)
+            })
+            .collect();
         let var = self
             .bank_var
             .as_ref()
             .expect("metric objectives have a bank");
         let mut proxies = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-        let reinit = em::Reinit {
+        let options = reinit::Reinit {
             sigma: self.config.reinit_sigma,
+            from: self.config.reinit_from,
             share_centres: self.config.reinit_share_centres,
             bank_scale: self.config.reinit_bank_scale,
         };
-        let changed = em::reinit_empty(
+        let support = |c: usize| reinit::ClassSupport {
+            mixture: &mixtures[c],
+            embeddings: &by_class[c],
+            kappa,
+        };
+        let moved = reinit::reinit_empty(
             &mut proxies,
             &self.counts,
-            [&pos, &neg],
-            &reinit,
+            [support(0), support(1)],
+            &options,
             &mut self.rng,
         );
         var.set(&Tensor::from_vec(proxies, var.shape(), &self.device)?)?;
         if self.config.reinit_reset_moments
             && let Some(adam) = &mut self.adam_bank
         {
+            let changed: Vec<usize> = moved.iter().flat_map(|c| c.moved.iter().copied()).collect();
             adam.reset_rows("bank.proxies", &changed)?;
         }
-        Ok(changed.len())
+        Ok(moved)
     }
 
     /// A support patch's embeddings as the loss sees them: normalised on
@@ -535,6 +626,18 @@ impl Trainer {
     pub fn network_vars(&self) -> Vec<Var> {
         self.adam_network.vars().map(|(_, v)| v.clone()).collect()
     }
+}
+
+/// `keep` rows of `dim` values drawn from `rows` without replacement, in
+/// their original order.
+fn sample_rows(rows: &[f32], dim: usize, keep: usize, rng: &mut ChaCha8Rng) -> Vec<f32> {
+    let n = rows.len() / dim;
+    let mut picked = rand::seq::index::sample(rng, n, keep.min(n)).into_vec();
+    picked.sort_unstable();
+    picked
+        .iter()
+        .flat_map(|&i| rows[i * dim..(i + 1) * dim].iter().copied())
+        .collect()
 }
 
 /// The query scene of each step of an epoch: shuffled turns through the
@@ -898,6 +1001,10 @@ mod tests {
         out
     }
 
+    fn moved(r: [reinit::ClassReinit; 2]) -> usize {
+        r.iter().map(|c| c.moved.len()).sum()
+    }
+
     #[test]
     fn reinitialisation_moves_only_empty_proxies_on_either_statistics() {
         for batch_stats in [true, false] {
@@ -914,7 +1021,7 @@ mod tests {
             // Half the proxies marked empty, the other half kept.
             let n = t.counts.len();
             t.counts = (0..n).map(|i| (i % 2) as u64).collect();
-            assert_eq!(t.reinitialise().unwrap(), n / 2);
+            assert_eq!(moved(t.reinitialise().unwrap()), n / 2);
             let after = bank_values(&t);
             let dim = before.len() / n;
             for i in 0..n {
@@ -964,7 +1071,7 @@ mod tests {
         let moments_before = moments(&t);
         let n = t.counts.len();
         t.counts = (0..n).map(|i| (i % 2) as u64).collect();
-        assert_eq!(t.reinitialise().unwrap(), n / 2);
+        assert_eq!(moved(t.reinitialise().unwrap()), n / 2);
         let (after, moments_after) = (bank_values(&t), moments(&t));
         let dim = before.len() / n;
         let norm = |v: &[f32]| v.iter().map(|x| x * x).sum::<f32>().sqrt();
@@ -1066,5 +1173,91 @@ mod tests {
         let proxies_after = bank_values(&t);
         assert_eq!(before, after, "backbone and heads frozen during warm-up");
         assert_ne!(proxies_before, proxies_after);
+    }
+
+    #[test]
+    fn the_distinct_counts_a_report_gives_are_the_weights() {
+        // Many proxies for two small scenes (some stay empty); none moved
+        // in the last epoch.
+        let mut config = TrainConfig {
+            reinit_stop_epochs: 1,
+            ..tiny_config(Objective::Traverse, 3, 5)
+        };
+        config.proxy.per_class = 32;
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        let (mut checked_reinit, mut checked_end) = (false, false);
+        while !t.done() {
+            let before = bank_values(&t);
+            let r = t.step().unwrap();
+            if !r.epoch_end {
+                continue;
+            }
+            let k = t.config.proxy.per_class;
+            let now = bank_health(&bank_values(&t), k, t.config.proxy.dim, None);
+            if let Some(after) = r.bank_after_reinit {
+                assert!(r.reinitialised > 0);
+                assert_eq!(
+                    (after.positive.distinct, after.negative.distinct),
+                    (now.positive.distinct, now.negative.distinct)
+                );
+                assert!(r.reinit_lost_distinct().is_empty(), "{r:?}");
+                checked_reinit = true;
+            } else {
+                let bank = r.bank.unwrap();
+                assert_eq!(
+                    (bank.positive.distinct, bank.negative.distinct),
+                    (now.positive.distinct, now.negative.distinct)
+                );
+                assert_ne!(before, bank_values(&t), "the bank trained");
+                checked_end = true;
+            }
+        }
+        assert!(
+            checked_reinit && checked_end,
+            "{checked_reinit} {checked_end}"
+        );
+    }
+
+    #[test]
+    fn equal_budgets_train_the_network_the_same_steps() {
+        let steps = |objective: Objective, on_top: bool| {
+            let config = TrainConfig {
+                warmup_on_top: on_top,
+                ..tiny_config(objective, 3, 2)
+            };
+            let mut t = Trainer::new(config, tiny_data()).unwrap();
+            let mut reports = Vec::new();
+            while !t.done() {
+                reports.push(t.step().unwrap());
+            }
+            let last = reports.last().unwrap();
+            assert_eq!(last.network_steps, t.network_steps());
+            assert_eq!(
+                last.network_steps,
+                reports.iter().filter(|r| !r.warmup).count()
+            );
+            // The network's rate: the schedule's, from its first trained step.
+            let rates: Vec<f64> = reports
+                .iter()
+                .filter(|r| !r.warmup)
+                .map(|r| r.learning_rate)
+                .collect();
+            (reports.len(), last.network_steps, rates)
+        };
+        // Two query scenes: two steps an epoch, one epoch of warm-up.
+        let supervised = steps(Objective::Supervised, false);
+        assert_eq!(supervised, steps(Objective::Supervised, true));
+        assert_eq!((supervised.0, supervised.1), (6, 6));
+        for objective in [Objective::Proxy, Objective::Traverse] {
+            let paper = steps(objective, false);
+            assert_eq!(
+                (paper.0, paper.1),
+                (6, 4),
+                "{objective:?}: the paper's protocol"
+            );
+            let equal = steps(objective, true);
+            assert_eq!((equal.0, equal.1), (8, 6), "{objective:?}: warm-up on top");
+            assert_eq!(equal.2, supervised.2, "{objective:?}: the same rates");
+        }
     }
 }
