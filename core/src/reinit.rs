@@ -64,8 +64,8 @@ pub struct ClassSupport<'a> {
 pub struct ClassReinit {
     /// The proxy ids moved.
     pub moved: Vec<usize>,
-    /// Of those, the ones whose first draw was too close to another proxy
-    /// of the class and were drawn again.
+    /// Of those, the ones whose first draw lay within cosine 0.9 of another
+    /// proxy (of the class, or of the other) and were drawn again.
     pub redrawn: usize,
     /// Placed as a random direction after every draw from the data was too
     /// close (the data's spot is taken).
@@ -92,16 +92,21 @@ pub fn reinit_empty(
             continue;
         }
         let row = |id: usize| &proxies[id * dim..(id + 1) * dim];
+        let unit = |id: usize| {
+            let mut u = row(id).to_vec();
+            normalize(&mut u);
+            u
+        };
         // The unit directions a new proxy must keep away from: the class's
-        // proxies that stay, then each one placed.
-        let mut taken: Vec<Vec<f32>> = ids
-            .clone()
-            .filter(|&id| counts[id] > 0)
-            .map(|id| {
-                let mut u = row(id).to_vec();
-                normalize(&mut u);
-                u
-            })
+        // proxies that stay, then each one placed; and the other class's
+        // (those that stay, or were placed already), so that a new proxy
+        // does not start on the other class's spot either.
+        let mut taken: Vec<Vec<f32>> = ids.clone().filter(|&id| counts[id] > 0).map(unit).collect();
+        let other = (1 - class) * per_class..(2 - class) * per_class;
+        let placed_before = class == 1;
+        let others: Vec<Vec<f32>> = other
+            .filter(|&id| counts[id] > 0 || placed_before)
+            .map(unit)
             .collect();
         let scale = if reinit.bank_scale && !taken.is_empty() {
             let kept = ids.clone().filter(|&id| counts[id] > 0);
@@ -112,7 +117,7 @@ pub fn reinit_empty(
         };
         let mut source = Source::new(data, reinit);
         for id in empty {
-            let (p, how) = place(&mut source, &taken, reinit.sigma, dim, rng);
+            let (p, how) = place(&mut source, [&taken, &others], reinit.sigma, dim, rng);
             out[class].redrawn += usize::from(how != Placed::First);
             out[class].random += usize::from(how == Placed::Random);
             proxies[id * dim..(id + 1) * dim]
@@ -134,18 +139,19 @@ enum Placed {
 }
 
 /// A unit direction near a draw from `source` (perturbed, and drawn again
-/// while within [`NEAR_COSINE`] of a direction in `taken`), or failing that
+/// while within [`NEAR_COSINE`] of a direction in `avoid`), or failing that
 /// a random one.
 fn place(
     source: &mut Source,
-    taken: &[Vec<f32>],
+    avoid: [&[Vec<f32>]; 2],
     sigma: f32,
     dim: usize,
     rng: &mut impl Rng,
 ) -> (Vec<f32>, Placed) {
     let closest = |p: &[f32]| {
-        taken
+        avoid
             .iter()
+            .flat_map(|a| a.iter())
             .map(|t| dot(p, t))
             .fold(f32::NEG_INFINITY, f32::max)
     };
@@ -455,6 +461,26 @@ mod tests {
         let p1 = &proxies[dim..2 * dim];
         assert!(dot(p1, &proxies[..dim]) < 0.9, "{p1:?}");
         assert!(out[1].moved.is_empty());
+    }
+
+    #[test]
+    fn a_new_proxy_keeps_away_from_the_other_class() {
+        let dim = 8;
+        let mixture = axes(1, dim);
+        // The positives' one centre is where negative proxy 2 sits.
+        let mut proxies = vec![0.0f32; 4 * dim];
+        proxies[dim + 3] = 1.0;
+        proxies[2 * dim] = 1.0;
+        proxies[3 * dim + 2] = 1.0;
+        let out = reinit_empty(
+            &mut proxies,
+            &[0, 4, 1, 1],
+            [support(&mixture), support(&mixture)],
+            &options(ReinitFrom::Centres, true, false),
+            &mut ChaCha8Rng::seed_from_u64(5),
+        );
+        assert_eq!((out[0].moved.clone(), out[0].redrawn), (vec![0], 1));
+        assert!(dot(&proxies[..dim], &proxies[2 * dim..3 * dim]) < 0.9);
     }
 
     #[test]

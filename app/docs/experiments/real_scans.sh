@@ -7,6 +7,7 @@
 #
 #   bash app/docs/experiments/real_scans.sh OUT [SEED...]
 #   TRAVLAB_REAL_SCANS=DIR   the folder holding semantickitti/ (default ../shared/real_scans)
+#   FOLDS="0 1"              the folds; OBJECTIVES and BUDGETS as runs.sh takes them
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=${1:?usage: real_scans.sh OUT [SEED...]}
@@ -17,7 +18,7 @@ scan="$scans/semantickitti/sequences/00/velodyne/000000.bin"
 mkdir -p "$out"
 cfg="$out/real.toml"
 { echo "steps_per_epoch = 20"; grep -v '^steps_per_epoch' sample_scenes/train.toml; } >"$cfg"
-for fold in 0 1; do
+for fold in ${FOLDS:-0 1}; do
   split="$out/split$fold"
   if [ ! -f "$split/scenes.toml" ]; then
     cargo run --quiet --release -p travlab-core --example split_scan -- "$scan" "$split" 8 0 "$fold" >&2

@@ -217,11 +217,13 @@ impl Default for TrainConfig {
             point_spacing_m: 0.0,
             resample_by: ResampleBy::Thin,
             membership_epochs: 1,
-            em_components: 16,
+            // One component per empty proxy, each centre taken once
+            // (app/docs/experiments/distinct-proxies.md).
+            em_components: 0,
             em_iterations: 20,
             em_concentration: 20.0,
             reinit_sigma: 0.01,
-            reinit_from: ReinitFrom::Members,
+            reinit_from: ReinitFrom::Centres,
             // A bank that stays healthy, chosen on a validation set of other
             // worlds (app/docs/experiments/healthy-bank.md).
             reinit_share_centres: true,

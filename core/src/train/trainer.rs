@@ -52,7 +52,7 @@ pub struct StepReport {
     /// Proxies re-initialised at the epoch's end.
     pub reinitialised: usize,
     /// Of those, the ones drawn again because their first draw lay within
-    /// cosine 0.9 of another proxy of the class.
+    /// cosine 0.9 of another proxy (of its class or of the other).
     #[serde(skip_serializing_if = "is_zero")]
     pub reinit_redrawn: usize,
     /// Steps so far, this one included, in which the network was trained
