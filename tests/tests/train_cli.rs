@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use serde_json::Value;
 use travlab_core::io::read_scene;
 use travlab_tests::{
-    kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, train_args, travlab_err,
+    kitti_sequence, ply_u8_column, repo_root, s, synth_small_set, train_args, travlab, travlab_err,
     travlab_ok,
 };
 
@@ -41,6 +41,59 @@ fn report_lines(model: &Path) -> Vec<Value> {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect()
+}
+
+/// The network steps a run states (its first and last lines) and reports.
+fn network_steps(set: &Path, model: &Path, config: &Path, objective: &str) -> [u64; 3] {
+    let out = travlab(&train_args(
+        set,
+        model,
+        config,
+        &["--objective", objective, "--epochs", "2"],
+    ));
+    assert!(out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stated = |before: &str| -> u64 {
+        let at = stderr
+            .find(before)
+            .unwrap_or_else(|| panic!("{before:?} in {stderr}"));
+        let digits: String = stderr[..at]
+            .chars()
+            .rev()
+            .skip(1)
+            .take_while(char::is_ascii_digit)
+            .collect();
+        digits.chars().rev().collect::<String>().parse().unwrap()
+    };
+    let reports = report_lines(model);
+    let reported = reports.last().unwrap()["network_steps"].as_u64().unwrap();
+    let trained = reports.iter().filter(|r| r["warmup"] == false).count() as u64;
+    assert_eq!(reported, trained, "{objective}");
+    [
+        stated("network steps"),
+        stated("network steps); model"),
+        reported,
+    ]
+}
+
+#[test]
+fn runs_state_their_network_steps_and_the_warmup_on_top_equals_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let (set, model, config) = small(dir.path());
+    // Two query scenes: two steps an epoch; one epoch of warm-up.
+    assert_eq!(
+        network_steps(&set, &model, &config, "supervised"),
+        [4, 4, 4]
+    );
+    assert_eq!(network_steps(&set, &model, &config, "proxy"), [2, 2, 2]);
+    let on_top = dir.path().join("on_top.toml");
+    fs::write(&on_top, format!("warmup_on_top = true\n{SMALL}")).unwrap();
+    assert_eq!(network_steps(&set, &model, &on_top, "proxy"), [4, 4, 4]);
+    assert_eq!(report_lines(&model).len(), 6, "the warm-up's epoch on top");
+    assert_eq!(
+        network_steps(&set, &model, &on_top, "supervised"),
+        [4, 4, 4]
+    );
 }
 
 #[test]
