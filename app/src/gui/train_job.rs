@@ -39,7 +39,7 @@ pub enum Event {
         total_steps: usize,
         steps_per_epoch: usize,
     },
-    Step(StepReport),
+    Step(Box<StepReport>),
     /// The eval scenes' figures of the starting model (a fine-tune).
     Before(Metrics),
     After(Metrics),
@@ -159,7 +159,7 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
             )
         })?;
         folder.step(&report, &trainer)?;
-        send(Event::Step(report));
+        send(Event::Step(Box::new(report)));
     }
     trainer
         .model

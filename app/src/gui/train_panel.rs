@@ -346,7 +346,7 @@ impl TravlabApp {
                     run.status = "training".into();
                     run.rate_origin = Some((Instant::now(), 0));
                 }
-                Event::Step(r) => run.reports.push(r),
+                Event::Step(r) => run.reports.push(*r),
                 Event::Before(m) => run.before = Some(m),
                 Event::After(m) => run.after = Some(m),
                 Event::Finished { out, secs } => {
