@@ -14,6 +14,7 @@ use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
 use crate::em::{Mixture, dot, normalize, responsibilities};
+use crate::gauss::gaussian;
 use crate::health::NEAR_COSINE;
 
 /// What an empty proxy is drawn from.
@@ -187,12 +188,6 @@ fn place(
         }
     }
     (best.expect("tried at least once").1, Placed::Random)
-}
-
-/// A standard normal draw (Box-Muller).
-fn gaussian(rng: &mut impl Rng) -> f32 {
-    let (u1, u2): (f32, f32) = (rng.random_range(1e-7..1.0), rng.random());
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
 }
 
 /// Where the unperturbed draws come from.

@@ -6,6 +6,8 @@ use candle_nn::VarMap;
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::gauss::gaussian;
+
 /// Redraws the weights in `varmap` in name order: linear weights uniform
 /// in +-1/sqrt(fan_in) (candle's default), biases 0, proxies standard
 /// normal; batch-norm parameters and statistics keep their constants.
@@ -35,11 +37,4 @@ pub fn seeded_init(varmap: &VarMap, rng: &mut ChaCha8Rng) -> Result<()> {
         }
     }
     Ok(())
-}
-
-/// A standard normal draw (Box-Muller).
-pub fn gaussian(rng: &mut impl Rng) -> f32 {
-    let u1: f32 = rng.random_range(1e-7..1.0);
-    let u2: f32 = rng.random();
-    (-2.0 * u1.ln()).sqrt() * (std::f32::consts::TAU * u2).cos()
 }
