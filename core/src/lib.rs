@@ -34,6 +34,7 @@ pub mod morton;
 pub mod projection;
 pub mod proxy;
 pub mod reinit;
+pub mod room;
 pub mod scene;
 pub mod sceneset;
 pub mod spacing;

@@ -38,6 +38,7 @@ fn inspect_agrees_with_the_weights_only_reader() {
     );
     assert!((a - b).abs() <= 5e-5, "{a} vs {b}");
     assert!(ours["positive"]["occupied"].is_null(), "no points seen");
+    assert!(ours.get("room").is_none(), "no room without points");
 }
 
 #[test]
@@ -67,11 +68,23 @@ fn inspect_counts_the_points_each_proxy_takes() {
         "--json",
     ]))
     .unwrap();
-    for class in ["positive", "negative"] {
+    for (i, class) in ["positive", "negative"].into_iter().enumerate() {
         let occupied = h[class]["occupied"].as_u64().unwrap();
         assert!(
             (1..=128).contains(&occupied),
             "{class}: {occupied} of 128 proxies occupied"
+        );
+        // Room on the class's points brackets the packing, from at least
+        // one point up, and the sample's classes hold more than one spot.
+        let room = &h["room"][i];
+        let (lower, upper) = (
+            room["lower"].as_u64().unwrap(),
+            room["upper"].as_u64().unwrap(),
+        );
+        assert!(1 < lower && lower <= upper, "{class}: room {room}");
+        assert!(
+            upper <= room["points"].as_u64().unwrap(),
+            "{class}: room {room}"
         );
     }
     let text = travlab_ok(&["inspect", "--model", s(&model)]);
