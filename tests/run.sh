@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The test command: installs the virtual display the screenshot test uses
-# and the Rerun SDK the recording tests read .rrd files with, builds the
+# The test command: installs the virtual display the screenshot test uses,
+# the Rerun SDK the recording tests read .rrd files with and the other
+# writers the format tests compare against, builds the
 # travlab binary the end-to-end tests drive, then runs every test of the
 # workspace.
 set -euo pipefail
@@ -9,5 +10,7 @@ cd "$(dirname "$0")/.."
 bash tests/install_display.sh
 # The recording tests read .rrd back with rerun-sdk (a venv under ~/.cache).
 bash tests/install_rerun.sh >/dev/null
+# The format tests read files laspy and pypcd4 write (a venv under ~/.cache).
+bash tests/install_formats.sh >/dev/null
 cargo build -p travlab-app --bin travlab
 cargo test --workspace

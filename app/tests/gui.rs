@@ -177,6 +177,45 @@ fn brush_undo_redo_save_and_reopen() {
 }
 
 #[test]
+fn a_pcd_and_a_laz_scan_are_brushed_and_their_labels_saved() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = travlab_core::io::read_scene(&sample("support/support_000.ply")).unwrap();
+    for ext in ["pcd", "laz"] {
+        let path = dir.path().join(format!("scan.{ext}"));
+        travlab_core::io::write_scene(&path, &source.scene).unwrap();
+        let mut h = harness();
+        open(&mut h, &path);
+        assert_eq!(h.state().docs.len(), 1, "{ext}: {:?}", h.state().messages);
+        // The LAZ scan's labels come back from its classification.
+        assert_eq!(labels(&h), source.scene.labels, "{ext}");
+        h.get_by_label("Brush (B)").click();
+        h.run();
+        h.key_press(Key::Num1); // paint positive
+        h.run();
+        let centre = h.state().viewport.rect.center();
+        drag(&mut h, centre, centre + Vec2::new(60.0, 10.0));
+        let after = labels(&h);
+        assert_ne!(after, source.scene.labels, "{ext}: the stroke painted");
+        h.key_press_modifiers(Modifiers::COMMAND, Key::S);
+        h.run();
+        let saved = support_path(&path);
+        assert_eq!(saved, dir.path().join("scan.support.ply"));
+        assert_eq!(
+            travlab_core::io::read_scene(&saved).unwrap().scene.labels,
+            after,
+            "{ext}"
+        );
+        fs::remove_file(&saved).unwrap();
+        // Dropped (or picked in a browser) as bytes, the same scene.
+        let mut h = harness();
+        h.state_mut()
+            .open_bytes(&format!("scan.{ext}"), &fs::read(&path).unwrap());
+        h.run();
+        assert_eq!(labels(&h), source.scene.labels, "{ext} from bytes");
+    }
+}
+
+#[test]
 fn lasso_paints_what_it_encloses_and_overwrite_off_keeps_labels() {
     let (_dir, path) = scene_copy("support/support_000.ply");
     let mut h = harness();

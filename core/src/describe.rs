@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use serde::Serialize;
 
 use crate::classmap::semantic_kitti_name;
+use crate::io::las::asprs_class_name;
 use crate::io::{Format, SceneFile};
 use crate::scene::Label;
 use crate::synth::class_name as synth_class_name;
@@ -46,6 +47,8 @@ pub struct SceneInfo {
     pub labels_from: &'static str,
     pub classes: Vec<ClassCount>,
     pub traversability: Option<TraversabilityStats>,
+    /// Points the file held but the scene does not: a PCD's NaN points.
+    pub dropped_nan: usize,
 }
 
 /// Summarises one scene file.
@@ -57,6 +60,20 @@ pub fn describe_scene(file: &SceneFile) -> SceneInfo {
     let (format, names): (String, fn(u16) -> Option<&'static str>) = match &file.format {
         Format::Ply { encoding, .. } => (format!("ply {encoding}"), synth_class_name),
         Format::SemanticKitti { .. } => ("semantickitti".to_string(), semantic_kitti_name),
+        Format::Pcd { encoding, .. } => (format!("pcd {encoding}"), synth_class_name),
+        Format::Las(info) => (
+            format!(
+                "{} {} (point format {})",
+                if info.compressed { "laz" } else { "las" },
+                info.version,
+                info.point_format
+            ),
+            asprs_class_name,
+        ),
+    };
+    let dropped_nan = match file.format {
+        Format::Pcd { dropped_nan, .. } => dropped_nan,
+        _ => 0,
     };
     let classes = scene.class_ids.as_ref().map(|ids| {
         let mut hist = BTreeMap::new();
@@ -100,6 +117,14 @@ pub fn describe_scene(file: &SceneFile) -> SceneInfo {
         },
         labels_from: if file.labels_from_file {
             "label property"
+        } else if matches!(
+            file.format,
+            Format::Pcd {
+                labels_as_classes: true,
+                ..
+            }
+        ) {
+            "class map (the label field held ids above 2)"
         } else if scene.class_ids.is_some() {
             "class map"
         } else {
@@ -107,5 +132,6 @@ pub fn describe_scene(file: &SceneFile) -> SceneInfo {
         },
         classes: classes.unwrap_or_default(),
         traversability,
+        dropped_nan,
     }
 }

@@ -2,12 +2,13 @@
 //! scenes.
 //!
 //! ```toml
-//! # paths relative to this file; globs allowed; .ply or SemanticKITTI .bin
+//! # paths relative to this file; globs allowed; .ply, .pcd, .las, .laz or SemanticKITTI .bin
 //! query   = ["query/*.ply"]
 //! support = ["support/*.ply"]
 //! eval    = ["eval/*.ply"]
 //!
 //! [class_map]      # optional, for scans whose labels are dataset class ids
+//!                  # (default: SemanticKITTI's as the paper maps them; ASPRS for LAS/LAZ)
 //! positive       = [40, 44, 48, 49, 60, 72]
 //! ignore         = [0, 1]
 //! query_positive = [40, 60]
@@ -45,7 +46,9 @@ pub struct SceneSet {
     pub query: Vec<PathBuf>,
     pub support: Vec<PathBuf>,
     pub eval: Vec<PathBuf>,
-    pub class_map: ClassMap,
+    /// The map `scenes.toml` names, for every file's class ids; `None`:
+    /// each file's format's own ([`SceneFile::default_class_map`]).
+    pub class_map: Option<ClassMap>,
 }
 
 /// The name of a scene set's description file.
@@ -93,7 +96,7 @@ impl SceneSet {
             query: resolve(&file.query, Role::Query)?,
             support: resolve(&file.support, Role::Support)?,
             eval: resolve(&file.eval, Role::Eval)?,
-            class_map: file.class_map.clone().unwrap_or_default(),
+            class_map: file.class_map.clone(),
             path: toml_path,
             file,
         })
@@ -114,20 +117,22 @@ impl SceneSet {
 
     /// Reads one scene of the set, labelled for its role.
     pub fn load(&self, path: &Path, role: Role) -> Result<SceneFile, IoError> {
-        read_mapped(path, &self.class_map, role)
+        read_mapped(path, self.class_map.as_ref(), role)
     }
 }
 
 /// Reads a scene on its own, outside any set: class ids without labels of
-/// the file's own are labelled by the default class map as an eval scene.
+/// the file's own are labelled by its format's class map as an eval scene.
 pub fn read_labelled(path: &Path) -> Result<SceneFile, IoError> {
-    read_mapped(path, &ClassMap::default(), Role::Eval)
+    read_mapped(path, None, Role::Eval)
 }
 
-/// Reads a scene; labels from class ids by `map` unless the file has its own.
-fn read_mapped(path: &Path, map: &ClassMap, role: Role) -> Result<SceneFile, IoError> {
+/// Reads a scene; labels from class ids by `map` (else the format's own)
+/// unless the file has labels of its own.
+fn read_mapped(path: &Path, map: Option<&ClassMap>, role: Role) -> Result<SceneFile, IoError> {
     let mut file = io::read_scene(path)?;
     if !file.labels_from_file {
+        let map = map.cloned().unwrap_or_else(|| file.default_class_map());
         map.label_scene(&mut file.scene, role);
     }
     Ok(file)
@@ -139,7 +144,7 @@ impl SceneSetFile {
         let path = dir.join(SCENES_TOML);
         let body = toml::to_string(self).map_err(|e| IoError::format(&path, e))?;
         let text = format!(
-            "# paths relative to this file; globs allowed; .ply or SemanticKITTI .bin\n{body}"
+            "# paths relative to this file; globs allowed; .ply, .pcd, .las, .laz or SemanticKITTI .bin\n{body}"
         );
         io::write_atomic(&path, |w| {
             w.write_all(text.as_bytes())

@@ -354,9 +354,54 @@ fn io_bench(points: usize, repeat: usize, dir: Option<PathBuf>) -> Result<()> {
     fs::create_dir_all(&dir).with_context(|| format!("creating {}", dir.display()))?;
     let result = io_bench_in(&dir, points, repeat);
     let _ = fs::remove_file(dir.join("bench.ply"));
-    let _ = fs::remove_file(dir.join("bench.bin"));
+    for name in ["bench.bin", "bench.pcd", "bench.las", "bench.laz"] {
+        let _ = fs::remove_file(dir.join(name));
+    }
     let _ = fs::remove_dir(&dir);
     result
+}
+
+/// PCD (binary) and LAS/LAZ written and read through `read_scene`, as a
+/// user's files are; each round trip checked.
+fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<Vec<Row>> {
+    let mut rows = Vec::new();
+    // LAZ is single-threaded and slow: fewer repeats.
+    for (ext, what, repeat) in [
+        ("pcd", "PCD", repeat),
+        ("las", "LAS", repeat.min(3)),
+        ("laz", "LAZ", repeat.min(3)),
+    ] {
+        let path = dir.join(format!("bench.{ext}"));
+        let write = time(repeat, || Ok(io::write_scene(&path, scene)?))?;
+        let read = time(repeat, || Ok(io::read_scene(&path)?))?;
+        let back = io::read_scene(&path)?.scene;
+        anyhow::ensure!(
+            back.len() == scene.len() && back.labels == scene.labels,
+            "{what} round trip changed the scene"
+        );
+        let size = fs::metadata(&path)?.len() as f64 / scene.len().max(1) as f64;
+        rows.push(Row {
+            what: match ext {
+                "pcd" => "PCD write (binary, atomic)",
+                "las" => "LAS write (1.4, atomic)",
+                _ => "LAZ write (1.4, atomic)",
+            },
+            secs: write.as_secs_f64(),
+            goal: Some(format!("{size:.1} B/point")),
+            ok: None,
+        });
+        rows.push(Row {
+            what: match ext {
+                "pcd" => "PCD read (binary)",
+                "las" => "LAS read",
+                _ => "LAZ read",
+            },
+            secs: read.as_secs_f64(),
+            goal: None,
+            ok: None,
+        });
+    }
+    Ok(rows)
 }
 
 fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
@@ -461,6 +506,7 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
         goal: None,
         ok: None,
     });
+    rows.extend(pcd_and_las_rows(dir, &scene, repeat)?);
 
     println!(
         "PLY file: {:.1} MB ({:.1} B/point)",

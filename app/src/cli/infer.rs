@@ -1,13 +1,15 @@
-//! `travlab infer`: predicts every point of each scene and writes it as PLY
-//! with its own properties plus the `pred_*` columns.
+//! `travlab infer`: predicts every point of each scene and writes it with
+//! its own properties plus the `pred_*` columns, as PCD for a PCD scene and
+//! as PLY for the rest.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use travlab_core::infer::{Prediction, predict};
+use travlab_core::io::pcd::write_pcd;
 use travlab_core::io::ply::{Column, ColumnData, write_ply_file};
-use travlab_core::io::write_atomic_file;
+use travlab_core::io::{Kind, write_atomic, write_atomic_file};
 use travlab_core::sceneset::read_labelled;
 use travlab_core::train::Model;
 
@@ -23,18 +25,19 @@ fn pred_labels(pred: &Prediction) -> Vec<u8> {
         .collect()
 }
 
-fn names_ply(path: &Path) -> bool {
-    path.extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+/// A single output file named by `--out`: a `.ply` or a `.pcd`.
+fn names_file(path: &Path) -> bool {
+    Kind::of(path).is_some_and(Kind::holds_predictions)
 }
 
-/// Where scene `input` goes: `out` itself when it names one `.ply` for one
-/// scene, else `out/NAME.ply`.
+/// Where scene `input` goes: `out` itself when it names one `.ply` or
+/// `.pcd` for one scene, else `out/NAME` in the input's format where that
+/// holds the `pred_*` fields (PCD), else PLY.
 fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
-    if names_ply(out) {
+    if names_file(out) {
         if !single {
             bail!(
-                "{}: several scenes need an output folder, not one .ply",
+                "{}: several scenes need an output folder, not one file",
                 out.display()
             );
         }
@@ -44,7 +47,21 @@ fn output_path(out: &Path, input: &Path, single: bool) -> Result<PathBuf> {
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "scene".into());
-    Ok(out.join(format!("{stem}.ply")))
+    let ext = match Kind::of(input) {
+        Some(Kind::Pcd) => "pcd",
+        _ => "ply",
+    };
+    Ok(out.join(format!("{stem}.{ext}")))
+}
+
+/// Why a prediction is not in its input's format, if it is not.
+fn format_note(input: &Path, target: &Path) -> Option<&'static str> {
+    let (from, to) = (Kind::of(input)?, Kind::of(target)?);
+    (from != to).then_some(match from {
+        Kind::Las | Kind::Laz => " (LAS has no room for pred_* fields: written as PLY)",
+        Kind::Kitti => " (a SemanticKITTI scan has no room for pred_* fields: written as PLY)",
+        _ => "",
+    })
 }
 
 /// A name for each scene in the recording: its file stem, made unique.
@@ -90,7 +107,7 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf], sinks: &SinkArgs) -
         }
         targets.push(target);
     }
-    if !names_ply(out) {
+    if !names_file(out) {
         std::fs::create_dir_all(out)
             .with_context(|| format!("{}: cannot create", out.display()))?;
     }
@@ -132,7 +149,11 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf], sinks: &SinkArgs) -
             ("pred_proxy", ColumnData::I32(&pred.proxy)),
         ]
         .map(|(name, data)| Column { name, data });
-        write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
+        if Kind::of(target) == Some(Kind::Pcd) {
+            write_atomic(target, |w| write_pcd(&file.scene, &columns, &[], w))?;
+        } else {
+            write_atomic_file(target, |f| write_ply_file(&file.scene, &columns, f))?;
+        }
         if let Some(rec) = &rec {
             rec.set_time_sequence("scene", i as i64);
             if i > 0 {
@@ -171,9 +192,10 @@ pub fn run(model_dir: &Path, out: &Path, scenes: &[PathBuf], sinks: &SinkArgs) -
             );
         }
         println!(
-            "{} -> {}: {} points ({} after grid sub-sampling, {} patches), {:.1} % traversable, {:.1} s",
+            "{} -> {}{}: {} points ({} after grid sub-sampling, {} patches), {:.1} % traversable, {:.1} s",
             input.display(),
             target.display(),
+            format_note(input, target).unwrap_or(""),
             pred.len(),
             pred.subsampled,
             pred.patches,

@@ -20,7 +20,8 @@ struct RoleInfo {
 #[derive(Serialize)]
 struct SetInfo {
     path: String,
-    class_map: ClassMap,
+    /// `None`: each file's format's own map (SemanticKITTI's, ASPRS for LAS).
+    class_map: Option<ClassMap>,
     query: RoleInfo,
     support: RoleInfo,
     eval: RoleInfo,
@@ -101,6 +102,12 @@ fn print_scene(info: &SceneInfo) {
     println!("{}", info.path);
     println!("  format          {}", info.format);
     println!("  points          {}", info.points);
+    if info.dropped_nan > 0 {
+        println!(
+            "  dropped         {} points with a NaN coordinate (an organised cloud's holes)",
+            info.dropped_nan
+        );
+    }
     println!(
         "  origin          {} {} {}",
         info.origin_m[0], info.origin_m[1], info.origin_m[2]

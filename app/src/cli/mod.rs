@@ -42,12 +42,15 @@ pub enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Convert SemanticKITTI to PLY and back, or PLY ASCII to binary.
+    /// Convert a scene from any format to any other: PLY, PCD, LAS/LAZ, SemanticKITTI.
     Convert {
-        /// Input scene: .ply, or a SemanticKITTI velodyne .bin (its .label is found by the dataset layout or beside it).
+        /// Input scene: .ply, .pcd, .las, .laz, or a SemanticKITTI velodyne .bin (its .label is found by the dataset layout or beside it).
         input: PathBuf,
-        /// Output scene: .ply (binary little-endian) or .bin (writes the .label too when there are class ids).
+        /// Output scene: .ply (binary little-endian), .pcd (binary), .las or .laz (LAS 1.4, labels as classification), or .bin (writes the .label too when there are class ids).
         output: PathBuf,
+        /// The LAS classification negative points are written with (positive is ground, 2).
+        #[arg(long, default_value_t = travlab_core::io::las::NEGATIVE_CLASS)]
+        las_negative_class: u8,
     },
     /// Evaluate on a scene set's eval scenes: mIoU, IoU per class, TPE.
     Eval {
@@ -118,7 +121,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     };
     match command {
         Command::Info { path, json } => info::run(&path, json),
-        Command::Convert { input, output } => convert::run(&input, &output),
+        Command::Convert {
+            input,
+            output,
+            las_negative_class,
+        } => convert::run(&input, &output, Some(las_negative_class)),
         Command::Eval {
             scenes,
             model,

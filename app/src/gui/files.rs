@@ -2,15 +2,11 @@
 //! web's inbox), save, save as, download, autosave, closing a scene and
 //! adding saved labels to the scene set. Native and web parts side by side.
 
-#[cfg(not(target_arch = "wasm32"))]
-use std::path::Path;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use eframe::egui;
-use travlab_core::io::FormatError;
-use travlab_core::scene::Scene;
-#[cfg(not(target_arch = "wasm32"))]
+use travlab_core::io::{FormatError, SCENE_EXTENSIONS};
 use travlab_core::sceneset::Role;
 
 use super::app::{AUTOSAVE_SECS, TravlabApp};
@@ -24,12 +20,15 @@ pub(super) type Inbox = Arc<Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
-        let lower = name.to_ascii_lowercase();
-        let scene: Result<Scene, FormatError> = if lower.ends_with(".bin") {
-            travlab_core::io::kitti::read_scan(bytes)
-        } else {
-            travlab_core::io::ply::read_ply(bytes).map(|(s, _)| s)
-        };
+        let scene =
+            travlab_core::io::scene_from_bytes(Path::new(name), bytes.to_vec()).map(|mut f| {
+                // Class ids (LAS classification, say) become labels as a lone
+                // scene's do on the desktop.
+                if !f.labels_from_file {
+                    f.default_class_map().label_scene(&mut f.scene, Role::Eval);
+                }
+                f.scene
+            });
         match scene.and_then(|s| {
             if s.is_empty() {
                 Err(FormatError::new("the scene has no points"))
@@ -85,7 +84,10 @@ impl TravlabApp {
         #[cfg(not(target_arch = "wasm32"))]
         {
             let picked = rfd::FileDialog::new()
-                .add_filter("scenes and scene sets", &["ply", "bin", "toml"])
+                .add_filter(
+                    "scenes and scene sets",
+                    &[SCENE_EXTENSIONS.as_slice(), &["toml"]].concat(),
+                )
                 .set_title("Open a scene or a scenes.toml")
                 .pick_files();
             for path in picked.unwrap_or_default() {
@@ -98,7 +100,7 @@ impl TravlabApp {
             let ctx = ctx.clone();
             wasm_bindgen_futures::spawn_local(async move {
                 if let Some(files) = rfd::AsyncFileDialog::new()
-                    .add_filter("scenes", &["ply", "bin"])
+                    .add_filter("scenes", &SCENE_EXTENSIONS)
                     .pick_files()
                     .await
                 {

@@ -145,7 +145,7 @@ impl Viewport {
             painter.text(
                 rect.center(),
                 egui::Align2::CENTER_CENTER,
-                "Open a scene: pick one on the left, Ctrl+O, or drop a .ply / .bin here",
+                "Open a scene: pick one on the left, Ctrl+O, or drop a .ply / .pcd / .las / .laz / .bin here",
                 egui::FontId::proportional(16.0),
                 text,
             );

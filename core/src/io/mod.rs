@@ -1,10 +1,12 @@
-//! Scene files: PLY and SemanticKITTI, read from bytes or paths, written
-//! atomically.
+//! Scene files: PLY, SemanticKITTI, PCD and LAS/LAZ, read from bytes or
+//! paths, written atomically.
 //!
 //! Readers validate before they allocate and never panic on bad input: every
 //! problem is an [`IoError`] whose one-line message names the file.
 
 pub mod kitti;
+pub mod las;
+pub mod pcd;
 pub mod ply;
 pub mod ply_write;
 
@@ -83,6 +85,59 @@ pub enum Format {
     },
     /// SemanticKITTI `velodyne/NNNNNN.bin`, with its `.label` file if found.
     SemanticKitti { label_path: Option<PathBuf> },
+    /// PCD with its encoding; `dropped_nan` points had a NaN coordinate.
+    Pcd {
+        encoding: &'static str,
+        dropped_nan: usize,
+        labels_as_classes: bool,
+    },
+    /// LAS or LAZ.
+    Las(las::LasInfo),
+}
+
+/// The kinds of scene file, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Ply,
+    Kitti,
+    Pcd,
+    Las,
+    Laz,
+}
+
+/// Every extension a scene file may have, for file pickers.
+pub const SCENE_EXTENSIONS: [&str; 5] = ["ply", "bin", "pcd", "las", "laz"];
+
+impl Kind {
+    /// The kind `path`'s extension names, if any.
+    pub fn of(path: &Path) -> Option<Kind> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "ply" => Kind::Ply,
+            "bin" => Kind::Kitti,
+            "pcd" => Kind::Pcd,
+            "las" => Kind::Las,
+            "laz" => Kind::Laz,
+            _ => return None,
+        })
+    }
+
+    /// Whether the format can hold the `pred_*` fields of a prediction.
+    pub fn holds_predictions(self) -> bool {
+        matches!(self, Kind::Ply | Kind::Pcd)
+    }
+}
+
+impl SceneFile {
+    /// The class map for this file's class ids when a scene set names
+    /// none: the ASPRS classes for LAS and LAZ, the paper's SemanticKITTI
+    /// map for the rest.
+    pub fn default_class_map(&self) -> crate::classmap::ClassMap {
+        match self.format {
+            Format::Las(_) => las::asprs_class_map(),
+            _ => crate::classmap::ClassMap::default(),
+        }
+    }
 }
 
 /// A scene as read from a file, with what the file held.
@@ -106,62 +161,81 @@ pub fn is_kitti_path(path: &Path) -> bool {
 
 /// Whether `path` names a scene file travlab reads.
 pub fn is_scene_path(path: &Path) -> bool {
-    is_kitti_path(path)
-        || path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("ply"))
+    Kind::of(path).is_some()
 }
 
-/// Reads a PLY or SemanticKITTI scene as stored: a scan's class ids are
-/// kept, not turned into labels (a scene set does that, by its class map;
+/// Reads a scene as stored: a scan's class ids are kept, not turned into
+/// labels (a scene set does that, by its class map;
 /// [`crate::sceneset::read_labelled`] for a scene on its own).
 pub fn read_scene(path: &Path) -> Result<SceneFile, IoError> {
-    if !is_scene_path(path) {
-        return Err(IoError::format(
-            path,
-            "unknown scene format: expected a .ply file or a SemanticKITTI .bin scan",
-        ));
+    if Kind::of(path).is_none() {
+        return Err(IoError::format(path, UNKNOWN_FORMAT));
     }
     let bytes = read_file(path).map_err(|e| IoError::io(path, e))?;
-    let file = if is_kitti_path(path) {
-        let mut scene = kitti::read_scan(&bytes).map_err(|e| IoError::format(path, e))?;
-        let label_path = kitti::label_path_for(path);
-        if let Some(lp) = &label_path {
-            let label_bytes = fs::read(lp).map_err(|e| IoError::io(lp, e))?;
-            let ids = kitti::read_labels(&label_bytes, scene.len())
+    let mut file = scene_from_bytes(path, bytes).map_err(|e| IoError::format(path, e))?;
+    if let Format::SemanticKitti { label_path } = &mut file.format {
+        *label_path = kitti::label_path_for(path);
+        if let Some(lp) = label_path {
+            let label_bytes = fs::read(&lp).map_err(|e| IoError::io(lp, e))?;
+            let ids = kitti::read_labels(&label_bytes, file.scene.len())
                 .map_err(|e| IoError::format(lp, e))?;
-            scene.class_ids = Some(ids);
+            file.scene.class_ids = Some(ids);
+            file.properties
+                .push(("label (.label file)".to_string(), "uint".to_string()));
         }
-        let mut properties = vec![
-            ("x".to_string(), "float".to_string()),
-            ("y".to_string(), "float".to_string()),
-            ("z".to_string(), "float".to_string()),
-            ("remission".to_string(), "float".to_string()),
-        ];
-        if label_path.is_some() {
-            properties.push(("label (.label file)".to_string(), "uint".to_string()));
+    }
+    Ok(file)
+}
+
+const UNKNOWN_FORMAT: &str =
+    "unknown scene format: expected .ply, .pcd, .las, .laz or a SemanticKITTI .bin scan";
+
+/// Parses a scene file's bytes by the format `path`'s extension names (a
+/// SemanticKITTI scan without its `.label`, which [`read_scene`] finds):
+/// what the app does with a dropped or picked file.
+pub fn scene_from_bytes(path: &Path, bytes: Vec<u8>) -> Result<SceneFile, FormatError> {
+    let file = |scene, format, properties, labels_from_file| SceneFile {
+        path: path.to_path_buf(),
+        scene,
+        format,
+        properties,
+        labels_from_file,
+    };
+    Ok(match Kind::of(path) {
+        None => return Err(FormatError::new(UNKNOWN_FORMAT)),
+        Some(Kind::Pcd) => {
+            let (scene, info) = pcd::read_pcd(&bytes)?;
+            let format = Format::Pcd {
+                encoding: info.encoding,
+                dropped_nan: info.dropped_nan,
+                labels_as_classes: info.labels_as_classes,
+            };
+            file(scene, format, info.properties, info.has_labels)
         }
-        SceneFile {
-            path: path.to_path_buf(),
-            scene,
-            format: Format::SemanticKitti { label_path },
-            properties,
-            labels_from_file: false,
+        Some(Kind::Las | Kind::Laz) => {
+            let (scene, info) = las::read_las(bytes)?;
+            let properties = ["x", "y", "z", "intensity", "classification"]
+                .map(|p| (p.to_string(), "las".to_string()))
+                .to_vec();
+            file(scene, Format::Las(info), properties, false)
         }
-    } else {
-        let (scene, info) = ply::read_ply(&bytes).map_err(|e| IoError::format(path, e))?;
-        SceneFile {
-            path: path.to_path_buf(),
-            scene,
-            format: Format::Ply {
+        Some(Kind::Kitti) => {
+            let scene = kitti::read_scan(&bytes)?;
+            let properties = ["x", "y", "z", "remission"]
+                .map(|p| (p.to_string(), "float".to_string()))
+                .to_vec();
+            let format = Format::SemanticKitti { label_path: None };
+            file(scene, format, properties, false)
+        }
+        Some(Kind::Ply) => {
+            let (scene, info) = ply::read_ply(&bytes)?;
+            let format = Format::Ply {
                 encoding: info.encoding,
                 fast_path: info.fast_path,
-            },
-            properties: info.properties,
-            labels_from_file: info.has_labels,
+            };
+            file(scene, format, info.properties, info.has_labels)
         }
-    };
-    Ok(file)
+    })
 }
 
 /// Reads a whole file. On unix, large files are read by all cores at once
@@ -266,10 +340,47 @@ fn process_runs(pid: u32) -> bool {
     }
 }
 
+/// How [`write_scene_with`] writes what a format asks about.
+#[derive(Clone, Debug, Default)]
+pub struct WriteOptions {
+    /// Lines for the header's comments (PCD).
+    pub comments: Vec<String>,
+    /// The classification of negative points in LAS and LAZ
+    /// ([`las::NEGATIVE_CLASS`] when `None`).
+    pub las_negative_class: Option<u8>,
+    /// Whether the scene's class ids are ASPRS codes (read from LAS).
+    pub asprs_class_ids: bool,
+}
+
 /// Writes a scene by the extension of `path`: `.ply` as binary PLY, `.bin`
 /// as a SemanticKITTI scan (plus its `.label` file when the scene has class
-/// ids). Returns the paths written.
+/// ids), `.pcd` as binary PCD, `.las` and `.laz` as LAS 1.4. Returns the
+/// paths written.
 pub fn write_scene(path: &Path, scene: &Scene) -> Result<Vec<PathBuf>, IoError> {
+    write_scene_with(path, scene, &WriteOptions::default())
+}
+
+/// [`write_scene`] with the options some formats take.
+pub fn write_scene_with(
+    path: &Path,
+    scene: &Scene,
+    options: &WriteOptions,
+) -> Result<Vec<PathBuf>, IoError> {
+    let kind = Kind::of(path);
+    if let Some(k @ (Kind::Las | Kind::Laz)) = kind {
+        let las = las::LasOptions {
+            negative_class: options.las_negative_class.unwrap_or(las::NEGATIVE_CLASS),
+            compressed: k == Kind::Laz,
+            asprs_class_ids: options.asprs_class_ids,
+        };
+        let bytes = las::write_las(scene, &las).map_err(|e| IoError::format(path, e))?;
+        write_atomic(path, |w| w.write_all(&bytes).map_err(FormatError::io))?;
+        return Ok(vec![path.to_path_buf()]);
+    }
+    if kind == Some(Kind::Pcd) {
+        write_atomic(path, |w| pcd::write_pcd(scene, &[], &options.comments, w))?;
+        return Ok(vec![path.to_path_buf()]);
+    }
     if is_kitti_path(path) {
         write_atomic(path, |w| kitti::write_scan(scene, w))?;
         let mut written = vec![path.to_path_buf()];
@@ -291,7 +402,7 @@ pub fn write_scene(path: &Path, scene: &Scene) -> Result<Vec<PathBuf>, IoError> 
     } else {
         Err(IoError::format(
             path,
-            "unknown output format: use .ply or .bin",
+            "unknown output format: use .ply, .pcd, .las, .laz or .bin",
         ))
     }
 }

@@ -1,0 +1,369 @@
+//! LAS and LAZ, the ASPRS formats of survey and aerial LiDAR, through the
+//! `las` crate (LAZ by its `laz` feature).
+//!
+//! Coordinates come at the file's scale and offset and are kept relative
+//! to the first point's whole metres, as PLY's doubles are. Intensity is
+//! read as a fraction of its 16-bit range (`value / 65535`, the range of
+//! SemanticKITTI's remission). The classification field is read as class
+//! ids, so a class map labels it ([`asprs_class_map`] unless the scene set
+//! names one). Labels are written back as classification: a point read
+//! from LAS keeps its code where the code means its label; otherwise
+//! positive is ground (2), negative a code of the caller's
+//! ([`NEGATIVE_CLASS`] by default) and unlabelled unclassified (1).
+//!
+//! ```
+//! use travlab_core::io::las::{read_las, write_las, LasOptions};
+//! use travlab_core::scene::{Label, Scene};
+//! let mut scene = Scene::from_positions(vec![[1.0, 2.0, 3.0], [4.0, 5.0, 6.5]]);
+//! scene.labels[0] = Label::Positive;
+//! let bytes = write_las(&scene, &LasOptions::default()).unwrap();
+//! let (back, info) = read_las(bytes).unwrap();
+//! // Kept relative to the first point's whole metres.
+//! assert_eq!(back.origin_m, [1.0, 2.0, 3.0]);
+//! assert_eq!(back.positions_m, vec![[0.0, 0.0, 0.0], [3.0, 3.0, 3.5]]);
+//! assert_eq!(back.class_ids, Some(vec![2, 1]));
+//! assert!(!info.compressed);
+//! ```
+
+use std::io::Cursor;
+
+use las::point::Classification;
+use las::{Builder, Point, Reader, Transform, Vector, Writer};
+
+use super::ply::MAX_POINTS;
+use super::{FormatError, one_line};
+use crate::classmap::ClassMap;
+use crate::scene::{Label, Role, Scene};
+
+/// The code negative points are written with unless told otherwise: the
+/// first of LAS 1.4's user-definable classes.
+pub const NEGATIVE_CLASS: u8 = 64;
+
+/// Points decoded at a time: a file whose header claims more points than
+/// it holds fails at its end, not by allocating for the claim.
+const BATCH: u64 = 1 << 20;
+
+/// Millimetres, the resolution every travlab scene keeps.
+const SCALE: f64 = 0.001;
+
+/// The ASPRS classes as travlab labels: ground and road surface are
+/// traversable; never classified, unclassified and the two noise classes
+/// are ignored; every other class is negative.
+pub fn asprs_class_map() -> ClassMap {
+    ClassMap {
+        positive: vec![2, 11],
+        ignore: vec![0, 1, 7, 18],
+        query_positive: None,
+    }
+}
+
+/// The ASPRS name of a classification code (LAS 1.4, table 17).
+pub fn asprs_class_name(id: u16) -> Option<&'static str> {
+    const NAMES: [&str; 19] = [
+        "never classified",
+        "unclassified",
+        "ground",
+        "low vegetation",
+        "medium vegetation",
+        "high vegetation",
+        "building",
+        "low point (noise)",
+        "model key point",
+        "water",
+        "rail",
+        "road surface",
+        "overlap",
+        "wire guard",
+        "wire conductor",
+        "transmission tower",
+        "wire connector",
+        "bridge deck",
+        "high noise",
+    ];
+    match id {
+        0..=18 => Some(NAMES[id as usize]),
+        64..=255 => Some("user definable"),
+        _ => None,
+    }
+}
+
+/// What a LAS or LAZ file held.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct LasInfo {
+    pub compressed: bool,
+    /// `major.minor`.
+    pub version: String,
+    pub point_format: u8,
+}
+
+/// How labels are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LasOptions {
+    /// The classification of negative points (not 2, not 12: LAS keeps
+    /// 12, overlap, as a flag).
+    pub negative_class: u8,
+    /// LAZ rather than LAS.
+    pub compressed: bool,
+    /// Whether the scene's class ids are ASPRS codes (it was read from LAS
+    /// or LAZ): a point whose code means its label keeps it.
+    pub asprs_class_ids: bool,
+}
+
+impl Default for LasOptions {
+    fn default() -> LasOptions {
+        LasOptions {
+            negative_class: NEGATIVE_CLASS,
+            compressed: false,
+            asprs_class_ids: false,
+        }
+    }
+}
+
+fn las_error(e: las::Error) -> FormatError {
+    FormatError::new(one_line(&e.to_string()))
+}
+
+/// Reads a LAS or LAZ file's bytes.
+pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
+    let len = bytes.len() as u64;
+    let mut reader = Reader::new(Cursor::new(bytes)).map_err(las_error)?;
+    let header = reader.header();
+    let format = *header.point_format();
+    let n = header.number_of_points();
+    if n > MAX_POINTS as u64 {
+        return Err(FormatError::new(format!(
+            "header declares {n} points, more than the {MAX_POINTS} a scene may hold"
+        )));
+    }
+    let record = u64::from(format.len());
+    if !format.is_compressed && n.saturating_mul(record) > len {
+        return Err(FormatError::new(format!(
+            "truncated: {n} points of {record} bytes need more than the file's {len} bytes"
+        )));
+    }
+    let info = LasInfo {
+        compressed: format.is_compressed,
+        version: format!("{}.{}", header.version().major, header.version().minor),
+        point_format: format.to_u8().unwrap_or(0),
+    };
+    let mut positions = Vec::new();
+    let mut intensity = Vec::new();
+    let mut class_ids = Vec::new();
+    let mut origin = None;
+    let mut read = 0u64;
+    while read < n {
+        let data = reader
+            .read_points(BATCH.min(n - read))
+            .map_err(|e| FormatError::new(format!("point {read}: {}", one_line(&e.to_string()))))?;
+        if data.is_empty() {
+            return Err(FormatError::new(format!(
+                "truncated: {n} points declared, {read} read"
+            )));
+        }
+        for (i, ((x, y), z)) in data.x().zip(data.y()).zip(data.z()).enumerate() {
+            let xyz = [x, y, z];
+            let o = *origin.get_or_insert_with(|| xyz.map(f64::round));
+            let local = [0, 1, 2].map(|a| (xyz[a] - o[a]) as f32);
+            if local.iter().any(|v| !v.is_finite()) {
+                return Err(FormatError::new(format!(
+                    "point {}: coordinate ({x}, {y}, {z}) is not finite or lies too far from the first point",
+                    read + i as u64
+                )));
+            }
+            positions.push(local);
+        }
+        intensity.extend(data.intensity().map(|v| f32::from(v) / 65535.0));
+        class_ids.extend(data.classification().map(u16::from));
+        read += data.len() as u64;
+    }
+    let n = positions.len();
+    let scene = Scene {
+        origin_m: origin.unwrap_or_default(),
+        positions_m: positions,
+        intensity: Some(intensity),
+        labels: vec![Label::Unlabeled; n],
+        traversability: None,
+        class_ids: Some(class_ids),
+    };
+    Ok((scene, info))
+}
+
+/// The classification each point is written with: its own ASPRS code
+/// where that code means its label, else the label's code.
+fn classification(scene: &Scene, i: usize, options: &LasOptions, map: &ClassMap) -> u8 {
+    let label = scene.labels[i];
+    let own = scene
+        .class_ids
+        .as_ref()
+        .filter(|_| options.asprs_class_ids)
+        .and_then(|ids| u8::try_from(ids[i]).ok())
+        .filter(|&c| c != 12 && map.label(u16::from(c), Role::Eval) == label);
+    own.unwrap_or(match label {
+        Label::Positive => 2,
+        Label::Negative => options.negative_class,
+        Label::Unlabeled => 1,
+    })
+}
+
+/// Writes `scene` as LAS 1.4 (point format 6), or LAZ, at millimetres.
+pub fn write_las(scene: &Scene, options: &LasOptions) -> Result<Vec<u8>, FormatError> {
+    scene.check_lengths()?;
+    if matches!(options.negative_class, 2 | 12) {
+        return Err(FormatError::new(format!(
+            "negative points cannot be written as class {}: 2 is ground (positive) and 12 is LAS's overlap flag",
+            options.negative_class
+        )));
+    }
+    let mut builder = Builder::from((1, 4));
+    builder.generating_software = format!("travlab {}", env!("CARGO_PKG_VERSION"));
+    builder.point_format = las::point::Format::new(6).map_err(las_error)?;
+    builder.point_format.is_compressed = options.compressed;
+    let offset = scene.origin_m.map(f64::round);
+    builder.transforms = Vector {
+        x: Transform {
+            scale: SCALE,
+            offset: offset[0],
+        },
+        y: Transform {
+            scale: SCALE,
+            offset: offset[1],
+        },
+        z: Transform {
+            scale: SCALE,
+            offset: offset[2],
+        },
+    };
+    let header = builder.into_header().map_err(las_error)?;
+    let mut writer = Writer::new(Cursor::new(Vec::new()), header).map_err(las_error)?;
+    let map = asprs_class_map();
+    for (i, p) in scene.positions_m.iter().enumerate() {
+        let intensity = scene
+            .intensity
+            .as_ref()
+            .map_or(0, |v| (v[i].clamp(0.0, 1.0) * 65535.0).round() as u16);
+        let class = classification(scene, i, options, &map);
+        let point = Point {
+            x: scene.origin_m[0] + f64::from(p[0]),
+            y: scene.origin_m[1] + f64::from(p[1]),
+            z: scene.origin_m[2] + f64::from(p[2]),
+            intensity,
+            classification: Classification::new(class).map_err(las_error)?,
+            return_number: 1,
+            number_of_returns: 1,
+            // Point format 6 has a GPS time; a scene has none.
+            gps_time: Some(0.0),
+            ..Default::default()
+        };
+        writer.write_point(point).map_err(las_error)?;
+    }
+    Ok(writer.into_inner().map_err(las_error)?.into_inner())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scene() -> Scene {
+        let mut s =
+            Scene::from_positions(vec![[0.0, 0.0, 0.0], [1.25, -2.5, 3.001], [7.0, 8.0, 9.0]]);
+        s.origin_m = [352_000.0, 5_600_000.0, 100.0];
+        s.intensity = Some(vec![0.0, 0.5, 1.0]);
+        s.labels = vec![Label::Positive, Label::Negative, Label::Unlabeled];
+        s.class_ids = Some(vec![40, 40, 5]);
+        s
+    }
+
+    #[test]
+    fn las_and_laz_keep_points_intensity_and_labels_as_classes() {
+        for compressed in [false, true] {
+            let s = scene();
+            let options = LasOptions {
+                compressed,
+                ..LasOptions::default()
+            };
+            let (back, info) = read_las(write_las(&s, &options).unwrap()).unwrap();
+            assert_eq!(info.compressed, compressed);
+            assert_eq!((info.version.as_str(), info.point_format), ("1.4", 6));
+            assert_eq!(back.origin_m, s.origin_m);
+            for (a, b) in back.positions_m.iter().zip(&s.positions_m) {
+                for k in 0..3 {
+                    assert!((a[k] - b[k]).abs() <= 0.0005 + 1e-6, "{a:?} vs {b:?}");
+                }
+            }
+            let int = back.intensity.clone().unwrap();
+            for (a, b) in int.iter().zip(s.intensity.as_ref().unwrap()) {
+                assert!((a - b).abs() <= 0.5 / 65535.0, "{a} vs {b}");
+            }
+            // SemanticKITTI ids are not ASPRS codes: positive is written as
+            // ground, negative as 64, unlabelled as unclassified.
+            assert_eq!(back.class_ids, Some(vec![2, NEGATIVE_CLASS as u16, 1]));
+            let labels = asprs_class_map().labels(back.class_ids.as_ref().unwrap(), Role::Eval);
+            assert_eq!(labels, s.labels);
+        }
+    }
+
+    #[test]
+    fn codes_read_from_las_stay_where_they_mean_the_label() {
+        let mut s = scene();
+        // Read from LAS: high vegetation brushed positive, ground brushed
+        // negative, a building left negative, noise unlabelled.
+        s.positions_m.push([1.0, 1.0, 1.0]);
+        s.labels = vec![
+            Label::Positive,
+            Label::Negative,
+            Label::Negative,
+            Label::Unlabeled,
+        ];
+        s.class_ids = Some(vec![5, 2, 6, 7]);
+        s.intensity = None;
+        let options = LasOptions {
+            asprs_class_ids: true,
+            negative_class: 6,
+            ..LasOptions::default()
+        };
+        let (back, _) = read_las(write_las(&s, &options).unwrap()).unwrap();
+        assert_eq!(back.class_ids, Some(vec![2, 6, 6, 7]));
+        assert_eq!(
+            back.intensity,
+            Some(vec![0.0; 4]),
+            "no intensity is written as 0"
+        );
+    }
+
+    #[test]
+    fn a_negative_class_of_ground_or_overlap_is_refused() {
+        for c in [2, 12] {
+            let options = LasOptions {
+                negative_class: c,
+                ..LasOptions::default()
+            };
+            let e = write_las(&scene(), &options).unwrap_err();
+            assert!(e.0.contains("cannot be written as class"), "{e}");
+        }
+    }
+
+    #[test]
+    fn truncated_and_absurd_files_are_refused_before_allocating() {
+        let bytes = write_las(&scene(), &LasOptions::default()).unwrap();
+        for cut in [0, 100, bytes.len() - 10] {
+            assert!(read_las(bytes[..cut].to_vec()).is_err(), "cut at {cut}");
+        }
+        // The 1.4 count (the legacy one at 107 cleared) claims 2^40 points.
+        let mut huge = bytes.clone();
+        huge[107..111].copy_from_slice(&0u32.to_le_bytes());
+        huge[247..255].copy_from_slice(&(1u64 << 40).to_le_bytes());
+        let e = read_las(huge).unwrap_err();
+        assert!(e.0.contains("points"), "{e}");
+        let mut short = bytes.clone();
+        short[107..111].copy_from_slice(&1000u32.to_le_bytes());
+        let e = read_las(short).unwrap_err();
+        assert!(e.0.contains("truncated"), "{e}");
+    }
+
+    #[test]
+    fn an_empty_scene_round_trips() {
+        let s = Scene::from_positions(vec![]);
+        let (back, _) = read_las(write_las(&s, &LasOptions::default()).unwrap()).unwrap();
+        assert_eq!(back.len(), 0);
+    }
+}
