@@ -7,6 +7,7 @@ use std::time::{Duration, Instant};
 use anyhow::{Context, Result};
 use clap::Subcommand;
 use travlab_core::io::{self, kitti, ply};
+use travlab_core::sceneset::read_labelled;
 use travlab_core::synth::{RobotLimits, synth_scene};
 use travlab_core::{Role, Scene};
 
@@ -361,10 +362,11 @@ fn io_bench(points: usize, repeat: usize, dir: Option<PathBuf>) -> Result<()> {
     result
 }
 
-/// PCD (binary) and LAS/LAZ written and read through `read_scene`, as a
-/// user's files are; each round trip checked.
-fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<Vec<Row>> {
-    let mut rows = Vec::new();
+/// PCD (binary) and LAS/LAZ written and read as a user's files are; each
+/// round trip checked.
+/// Also their file sizes, a line each.
+fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<(Vec<Row>, Vec<String>)> {
+    let (mut rows, mut sizes) = (Vec::new(), Vec::new());
     // LAZ is single-threaded and slow: fewer repeats.
     for (ext, what, repeat) in [
         ("pcd", "PCD", repeat),
@@ -373,13 +375,19 @@ fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<Vec<Row>
     ] {
         let path = dir.join(format!("bench.{ext}"));
         let write = time(repeat, || Ok(io::write_scene(&path, scene)?))?;
-        let read = time(repeat, || Ok(io::read_scene(&path)?))?;
-        let back = io::read_scene(&path)?.scene;
+        // As a user's files are read: LAS's classes become labels.
+        let read = time(repeat, || Ok(read_labelled(&path)?))?;
+        let back = read_labelled(&path)?.scene;
         anyhow::ensure!(
             back.len() == scene.len() && back.labels == scene.labels,
             "{what} round trip changed the scene"
         );
-        let size = fs::metadata(&path)?.len() as f64 / scene.len().max(1) as f64;
+        let bytes = fs::metadata(&path)?.len() as f64;
+        sizes.push(format!(
+            "{what} file: {:.1} MB ({:.1} B/point)",
+            bytes / 1e6,
+            bytes / scene.len().max(1) as f64
+        ));
         rows.push(Row {
             what: match ext {
                 "pcd" => "PCD write (binary, atomic)",
@@ -387,7 +395,7 @@ fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<Vec<Row>
                 _ => "LAZ write (1.4, atomic)",
             },
             secs: write.as_secs_f64(),
-            goal: Some(format!("{size:.1} B/point")),
+            goal: None,
             ok: None,
         });
         rows.push(Row {
@@ -401,7 +409,7 @@ fn pcd_and_las_rows(dir: &Path, scene: &Scene, repeat: usize) -> Result<Vec<Row>
             ok: None,
         });
     }
-    Ok(rows)
+    Ok((rows, sizes))
 }
 
 fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
@@ -506,13 +514,17 @@ fn io_bench_in(dir: &Path, points: usize, repeat: usize) -> Result<()> {
         goal: None,
         ok: None,
     });
-    rows.extend(pcd_and_las_rows(dir, &scene, repeat)?);
+    let (more, sizes) = pcd_and_las_rows(dir, &scene, repeat)?;
+    rows.extend(more);
 
     println!(
         "PLY file: {:.1} MB ({:.1} B/point)",
         size as f64 / 1e6,
         size as f64 / points as f64
     );
+    for line in sizes {
+        println!("{line}");
+    }
     println!("{:<30} {:>9} {:>14}  goal", "step", "seconds", "M points/s");
     for r in rows {
         let verdict = match r.ok {

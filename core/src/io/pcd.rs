@@ -310,6 +310,21 @@ impl Columns {
         Ok(())
     }
 
+    /// Appends the columns of the points after these.
+    fn append(&mut self, mut next: Columns) {
+        fn join<T>(a: &mut Option<Vec<T>>, b: &mut Option<Vec<T>>) {
+            if let (Some(a), Some(b)) = (a, b) {
+                a.append(b);
+            }
+        }
+        self.positions.append(&mut next.positions);
+        join(&mut self.intensity, &mut next.intensity);
+        join(&mut self.label, &mut next.label);
+        join(&mut self.class, &mut next.class);
+        join(&mut self.traversability, &mut next.traversability);
+        self.dropped_nan += next.dropped_nan;
+    }
+
     /// The scene, and whether `label` held labels or class ids.
     fn finish(self) -> Result<(Scene, bool, bool), FormatError> {
         let n = self.positions.len();
@@ -381,10 +396,7 @@ pub fn read_pcd(bytes: &[u8]) -> Result<(Scene, PcdInfo), FormatError> {
                     data.len()
                 )));
             }
-            columns = Columns::new(&layout, n);
-            for (i, row) in data[..need].chunks_exact(record.max(1)).enumerate() {
-                columns.push(i, |k| layout.slot(k).map_or(f64::NAN, |s| value_at(row, s)))?;
-            }
+            columns = decode_binary(&data[..need], &layout)?;
             "binary"
         }
         DataKind::BinaryCompressed => {
@@ -451,6 +463,46 @@ pub fn read_pcd(bytes: &[u8]) -> Result<(Scene, PcdInfo), FormatError> {
             dropped_nan,
         },
     ))
+}
+
+/// Decodes binary records in parallel chunks, each into columns of its
+/// own, joined in order (the first fault in the file is the one named).
+fn decode_binary(data: &[u8], layout: &Layout) -> Result<Columns, FormatError> {
+    use rayon::prelude::*;
+    const ROWS: usize = 1 << 16;
+    let record = layout.record_bytes.max(1);
+    let get = |row: &[u8], k: Known| layout.slot(k).map_or(f64::NAN, |s| value_at(row, s));
+    // The origin comes from the first point with coordinates, as a
+    // sequential read would take it.
+    let mut first = Columns::new(layout, 0);
+    first.origin = data.chunks_exact(record).find_map(|row| {
+        let xyz = [Known::X, Known::Y, Known::Z].map(|k| get(row, k));
+        (!xyz.iter().any(|v| v.is_nan())).then(|| {
+            if first.double {
+                xyz.map(f64::round)
+            } else {
+                [0.0; 3]
+            }
+        })
+    });
+    let parts: Vec<Result<Columns, FormatError>> = data
+        .par_chunks(ROWS * record)
+        .enumerate()
+        .map(|(c, bytes)| {
+            let mut part = Columns::new(layout, bytes.len() / record);
+            part.origin = first.origin;
+            for (j, row) in bytes.chunks_exact(record).enumerate() {
+                part.push(c * ROWS + j, |k| get(row, k))?;
+            }
+            Ok(part)
+        })
+        .collect();
+    let mut all = Columns::new(layout, data.len() / record);
+    all.origin = first.origin;
+    for part in parts {
+        all.append(part?);
+    }
+    Ok(all)
 }
 
 /// Parses records with pcd-rs (ASCII and compressed data).
