@@ -123,9 +123,33 @@ fn las_error(e: las::Error) -> FormatError {
     FormatError::new(one_line(&e.to_string()))
 }
 
+/// The point count a LAS header declares (the legacy field, else LAS 1.4's
+/// 64-bit one), read before the las crate sees the header: it multiplies
+/// the count by the record length unchecked (found by fuzzing).
+fn declared_points(bytes: &[u8]) -> Option<u64> {
+    let u32_at = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+    };
+    let legacy = u64::from(u32_at(107)?);
+    if legacy > 0 || bytes.get(25).is_none_or(|&minor| minor < 4) {
+        return Some(legacy);
+    }
+    let b = bytes.get(247..255)?;
+    Some(u64::from_le_bytes([
+        b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7],
+    ]))
+}
+
 /// Reads a LAS or LAZ file's bytes.
 pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     let len = bytes.len() as u64;
+    if let Some(n) = declared_points(&bytes).filter(|&n| n > MAX_POINTS as u64) {
+        return Err(FormatError::new(format!(
+            "header declares {n} points, more than the {MAX_POINTS} a scene may hold"
+        )));
+    }
     let mut reader = Reader::new(Cursor::new(bytes)).map_err(las_error)?;
     let header = reader.header();
     let format = *header.point_format();
@@ -233,6 +257,22 @@ pub fn write_las(scene: &Scene, options: &LasOptions) -> Result<Vec<u8>, FormatE
             offset: offset[2],
         },
     };
+    // A point the header's transform cannot hold fails in the las writer
+    // after it started, and its drop then panics: refuse it first.
+    if let Some((lo, hi)) = scene.bounds_m() {
+        for a in 0..3 {
+            for v in [lo[a], hi[a]] {
+                let stored = ((scene.origin_m[a] + f64::from(v) - offset[a]) / SCALE).round();
+                if !(f64::from(i32::MIN)..=f64::from(i32::MAX)).contains(&stored) {
+                    return Err(FormatError::new(format!(
+                        "the scene spans {:.0} m to {:.0} m on axis {a}: more than LAS holds at millimetres (2,147 km either side)",
+                        scene.origin_m[a] + f64::from(lo[a]),
+                        scene.origin_m[a] + f64::from(hi[a])
+                    )));
+                }
+            }
+        }
+    }
     let header = builder.into_header().map_err(las_error)?;
     let mut writer = Writer::new(Cursor::new(Vec::new()), header).map_err(las_error)?;
     let map = asprs_class_map();
@@ -358,6 +398,15 @@ mod tests {
         short[107..111].copy_from_slice(&1000u32.to_le_bytes());
         let e = read_las(short).unwrap_err();
         assert!(e.0.contains("truncated"), "{e}");
+    }
+
+    #[test]
+    fn a_scene_wider_than_las_holds_is_refused_not_a_panic() {
+        // Found by fuzzing: 4,000 km from the origin at millimetres.
+        let mut s = Scene::from_positions(vec![[0.0, 0.0, 0.0], [4.0e6, 0.0, 0.0]]);
+        s.origin_m = [0.0; 3];
+        let e = write_las(&s, &LasOptions::default()).unwrap_err();
+        assert!(e.0.contains("more than LAS holds"), "{e}");
     }
 
     #[test]
