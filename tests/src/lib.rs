@@ -218,17 +218,29 @@ pub fn ply_column(path: &Path, name: &str) -> Vec<f64> {
 /// The Python of the virtual environment `tests/install_rerun.sh` makes
 /// (rerun-sdk of the rerun crate's version), or `$TRAVLAB_RERUN_PYTHON`.
 pub fn rerun_python() -> PathBuf {
-    if let Some(p) = std::env::var_os("TRAVLAB_RERUN_PYTHON") {
+    venv_python("RERUN", "travlab-rerun-venv", "install_rerun.sh")
+}
+
+/// The Python of the virtual environment `tests/install_formats.sh` makes
+/// (laspy, lazrs, pypcd4), or `$TRAVLAB_FORMATS_PYTHON`.
+pub fn formats_python() -> PathBuf {
+    venv_python("FORMATS", "travlab-formats-venv", "install_formats.sh")
+}
+
+/// `$TRAVLAB_{NAME}_PYTHON`, else `bin/python` of `$TRAVLAB_{NAME}_VENV` or
+/// of `~/.cache/{folder}`, which `tests/{script}` makes.
+fn venv_python(name: &str, folder: &str, script: &str) -> PathBuf {
+    if let Some(p) = std::env::var_os(format!("TRAVLAB_{name}_PYTHON")) {
         return PathBuf::from(p);
     }
     let home = std::env::var_os("HOME").expect("HOME is set");
-    let venv = std::env::var_os("TRAVLAB_RERUN_VENV")
+    let venv = std::env::var_os(format!("TRAVLAB_{name}_VENV"))
         .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(home).join(".cache/travlab-rerun-venv"));
+        .unwrap_or_else(|| PathBuf::from(home).join(".cache").join(folder));
     let python = venv.join("bin/python");
     assert!(
         python.is_file(),
-        "{} is missing: run `bash tests/install_rerun.sh` (tests/run.sh does)",
+        "{} is missing: run `bash tests/{script}` (tests/run.sh does)",
         python.display()
     );
     python

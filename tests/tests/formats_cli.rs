@@ -3,33 +3,16 @@
 //! a scene set that mixes them trained and predicted, bad files refused.
 
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
 use travlab_core::io::las::asprs_class_map;
 use travlab_core::io::read_scene;
 use travlab_core::{Label, Role};
-use travlab_tests::{repo_root, s, synth_small_set, travlab_err, travlab_ok};
-
-/// The Python of `tests/install_formats.sh`'s environment, or
-/// `$TRAVLAB_FORMATS_PYTHON`.
-fn formats_python() -> PathBuf {
-    if let Some(p) = std::env::var_os("TRAVLAB_FORMATS_PYTHON") {
-        return PathBuf::from(p);
-    }
-    let home = std::env::var_os("HOME").expect("HOME is set");
-    let venv = std::env::var_os("TRAVLAB_FORMATS_VENV")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(home).join(".cache/travlab-formats-venv"));
-    let python = venv.join("bin/python");
-    assert!(
-        python.is_file(),
-        "{} is missing: run `bash tests/install_formats.sh` (tests/run.sh does)",
-        python.display()
-    );
-    python
-}
+use travlab_tests::{
+    formats_python, repo_root, s, synth_small_set, train_args, travlab_err, travlab_ok,
+};
 
 fn floats(v: &Value) -> Vec<f64> {
     v.as_array()
@@ -192,17 +175,7 @@ fn a_scene_set_mixing_ply_pcd_and_laz_trains_and_predicts_in_its_formats() {
     )
     .unwrap();
     let model = dir.path().join("model");
-    travlab_ok(&[
-        "train",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&model),
-        "--config",
-        s(&config),
-        "--epochs",
-        "2",
-    ]);
+    travlab_ok(&train_args(&set, &model, &config, &["--epochs", "2"]));
     let out = dir.path().join("pred");
     let text = travlab_ok(&[
         "infer",
