@@ -142,6 +142,71 @@ fn declared_points(bytes: &[u8]) -> Option<u64> {
     ]))
 }
 
+/// Checks a LAZ 1.4 file's layered chunks against the file before laz-rs
+/// decodes them: each chunk holds a raw first point, its count, then the
+/// byte size of every layer, and laz-rs sizes a buffer by each before it
+/// reads it (found by fuzzing: 4 GiB for a file of 600 bytes).
+fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatError> {
+    use laz::LazItemType;
+    let Ok(vlr) = header.laz_vlr() else {
+        return Ok(());
+    };
+    let layers: usize = vlr
+        .items()
+        .iter()
+        .map(|item| match item.item_type() {
+            LazItemType::Point14 => 9,
+            LazItemType::RGBNIR14 => 2,
+            LazItemType::RGB14 | LazItemType::WavePacket14 => 1,
+            LazItemType::Byte14(n) => usize::from(n),
+            _ => 0,
+        })
+        .sum();
+    if layers == 0 {
+        return Ok(()); // LAS 1.0 to 1.3 point compression streams, no layer buffers.
+    }
+    let first_point = vlr.items_size() as usize;
+    let Some(raw) = header.clone().into_raw().ok() else {
+        return Ok(());
+    };
+    let start = raw.offset_to_point_data as usize;
+    let u32_at = |at: usize| {
+        bytes
+            .get(at..at + 4)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
+    };
+    // The chunk table's offset comes first; the chunks run up to it.
+    let end = bytes
+        .get(start..start + 8)
+        .map(|b| i64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]))
+        .and_then(|t| usize::try_from(t).ok())
+        .filter(|&t| t > start && t <= bytes.len())
+        .unwrap_or(bytes.len());
+    let mut at = start + 8;
+    let mut chunk = 0;
+    while at < end {
+        let sizes = at + first_point + 4;
+        let data = sizes + 4 * layers;
+        if data > end {
+            break; // laz-rs finds the short chunk itself, without a large buffer.
+        }
+        let mut total = 0usize;
+        for l in 0..layers {
+            let size = u32_at(sizes + 4 * l).unwrap_or(0);
+            total = total.saturating_add(size);
+            if total > end - data {
+                return Err(FormatError::new(format!(
+                    "LAZ chunk {chunk} declares {total} bytes of layers, more than the {} left before its chunk table",
+                    end - data
+                )));
+            }
+        }
+        at = data + total;
+        chunk += 1;
+    }
+    Ok(())
+}
+
 /// Reads a LAS or LAZ file's bytes.
 pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     let len = bytes.len() as u64;
@@ -149,6 +214,10 @@ pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
         return Err(FormatError::new(format!(
             "header declares {n} points, more than the {MAX_POINTS} a scene may hold"
         )));
+    }
+    let header = las::Header::new(Cursor::new(&bytes)).map_err(las_error)?;
+    if header.point_format().is_compressed {
+        check_laz_layers(&bytes, &header)?;
     }
     let mut reader = Reader::new(Cursor::new(bytes)).map_err(las_error)?;
     let header = reader.header();
@@ -407,6 +476,29 @@ mod tests {
         s.origin_m = [0.0; 3];
         let e = write_las(&s, &LasOptions::default()).unwrap_err();
         assert!(e.0.contains("more than LAS holds"), "{e}");
+    }
+
+    #[test]
+    fn a_laz_of_several_chunks_passes_the_layer_check_and_a_bad_size_does_not() {
+        // laz-rs writes 50,000 points a chunk: three chunks.
+        let n = 120_000;
+        let s = Scene::from_positions((0..n).map(|i| [i as f32 * 0.01, 0.0, 1.0]).collect());
+        let options = LasOptions {
+            compressed: true,
+            ..LasOptions::default()
+        };
+        let bytes = write_las(&s, &options).unwrap();
+        let (back, _) = read_las(bytes.clone()).unwrap();
+        assert_eq!(back.len(), n);
+        // The first chunk's first layer size, after the chunk table offset,
+        // the raw first point (30 bytes) and the point count, made huge.
+        let header = las::Header::new(Cursor::new(&bytes)).unwrap();
+        let start = header.clone().into_raw().unwrap().offset_to_point_data as usize;
+        let mut bad = bytes.clone();
+        let at = start + 8 + 30 + 4;
+        bad[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+        let e = read_las(bad).unwrap_err();
+        assert!(e.0.contains("LAZ chunk 0 declares"), "{e}");
     }
 
     #[test]
