@@ -207,6 +207,45 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
     Ok(())
 }
 
+/// Checks LAS 1.4's extended VLRs against the file: the las crate sizes a
+/// buffer by each one's 64-bit length before reading it (found by fuzzing:
+/// a length of 3.6e18 bytes aborted the process).
+fn check_evlrs(bytes: &[u8]) -> Result<(), FormatError> {
+    let u64_at = |at: usize| {
+        bytes
+            .get(at..at + 8)
+            .map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]))
+    };
+    if bytes.get(25).is_none_or(|&minor| minor < 4) {
+        return Ok(());
+    }
+    let (Some(first), Some(count)) = (
+        u64_at(235),
+        bytes
+            .get(243..247)
+            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+    ) else {
+        return Ok(()); // too short for a 1.4 header: the las crate says so
+    };
+    let mut at = first;
+    for k in 0..count {
+        // 60 bytes of header, the record's length at its 20th.
+        let length = usize::try_from(at)
+            .ok()
+            .and_then(|a| u64_at(a.checked_add(20)?));
+        let end = length.and_then(|l| at.checked_add(60)?.checked_add(l));
+        match end {
+            Some(end) if end <= bytes.len() as u64 => at = end,
+            _ => {
+                return Err(FormatError::new(format!(
+                    "extended VLR {k} of {count} runs past the end of the file"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Reads a LAS or LAZ file's bytes.
 pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     let len = bytes.len() as u64;
@@ -215,6 +254,7 @@ pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
             "header declares {n} points, more than the {MAX_POINTS} a scene may hold"
         )));
     }
+    check_evlrs(&bytes)?;
     let header = las::Header::new(Cursor::new(&bytes)).map_err(las_error)?;
     if header.point_format().is_compressed {
         check_laz_layers(&bytes, &header)?;
@@ -499,6 +539,20 @@ mod tests {
         bad[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
         let e = read_las(bad).unwrap_err();
         assert!(e.0.contains("LAZ chunk 0 declares"), "{e}");
+    }
+
+    #[test]
+    fn an_extended_vlr_longer_than_the_file_is_refused() {
+        let mut bytes = write_las(&scene(), &LasOptions::default()).unwrap();
+        // One EVLR at the end of the file, claiming 2^62 bytes.
+        let at = bytes.len() as u64;
+        bytes[235..243].copy_from_slice(&at.to_le_bytes());
+        bytes[243..247].copy_from_slice(&1u32.to_le_bytes());
+        let mut evlr = vec![0u8; 60];
+        evlr[20..28].copy_from_slice(&(1u64 << 62).to_le_bytes());
+        bytes.extend_from_slice(&evlr);
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.contains("extended VLR 0 of 1 runs past the end"), "{e}");
     }
 
     #[test]
