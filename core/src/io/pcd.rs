@@ -667,7 +667,9 @@ mod tests {
         let text = format!(
             "# .PCD v0.7 - Point Cloud Data file format\n{}\
              3 0.5 1 16711680 2\nnan 0 nan 0 nan\n6 0.25 4 255 5\n",
+            // A comment between entries too (CVAT's reader broke on one).
             header("z i x rgb y", "4 4 4 4 4", "F F F U F", 3, "ascii")
+                .replace("FIELDS", "# between entries\nFIELDS")
         );
         let (s, info) = read_pcd(text.as_bytes()).unwrap();
         assert_eq!(info.encoding, "ascii");
