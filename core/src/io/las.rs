@@ -145,12 +145,17 @@ fn declared_points(bytes: &[u8]) -> Option<u64> {
 /// Checks a LAZ 1.4 file's layered chunks against the file before laz-rs
 /// decodes them: each chunk holds a raw first point, its count, then the
 /// byte size of every layer, and laz-rs sizes a buffer by each before it
-/// reads it (found by fuzzing: 4 GiB for a file of 600 bytes).
+/// reads it (found by fuzzing: 4 GiB for a file of 600 bytes), and panics
+/// on a laszip record without items.
 fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatError> {
     use laz::LazItemType;
-    let Ok(vlr) = header.laz_vlr() else {
-        return Ok(());
-    };
+    let vlr = header.laz_vlr().map_err(las_error)?;
+    // laz-rs panics on a laszip record that lists nothing (found by fuzzing).
+    if vlr.items().is_empty() {
+        return Err(FormatError::new(
+            "LAZ: the laszip record lists no point items",
+        ));
+    }
     let layers: usize = vlr
         .items()
         .iter()
