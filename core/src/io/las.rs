@@ -127,19 +127,17 @@ fn las_error(e: las::Error) -> FormatError {
 /// 64-bit one), read before the las crate sees the header: it multiplies
 /// the count by the record length unchecked (found by fuzzing).
 fn declared_points(bytes: &[u8]) -> Option<u64> {
-    let u32_at = |at: usize| {
-        bytes
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-    };
-    let legacy = u64::from(u32_at(107)?);
+    let legacy = u64::from(u32::from_le_bytes(at(bytes, 107)?));
     if legacy > 0 || bytes.get(25).is_none_or(|&minor| minor < 4) {
         return Some(legacy);
     }
-    let b = bytes.get(247..255)?;
-    Some(u64::from_le_bytes([
-        b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7],
-    ]))
+    Some(u64::from_le_bytes(at(bytes, 247)?))
+}
+
+/// The `N` bytes of the file at `offset`, if it has them (the header
+/// fields read before the las crate reads them).
+fn at<const N: usize>(bytes: &[u8], offset: usize) -> Option<[u8; N]> {
+    bytes.get(offset..offset.checked_add(N)?)?.try_into().ok()
 }
 
 /// Checks a LAZ 1.4 file's layered chunks against the file before laz-rs
@@ -175,29 +173,23 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
         return Ok(());
     };
     let start = raw.offset_to_point_data as usize;
-    let u32_at = |at: usize| {
-        bytes
-            .get(at..at + 4)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as usize)
-    };
     // The chunk table's offset comes first; the chunks run up to it.
-    let end = bytes
-        .get(start..start + 8)
-        .map(|b| i64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]))
+    let end = at(bytes, start)
+        .map(i64::from_le_bytes)
         .and_then(|t| usize::try_from(t).ok())
         .filter(|&t| t > start && t <= bytes.len())
         .unwrap_or(bytes.len());
-    let mut at = start + 8;
+    let mut pos = start + 8;
     let mut chunk = 0;
-    while at < end {
-        let sizes = at + first_point + 4;
+    while pos < end {
+        let sizes = pos + first_point + 4;
         let data = sizes + 4 * layers;
         if data > end {
             break; // laz-rs finds the short chunk itself, without a large buffer.
         }
         let mut total = 0usize;
         for l in 0..layers {
-            let size = u32_at(sizes + 4 * l).unwrap_or(0);
+            let size = at(bytes, sizes + 4 * l).map_or(0, u32::from_le_bytes) as usize;
             total = total.saturating_add(size);
             if total > end - data {
                 return Err(FormatError::new(format!(
@@ -206,7 +198,7 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
                 )));
             }
         }
-        at = data + total;
+        pos = data + total;
         chunk += 1;
     }
     Ok(())
@@ -216,31 +208,22 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
 /// buffer by each one's 64-bit length before reading it (found by fuzzing:
 /// a length of 3.6e18 bytes aborted the process).
 fn check_evlrs(bytes: &[u8]) -> Result<(), FormatError> {
-    let u64_at = |at: usize| {
-        bytes
-            .get(at..at + 8)
-            .map(|b| u64::from_le_bytes([b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7]]))
-    };
+    let u64_at = |offset: usize| at(bytes, offset).map(u64::from_le_bytes);
     if bytes.get(25).is_none_or(|&minor| minor < 4) {
         return Ok(());
     }
-    let (Some(first), Some(count)) = (
-        u64_at(235),
-        bytes
-            .get(243..247)
-            .map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
-    ) else {
+    let (Some(first), Some(count)) = (u64_at(235), at(bytes, 243).map(u32::from_le_bytes)) else {
         return Ok(()); // too short for a 1.4 header: the las crate says so
     };
-    let mut at = first;
+    let mut pos = first;
     for k in 0..count {
         // 60 bytes of header, the record's length at its 20th.
-        let length = usize::try_from(at)
+        let length = usize::try_from(pos)
             .ok()
             .and_then(|a| u64_at(a.checked_add(20)?));
-        let end = length.and_then(|l| at.checked_add(60)?.checked_add(l));
+        let end = length.and_then(|l| pos.checked_add(60)?.checked_add(l));
         match end {
-            Some(end) if end <= bytes.len() as u64 => at = end,
+            Some(end) if end <= bytes.len() as u64 => pos = end,
             _ => {
                 return Err(FormatError::new(format!(
                     "extended VLR {k} of {count} runs past the end of the file"
