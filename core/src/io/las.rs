@@ -544,6 +544,13 @@ mod tests {
     }
 
     #[test]
+    fn an_extended_vlr_offset_near_the_end_of_memory_is_refused() {
+        // Found by fuzzing: the offset plus the record's header overflowed.
+        let bytes = include_bytes!("testdata/evlr_at_the_end_of_memory.las").to_vec();
+        assert!(read_las(bytes).is_err());
+    }
+
+    #[test]
     fn an_empty_scene_round_trips() {
         let s = Scene::from_positions(vec![]);
         let (back, _) = read_las(write_las(&s, &LasOptions::default()).unwrap()).unwrap();
