@@ -169,32 +169,42 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
         return Ok(()); // LAS 1.0 to 1.3 point compression streams, no layer buffers.
     }
     let first_point = vlr.items_size() as usize;
-    let Some(raw) = header.clone().into_raw().ok() else {
+    // The header's own field: the las crate's raw header may not rebuild
+    // from a header it read (found by fuzzing).
+    let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
         return Ok(());
     };
-    let start = raw.offset_to_point_data as usize;
     // The chunk table's offset comes first; the chunks run up to it.
     let end = at(bytes, start)
         .map(i64::from_le_bytes)
         .and_then(|t| usize::try_from(t).ok())
         .filter(|&t| t > start && t <= bytes.len())
         .unwrap_or(bytes.len());
+    // laz-rs reads one chunk per `chunk_size` points, whatever the file
+    // holds; variable-size chunks run up to the chunk table.
+    let chunks = if vlr.uses_variable_size_chunks() {
+        u64::MAX
+    } else {
+        header
+            .number_of_points()
+            .div_ceil(u64::from(vlr.chunk_size().max(1)))
+    };
     let mut pos = start + 8;
     let mut chunk = 0;
-    while pos < end {
+    while chunk < chunks && (pos < end || chunks != u64::MAX) {
         let sizes = pos + first_point + 4;
         let data = sizes + 4 * layers;
-        if data > end {
-            break; // laz-rs finds the short chunk itself, without a large buffer.
+        if data > bytes.len() {
+            break; // laz-rs runs out of file reading the sizes, before any buffer.
         }
         let mut total = 0usize;
         for l in 0..layers {
             let size = at(bytes, sizes + 4 * l).map_or(0, u32::from_le_bytes) as usize;
             total = total.saturating_add(size);
-            if total > end - data {
+            if total > bytes.len() - data {
                 return Err(FormatError::new(format!(
-                    "LAZ chunk {chunk} declares {total} bytes of layers, more than the {} left before its chunk table",
-                    end - data
+                    "LAZ chunk {chunk} declares {total} bytes of layers, more than the {} left in the file",
+                    bytes.len() - data
                 )));
             }
         }
@@ -548,6 +558,15 @@ mod tests {
         // Found by fuzzing: the offset plus the record's header overflowed.
         let bytes = include_bytes!("testdata/evlr_at_the_end_of_memory.las").to_vec();
         assert!(read_las(bytes).is_err());
+    }
+
+    #[test]
+    fn laz_layers_past_the_end_of_a_header_las_cannot_rebuild_are_refused() {
+        // Found by fuzzing: the layer check took the point data's offset
+        // from a raw header the las crate could not rebuild, and skipped.
+        let bytes = include_bytes!("testdata/laz_layers_past_the_end.laz").to_vec();
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.contains("LAZ chunk 0 declares"), "{e}");
     }
 
     #[test]
