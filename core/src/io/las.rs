@@ -154,6 +154,26 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
             "LAZ: the laszip record lists no point items",
         ));
     }
+    // The chunk table: laz-rs reserves its declared number of entries
+    // before reading them (found by fuzzing: 52 GiB). Every chunk takes at
+    // least its raw first point in the file.
+    let first_point = (vlr.items_size() as usize).max(1);
+    if let Some(offset) = at(bytes, 96)
+        .map(|b| u32::from_le_bytes(b) as usize)
+        .and_then(|start| at(bytes, start))
+        .map(i64::from_le_bytes)
+        .and_then(|t| usize::try_from(t).ok())
+        && let Some(declared) = offset
+            .checked_add(4)
+            .and_then(|o| at(bytes, o))
+            .map(u32::from_le_bytes)
+        && declared as usize > bytes.len() / first_point
+    {
+        return Err(FormatError::new(format!(
+            "LAZ: the chunk table declares {declared} chunks, more than the file's {} bytes hold",
+            bytes.len()
+        )));
+    }
     let layers: usize = vlr
         .items()
         .iter()
@@ -168,7 +188,6 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
     if layers == 0 {
         return Ok(()); // LAS 1.0 to 1.3 point compression streams, no layer buffers.
     }
-    let first_point = vlr.items_size() as usize;
     // The header's own field: the las crate's raw header may not rebuild
     // from a header it read (found by fuzzing).
     let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
@@ -567,6 +586,14 @@ mod tests {
         let bytes = include_bytes!("testdata/laz_layers_past_the_end.laz").to_vec();
         let e = read_las(bytes).unwrap_err();
         assert!(e.0.contains("LAZ chunk 0 declares"), "{e}");
+    }
+
+    #[test]
+    fn a_laz_chunk_table_longer_than_the_file_is_refused() {
+        // Found by fuzzing: laz-rs reserved 52 GiB for the declared chunks.
+        let bytes = include_bytes!("testdata/laz_huge_chunk_table.laz").to_vec();
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.contains("chunk table declares"), "{e}");
     }
 
     #[test]
