@@ -276,6 +276,7 @@ pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     if header.point_format().is_compressed {
         check_laz_layers(&bytes, &header)?;
     }
+    let stored = at(&bytes, 105).map_or(0, u16::from_le_bytes);
     let mut reader = Reader::new(Cursor::new(bytes)).map_err(las_error)?;
     let header = reader.header();
     let format = *header.point_format();
@@ -285,7 +286,10 @@ pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
             "header declares {n} points, more than the {MAX_POINTS} a scene may hold"
         )));
     }
-    let record = u64::from(format.len());
+    // The header's record length, where it is longer than the format's
+    // fields (extra bytes), is what the reader sizes batches by (fuzzing
+    // found 68 GiB asked for by a batch counted in the format's length).
+    let record = u64::from(format.len().max(stored));
     if !format.is_compressed && n.saturating_mul(record) > len {
         return Err(FormatError::new(format!(
             "truncated: {n} points of {record} bytes need more than the file's {len} bytes"
