@@ -158,11 +158,16 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
     // before reading them (found by fuzzing: 52 GiB). Every chunk takes at
     // least its raw first point in the file.
     let first_point = (vlr.items_size() as usize).max(1);
-    if let Some(offset) = at(bytes, 96)
-        .map(|b| u32::from_le_bytes(b) as usize)
-        .and_then(|start| at(bytes, start))
+    // The header's own field: the las crate's raw header may not rebuild
+    // from a header it read (found by fuzzing).
+    let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
+        return Ok(());
+    };
+    // The chunk table's offset comes first, before the chunks.
+    let table = at(bytes, start)
         .map(i64::from_le_bytes)
-        .and_then(|t| usize::try_from(t).ok())
+        .and_then(|t| usize::try_from(t).ok());
+    if let Some(offset) = table
         && let Some(declared) = offset
             .checked_add(4)
             .and_then(|o| at(bytes, o))
@@ -188,15 +193,8 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
     if layers == 0 {
         return Ok(()); // LAS 1.0 to 1.3 point compression streams, no layer buffers.
     }
-    // The header's own field: the las crate's raw header may not rebuild
-    // from a header it read (found by fuzzing).
-    let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
-        return Ok(());
-    };
-    // The chunk table's offset comes first; the chunks run up to it.
-    let end = at(bytes, start)
-        .map(i64::from_le_bytes)
-        .and_then(|t| usize::try_from(t).ok())
+    // The chunks run up to the chunk table.
+    let end = table
         .filter(|&t| t > start && t <= bytes.len())
         .unwrap_or(bytes.len());
     // laz-rs reads one chunk per `chunk_size` points, whatever the file
