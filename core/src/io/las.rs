@@ -43,6 +43,9 @@ pub const NEGATIVE_CLASS: u8 = 64;
 /// it holds fails at its end, not by allocating for the claim.
 const BATCH: u64 = 1 << 20;
 
+/// The most bytes of point records decoded at a time.
+const BATCH_BYTES: u64 = 32 << 20;
+
 /// Millimetres, the resolution every travlab scene keeps.
 const SCALE: f64 = 0.001;
 
@@ -163,10 +166,7 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
     let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
         return Ok(());
     };
-    // The chunk table's offset comes first, before the chunks.
-    let table = at(bytes, start)
-        .map(i64::from_le_bytes)
-        .and_then(|t| usize::try_from(t).ok());
+    let table = chunk_table_offset(bytes, start);
     if let Some(offset) = table
         && let Some(declared) = offset
             .checked_add(4)
@@ -229,6 +229,18 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
         chunk += 1;
     }
     Ok(())
+}
+
+/// Where laz-rs looks for the chunk table: at the offset written before
+/// the chunks, or, where that offset does not lie past them (a writer that
+/// could not seek back writes -1), at the one in the file's last 8 bytes.
+fn chunk_table_offset(bytes: &[u8], start: usize) -> Option<usize> {
+    let past_start = |t: i64| usize::try_from(t).ok().filter(|&t| t > start);
+    let first = at(bytes, start).map(i64::from_le_bytes)?;
+    past_start(first).or_else(|| {
+        let last = at(bytes, bytes.len().checked_sub(8)?).map(i64::from_le_bytes)?;
+        past_start(last)
+    })
 }
 
 /// Checks LAS 1.4's extended VLRs against the file: the las crate sizes a
@@ -302,10 +314,14 @@ pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     let mut intensity = Vec::new();
     let mut class_ids = Vec::new();
     let mut origin = None;
+    // Batches by bytes: the reader's record length, extra bytes included,
+    // may be up to 64 KiB (fuzzing: 68 GiB asked for by a batch of 2^20
+    // points).
+    let batch = (BATCH_BYTES / u64::from(format.len()).max(1)).clamp(1, BATCH);
     let mut read = 0u64;
     while read < n {
         let data = reader
-            .read_points(BATCH.min(n - read))
+            .read_points(batch.min(n - read))
             .map_err(|e| FormatError::new(format!("point {read}: {}", one_line(&e.to_string()))))?;
         if data.is_empty() {
             return Err(FormatError::new(format!(
@@ -596,6 +612,51 @@ mod tests {
         let bytes = include_bytes!("testdata/laz_huge_chunk_table.laz").to_vec();
         let e = read_las(bytes).unwrap_err();
         assert!(e.0.contains("chunk table declares"), "{e}");
+    }
+
+    #[test]
+    fn a_chunk_table_found_from_the_end_of_the_file_is_read_and_checked() {
+        // A writer that cannot seek back writes -1 before the chunks and
+        // the table's offset in the file's last 8 bytes.
+        let options = LasOptions {
+            compressed: true,
+            ..LasOptions::default()
+        };
+        let bytes = write_las(&scene(), &options).unwrap();
+        let header = las::Header::new(Cursor::new(&bytes)).unwrap();
+        let start = header.clone().into_raw().unwrap().offset_to_point_data as usize;
+        let table = i64::from_le_bytes(bytes[start..start + 8].try_into().unwrap());
+        let mut streamed = bytes.clone();
+        streamed[start..start + 8].copy_from_slice(&(-1i64).to_le_bytes());
+        streamed.extend_from_slice(&table.to_le_bytes());
+        let (back, _) = read_las(streamed.clone()).unwrap();
+        assert_eq!(back.len(), scene().len());
+        // The table found there declaring 2^31 chunks is refused.
+        let at = table as usize + 4;
+        streamed[at..at + 4].copy_from_slice(&(1u32 << 31).to_le_bytes());
+        let e = read_las(streamed).unwrap_err();
+        assert!(e.0.contains("chunk table declares"), "{e}");
+    }
+
+    #[test]
+    fn records_of_64_kib_are_read_in_batches_of_bounded_bytes() {
+        // Found by fuzzing: 2^20 points of a 65,535-byte record asked for
+        // 68 GiB. Extra bytes widen every record to the most LAS allows.
+        let mut builder = Builder::from((1, 4));
+        builder.point_format = las::point::Format::new(6).unwrap();
+        builder.point_format.extra_bytes = u16::MAX - 30;
+        let mut writer = Writer::new(Cursor::new(Vec::new()), builder.into_header().unwrap()).unwrap();
+        for i in 0..600 {
+            let mut p = Point::default();
+            p.x = f64::from(i);
+            p.gps_time = Some(0.0);
+            p.extra_bytes = vec![0; usize::from(u16::MAX - 30)];
+            writer.write_point(p).unwrap();
+        }
+        let bytes = writer.into_inner().unwrap().into_inner();
+        let (back, _) = read_las(bytes).unwrap();
+        assert_eq!(back.len(), 600);
+        assert!(BATCH_BYTES / u64::from(u16::MAX) < 600, "more than one batch");
     }
 
     #[test]
