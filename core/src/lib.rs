@@ -21,6 +21,7 @@ pub mod baseline;
 pub mod classmap;
 pub mod describe;
 pub mod em;
+pub mod fewshot;
 pub mod gauss;
 pub mod grow;
 pub mod health;
