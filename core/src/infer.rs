@@ -13,7 +13,8 @@ use rayon::prelude::*;
 use crate::model::{FusedBank, FusedNet, input_rows};
 use crate::spacing::{Resampling, subsample_for};
 use crate::spatial::{Pyramid, local_order, nearest, patch, shuffled, tree};
-use crate::train::{Model, Segmenter};
+use crate::fewshot::mpti_margin;
+use crate::train::{Model, Objective, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
@@ -125,6 +126,7 @@ fn run_patch(
     model: &Model,
     net: &FusedNet,
     fused_bank: Option<&FusedBank>,
+    prototypes: Option<&[f32]>,
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
     order: Vec<u32>,
@@ -143,7 +145,11 @@ fn run_patch(
     // `fused_bank` is the model's bank, when it has one.
     let (margin, proxy) = match (fused_bank, &model.segmenter) {
         (Some(bank), _) => {
-            let (margin, proxy) = bank.margin_and_nearest(&emb);
+            let (mut margin, proxy) = bank.margin_and_nearest(&emb);
+            // MPTI: labels propagated from its prototypes to the patch.
+            if let Some(prototypes) = prototypes {
+                margin = mpti_margin(prototypes, &emb, d, &model.config.fewshot.propagation)?;
+            }
             (margin, proxy.into_iter().map(|p| p as i32).collect())
         }
         (None, Segmenter::Classifier(g)) => {
@@ -227,6 +233,12 @@ pub fn predict_with(
     let (net, fused_bank) = model.fused()?;
     // Patches run in parallel, so each op runs as one task.
     let (net, fused_bank) = (net.unsplit(), fused_bank.map(FusedBank::unsplit));
+    let prototypes = match model.bank() {
+        Some(bank) if model.config.objective == Objective::Mpti => {
+            Some(bank.normalized()?.flatten_all()?.to_vec1::<f32>()?)
+        }
+        _ => None,
+    };
     let sub_tree = tree(&sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
@@ -271,6 +283,7 @@ pub fn predict_with(
             model,
             &net,
             fused_bank.as_ref(),
+            prototypes.as_deref(),
             &local,
             patch_intensity.as_deref(),
             order.clone(),

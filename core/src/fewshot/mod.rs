@@ -13,3 +13,26 @@ pub mod prototypes;
 
 pub use propagate::{Graph, PropagationConfig, propagate};
 pub use prototypes::{class_mean, cluster_prototypes, farthest_point_seeds, nearest_seed};
+
+/// MPTI's prediction for a patch: labels propagated from the model's
+/// prototypes (`2 K` unit rows) to the patch's embeddings (`dim` values a
+/// point); returns `Z_pos - Z_neg` a point.
+pub fn mpti_margin(
+    prototypes: &[f32],
+    embeddings: &[f32],
+    dim: usize,
+    config: &PropagationConfig,
+) -> candle_core::Result<Vec<f32>> {
+    let p = prototypes.len() / dim;
+    let mut nodes = prototypes.to_vec();
+    for row in embeddings.chunks_exact(dim) {
+        let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt().max(1e-12);
+        nodes.extend(row.iter().map(|v| v / norm));
+    }
+    let mut y = vec![0.0f32; 2 * p];
+    for j in 0..p {
+        y[2 * j + usize::from(j >= p / 2)] = 1.0;
+    }
+    let z = propagate(&nodes, dim, &y, 2, config)?;
+    Ok(z[2 * p..].chunks_exact(2).map(|r| r[0] - r[1]).collect())
+}

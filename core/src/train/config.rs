@@ -7,10 +7,12 @@ use crate::spacing::ResampleBy;
 
 use super::augment::AugmentConfig;
 use crate::model::BackboneConfig;
+use crate::fewshot::PropagationConfig;
 use crate::proxy::ProxyConfig;
 pub use crate::reinit::ReinitFrom;
 
-/// The four objectives of the paper's table, by name.
+/// The objectives of the paper's tables, by name: its method and ablation,
+/// and the few-shot baselines it compares against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Objective {
@@ -22,14 +24,24 @@ pub enum Objective {
     TraverseNoReinit,
     /// The method: `proxy` plus the unlabeled query loss, with re-initialisation.
     Traverse,
+    /// Regression + ProtoNet: one prototype a class, the mean of the
+    /// episode's support embeddings; scaled cosine and cross-entropy over
+    /// query positives and support.
+    Protonet,
+    /// Regression + MPTI: prototypes by farthest-point sampling of the
+    /// episode's support embeddings, labels propagated over a kNN graph of
+    /// prototypes and points; cross-entropy over query positives and support.
+    Mpti,
 }
 
 impl Objective {
-    pub const ALL: [Objective; 4] = [
+    pub const ALL: [Objective; 6] = [
         Objective::Supervised,
         Objective::Proxy,
         Objective::TraverseNoReinit,
         Objective::Traverse,
+        Objective::Protonet,
+        Objective::Mpti,
     ];
 
     pub fn name(self) -> &'static str {
@@ -38,6 +50,8 @@ impl Objective {
             Objective::Proxy => "proxy",
             Objective::TraverseNoReinit => "traverse-no-reinit",
             Objective::Traverse => "traverse",
+            Objective::Protonet => "protonet",
+            Objective::Mpti => "mpti",
         }
     }
 
@@ -45,9 +59,21 @@ impl Objective {
         Objective::ALL.into_iter().find(|o| o.name() == name)
     }
 
-    /// Whether segmentation goes through the proxy bank (else the BCE head `g`).
+    /// Whether segmentation goes through the proxy bank (else the BCE head
+    /// `g`). The few-shot baselines keep their support prototypes there.
     pub fn uses_bank(self) -> bool {
         self != Objective::Supervised
+    }
+
+    /// Whether Adam trains the bank (the SoftTriple objectives, with their
+    /// warm-up); the few-shot baselines compute prototypes from support.
+    pub fn learns_bank(self) -> bool {
+        self.uses_bank() && !self.is_fewshot()
+    }
+
+    /// ProtoNet or MPTI.
+    pub fn is_fewshot(self) -> bool {
+        matches!(self, Objective::Protonet | Objective::Mpti)
     }
 
     pub fn uses_unlabeled(self) -> bool {
@@ -155,6 +181,28 @@ pub struct TrainConfig {
     pub augment: AugmentConfig,
     pub backbone: BackboneConfig,
     pub proxy: ProxyConfig,
+    /// ProtoNet's and MPTI's constants (their prototypes per class are
+    /// `proxy.per_class` for MPTI, one for ProtoNet).
+    pub fewshot: FewShotConfig,
+}
+
+/// The few-shot baselines' constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FewShotConfig {
+    /// ProtoNet's logit scale: `scale * cos(x, p_c)`.
+    pub scale: f64,
+    /// MPTI's graph and solve.
+    pub propagation: PropagationConfig,
+}
+
+impl Default for FewShotConfig {
+    fn default() -> FewShotConfig {
+        FewShotConfig {
+            scale: 10.0,
+            propagation: PropagationConfig::default(),
+        }
+    }
 }
 
 impl TrainConfig {
@@ -171,13 +219,13 @@ impl TrainConfig {
     /// Whether the network is frozen in epoch `epoch` (the warm-up of the
     /// bank objectives).
     pub fn warmup_at(&self, epoch: usize) -> bool {
-        self.objective.uses_bank() && epoch < self.warmup_epochs
+        self.objective.learns_bank() && epoch < self.warmup_epochs
     }
 
     /// Epochs of the whole run: `epochs`, plus the warm-up when it comes on
     /// top.
     pub fn run_epochs(&self) -> usize {
-        if self.warmup_on_top && self.objective.uses_bank() {
+        if self.warmup_on_top && self.objective.learns_bank() {
             self.epochs + self.warmup_epochs
         } else {
             self.epochs
@@ -239,6 +287,7 @@ impl Default for TrainConfig {
             augment: AugmentConfig::default(),
             backbone: BackboneConfig::default(),
             proxy: ProxyConfig::default(),
+            fewshot: FewShotConfig::default(),
         }
     }
 }

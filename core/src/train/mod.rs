@@ -9,6 +9,7 @@ pub mod checkpoint;
 pub mod config;
 pub mod data;
 pub mod error;
+mod fewshot;
 pub mod init;
 pub mod model;
 pub mod trainer;

@@ -49,7 +49,11 @@ pub enum Segmenter {
 
 impl Model {
     /// Fresh networks for `config` (weights as candle initialises them).
-    pub fn new(config: TrainConfig) -> candle_core::Result<Model> {
+    pub fn new(mut config: TrainConfig) -> candle_core::Result<Model> {
+        // ProtoNet keeps one prototype a class.
+        if config.objective == super::Objective::Protonet {
+            config.proxy.per_class = 1;
+        }
         let device = Device::Cpu;
         let varmap = VarMap::new();
         let vb = VarBuilder::from_varmap(&varmap, DType::F32, &device);

@@ -12,6 +12,7 @@ use super::adam::Adam;
 use super::config::TrainConfig;
 use super::data::{Patch, SceneData, TrainData};
 use super::error::TrainError;
+use super::fewshot;
 
 type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
@@ -235,8 +236,10 @@ impl Trainer {
             (network, vars.get("bank.proxies").cloned())
         };
         let adam_network = Adam::new(network_vars, config.learning_rate)?;
+        // The few-shot baselines' prototypes come from support, not Adam.
         let adam_bank = bank_var
             .as_ref()
+            .filter(|_| config.objective.learns_bank())
             .map(|v| {
                 Adam::new(
                     vec![("bank.proxies".into(), v.clone())],
@@ -349,16 +352,31 @@ impl Trainer {
         let (segmentation, unlabeled, regulariser) = match &self.model.segmenter {
             Segmenter::Bank(bank) => {
                 let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
-                let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
-                let (margin, scale) = (bank.config.margin, bank.config.scale);
-                // `proxy`: Lseg over the query positives and the support.
-                let seg_q = mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
-                let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
-                // `traverse`: plus Lu over the unlabelled query points.
-                let unlabeled = if objective.uses_unlabeled() {
-                    mean_at(&unlabeled_loss(&sim_q, margin, scale)?, &q_unl)?
+                let terms = if objective.is_fewshot() {
+                    // Prototypes of this episode's support patch.
+                    let seg = fewshot::episode_loss(
+                        &self.config,
+                        &emb_q,
+                        &emb_s,
+                        &q_pos,
+                        &s_lab,
+                        &support.labels,
+                    )?;
+                    (seg, zero.clone(), zero.clone())
                 } else {
-                    zero.clone()
+                    let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
+                    let (margin, scale) = (bank.config.margin, bank.config.scale);
+                    // `proxy`: Lseg over the query positives and the support.
+                    let seg_q =
+                        mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
+                    let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
+                    // `traverse`: plus Lu over the unlabelled query points.
+                    let unlabeled = if objective.uses_unlabeled() {
+                        mean_at(&unlabeled_loss(&sim_q, margin, scale)?, &q_unl)?
+                    } else {
+                        zero.clone()
+                    };
+                    ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
                 };
                 // Membership: every point with a label or a pseudo-label.
                 let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
@@ -369,7 +387,7 @@ impl Trainer {
                 for &i in &s_lab {
                     self.counts[nearest_s[i as usize] as usize] += 1;
                 }
-                ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
+                terms
             }
             // `supervised`: BCE over the query positives and the support.
             Segmenter::Classifier(g) => {
@@ -431,6 +449,9 @@ impl Trainer {
                     report.reinit_redrawn = moved.iter().map(|c| c.redrawn).sum();
                     report.bank_after_reinit = self.model.bank_health(Some(&self.counts))?;
                 }
+            }
+            if objective.is_fewshot() {
+                self.refresh_prototypes()?;
             }
             if span_end {
                 self.counts.iter_mut().for_each(|c| *c = 0);
@@ -512,49 +533,7 @@ impl Trainer {
     /// class's data, distinct from every other proxy of the class.
     fn reinitialise(&mut self) -> Result<[reinit::ClassReinit; 2]> {
         let dim = self.config.backbone.embedding_dim;
-        let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
-        let n = self.config.patch_points;
-        for s in 0..self.data.support.len() {
-            let scene = &self.data.support[s];
-            let patches = match self.config.reinit_support_patches {
-                0 => scene.labelled_count().div_ceil(n.max(1)).max(1),
-                p => p,
-            };
-            let mut seen = vec![false; scene.len()];
-            for _ in 0..patches {
-                let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
-                let prepared =
-                    Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
-                let emb = if self.config.reinit_batch_stats {
-                    self.embed_as_trained(&prepared)?
-                } else {
-                    self.model.backbone.forward_t(
-                        &prepared.features,
-                        &prepared.nh,
-                        Norm::Running,
-                    )?
-                };
-                let emb = emb.to_vec2::<f32>()?;
-                for ((row, label), &point) in emb.iter().zip(&prepared.labels).zip(&prepared.order)
-                {
-                    let point = patch.indices[point as usize] as usize;
-                    if std::mem::replace(&mut seen[point], true) {
-                        continue;
-                    }
-                    match label {
-                        Label::Positive => by_class[0].extend(row),
-                        Label::Negative => by_class[1].extend(row),
-                        Label::Unlabeled => {}
-                    }
-                }
-            }
-        }
-        let cap = self.config.reinit_support_points;
-        for rows in &mut by_class {
-            if cap > 0 && rows.len() / dim > cap {
-                *rows = sample_rows(rows, dim, cap, &mut self.rng);
-            }
-        }
+        let by_class = self.support_embeddings()?;
         let (iters, kappa) = (self.config.em_iterations, self.config.em_concentration);
         let k = self.config.proxy.per_class;
         let mixtures: Vec<em::Mixture> = (0..2)
@@ -601,6 +580,74 @@ impl Trainer {
             adam.reset_rows("bank.proxies", &changed)?;
         }
         Ok(moved)
+    }
+
+    /// The support set's labelled embeddings by class (positive first), as
+    /// re-initialisation and the few-shot prototypes take them: as many
+    /// balanced patches of each support scene as `reinit_support_patches`
+    /// says, each point once, at most `reinit_support_points` a class.
+    fn support_embeddings(&mut self) -> Result<[Vec<f32>; 2]> {
+        let dim = self.config.backbone.embedding_dim;
+        let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
+        let n = self.config.patch_points;
+        for s in 0..self.data.support.len() {
+            let scene = &self.data.support[s];
+            let patches = match self.config.reinit_support_patches {
+                0 => scene.labelled_count().div_ceil(n.max(1)).max(1),
+                p => p,
+            };
+            let mut seen = vec![false; scene.len()];
+            for _ in 0..patches {
+                let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
+                let prepared =
+                    Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
+                let emb = if self.config.reinit_batch_stats {
+                    self.embed_as_trained(&prepared)?
+                } else {
+                    self.model.backbone.forward_t(
+                        &prepared.features,
+                        &prepared.nh,
+                        Norm::Running,
+                    )?
+                };
+                let emb = emb.to_vec2::<f32>()?;
+                for ((row, label), &point) in emb.iter().zip(&prepared.labels).zip(&prepared.order)
+                {
+                    let point = patch.indices[point as usize] as usize;
+                    if std::mem::replace(&mut seen[point], true) {
+                        continue;
+                    }
+                    match label {
+                        Label::Positive => by_class[0].extend(row),
+                        Label::Negative => by_class[1].extend(row),
+                        Label::Unlabeled => {}
+                    }
+                }
+            }
+        }
+        let cap = self.config.reinit_support_points;
+        for rows in &mut by_class {
+            if cap > 0 && rows.len() / dim > cap {
+                *rows = sample_rows(rows, dim, cap, &mut self.rng);
+            }
+        }
+        Ok(by_class)
+    }
+
+    /// The few-shot baselines' bank: prototypes of the whole support set,
+    /// embedded as inference embeds it.
+    fn refresh_prototypes(&mut self) -> Result<()> {
+        let by_class = self.support_embeddings()?;
+        let var = self.bank_var.as_ref().expect("few-shot objectives keep a bank");
+        let current = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
+        let bank = fewshot::support_prototypes(
+            self.config.objective,
+            &by_class,
+            self.config.backbone.embedding_dim,
+            self.config.proxy.per_class,
+            &current,
+        );
+        var.set(&Tensor::from_vec(bank, var.shape(), &self.device)?)
     }
 
     /// A support patch's embeddings as the loss sees them: normalised on
@@ -874,8 +921,12 @@ mod tests {
             );
             assert_eq!(
                 reports[0].warmup,
-                objective.uses_bank(),
+                objective.learns_bank(),
                 "{objective:?}: warm-up in epoch 0"
+            );
+            assert!(
+                reports.iter().all(|r| r.segmentation > 0.0),
+                "{objective:?}: every episode has both classes in support"
             );
             assert!(!reports[2].warmup);
             assert!(
@@ -886,6 +937,39 @@ mod tests {
                 assert!(reports.iter().all(|r| r.reinitialised == 0));
             }
             assert!(t.step().is_err(), "a finished run refuses more steps");
+        }
+    }
+
+    #[test]
+    fn the_few_shot_baselines_train_the_network_and_keep_support_prototypes() {
+        for (objective, per_class) in [(Objective::Protonet, 1), (Objective::Mpti, 8)] {
+            let mut t = tiny(objective, 2, 3);
+            assert_eq!(t.model.config.proxy.per_class, per_class, "{objective:?}");
+            assert!(t.adam_bank.is_none(), "{objective:?}: no Adam on prototypes");
+            let before = network_values(&t);
+            let bank_before = bank_values(&t);
+            let first = t.step().unwrap();
+            assert!(!first.warmup && first.network_steps == 1, "{objective:?}");
+            assert_ne!(network_values(&t), before, "{objective:?}: the network learns");
+            assert_eq!(bank_values(&t), bank_before, "{objective:?}: prototypes wait for the epoch's end");
+            t.step().unwrap();
+            let bank = bank_values(&t);
+            assert_ne!(bank, bank_before, "{objective:?}: prototypes from support at the epoch's end");
+            let dim = t.config.backbone.embedding_dim;
+            assert_eq!(bank.len(), 2 * per_class * dim);
+            for row in bank.chunks_exact(dim) {
+                let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt();
+                assert!((norm - 1.0).abs() < 1e-4, "{objective:?}: unit prototypes, {norm}");
+            }
+            // The model saved and loaded predicts through its prototypes.
+            let dir = tempfile::tempdir().unwrap();
+            t.model.save(dir.path()).unwrap();
+            let back = Model::load(dir.path()).unwrap();
+            let points = scene(9, true).positions_m;
+            let a = crate::infer::predict(&t.model, &points, None).unwrap();
+            let b = crate::infer::predict(&back, &points, None).unwrap();
+            assert_eq!(a.margin, b.margin, "{objective:?}");
+            assert!(a.margin.iter().all(|m| m.is_finite()), "{objective:?}");
         }
     }
 
