@@ -179,6 +179,22 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
             bytes.len()
         )));
     }
+    // Variable-size chunks: laz-rs indexes the table by chunk for as many
+    // points as the header declares (found by fuzzing: a panic past the end
+    // of a table holding fewer).
+    if vlr.uses_variable_size_chunks() {
+        let mut source = Cursor::new(bytes);
+        source.set_position(start as u64);
+        if let Ok(table) = laz::laszip::ChunkTable::read_from(&mut source, &vlr) {
+            let held: u64 = table.as_ref().iter().map(|e| e.point_count).sum();
+            let declared = header.number_of_points();
+            if held < declared {
+                return Err(FormatError::new(format!(
+                    "LAZ: the chunk table holds {held} points, fewer than the {declared} the header declares"
+                )));
+            }
+        }
+    }
     let layers: usize = vlr
         .items()
         .iter()
@@ -657,6 +673,14 @@ mod tests {
         let (back, _) = read_las(bytes).unwrap();
         assert_eq!(back.len(), 600);
         assert!(BATCH_BYTES / u64::from(u16::MAX) < 600, "more than one batch");
+    }
+
+    #[test]
+    fn a_variable_chunk_table_holding_fewer_points_than_declared_is_refused() {
+        // Found by fuzzing: laz-rs indexed past the end of the table.
+        let bytes = include_bytes!("testdata/laz_chunk_table_short.laz").to_vec();
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.contains("chunk table holds"), "{e}");
     }
 
     #[test]
