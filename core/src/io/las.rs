@@ -186,7 +186,10 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
         let mut source = Cursor::new(bytes);
         source.set_position(start as u64);
         if let Ok(table) = laz::laszip::ChunkTable::read_from(&mut source, &vlr) {
-            let held: u64 = table.as_ref().iter().map(|e| e.point_count).sum();
+            let held = table
+                .as_ref()
+                .iter()
+                .fold(0u64, |n, e| n.saturating_add(e.point_count));
             let declared = header.number_of_points();
             if held < declared {
                 return Err(FormatError::new(format!(
@@ -681,6 +684,13 @@ mod tests {
         let bytes = include_bytes!("testdata/laz_chunk_table_short.laz").to_vec();
         let e = read_las(bytes).unwrap_err();
         assert!(e.0.contains("chunk table holds"), "{e}");
+    }
+
+    #[test]
+    fn chunk_point_counts_summing_past_u64_are_not_a_panic() {
+        // Found by fuzzing: the sum of the table's counts overflowed.
+        let bytes = include_bytes!("testdata/laz_chunk_counts_overflow.laz").to_vec();
+        assert!(read_las(bytes).is_err());
     }
 
     #[test]
