@@ -3,7 +3,7 @@
 //! 2 and 3). Pure functions over slices; points without ground truth
 //! (`Unlabeled`) are left out.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::scene::Label;
 
@@ -87,7 +87,7 @@ fn ratio(num: f64, den: f64) -> f64 {
 }
 
 /// What `travlab eval --json` prints.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
     pub miou: f64,
     pub iou_positive: f64,

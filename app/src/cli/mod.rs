@@ -5,6 +5,7 @@ mod bench_brush;
 mod bench_log;
 mod convert;
 pub mod eval;
+mod experiment;
 mod infer;
 mod info;
 mod inspect;
@@ -99,6 +100,10 @@ pub enum Command {
     },
     /// Generate a synthetic off-road scene set (a tracked robot on a mountain trail).
     Synth(synth::SynthArgs),
+    /// The paper's experiments: every objective (ProtoNet, MPTI and the
+    /// method's ablation) at support ratios 4, 2 and 1 %, and the proxy
+    /// count K; results.jsonl, results.md and PNG plots. Resumes.
+    Experiment(experiment::ExperimentArgs),
     /// Measure travlab's speed on this machine.
     Bench {
         #[command(subcommand)]
@@ -145,6 +150,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             json,
         } => inspect::run(&model, scenes.as_deref(), json),
         Command::Synth(args) => synth::run(&args),
+        Command::Experiment(args) => experiment::run(&args),
         Command::Bench { what } => bench::run(what),
     }
 }

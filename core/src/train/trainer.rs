@@ -6,7 +6,7 @@ use candle_core::{DType, Device, Tensor, Var};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::adam::Adam;
 use super::config::TrainConfig;
@@ -29,7 +29,8 @@ use crate::scene::Label;
 use crate::spatial::Pyramid;
 
 /// What one step did: every loss term, the schedule, the bank's occupancy.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
 pub struct StepReport {
     /// Steps done so far, this one included.
     pub step: usize,

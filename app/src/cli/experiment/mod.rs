@@ -1,0 +1,133 @@
+//! `travlab experiment --out DIR [--quick]`: the paper's Table 1 (every
+//! objective at support ratios 4, 2 and 1 %) and Table 2 (`traverse` over
+//! the proxy count K), trained and scored run by run as child `travlab
+//! train` and `travlab eval` processes, each finished run kept in
+//! `DIR/results.jsonl` so that an interrupted experiment resumes; then the
+//! Markdown tables and the PNG plots.
+
+mod plan;
+mod plot;
+mod report;
+mod results;
+mod run;
+mod sets;
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Mutex;
+use std::sync::mpsc;
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use plan::Protocol;
+
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// Folder for the scenes, the runs, results.jsonl, results.md and the plots.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// The same grid, small: one seed, three proxy counts, short runs on
+    /// small scenes (under 10 minutes on 2 cores).
+    #[arg(long)]
+    pub quick: bool,
+    /// Take this scene set (its query, support and eval scenes) instead of
+    /// generating one; it needs 4 % of its query scenes in support scenes.
+    #[arg(long)]
+    pub scenes: Option<PathBuf>,
+    /// A training configuration (TOML, any field of TrainConfig) laid over
+    /// the protocol's for every run; each run then takes its objective,
+    /// seed and proxy count from the grid.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Runs at a time, one thread each.
+    #[arg(long, default_value_t = 2)]
+    pub jobs: usize,
+}
+
+pub fn run(args: &ExperimentArgs) -> Result<()> {
+    if args.jobs == 0 {
+        bail!("--jobs must be at least 1");
+    }
+    let mut protocol = if args.quick { Protocol::quick() } else { Protocol::full() };
+    if let Some(path) = &args.config {
+        protocol.config = super::train::overlay_config(&protocol.config, path)?;
+    }
+    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create", args.out.display()))?;
+    let started = Instant::now();
+    let sets = sets::prepare(&args.out, &protocol, args.scenes.as_deref(), |m| eprintln!("{m}"))?;
+    let results_path = args.out.join("results.jsonl");
+    let mut done = results::load(&results_path)?;
+    let all = protocol.runs();
+    let todo: VecDeque<plan::Run> = all
+        .iter()
+        .filter(|r| !done.iter().any(|d| d.run == r.name()))
+        .copied()
+        .collect();
+    if todo.len() < all.len() {
+        eprintln!("resuming: {} of {} runs finished in {}", all.len() - todo.len(), all.len(), results_path.display());
+    }
+    let bar = ProgressBar::new(all.len() as u64).with_position((all.len() - todo.len()) as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} runs, {elapsed} ({eta} left) {msg}")
+            .expect("a valid template"),
+    );
+    let exe = std::env::current_exe().context("cannot find the travlab binary")?;
+    let queue = Mutex::new(todo);
+    let (send, receive) = mpsc::channel();
+    let runner = run::Runner { exe: &exe, out: &args.out, config: &protocol.config, sets: &sets };
+    std::thread::scope(|scope| -> Result<()> {
+        for _ in 0..args.jobs {
+            let send = send.clone();
+            let (queue, runner) = (&queue, &runner);
+            scope.spawn(move || {
+                while let Some(r) = queue.lock().expect("queue lock").pop_front() {
+                    let result = runner.run(&r);
+                    let failed = result.is_err();
+                    if send.send((r, result)).is_err() || failed {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(send);
+        for (r, result) in receive {
+            match result {
+                Ok(result) => {
+                    results::append(&results_path, &result)?;
+                    bar.inc(1);
+                    bar.set_message(format!(
+                        "last: {} mIoU {:.3} ({:.0} s)",
+                        result.run, result.miou, result.seconds
+                    ));
+                    done.push(result);
+                }
+                Err(e) => {
+                    // The other runs stop after their current one.
+                    queue.lock().expect("queue lock").clear();
+                    bar.abandon();
+                    return Err(e.context(format!("run {}", r.name())));
+                }
+            }
+        }
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    let table = report::markdown(&protocol, &sets, &done);
+    let md = args.out.join("results.md");
+    std::fs::write(&md, &table).with_context(|| format!("{}: cannot write", md.display()))?;
+    let plots = plot::write_all(&args.out, &protocol, &done)?;
+    println!("{table}");
+    println!(
+        "{} runs in {}; {} and {} plots in {} ({:.1} min this time)",
+        done.len(),
+        results_path.display(),
+        md.display(),
+        plots,
+        args.out.display(),
+        started.elapsed().as_secs_f64() / 60.0
+    );
+    Ok(())
+}

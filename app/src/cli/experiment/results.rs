@@ -1,0 +1,106 @@
+//! `results.jsonl`: one object a finished run, appended as each ends, read
+//! back to resume and to write the tables.
+
+use std::fs;
+use std::io::Write;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use serde::{Deserialize, Serialize};
+use travlab_core::health::BankHealth;
+
+/// One finished run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    pub run: String,
+    pub objective: String,
+    /// `|S| / |Q|`.
+    pub support_ratio: f64,
+    pub support_scenes: usize,
+    pub query_scenes: usize,
+    pub proxies_per_class: usize,
+    pub seed: u64,
+    pub miou: f64,
+    pub tpe: Option<f64>,
+    pub iou_positive: f64,
+    pub iou_negative: f64,
+    /// Steps in which the network trained (the warm-up apart).
+    pub network_steps: usize,
+    /// Every step, the warm-up's included.
+    pub steps: usize,
+    /// The bank's health at the last epoch's end, as `travlab inspect`
+    /// reports it (occupancy over the last epoch's points); `None` for
+    /// `supervised`.
+    pub bank: Option<BankHealth>,
+    pub seconds: f64,
+}
+
+/// The results so far; a line cut short by an interruption is skipped.
+pub fn load(path: &Path) -> Result<Vec<RunResult>> {
+    let text = match fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(e).with_context(|| format!("{}: cannot read", path.display())),
+    };
+    Ok(text
+        .lines()
+        .filter_map(|line| serde_json::from_str(line).ok())
+        .collect())
+}
+
+/// Appends one result as a line of its own, flushed to disk.
+pub fn append(path: &Path, result: &RunResult) -> Result<()> {
+    let mut file = fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(path)
+        .with_context(|| format!("{}: cannot open", path.display()))?;
+    // A line cut short before (a crash mid-write) ends here, not in this one.
+    let len = file.metadata().map(|m| m.len()).unwrap_or(0);
+    let ends_clean = len == 0 || fs::read(path).map(|b| b.last() == Some(&b'\n')).unwrap_or(true);
+    let mut line = if ends_clean { String::new() } else { "\n".to_string() };
+    line.push_str(&serde_json::to_string(result)?);
+    line.push('\n');
+    file.write_all(line.as_bytes())
+        .and_then(|_| file.sync_data())
+        .with_context(|| format!("{}: cannot write", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub fn result(run: &str) -> RunResult {
+        RunResult {
+            run: run.into(),
+            objective: "traverse".into(),
+            support_ratio: 0.04,
+            support_scenes: 4,
+            query_scenes: 100,
+            proxies_per_class: 128,
+            seed: 0,
+            miou: 0.8,
+            tpe: Some(0.7),
+            iou_positive: 0.9,
+            iou_negative: 0.7,
+            network_steps: 96,
+            steps: 108,
+            bank: None,
+            seconds: 1.0,
+        }
+    }
+
+    #[test]
+    fn results_append_and_survive_a_line_cut_short() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("results.jsonl");
+        assert!(load(&path).unwrap().is_empty());
+        append(&path, &result("a")).unwrap();
+        // An interrupted write leaves half a line.
+        let mut f = fs::OpenOptions::new().append(true).open(&path).unwrap();
+        f.write_all(b"{\"run\":\"b\",\"obj").unwrap();
+        append(&path, &result("c")).unwrap();
+        let runs: Vec<String> = load(&path).unwrap().into_iter().map(|r| r.run).collect();
+        assert_eq!(runs, vec!["a", "c"]);
+    }
+}

@@ -1,0 +1,134 @@
+//! One run of the grid: `travlab train` on its ratio's training set into
+//! `DIR/runs/NAME`, `travlab eval` on the eval scenes, the budget and the
+//! bank's health from the run's reports.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::Instant;
+
+use anyhow::{Context, Result, bail};
+use travlab_core::metrics::Metrics;
+use travlab_core::train::{StepReport, TrainConfig};
+
+use super::plan::Run;
+use super::results::RunResult;
+use super::sets::RatioSets;
+
+pub struct Runner<'a> {
+    pub exe: &'a Path,
+    pub out: &'a Path,
+    pub config: &'a TrainConfig,
+    pub sets: &'a [RatioSets],
+}
+
+impl Runner<'_> {
+    pub fn run(&self, r: &Run) -> Result<RunResult> {
+        let name = r.name();
+        let sets = self
+            .sets
+            .iter()
+            .find(|s| s.ratio == r.ratio)
+            .context("a run at a ratio with no set")?;
+        let runs = self.out.join("runs");
+        let dir = runs.join(&name);
+        // A run cut short starts again: its folder may hold half a model.
+        let _ = fs::remove_dir_all(&dir);
+        fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+        let config_path = dir.join("config.toml");
+        fs::write(&config_path, toml::to_string(&r.config(self.config))?)
+            .with_context(|| format!("{}: cannot write", config_path.display()))?;
+        let log = runs.join(format!("{name}.log"));
+        let start = Instant::now();
+        self.child(
+            &log,
+            &[
+                "train".as_ref(),
+                "--scenes".as_ref(),
+                sets.train.as_os_str(),
+                "--config".as_ref(),
+                config_path.as_os_str(),
+                "--out".as_ref(),
+                dir.as_os_str(),
+            ],
+        )?;
+        let scores = self.child(
+            &log,
+            &[
+                "eval".as_ref(),
+                "--scenes".as_ref(),
+                sets.eval.as_os_str(),
+                "--model".as_ref(),
+                dir.as_os_str(),
+                "--json".as_ref(),
+            ],
+        )?;
+        let metrics: Metrics = serde_json::from_str(scores.trim())
+            .with_context(|| format!("{}: eval printed no metrics", log.display()))?;
+        let reports = read_reports(&dir.join("reports.jsonl"))?;
+        let last = reports.last().context("the run wrote no reports")?;
+        let bank = reports.iter().rev().find_map(|r| r.bank);
+        Ok(RunResult {
+            run: name,
+            objective: r.objective.name().to_string(),
+            support_ratio: r.ratio,
+            support_scenes: sets.support_scenes,
+            query_scenes: sets.query_scenes,
+            proxies_per_class: if r.objective == travlab_core::train::Objective::Protonet { 1 } else { r.per_class },
+            seed: r.seed,
+            miou: metrics.miou,
+            tpe: metrics.tpe,
+            iou_positive: metrics.iou_positive,
+            iou_negative: metrics.iou_negative,
+            network_steps: last.network_steps,
+            steps: last.step,
+            bank: bank.filter(|_| r.objective.uses_bank()),
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Runs `travlab ARGS` on one thread, its stderr appended to `log`;
+    /// returns its stdout (also logged).
+    fn child(&self, log: &PathBuf, args: &[&std::ffi::OsStr]) -> Result<String> {
+        let err = fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(log)
+            .with_context(|| format!("{}: cannot open", log.display()))?;
+        let output = Command::new(self.exe)
+            .args(args)
+            .env("RAYON_NUM_THREADS", "1")
+            .stdin(Stdio::null())
+            .stderr(err)
+            .output()
+            .with_context(|| format!("cannot start {}", self.exe.display()))?;
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        let _ = fs::OpenOptions::new()
+            .append(true)
+            .open(log)
+            .and_then(|mut f| std::io::Write::write_all(&mut f, stdout.as_bytes()));
+        if !output.status.success() {
+            let tail: Vec<String> = fs::read_to_string(log)
+                .unwrap_or_default()
+                .lines()
+                .rev()
+                .take(3)
+                .map(str::to_string)
+                .collect();
+            bail!(
+                "travlab {} failed ({}): {}",
+                args.first().map(|a| a.to_string_lossy()).unwrap_or_default(),
+                output.status,
+                tail.into_iter().rev().collect::<Vec<_>>().join(" / ")
+            );
+        }
+        Ok(stdout)
+    }
+}
+
+fn read_reports(path: &Path) -> Result<Vec<StepReport>> {
+    let text = fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    text.lines()
+        .map(|l| serde_json::from_str(l).with_context(|| format!("{}: a report does not parse", path.display())))
+        .collect()
+}
