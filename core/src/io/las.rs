@@ -157,10 +157,39 @@ fn check_laz_layers(bytes: &[u8], header: &las::Header) -> Result<(), FormatErro
             "LAZ: the laszip record lists no point items",
         ));
     }
+    // laz-rs splits each point into its items by their declared sizes and
+    // decodes each by its type's (found by fuzzing: a panic where the two
+    // differ).
+    for item in vlr.items() {
+        let expected = match item.item_type() {
+            LazItemType::Byte(n) | LazItemType::Byte14(n) => n,
+            LazItemType::Point10 => 20,
+            LazItemType::GpsTime => 8,
+            LazItemType::RGB12 | LazItemType::RGB14 => 6,
+            LazItemType::RGBNIR14 => 8,
+            LazItemType::WavePacket13 | LazItemType::WavePacket14 => 29,
+            LazItemType::Point14 => 30,
+        };
+        if item.size() != expected {
+            return Err(FormatError::new(format!(
+                "LAZ: a {:?} item of {} bytes, not {expected}",
+                item.item_type(),
+                item.size()
+            )));
+        }
+    }
+    // Summed here: laz-rs sums the sizes in 16 bits.
+    let items: u64 = vlr.items().iter().map(|i| u64::from(i.size())).sum();
+    let record = header.point_format().len();
+    if items != u64::from(record) {
+        return Err(FormatError::new(format!(
+            "LAZ: the laszip items make {items}-byte points, the header {record}"
+        )));
+    }
     // The chunk table: laz-rs reserves its declared number of entries
     // before reading them (found by fuzzing: 52 GiB). Every chunk takes at
     // least its raw first point in the file.
-    let first_point = (vlr.items_size() as usize).max(1);
+    let first_point = (items as usize).max(1);
     // The header's own field: the las crate's raw header may not rebuild
     // from a header it read (found by fuzzing).
     let Some(start) = at(bytes, 96).map(|b| u32::from_le_bytes(b) as usize) else {
@@ -691,6 +720,14 @@ mod tests {
         // Found by fuzzing: the sum of the table's counts overflowed.
         let bytes = include_bytes!("testdata/laz_chunk_counts_overflow.laz").to_vec();
         assert!(read_las(bytes).is_err());
+    }
+
+    #[test]
+    fn laz_items_whose_sizes_disagree_are_refused() {
+        // Found by fuzzing: laz-rs split a point past its end.
+        let bytes = include_bytes!("testdata/laz_item_sizes_disagree.laz").to_vec();
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.contains("a Point14 item of 14 bytes"), "{e}");
     }
 
     #[test]
