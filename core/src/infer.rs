@@ -10,10 +10,10 @@ use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::fewshot::mpti_margin;
 use crate::model::{FusedBank, FusedNet, input_rows};
 use crate::spacing::{Resampling, subsample_for};
 use crate::spatial::{Pyramid, local_order, nearest, patch, shuffled, tree};
-use crate::fewshot::mpti_margin;
 use crate::train::{Model, Objective, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -122,11 +122,18 @@ fn quantise(e: &[f32], out: &mut Vec<i8>) {
     out.extend(e.iter().map(|v| (v / norm * 127.0).round() as i8));
 }
 
+/// What segments a patch beside the network: the fused bank, when the
+/// model has one, and MPTI's prototypes to propagate labels from.
+#[derive(Clone, Copy)]
+struct Bank<'a> {
+    fused: Option<&'a FusedBank>,
+    prototypes: Option<&'a [f32]>,
+}
+
 fn run_patch(
     model: &Model,
     net: &FusedNet,
-    fused_bank: Option<&FusedBank>,
-    prototypes: Option<&[f32]>,
+    segmenter: Bank<'_>,
     points: &[[f32; 3]],
     intensity: Option<&[f32]>,
     order: Vec<u32>,
@@ -142,6 +149,10 @@ fn run_patch(
     )?;
     let d = model.config.backbone.embedding_dim;
     let (emb, t) = net.forward(&features, &pyramid)?;
+    let Bank {
+        fused: fused_bank,
+        prototypes,
+    } = segmenter;
     // `fused_bank` is the model's bank, when it has one.
     let (margin, proxy) = match (fused_bank, &model.segmenter) {
         (Some(bank), _) => {
@@ -282,8 +293,10 @@ pub fn predict_with(
         let out = run_patch(
             model,
             &net,
-            fused_bank.as_ref(),
-            prototypes.as_deref(),
+            Bank {
+                fused: fused_bank.as_ref(),
+                prototypes: prototypes.as_deref(),
+            },
             &local,
             patch_intensity.as_deref(),
             order.clone(),

@@ -22,7 +22,14 @@ fn rows(path: &Path) -> Vec<Value> {
 
 fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
     travlab(&[
-        "experiment", "--quick", "--scenes", s(set), "--out", s(out), "--config", s(config),
+        "experiment",
+        "--quick",
+        "--scenes",
+        s(set),
+        "--out",
+        s(out),
+        "--config",
+        s(config),
     ])
 }
 
@@ -45,11 +52,28 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     // Table 1: 6 objectives x 3 ratios, one seed; Table 2: K = 1 and 16
     // beside Table 1's K = 128.
     assert_eq!(runs.len(), 20);
-    for objective in ["protonet", "mpti", "supervised", "proxy", "traverse-no-reinit", "traverse"] {
-        let of: Vec<&Value> = runs.iter().filter(|r| r["objective"] == objective).collect();
+    for objective in [
+        "protonet",
+        "mpti",
+        "supervised",
+        "proxy",
+        "traverse-no-reinit",
+        "traverse",
+    ] {
+        let of: Vec<&Value> = runs
+            .iter()
+            .filter(|r| r["objective"] == objective)
+            .collect();
         assert!(of.len() >= 3, "{objective}");
         for r in &of {
-            for key in ["support_ratio", "proxies_per_class", "seed", "miou", "tpe", "network_steps"] {
+            for key in [
+                "support_ratio",
+                "proxies_per_class",
+                "seed",
+                "miou",
+                "tpe",
+                "network_steps",
+            ] {
                 assert!(r[key].is_number(), "{objective}: {key} in {r}");
             }
             let miou = r["miou"].as_f64().unwrap();
@@ -59,7 +83,10 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
         }
     }
     // Equal budgets: every run trained its network the same steps.
-    let steps: Vec<u64> = runs.iter().map(|r| r["network_steps"].as_u64().unwrap()).collect();
+    let steps: Vec<u64> = runs
+        .iter()
+        .map(|r| r["network_steps"].as_u64().unwrap())
+        .collect();
     assert!(steps.iter().all(|&n| n == steps[0] && n > 0), "{steps:?}");
     let ks: Vec<u64> = runs
         .iter()
@@ -70,12 +97,27 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     let protonet = runs.iter().find(|r| r["objective"] == "protonet").unwrap();
     assert_eq!(protonet["proxies_per_class"], 1);
     let md = fs::read_to_string(out.join("results.md")).unwrap();
-    for needle in ["Table 1", "Table 2", "`mpti`", "`traverse-no-reinit`", "paper"] {
+    for needle in [
+        "Table 1",
+        "Table 2",
+        "`mpti`",
+        "`traverse-no-reinit`",
+        "paper",
+    ] {
         assert!(md.contains(needle), "{needle} in results.md");
     }
-    for plot in ["miou_vs_support_ratio.png", "tpe_vs_support_ratio.png", "miou_vs_k.png", "tpe_vs_k.png"] {
+    for plot in [
+        "miou_vs_support_ratio.png",
+        "tpe_vs_support_ratio.png",
+        "miou_vs_k.png",
+        "tpe_vs_k.png",
+    ] {
         let bytes = fs::read(out.join(plot)).unwrap();
-        assert!(bytes.starts_with(b"\x89PNG") && bytes.len() > 5_000, "{plot}: {} bytes", bytes.len());
+        assert!(
+            bytes.starts_with(b"\x89PNG") && bytes.len() > 5_000,
+            "{plot}: {} bytes",
+            bytes.len()
+        );
     }
 
     // An interruption: the last five runs lost, one half written.
@@ -85,7 +127,10 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     let again = experiment(&set, &out, &config);
     let stderr = String::from_utf8_lossy(&again.stderr);
     assert!(again.status.success(), "{stderr}");
-    assert!(stderr.contains("resuming: 15 of 20 runs finished"), "{stderr}");
+    assert!(
+        stderr.contains("resuming: 15 of 20 runs finished"),
+        "{stderr}"
+    );
     let resumed = rows(&results);
     assert_eq!(resumed.len(), 20);
     // The finished runs were kept, not run again.
@@ -98,6 +143,16 @@ fn an_experiment_on_a_set_without_support_is_one_clear_line() {
     let set = dir.path().join("set");
     fs::create_dir_all(&set).unwrap();
     fs::write(set.join("scenes.toml"), "query = []\n").unwrap();
-    let line = travlab_err(&["experiment", "--quick", "--scenes", s(&set), "--out", s(&dir.path().join("o"))]);
-    assert!(line.contains("needs query, support and eval scenes"), "{line}");
+    let line = travlab_err(&[
+        "experiment",
+        "--quick",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&dir.path().join("o")),
+    ]);
+    assert!(
+        line.contains("needs query, support and eval scenes"),
+        "{line}"
+    );
 }

@@ -65,12 +65,18 @@ impl Graph {
         let n = nodes.len() / dim.max(1);
         let k = config.neighbours.min(n.saturating_sub(1));
         let all = Tensor::from_slice(nodes, (n, dim), &candle_core::Device::Cpu)?;
-        let norms: Vec<f32> = nodes.chunks_exact(dim).map(|r| r.iter().map(|v| v * v).sum()).collect();
+        let norms: Vec<f32> = nodes
+            .chunks_exact(dim)
+            .map(|r| r.iter().map(|v| v * v).sum())
+            .collect();
         let (mut src, mut dst) = (Vec::with_capacity(n * k), Vec::with_capacity(n * k));
         let mut row: Vec<(f32, u32)> = Vec::with_capacity(n);
         for start in (0..n).step_by(BLOCK) {
             let b = BLOCK.min(n - start);
-            let dots = all.narrow(0, start, b)?.matmul(&all.t()?)?.to_vec2::<f32>()?;
+            let dots = all
+                .narrow(0, start, b)?
+                .matmul(&all.t()?)?
+                .to_vec2::<f32>()?;
             for (r, dots) in dots.iter().enumerate() {
                 let i = start + r;
                 row.clear();
@@ -109,7 +115,10 @@ impl Graph {
             count[i + 1] += count[i];
         }
         let offsets = count.clone();
-        let isd: Vec<f32> = degree.iter().map(|d| 1.0 / (d + f32::EPSILON).sqrt()).collect();
+        let isd: Vec<f32> = degree
+            .iter()
+            .map(|d| 1.0 / (d + f32::EPSILON).sqrt())
+            .collect();
         let mut cols = vec![0u32; offsets[n]];
         let mut vals = vec![0.0f32; offsets[n]];
         let mut fill = count;
@@ -149,8 +158,13 @@ impl Graph {
     pub fn solve(&self, y: &[f32], classes: usize, config: &PropagationConfig) -> Vec<f32> {
         let n = self.n;
         let mut z = vec![0.0f32; n * classes];
-        let (mut b, mut x, mut r, mut p, mut ap) =
-            (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+        let (mut b, mut x, mut r, mut p, mut ap) = (
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+            vec![0.0; n],
+        );
         let dot = |a: &[f32], b: &[f32]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f32>();
         for c in 0..classes {
             for i in 0..n {
@@ -304,13 +318,16 @@ mod tests {
             }
         }
         for col in 0..n {
-            let pivot = (col..n).max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs())).unwrap();
+            let pivot = (col..n)
+                .max_by(|&a, &b| m[a][col].abs().total_cmp(&m[b][col].abs()))
+                .unwrap();
             m.swap(col, pivot);
             for r in 0..n {
                 if r != col {
                     let f = m[r][col] / m[col][col];
-                    for c in col..n + classes {
-                        m[r][c] -= f * m[col][c];
+                    let pivot_row = m[col].clone();
+                    for (x, p) in m[r].iter_mut().zip(&pivot_row).skip(col) {
+                        *x -= f * p;
                     }
                 }
             }
@@ -341,7 +358,10 @@ mod tests {
         assert_eq!(g.dst, vec![1, 0, 1, 2]);
         // A = G + G^T: A_01 = 2 g(1); S is symmetric.
         let s = |i: usize, j: u32| -> f32 {
-            (g.offsets[i]..g.offsets[i + 1]).filter(|&a| g.cols[a] == j).map(|a| g.vals[a]).sum()
+            (g.offsets[i]..g.offsets[i + 1])
+                .filter(|&a| g.cols[a] == j)
+                .map(|a| g.vals[a])
+                .sum()
         };
         let w = |d: f32| (-d * d / 2.0).exp();
         let deg = [2.0 * w(1.0), 2.0 * w(1.0) + w(2.0), w(2.0) + w(4.0), w(4.0)];
@@ -378,7 +398,13 @@ mod tests {
     }
 
     /// The loss through the dense solve, in f64, for finite differences.
-    fn dense_loss(x: &[f32], dim: usize, y: &[f32], targets: &[(u32, usize)], config: &PropagationConfig) -> f64 {
+    fn dense_loss(
+        x: &[f32],
+        dim: usize,
+        y: &[f32],
+        targets: &[(u32, usize)],
+        config: &PropagationConfig,
+    ) -> f64 {
         let graph = Graph::knn(x, dim, config).unwrap();
         let classes = 2;
         let mut full = vec![0.0f32; graph.n * classes];
@@ -411,7 +437,13 @@ mod tests {
         let value = f64::from(loss.to_scalar::<f32>().unwrap());
         assert!((value - dense_loss(&x, dim, &y, &targets, &config)).abs() < 1e-4);
         let grad = loss.backward().unwrap();
-        let grad = grad.get(var.as_tensor()).unwrap().flatten_all().unwrap().to_vec1::<f32>().unwrap();
+        let grad = grad
+            .get(var.as_tensor())
+            .unwrap()
+            .flatten_all()
+            .unwrap()
+            .to_vec1::<f32>()
+            .unwrap();
         // Small steps keep the kNN graph as it is.
         let h = 1e-3f32;
         let mut checked = 0;
@@ -423,7 +455,8 @@ mod tests {
                 continue; // a near tie: the step changes the graph
             }
             checked += 1;
-            let fd = (dense_loss(&up, dim, &y, &targets, &config) - dense_loss(&down, dim, &y, &targets, &config))
+            let fd = (dense_loss(&up, dim, &y, &targets, &config)
+                - dense_loss(&down, dim, &y, &targets, &config))
                 / (2.0 * f64::from(h));
             assert!(
                 (f64::from(grad[k]) - fd).abs() < 2e-3 * (1.0 + fd.abs()),

@@ -43,7 +43,9 @@ pub fn farthest_point_seeds(rows: &[f32], dim: usize, k: usize) -> Vec<usize> {
         let (far, &d) = nearest
             .iter()
             .enumerate()
-            .fold((0, &f32::NEG_INFINITY), |best, cur| if cur.1 > best.1 { cur } else { best });
+            .fold((0, &f32::NEG_INFINITY), |best, cur| {
+                if cur.1 > best.1 { cur } else { best }
+            });
         if d <= 0.0 {
             break; // every row sits on a seed already
         }

@@ -693,18 +693,24 @@ mod tests {
         let mut builder = Builder::from((1, 4));
         builder.point_format = las::point::Format::new(6).unwrap();
         builder.point_format.extra_bytes = u16::MAX - 30;
-        let mut writer = Writer::new(Cursor::new(Vec::new()), builder.into_header().unwrap()).unwrap();
+        let mut writer =
+            Writer::new(Cursor::new(Vec::new()), builder.into_header().unwrap()).unwrap();
         for i in 0..600 {
-            let mut p = Point::default();
-            p.x = f64::from(i);
-            p.gps_time = Some(0.0);
-            p.extra_bytes = vec![0; usize::from(u16::MAX - 30)];
+            let p = Point {
+                x: f64::from(i),
+                gps_time: Some(0.0),
+                extra_bytes: vec![0; usize::from(u16::MAX - 30)],
+                ..Point::default()
+            };
             writer.write_point(p).unwrap();
         }
         let bytes = writer.into_inner().unwrap().into_inner();
         let (back, _) = read_las(bytes).unwrap();
         assert_eq!(back.len(), 600);
-        assert!(BATCH_BYTES / u64::from(u16::MAX) < 600, "more than one batch");
+        assert!(
+            BATCH_BYTES / u64::from(u16::MAX) < 600,
+            "more than one batch"
+        );
     }
 
     #[test]

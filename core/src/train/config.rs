@@ -6,8 +6,8 @@ use serde::{Deserialize, Serialize};
 use crate::spacing::ResampleBy;
 
 use super::augment::AugmentConfig;
-use crate::model::BackboneConfig;
 use crate::fewshot::PropagationConfig;
+use crate::model::BackboneConfig;
 use crate::proxy::ProxyConfig;
 pub use crate::reinit::ReinitFrom;
 

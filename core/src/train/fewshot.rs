@@ -47,7 +47,10 @@ pub(super) fn episode_loss(
     };
     match config.objective {
         Objective::Protonet => {
-            let protos = l2_normalize(&Tensor::stack(&[members(0)?.mean(0)?, members(1)?.mean(0)?], 0)?)?;
+            let protos = l2_normalize(&Tensor::stack(
+                &[members(0)?.mean(0)?, members(1)?.mean(0)?],
+                0,
+            )?)?;
             let scale = config.fewshot.scale;
             // Two classes: cross-entropy is BCE on the difference of logits.
             let margin = |x: &Tensor| -> Result<Tensor> {
@@ -56,9 +59,13 @@ pub(super) fn episode_loss(
             };
             let (mq, ms) = (margin(&unit_q)?.squeeze(1)?, margin(&unit_s)?.squeeze(1)?);
             let ones = Tensor::ones(mq.dims1()?, DType::F32, device)?;
-            let y_s: Vec<f32> = s_labels.iter().map(|&l| (l == Label::Positive) as u8 as f32).collect();
+            let y_s: Vec<f32> = s_labels
+                .iter()
+                .map(|&l| (l == Label::Positive) as u8 as f32)
+                .collect();
             let y_s = Tensor::from_vec(y_s, s_labels.len(), device)?;
-            mean_at(&bce_with_logits(&mq, &ones)?, q_pos)? + mean_at(&bce_with_logits(&ms, &y_s)?, s_lab)?
+            mean_at(&bce_with_logits(&mq, &ones)?, q_pos)?
+                + mean_at(&bce_with_logits(&ms, &y_s)?, s_lab)?
         }
         Objective::Mpti => {
             let k = config.proxy.per_class;
@@ -67,7 +74,8 @@ pub(super) fn episode_loss(
             for c in 0..2 {
                 let m = members(c)?;
                 let (n, dim) = m.dims2()?;
-                let (_, cluster) = cluster_prototypes(&m.detach().flatten_all()?.to_vec1()?, dim, k);
+                let (_, cluster) =
+                    cluster_prototypes(&m.detach().flatten_all()?.to_vec1()?, dim, k);
                 let clusters = cluster.iter().max().map_or(0, |&c| c + 1);
                 // Each prototype the mean of its cluster: an averaging matrix.
                 let mut sizes = vec![0f32; clusters];
@@ -90,8 +98,20 @@ pub(super) fn episode_loss(
                 .iter()
                 .filter_map(|&i| class_of(s_labels[i as usize]).map(|c| (p + i, c)))
                 .collect();
-            let (lq, _) = propagation_loss(&Tensor::cat(&[&protos, &unit_q], 0)?, &y, 2, &q_targets, cfg)?;
-            let (ls, _) = propagation_loss(&Tensor::cat(&[&protos, &unit_s], 0)?, &y, 2, &s_targets, cfg)?;
+            let (lq, _) = propagation_loss(
+                &Tensor::cat(&[&protos, &unit_q], 0)?,
+                &y,
+                2,
+                &q_targets,
+                cfg,
+            )?;
+            let (ls, _) = propagation_loss(
+                &Tensor::cat(&[&protos, &unit_s], 0)?,
+                &y,
+                2,
+                &s_targets,
+                cfg,
+            )?;
             lq + ls
         }
         other => candle_core::bail!("{} is not a few-shot objective", other.name()),

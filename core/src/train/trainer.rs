@@ -639,7 +639,10 @@ impl Trainer {
     /// embedded as inference embeds it.
     fn refresh_prototypes(&mut self) -> Result<()> {
         let by_class = self.support_embeddings()?;
-        let var = self.bank_var.as_ref().expect("few-shot objectives keep a bank");
+        let var = self
+            .bank_var
+            .as_ref()
+            .expect("few-shot objectives keep a bank");
         let current = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
         let bank = fewshot::support_prototypes(
             self.config.objective,
@@ -946,21 +949,38 @@ mod tests {
         for (objective, per_class) in [(Objective::Protonet, 1), (Objective::Mpti, 8)] {
             let mut t = tiny(objective, 2, 3);
             assert_eq!(t.model.config.proxy.per_class, per_class, "{objective:?}");
-            assert!(t.adam_bank.is_none(), "{objective:?}: no Adam on prototypes");
+            assert!(
+                t.adam_bank.is_none(),
+                "{objective:?}: no Adam on prototypes"
+            );
             let before = network_values(&t);
             let bank_before = bank_values(&t);
             let first = t.step().unwrap();
             assert!(!first.warmup && first.network_steps == 1, "{objective:?}");
-            assert_ne!(network_values(&t), before, "{objective:?}: the network learns");
-            assert_eq!(bank_values(&t), bank_before, "{objective:?}: prototypes wait for the epoch's end");
+            assert_ne!(
+                network_values(&t),
+                before,
+                "{objective:?}: the network learns"
+            );
+            assert_eq!(
+                bank_values(&t),
+                bank_before,
+                "{objective:?}: prototypes wait for the epoch's end"
+            );
             t.step().unwrap();
             let bank = bank_values(&t);
-            assert_ne!(bank, bank_before, "{objective:?}: prototypes from support at the epoch's end");
+            assert_ne!(
+                bank, bank_before,
+                "{objective:?}: prototypes from support at the epoch's end"
+            );
             let dim = t.config.backbone.embedding_dim;
             assert_eq!(bank.len(), 2 * per_class * dim);
             for row in bank.chunks_exact(dim) {
                 let norm = row.iter().map(|v| v * v).sum::<f32>().sqrt();
-                assert!((norm - 1.0).abs() < 1e-4, "{objective:?}: unit prototypes, {norm}");
+                assert!(
+                    (norm - 1.0).abs() < 1e-4,
+                    "{objective:?}: unit prototypes, {norm}"
+                );
             }
             // The model saved and loaded predicts through its prototypes.
             let dir = tempfile::tempdir().unwrap();

@@ -51,13 +51,20 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     if args.jobs == 0 {
         bail!("--jobs must be at least 1");
     }
-    let mut protocol = if args.quick { Protocol::quick() } else { Protocol::full() };
+    let mut protocol = if args.quick {
+        Protocol::quick()
+    } else {
+        Protocol::full()
+    };
     if let Some(path) = &args.config {
         protocol.config = super::train::overlay_config(&protocol.config, path)?;
     }
-    std::fs::create_dir_all(&args.out).with_context(|| format!("{}: cannot create", args.out.display()))?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let started = Instant::now();
-    let sets = sets::prepare(&args.out, &protocol, args.scenes.as_deref(), |m| eprintln!("{m}"))?;
+    let sets = sets::prepare(&args.out, &protocol, args.scenes.as_deref(), |m| {
+        eprintln!("{m}")
+    })?;
     let results_path = args.out.join("results.jsonl");
     let mut done = results::load(&results_path)?;
     let all = protocol.runs();
@@ -67,7 +74,12 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         .copied()
         .collect();
     if todo.len() < all.len() {
-        eprintln!("resuming: {} of {} runs finished in {}", all.len() - todo.len(), all.len(), results_path.display());
+        eprintln!(
+            "resuming: {} of {} runs finished in {}",
+            all.len() - todo.len(),
+            all.len(),
+            results_path.display()
+        );
     }
     let bar = ProgressBar::new(all.len() as u64).with_position((all.len() - todo.len()) as u64);
     bar.set_style(
@@ -77,7 +89,12 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     let exe = std::env::current_exe().context("cannot find the travlab binary")?;
     let queue = Mutex::new(todo);
     let (send, receive) = mpsc::channel();
-    let runner = run::Runner { exe: &exe, out: &args.out, config: &protocol.config, sets: &sets };
+    let runner = run::Runner {
+        exe: &exe,
+        out: &args.out,
+        config: &protocol.config,
+        sets: &sets,
+    };
     std::thread::scope(|scope| -> Result<()> {
         for _ in 0..args.jobs {
             let send = send.clone();

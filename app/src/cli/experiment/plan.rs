@@ -82,14 +82,24 @@ impl Protocol {
         for &ratio in &self.ratios {
             for &objective in &self.objectives {
                 for &seed in &self.seeds {
-                    runs.push(Run { objective, ratio, per_class: k, seed });
+                    runs.push(Run {
+                        objective,
+                        ratio,
+                        per_class: k,
+                        seed,
+                    });
                 }
             }
         }
         if self.objectives.contains(&Objective::Traverse) {
             for &per_class in &self.proxy_counts {
                 for &seed in &self.seeds {
-                    let run = Run { objective: Objective::Traverse, ratio: self.k_ratio, per_class, seed };
+                    let run = Run {
+                        objective: Objective::Traverse,
+                        ratio: self.k_ratio,
+                        per_class,
+                        seed,
+                    };
                     if !runs.contains(&run) {
                         runs.push(run);
                     }

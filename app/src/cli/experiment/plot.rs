@@ -17,9 +17,16 @@ const FONT: &str = "sans-serif";
 fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT);
+        let _ = plotters::style::register_font(
+            FONT,
+            FontStyle::Normal,
+            epaint_default_fonts::UBUNTU_LIGHT,
+        );
     });
 }
+
+/// A score of a run (`None` where it has none).
+type Metric = fn(&RunResult) -> Option<f64>;
 
 /// One curve: its name and (x, mean, sd) points.
 type Series = (String, Vec<(f64, f64, f64)>);
@@ -29,8 +36,10 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
     register_font();
     let k = protocol.config.proxy.per_class;
     let mut names = Vec::new();
-    let metrics: [(&str, &str, fn(&RunResult) -> Option<f64>); 2] =
-        [("miou", "mIoU", |r| Some(r.miou)), ("tpe", "TPE", |r| r.tpe)];
+    let metrics: [(&str, &str, Metric); 2] = [
+        ("miou", "mIoU", |r| Some(r.miou)),
+        ("tpe", "TPE", |r| r.tpe),
+    ];
     for (metric, label, pick) in metrics {
         // Against the ratio, one series an objective; x is the percentage.
         let by_ratio: Vec<Series> = protocol
@@ -41,7 +50,10 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
                     .ratios
                     .iter()
                     .filter_map(|&ratio| {
-                        let values: Vec<f64> = runs_of(results, o.name(), ratio, Some(k)).iter().filter_map(|r| pick(r)).collect();
+                        let values: Vec<f64> = runs_of(results, o.name(), ratio, Some(k))
+                            .iter()
+                            .filter_map(|r| pick(r))
+                            .collect();
                         mean_sd(&values).map(|(m, sd)| (ratio * 100.0, m, sd))
                     })
                     .collect();
@@ -49,7 +61,14 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
             })
             .collect();
         let name = format!("{metric}_vs_support_ratio.png");
-        chart(&out.join(&name), &format!("{label} against support ratio"), "support ratio |S| / |Q| (%)", label, &by_ratio, false)?;
+        chart(
+            &out.join(&name),
+            &format!("{label} against support ratio"),
+            "support ratio |S| / |Q| (%)",
+            label,
+            &by_ratio,
+            false,
+        )?;
         names.push(name);
         let by_k: Vec<Series> = vec![(
             "traverse".into(),
@@ -57,27 +76,61 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
                 .proxy_counts
                 .iter()
                 .filter_map(|&pk| {
-                    let values: Vec<f64> = runs_of(results, "traverse", protocol.k_ratio, Some(pk)).iter().filter_map(|r| pick(r)).collect();
+                    let values: Vec<f64> = runs_of(results, "traverse", protocol.k_ratio, Some(pk))
+                        .iter()
+                        .filter_map(|r| pick(r))
+                        .collect();
                     mean_sd(&values).map(|(m, sd)| (pk as f64, m, sd))
                 })
                 .collect(),
         )];
         let name = format!("{metric}_vs_k.png");
-        let title = format!("traverse: {label} against K at {} %", ratio_label(protocol.k_ratio));
-        chart(&out.join(&name), &title, "proxies per class K", label, &by_k, true)?;
+        let title = format!(
+            "traverse: {label} against K at {} %",
+            ratio_label(protocol.k_ratio)
+        );
+        chart(
+            &out.join(&name),
+            &title,
+            "proxies per class K",
+            label,
+            &by_k,
+            true,
+        )?;
         names.push(name);
     }
     Ok(names.join(", "))
 }
 
-fn chart(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series], log_x: bool) -> Result<()> {
+fn chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[Series],
+    log_x: bool,
+) -> Result<()> {
     let fail = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
     let points: Vec<&(f64, f64, f64)> = series.iter().flat_map(|s| &s.1).collect();
-    let (lo, hi) = points.iter().fold((1.0f64, 0.0f64), |(lo, hi), p| (lo.min(p.1 - p.2), hi.max(p.1 + p.2)));
-    let (y0, y1) = if lo < hi { ((lo - 0.05).max(0.0), (hi + 0.05).min(1.0)) } else { (0.0, 1.0) };
+    let (lo, hi) = points.iter().fold((1.0f64, 0.0f64), |(lo, hi), p| {
+        (lo.min(p.1 - p.2), hi.max(p.1 + p.2))
+    });
+    let (y0, y1) = if lo < hi {
+        ((lo - 0.05).max(0.0), (hi + 0.05).min(1.0))
+    } else {
+        (0.0, 1.0)
+    };
     let xs: Vec<f64> = points.iter().map(|p| p.0).collect();
-    let (x0, x1) = xs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    let (x0, x1) = if x0 < x1 { (x0, x1) } else { (x0.min(1.0) * 0.5, x1.max(1.0) * 2.0) };
+    let (x0, x1) = xs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let (x0, x1) = if x0 < x1 {
+        (x0, x1)
+    } else {
+        (x0.min(1.0) * 0.5, x1.max(1.0) * 2.0)
+    };
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| fail(&e))?;
     let mut builder = ChartBuilder::on(&root);
@@ -139,14 +192,18 @@ where
         .draw_series(LineSeries::new(points.iter().map(|p| (p.0, p.1)), style))?
         .label(name.as_str())
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
-    chart.draw_series(points.iter().map(|p| Circle::new((p.0, p.1), 4, color.filled())))?;
-    // The spread over seeds: mean ± one standard deviation.
     chart.draw_series(
         points
             .iter()
-            .filter(|p| p.2 > 0.0)
-            .map(|p| PathElement::new(vec![(p.0, p.1 - p.2), (p.0, p.1 + p.2)], color.stroke_width(1))),
+            .map(|p| Circle::new((p.0, p.1), 4, color.filled())),
     )?;
+    // The spread over seeds: mean ± one standard deviation.
+    chart.draw_series(points.iter().filter(|p| p.2 > 0.0).map(|p| {
+        PathElement::new(
+            vec![(p.0, p.1 - p.2), (p.0, p.1 + p.2)],
+            color.stroke_width(1),
+        )
+    }))?;
     Ok(())
 }
 

@@ -10,12 +10,28 @@ use super::sets::RatioSets;
 
 /// The paper's Dtrail figures (its Table 1): mIoU and TPE at 4, 2 and 1 %.
 pub const PAPER_TABLE_1: [(&str, [f64; 3], [f64; 3]); 6] = [
-    ("protonet", [0.8033, 0.7515, 0.5049], [0.7129, 0.5624, 0.3249]),
+    (
+        "protonet",
+        [0.8033, 0.7515, 0.5049],
+        [0.7129, 0.5624, 0.3249],
+    ),
     ("mpti", [0.6992, 0.6936, 0.6390], [0.6202, 0.5466, 0.4995]),
-    ("supervised", [0.9238, 0.8857, 0.7779], [0.8896, 0.8447, 0.7345]),
+    (
+        "supervised",
+        [0.9238, 0.8857, 0.7779],
+        [0.8896, 0.8447, 0.7345],
+    ),
     ("proxy", [0.8864, 0.8529, 0.8461], [0.8434, 0.8121, 0.8164]),
-    ("traverse-no-reinit", [0.8970, 0.8771, 0.7935], [0.8649, 0.8163, 0.7517]),
-    ("traverse", [0.9338, 0.9151, 0.9005], [0.9067, 0.8776, 0.8636]),
+    (
+        "traverse-no-reinit",
+        [0.8970, 0.8771, 0.7935],
+        [0.8649, 0.8163, 0.7517],
+    ),
+    (
+        "traverse",
+        [0.9338, 0.9151, 0.9005],
+        [0.9067, 0.8776, 0.8636],
+    ),
 ];
 
 /// Mean and sample standard deviation.
@@ -42,7 +58,12 @@ fn cell(values: &[f64]) -> String {
 }
 
 /// The runs of one cell.
-pub fn runs_of<'a>(results: &'a [RunResult], objective: &str, ratio: f64, k: Option<usize>) -> Vec<&'a RunResult> {
+pub fn runs_of<'a>(
+    results: &'a [RunResult],
+    objective: &str,
+    ratio: f64,
+    k: Option<usize>,
+) -> Vec<&'a RunResult> {
     results
         .iter()
         .filter(|r| r.objective == objective && r.support_ratio == ratio)
@@ -89,19 +110,37 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
         let _ = writeln!(md, " network steps |");
         let _ = writeln!(md, "|---{}|", "|---:".repeat(2 * ratios.len() + 1));
     };
-    let _ = writeln!(md, "## Table 1: objectives against support ratio (K = {k})\n");
+    let _ = writeln!(
+        md,
+        "## Table 1: objectives against support ratio (K = {k})\n"
+    );
     header(&mut md, "objective");
     for o in &protocol.objectives {
         let _ = write!(md, "| `{}` |", o.name());
-        let cells: Vec<Vec<&RunResult>> = ratios.iter().map(|&r| runs_of(results, o.name(), r, Some(k))).collect();
+        let cells: Vec<Vec<&RunResult>> = ratios
+            .iter()
+            .map(|&r| runs_of(results, o.name(), r, Some(k)))
+            .collect();
         for runs in &cells {
-            let _ = write!(md, " {} |", cell(&runs.iter().map(|r| r.miou).collect::<Vec<_>>()));
+            let _ = write!(
+                md,
+                " {} |",
+                cell(&runs.iter().map(|r| r.miou).collect::<Vec<_>>())
+            );
         }
         for runs in &cells {
-            let _ = write!(md, " {} |", cell(&runs.iter().filter_map(|r| r.tpe).collect::<Vec<_>>()));
+            let _ = write!(
+                md,
+                " {} |",
+                cell(&runs.iter().filter_map(|r| r.tpe).collect::<Vec<_>>())
+            );
         }
         let steps: Vec<usize> = cells.iter().flatten().map(|r| r.network_steps).collect();
-        let _ = writeln!(md, " {} |", steps.first().map_or(String::new(), |s| s.to_string()));
+        let _ = writeln!(
+            md,
+            " {} |",
+            steps.first().map_or(String::new(), |s| s.to_string())
+        );
     }
     let _ = writeln!(md, "\nThe paper (Dtrail, its Table 1):\n");
     header(&mut md, "objective");
@@ -112,13 +151,21 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
         }
         let _ = writeln!(md, " |");
     }
-    let _ = writeln!(md, "\n## Table 2: `traverse` against K at {} %\n", ratio_label(protocol.k_ratio));
-    let _ = writeln!(md, "| K | runs | mIoU | TPE | distinct pos / neg | occupied pos / neg |");
+    let _ = writeln!(
+        md,
+        "\n## Table 2: `traverse` against K at {} %\n",
+        ratio_label(protocol.k_ratio)
+    );
+    let _ = writeln!(
+        md,
+        "| K | runs | mIoU | TPE | distinct pos / neg | occupied pos / neg |"
+    );
     let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|");
     for &pk in &protocol.proxy_counts {
         let runs = runs_of(results, "traverse", protocol.k_ratio, Some(pk));
         let mean = |f: &dyn Fn(&RunResult) -> Option<f64>| {
-            mean_sd(&runs.iter().filter_map(|r| f(r)).collect::<Vec<_>>()).map_or(String::new(), |(m, _)| format!("{m:.0}"))
+            mean_sd(&runs.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
+                .map_or(String::new(), |(m, _)| format!("{m:.0}"))
         };
         let _ = writeln!(
             md,
@@ -133,7 +180,10 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
         );
     }
     let _ = writeln!(md, "\n## Every run\n");
-    let _ = writeln!(md, "| run | support scenes | K | network steps | mIoU | TPE | distinct pos / neg | occupied pos / neg | seconds |");
+    let _ = writeln!(
+        md,
+        "| run | support scenes | K | network steps | mIoU | TPE | distinct pos / neg | occupied pos / neg | seconds |"
+    );
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     for r in results {
         let _ = writeln!(

@@ -57,8 +57,15 @@ pub fn append(path: &Path, result: &RunResult) -> Result<()> {
         .with_context(|| format!("{}: cannot open", path.display()))?;
     // A line cut short before (a crash mid-write) ends here, not in this one.
     let len = file.metadata().map(|m| m.len()).unwrap_or(0);
-    let ends_clean = len == 0 || fs::read(path).map(|b| b.last() == Some(&b'\n')).unwrap_or(true);
-    let mut line = if ends_clean { String::new() } else { "\n".to_string() };
+    let ends_clean = len == 0
+        || fs::read(path)
+            .map(|b| b.last() == Some(&b'\n'))
+            .unwrap_or(true);
+    let mut line = if ends_clean {
+        String::new()
+    } else {
+        "\n".to_string()
+    };
     line.push_str(&serde_json::to_string(result)?);
     line.push('\n');
     file.write_all(line.as_bytes())

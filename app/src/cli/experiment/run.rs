@@ -74,7 +74,11 @@ impl Runner<'_> {
             support_ratio: r.ratio,
             support_scenes: sets.support_scenes,
             query_scenes: sets.query_scenes,
-            proxies_per_class: if r.objective == travlab_core::train::Objective::Protonet { 1 } else { r.per_class },
+            proxies_per_class: if r.objective == travlab_core::train::Objective::Protonet {
+                1
+            } else {
+                r.per_class
+            },
             seed: r.seed,
             miou: metrics.miou,
             tpe: metrics.tpe,
@@ -117,7 +121,9 @@ impl Runner<'_> {
                 .collect();
             bail!(
                 "travlab {} failed ({}): {}",
-                args.first().map(|a| a.to_string_lossy()).unwrap_or_default(),
+                args.first()
+                    .map(|a| a.to_string_lossy())
+                    .unwrap_or_default(),
                 output.status,
                 tail.into_iter().rev().collect::<Vec<_>>().join(" / ")
             );
@@ -127,8 +133,12 @@ impl Runner<'_> {
 }
 
 fn read_reports(path: &Path) -> Result<Vec<StepReport>> {
-    let text = fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+    let text =
+        fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
     text.lines()
-        .map(|l| serde_json::from_str(l).with_context(|| format!("{}: a report does not parse", path.display())))
+        .map(|l| {
+            serde_json::from_str(l)
+                .with_context(|| format!("{}: a report does not parse", path.display()))
+        })
         .collect()
 }
