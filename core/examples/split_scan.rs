@@ -6,7 +6,13 @@
 //! with their ground truth, the eval scene. Fold 1 swaps the two halves,
 //! so one scan gives two folds.
 //!
-//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD]`
+//! Mode `paper` follows the paper's protocol instead, as far as one scan
+//! allows: of the training half's sectors the first is the support scene
+//! with its full labels and each other one a query scene whose only
+//! positives are road (the default class map's query ids), the rest
+//! unlabeled.
+//!
+//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper]`
 
 use std::f32::consts::TAU;
 use std::path::PathBuf;
@@ -16,12 +22,17 @@ use rand_chacha::ChaCha8Rng;
 use travlab_core::io::write_scene;
 use travlab_core::sceneset::read_labelled;
 use travlab_core::synth::truth::brush_support;
-use travlab_core::{Label, Scene};
+use travlab_core::{ClassMap, Label, Role, Scene};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [scan, out, rest @ ..] = args.as_slice() else {
-        return Err("usage: split_scan SCAN OUT [SECTORS] [SEED] [FOLD]".into());
+        return Err("usage: split_scan SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper]".into());
+    };
+    let paper = match rest.get(3).map(String::as_str) {
+        None | Some("strokes") => false,
+        Some("paper") => true,
+        Some(other) => return Err(format!("unknown mode {other}: strokes or paper").into()),
     };
     let sectors: usize = rest.first().map_or(Ok(8), |s| s.parse())?;
     let seed: u64 = rest.get(1).map_or(Ok(0), |s| s.parse())?;
@@ -35,48 +46,70 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let a = p[1].atan2(p[0]).rem_euclid(TAU);
         ((a / TAU * sectors as f32) as usize).min(sectors - 1)
     };
-    let (mut train, mut eval) = (Vec::new(), Vec::new());
+    if sectors < 2 || (paper && sectors < 4) {
+        return Err("SECTORS must be at least 2 (4 in mode paper)".into());
+    }
+    // Training sectors: those of the fold's parity, one list each.
+    let mut by_sector: Vec<Vec<usize>> = vec![Vec::new(); sectors];
     for (i, p) in scene.positions_m.iter().enumerate() {
-        if sector_of(p) % 2 == fold {
-            train.push(i);
+        by_sector[sector_of(p)].push(i);
+    }
+    let (mut train, mut eval) = (Vec::new(), Vec::new());
+    for (k, points) in by_sector.iter().enumerate() {
+        if k % 2 == fold {
+            train.push(points.clone());
         } else {
-            eval.push(i);
+            eval.extend_from_slice(points);
         }
     }
     let out = PathBuf::from(out);
-    let truth = scene.select(&train);
-    let mut support = truth.clone();
-    support.labels = brush_support(
-        &support.positions_m,
-        &truth.labels,
-        &mut ChaCha8Rng::seed_from_u64(seed),
-    );
-    let mut query = truth.clone();
-    query.labels = vec![Label::Unlabeled; query.len()];
-    let eval_scene = scene.select(&eval);
-    for (dir, s) in [
-        ("query", &query),
-        ("support", &support),
-        ("eval", &eval_scene),
-    ] {
+    let mut scenes: Vec<(&str, String, Scene)> = Vec::new();
+    if paper {
+        let ids = scene
+            .class_ids
+            .as_deref()
+            .ok_or("mode paper needs the scan's class ids (its .label file)")?;
+        scenes.push(("support", "support".into(), scene.select(&train[0])));
+        for (n, points) in train.iter().enumerate().skip(1) {
+            let mut query = scene.select(points);
+            let query_ids: Vec<u16> = points.iter().map(|&i| ids[i]).collect();
+            query.labels = ClassMap::default().labels(&query_ids, Role::Query);
+            scenes.push(("query", format!("query{n}"), query));
+        }
+    } else {
+        // In the scan's order, so the strokes' seed gives the same strokes.
+        let mut all: Vec<usize> = train.concat();
+        all.sort_unstable();
+        let truth = scene.select(&all);
+        let mut support = truth.clone();
+        support.labels = brush_support(
+            &support.positions_m,
+            &truth.labels,
+            &mut ChaCha8Rng::seed_from_u64(seed),
+        );
+        let mut query = truth;
+        query.labels = vec![Label::Unlabeled; query.len()];
+        scenes.push(("query", "query".into(), query));
+        scenes.push(("support", "support".into(), support));
+    }
+    scenes.push(("eval", "eval".into(), scene.select(&eval)));
+    for (dir, name, s) in &scenes {
         std::fs::create_dir_all(out.join(dir))?;
-        write_scene(&out.join(dir).join(format!("{dir}.ply")), s)?;
+        write_scene(&out.join(dir).join(format!("{name}.ply")), s)?;
     }
     std::fs::write(
         out.join("scenes.toml"),
         "query = [\"query/*.ply\"]\nsupport = [\"support/*.ply\"]\neval = [\"eval/*.ply\"]\n",
     )?;
     let count = |s: &Scene, l: Label| s.labels.iter().filter(|&&x| x == l).count();
-    println!(
-        "{}: {} points; query and support {} (strokes: {} traversable, {} not), eval {} ({} traversable, {} not)",
-        out.display(),
-        scene.len(),
-        support.len(),
-        count(&support, Label::Positive),
-        count(&support, Label::Negative),
-        eval_scene.len(),
-        count(&eval_scene, Label::Positive),
-        count(&eval_scene, Label::Negative),
-    );
+    println!("{}: {} points", out.display(), scene.len());
+    for (_, name, s) in &scenes {
+        println!(
+            "  {name}: {} points ({} traversable, {} not)",
+            s.len(),
+            count(s, Label::Positive),
+            count(s, Label::Negative)
+        );
+    }
     Ok(())
 }

@@ -8,6 +8,9 @@
 #   bash app/docs/experiments/real_scans.sh OUT [SEED...]
 #   TRAVLAB_REAL_SCANS=DIR   the folder holding semantickitti/ (default ../shared/real_scans)
 #   FOLDS="0 1"              the folds; OBJECTIVES and BUDGETS as runs.sh takes them
+#   MODE=paper               the paper's protocol instead of strokes: the training
+#                            half's first sector the support scene with full labels,
+#                            the other three query scenes with road only positive
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=${1:?usage: real_scans.sh OUT [SEED...]}
@@ -19,13 +22,14 @@ mkdir -p "$out"
 cfg="$out/real.toml"
 { echo "steps_per_epoch = 20"; grep -v '^steps_per_epoch' sample_scenes/train.toml; } >"$cfg"
 for fold in ${FOLDS:-0 1}; do
-  split="$out/split$fold"
+  mode=${MODE:-strokes}
+  split="$out/${MODE:+$MODE-}split$fold"
   if [ ! -f "$split/scenes.toml" ]; then
-    cargo run --quiet --release -p travlab-core --example split_scan -- "$scan" "$split" 8 0 "$fold" >&2
+    cargo run --quiet --release -p travlab-core --example split_scan -- "$scan" "$split" 8 0 "$fold" "$mode" >&2
   fi
   if [ ! -f "$out/heuristic$fold.json" ]; then
     "$bin" eval --scenes "$split" --heuristic --json >"$out/heuristic$fold.json"
   fi
-  TAG=fold$fold bash app/docs/experiments/runs.sh "$out" "$split" "$cfg" "split=$split" -- "$@"
+  TAG=${MODE:+$MODE-}fold$fold bash app/docs/experiments/runs.sh "$out" "$split" "$cfg" "split=$split" -- "$@"
 done
 python3 app/docs/experiments/ablation_table.py "$out/results.jsonl"
