@@ -30,6 +30,14 @@ fn main() -> ExitCode {
             std::env::set_var("RUST_LIB_BACKTRACE", "0")
         };
     }
+    // A decoder panic on a corrupt file comes back as that file's error
+    // line: its default report would be a second, confusing message.
+    let report = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        if !travlab_core::io::decode_guard::in_guarded_decode() {
+            report(info);
+        }
+    }));
     let cli = travlab_app::cli::Cli::parse();
     match travlab_app::cli::run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -216,6 +216,19 @@ fn bad_pcd_and_las_files_give_one_line_naming_the_file() {
     let laz = dir.path().join("garbage.laz");
     fs::write(&laz, b"LASF but nothing after it").unwrap();
     assert!(travlab_err(&["info", s(&laz)]).contains("garbage.laz"));
+    // laz-rs's decoder panics on this one (found by fuzzing): one line, no
+    // panic report.
+    let corrupt = dir.path().join("corrupt.laz");
+    fs::copy(
+        repo_root().join("core/src/io/testdata/laz_chunk_table_corrupt.laz"),
+        &corrupt,
+    )
+    .unwrap();
+    let e = travlab_err(&["info", s(&corrupt)]);
+    assert!(
+        e.contains("corrupt.laz") && e.contains("corrupt point data") && e.lines().count() == 1,
+        "{e}"
+    );
     let pcd = dir.path().join("short.pcd");
     fs::write(
         &pcd,

@@ -30,6 +30,7 @@ use std::io::Cursor;
 use las::point::Classification;
 use las::{Builder, Point, Reader, Transform, Vector, Writer};
 
+use super::decode_guard::guarded;
 use super::ply::MAX_POINTS;
 use super::{FormatError, one_line};
 use crate::classmap::ClassMap;
@@ -323,6 +324,12 @@ fn check_evlrs(bytes: &[u8]) -> Result<(), FormatError> {
 
 /// Reads a LAS or LAZ file's bytes.
 pub fn read_las(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
+    guarded("corrupt point data: the LAZ decoder failed", || {
+        read_las_unguarded(bytes)
+    })
+}
+
+fn read_las_unguarded(bytes: Vec<u8>) -> Result<(Scene, LasInfo), FormatError> {
     let len = bytes.len() as u64;
     if let Some(n) = declared_points(&bytes).filter(|&n| n > MAX_POINTS as u64) {
         return Err(FormatError::new(format!(
@@ -734,6 +741,15 @@ mod tests {
         let bytes = include_bytes!("testdata/laz_item_sizes_disagree.laz").to_vec();
         let e = read_las(bytes).unwrap_err();
         assert!(e.0.contains("a Point14 item of 14 bytes"), "{e}");
+    }
+
+    #[test]
+    fn a_corrupt_compressed_chunk_table_is_an_error() {
+        // Found by fuzzing: laz-rs's arithmetic decoder indexed past a
+        // symbol table while decoding the chunk table.
+        let bytes = include_bytes!("testdata/laz_chunk_table_corrupt.laz").to_vec();
+        let e = read_las(bytes).unwrap_err();
+        assert!(e.0.starts_with("corrupt point data"), "{e}");
     }
 
     #[test]

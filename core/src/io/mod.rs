@@ -4,6 +4,7 @@
 //! Readers validate before they allocate and never panic on bad input: every
 //! problem is an [`IoError`] whose one-line message names the file.
 
+pub mod decode_guard;
 pub mod kitti;
 pub mod las;
 pub mod pcd;
