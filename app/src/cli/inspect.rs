@@ -15,7 +15,7 @@ use travlab_core::room::{Room, room};
 use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
 
-use crate::recording::Occupancy;
+use crate::bank::Occupancy;
 
 /// Points a class's room is estimated on: the greedy cover is quadratic in
 /// its size, and a random sample of this many settles it to a few percent.

@@ -2,22 +2,21 @@
 //! scenes, with a progress bar, a checkpoint each epoch and `--resume`.
 
 use std::fs;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde::Deserialize;
-use travlab_core::train::data::grid_scene;
 use travlab_core::train::{Model, ModelInfo};
-use travlab_core::train::{
-    Objective, StepReport, TrainConfig, TrainData, Trainer, find_checkpoint,
-};
-use travlab_core::{Role, Scene, SceneSet};
+use travlab_core::train::{Objective, StepReport, TrainConfig, Trainer, find_checkpoint};
+use travlab_core::{Role, SceneSet};
 
 use crate::recording::{self, LabelsAre, Layout, SinkArgs, TrainingLog};
+use crate::training::config::overlay_config;
+use crate::training::data::load_data;
+use crate::training::eval::evaluate_with;
+use crate::training::folder::{RunFolder, same_folder};
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -84,7 +83,7 @@ fn fresh_config(args: &TrainArgs) -> Result<TrainConfig> {
     if let Some(s) = args.seed {
         config.seed = s;
     }
-    check(&config)?;
+    config.validate()?;
     Ok(config)
 }
 
@@ -98,59 +97,6 @@ pub fn objective(name: &str) -> Result<Objective> {
     })
 }
 
-fn check(config: &TrainConfig) -> Result<()> {
-    if config.epochs == 0 {
-        bail!("epochs must be at least 1");
-    }
-    if config.patch_points < 64 {
-        bail!("patch_points must be at least 64");
-    }
-    if !(config.grid_m >= 0.0 && config.grid_m.is_finite()) {
-        bail!("grid_m must be 0 (no sub-sampling) or a positive size in metres");
-    }
-    if !matches!(config.backbone.input_channels, 3 | 4) {
-        bail!("backbone.input_channels must be 3 (xyz) or 4 (xyz and intensity)");
-    }
-    if config.proxy.per_class == 0 {
-        bail!("the bank needs at least one proxy per class");
-    }
-    if !(config.reinit_sigma >= 0.0 && config.reinit_sigma.is_finite()) {
-        bail!("reinit_sigma must be 0 or positive");
-    }
-    if !(config.learning_rate > 0.0 && config.learning_rate.is_finite()) {
-        bail!("learning_rate must be positive");
-    }
-    Ok(())
-}
-
-/// `base` with the keys of the TOML file `path` laid over it (tables key
-/// by key), so a fine-tune keeps every field of its model the file leaves out.
-pub fn overlay_config(base: &TrainConfig, path: &Path) -> Result<TrainConfig> {
-    fn merge(into: &mut toml::Table, from: toml::Table) {
-        for (k, v) in from {
-            match (into.get_mut(&k), v) {
-                (Some(toml::Value::Table(a)), toml::Value::Table(b)) => merge(a, b),
-                (_, v) => {
-                    into.insert(k, v);
-                }
-            }
-        }
-    }
-    let text =
-        fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-    let bad = |e: &dyn std::fmt::Display| {
-        anyhow::anyhow!(
-            "{}: {}",
-            path.display(),
-            travlab_core::io::one_line(&e.to_string())
-        )
-    };
-    let over: toml::Table = toml::from_str(&text).map_err(|e| bad(&e))?;
-    let mut table = toml::Table::try_from(base).map_err(|e| bad(&e))?;
-    merge(&mut table, over);
-    TrainConfig::deserialize(table).map_err(|e| bad(&e))
-}
-
 /// The trainer of a fine-tune of the model in `from` on `set`.
 fn fine_tune_trainer(args: &TrainArgs, from: &Path, set: &SceneSet) -> Result<(Trainer, usize)> {
     if args.resume || args.objective.is_some() || args.seed.is_some() {
@@ -162,7 +108,7 @@ fn fine_tune_trainer(args: &TrainArgs, from: &Path, set: &SceneSet) -> Result<(T
     let mut model = Model::load(from)?;
     if let Some(path) = &args.config {
         model.config = overlay_config(&model.config, path)?;
-        check(&model.config)?;
+        model.config.validate()?;
     }
     let (epochs, rate) = model.config.fine_tune_defaults();
     let epochs = args.epochs.unwrap_or(epochs);
@@ -189,104 +135,6 @@ fn checkpoint_config(out: &Path) -> Result<TrainConfig> {
     let info: ModelInfo =
         serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
     Ok(info.config)
-}
-
-/// The query and support scenes of `set`, grid sub-sampled as `config`
-/// says and brought to one point spacing, which `config` records; with
-/// how many scenes were denser and sub-sampled to it.
-pub fn load_data(set: &SceneSet, config: &mut TrainConfig) -> Result<(TrainData, usize)> {
-    load_data_with(set, config, &|_| None)
-}
-
-/// [`load_data`], where `on_screen` gives the scene of a support path as
-/// the app holds it (labels not yet saved), instead of the file's.
-pub fn load_data_with(
-    set: &SceneSet,
-    config: &mut TrainConfig,
-    on_screen: &dyn Fn(&Path) -> Option<Scene>,
-) -> Result<(TrainData, usize)> {
-    let load = |role: Role| -> Result<Vec<Scene>> {
-        set.scenes(role)
-            .iter()
-            .map(|p| {
-                let scene = match on_screen(p).filter(|_| role == Role::Support) {
-                    Some(scene) => scene,
-                    None => set.load(p, role)?.scene,
-                };
-                if config.backbone.input_channels == 4 && scene.intensity.is_none() {
-                    bail!(
-                        "{}: no intensity, and the configuration's backbone takes it (backbone.input_channels = 4; use 3 for xyz only)",
-                        p.display()
-                    );
-                }
-                Ok(grid_scene(&scene, config.grid_m))
-            })
-            .collect()
-    };
-    let (data, spacing) = TrainData::at_one_spacing(
-        load(Role::Query)?,
-        load(Role::Support)?,
-        config.point_spacing_m,
-        config.resample_by,
-    );
-    let coarsened = spacing.scenes.iter().filter(|r| r.coarsened).count();
-    config.point_spacing_m = spacing.spacing_m;
-    if data.query.is_empty() {
-        bail!("{}: the scene set has no query scenes", set.path.display());
-    }
-    if data.support.is_empty() {
-        bail!(
-            "{}: the scene set has no support scenes",
-            set.path.display()
-        );
-    }
-    Ok((data, coarsened))
-}
-
-/// The files a run writes into its model folder: `reports.jsonl` line by
-/// line, the checkpoint at each epoch's end, the model at the end.
-pub struct RunFolder {
-    pub out: PathBuf,
-    reports_path: PathBuf,
-    reports: fs::File,
-}
-
-impl RunFolder {
-    /// `fresh`: a new run replaces any reports there; else they are appended to.
-    pub fn open(out: &Path, fresh: bool) -> Result<RunFolder> {
-        fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
-        let reports_path = out.join("reports.jsonl");
-        if fresh {
-            let _ = fs::remove_file(&reports_path);
-        }
-        let reports = fs::OpenOptions::new()
-            .create(true)
-            .append(true)
-            .open(&reports_path)
-            .with_context(|| format!("{}: cannot open", reports_path.display()))?;
-        Ok(RunFolder {
-            out: out.to_path_buf(),
-            reports_path,
-            reports,
-        })
-    }
-
-    /// Appends `report`; at an epoch's end, writes the checkpoint too.
-    pub fn step(&mut self, report: &StepReport, trainer: &Trainer) -> Result<()> {
-        writeln!(self.reports, "{}", serde_json::to_string(report)?)
-            .with_context(|| format!("{}: cannot write", self.reports_path.display()))?;
-        if report.epoch_end {
-            trainer.save_checkpoint(&self.out)?;
-        }
-        Ok(())
-    }
-}
-
-fn same_folder(a: &Path, b: &Path) -> bool {
-    match (a.canonicalize(), b.canonicalize()) {
-        (Ok(a), Ok(b)) => a == b,
-        _ => a == b,
-    }
 }
 
 /// Means of the reports of one epoch.
@@ -507,11 +355,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 first = Some(p.clone());
             }
         };
-        Some(super::eval::evaluate_with(
-            &set,
-            Some(&trainer.model),
-            keep,
-        )?)
+        Some(evaluate_with(&set, Some(&trainer.model), keep)?)
     };
     if let (Some(mut l), Some(last)) = (log, last_report) {
         if let Err(e) = l.final_prediction(first.as_ref(), &trainer.model, &last) {

@@ -4,12 +4,13 @@
 use eframe::egui;
 
 use super::app::{TravlabApp, now_ms};
-use super::colors::{ColorMode, coloring, label_color, rgba};
+use super::colors::{ColorMode, coloring, rgba};
 use super::document::Document;
 use super::highlight::dimmed;
 use super::history::Stroke;
 use super::select::Region;
 use super::tools::Tool;
+use crate::colormap::label_color;
 
 impl TravlabApp {
     pub fn set_color_mode(&mut self, mode: ColorMode) {

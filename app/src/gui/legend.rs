@@ -2,7 +2,7 @@
 
 use eframe::egui::{self, Color32};
 
-use super::colors::{diverging, ramp};
+use crate::colormap::{diverging, ramp};
 
 /// What a colouring's colours mean.
 pub enum Legend {

@@ -9,7 +9,7 @@ use travlab_core::infer::{Prediction, Watch, predict_with};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
-use crate::recording::BankView;
+use crate::bank::BankView;
 
 /// A prediction and its seconds; `None` when cancelled.
 type Outcome = anyhow::Result<Option<(Prediction, f64)>>;

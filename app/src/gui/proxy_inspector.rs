@@ -8,7 +8,7 @@ use travlab_core::health::{BankHealth, NEAR_COSINE, bank_health};
 use travlab_core::infer::Prediction;
 
 use super::app::TravlabApp;
-use crate::recording::{BankView, Occupancy};
+use crate::bank::{BankView, Occupancy};
 
 /// One proxy as the table shows it.
 #[derive(Clone, Debug, PartialEq)]

@@ -15,8 +15,9 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
 use travlab_core::{Scene, SceneSet};
 
-use crate::cli::eval::evaluate;
-use crate::cli::train::{RunFolder, load_data_with};
+use crate::training::data::load_data_with;
+use crate::training::eval::evaluate;
+use crate::training::folder::RunFolder;
 
 /// What a run is asked to do.
 pub struct TrainSpec {

@@ -239,8 +239,8 @@ impl TravlabApp {
                 ..p.base.clone()
             }
         };
-        if config.epochs == 0 {
-            self.error("epochs must be at least 1");
+        if let Err(e) = config.validate() {
+            self.error(e.to_string());
             return;
         }
         let out = if p.out == p.auto_out {

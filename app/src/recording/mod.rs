@@ -17,7 +17,8 @@ mod scene;
 mod sinks;
 mod training;
 
-pub use bank::{BankView, Occupancy, log_bank, log_health};
+pub use crate::bank::{BankView, Occupancy};
+pub use bank::{log_bank, log_health};
 pub use blueprint::{Layout, blueprint};
 pub use scene::{LabelsAre, SceneViews, Timing, scene_name, scene_root};
 pub use sinks::{Opened, SPAWN_PORT, SinkArgs, open};

@@ -5,7 +5,7 @@ use eframe::egui;
 use rerun::{AnnotationContext, Color, Rgba32};
 use travlab_core::Label;
 
-use crate::gui::colors::{NEGATIVE, POSITIVE, UNLABELED, diverging, ramp};
+use crate::colormap::{NEGATIVE, POSITIVE, UNLABELED, diverging, proxy_color, ramp};
 
 fn rgba(c: egui::Color32) -> Rgba32 {
     Rgba32::from_rgb(c.r(), c.g(), c.b())
@@ -40,20 +40,6 @@ pub fn proxy_name(id: usize, per_class: usize) -> String {
     } else {
         format!("neg {}", id - per_class)
     }
-}
-
-/// Positives in greens and teals, negatives in reds and oranges: the
-/// class shows at a glance, the proxy within it by shade.
-pub fn proxy_color(id: usize, per_class: usize) -> egui::Color32 {
-    let (k, base, span) = if id < per_class {
-        (id, 0.25, 0.2)
-    } else {
-        (id - per_class, 0.95, 0.15)
-    };
-    let spread = (k as f32 * 0.618_034).fract();
-    let hue = (base + span * spread).fract();
-    let value = if k % 2 == 0 { 0.95 } else { 0.7 };
-    egui::ecolor::Hsva::new(hue, 0.8, value, 1.0).into()
 }
 
 /// The context that names each of the 2K proxies.

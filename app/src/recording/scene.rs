@@ -12,9 +12,9 @@ use travlab_core::Label;
 use travlab_core::infer::Prediction;
 
 use super::palette::{
-    color, label_class, label_context, margin_colors, proxy_color, proxy_context, ramp_colors,
+    color, label_class, label_context, margin_colors, proxy_context, ramp_colors,
 };
-use crate::gui::colors::UNLABELED;
+use crate::colormap::{UNLABELED, proxy_color};
 
 /// When the views are logged: at the stream's current time (training's
 /// `step`, inference's `scene`: a researcher scrubs them), or static (the

@@ -11,8 +11,9 @@ use travlab_core::Scene;
 use travlab_core::infer::{Prediction, predict};
 use travlab_core::train::{Model, StepReport};
 
-use super::bank::{BankView, Occupancy, log_bank, log_health};
+use super::bank::{log_bank, log_health};
 use super::scene::{LabelsAre, SceneViews, Timing};
+use crate::bank::{BankView, Occupancy};
 
 /// The share of training time that logging may take: the eval scene's
 /// prediction is skipped at an epoch's end when it would go over (the

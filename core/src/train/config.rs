@@ -205,7 +205,45 @@ impl Default for FewShotConfig {
     }
 }
 
+/// A configuration that cannot train, with what to change.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct InvalidConfig(pub &'static str);
+
 impl TrainConfig {
+    /// Checks what the trainer needs of the settings, before a run starts;
+    /// the command line and the app's training panel both ask.
+    pub fn validate(&self) -> Result<(), InvalidConfig> {
+        let fails = [
+            (self.epochs == 0, "epochs must be at least 1"),
+            (self.patch_points < 64, "patch_points must be at least 64"),
+            (
+                !(self.grid_m >= 0.0 && self.grid_m.is_finite()),
+                "grid_m must be 0 (no sub-sampling) or a positive size in metres",
+            ),
+            (
+                !matches!(self.backbone.input_channels, 3 | 4),
+                "backbone.input_channels must be 3 (xyz) or 4 (xyz and intensity)",
+            ),
+            (
+                self.proxy.per_class == 0,
+                "the bank needs at least one proxy per class",
+            ),
+            (
+                !(self.reinit_sigma >= 0.0 && self.reinit_sigma.is_finite()),
+                "reinit_sigma must be 0 or positive",
+            ),
+            (
+                !(self.learning_rate > 0.0 && self.learning_rate.is_finite()),
+                "learning_rate must be positive",
+            ),
+        ];
+        match fails.into_iter().find(|(fails, _)| *fails) {
+            Some((_, why)) => Err(InvalidConfig(why)),
+            None => Ok(()),
+        }
+    }
+
     /// A fine-tune's epochs and starting rate by default: a third of this
     /// run's epochs, from the rate its last epoch trained at.
     pub fn fine_tune_defaults(&self) -> (usize, f64) {
@@ -295,6 +333,30 @@ impl Default for TrainConfig {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn validate_names_the_first_setting_that_cannot_train() {
+        assert_eq!(TrainConfig::default().validate(), Ok(()));
+        let bad = |f: fn(&mut TrainConfig)| {
+            let mut c = TrainConfig::default();
+            f(&mut c);
+            c.validate().unwrap_err().to_string()
+        };
+        assert_eq!(bad(|c| c.epochs = 0), "epochs must be at least 1");
+        assert!(bad(|c| c.patch_points = 63).starts_with("patch_points"));
+        assert!(bad(|c| c.grid_m = f32::NAN).starts_with("grid_m"));
+        assert!(bad(|c| c.backbone.input_channels = 5).starts_with("backbone.input_channels"));
+        assert!(bad(|c| c.proxy.per_class = 0).contains("one proxy per class"));
+        assert!(bad(|c| c.reinit_sigma = -1.0).starts_with("reinit_sigma"));
+        assert!(bad(|c| c.learning_rate = 0.0).starts_with("learning_rate"));
+        assert_eq!(
+            bad(|c| {
+                c.epochs = 0;
+                c.learning_rate = 0.0
+            }),
+            "epochs must be at least 1"
+        );
+    }
 
     #[test]
     fn names_round_trip_and_toml_overrides() {

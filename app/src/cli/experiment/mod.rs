@@ -57,7 +57,7 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         Protocol::full()
     };
     if let Some(path) = &args.config {
-        protocol.config = super::train::overlay_config(&protocol.config, path)?;
+        protocol.config = crate::training::config::overlay_config(&protocol.config, path)?;
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
