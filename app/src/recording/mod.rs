@@ -21,9 +21,5 @@ pub use crate::bank::{BankView, Occupancy};
 pub use bank::{log_bank, log_health};
 pub use blueprint::{Layout, blueprint};
 pub use scene::{LabelsAre, SceneViews, Timing, scene_name, scene_root};
-pub use sinks::{Opened, SPAWN_PORT, SinkArgs, open};
+pub use sinks::{APP_ID, Opened, SPAWN_PORT, SinkArgs, open};
 pub use training::TrainingLog;
-
-/// The application id every travlab recording carries (the viewer keeps
-/// one blueprint per application).
-pub const APP_ID: &str = "travlab";

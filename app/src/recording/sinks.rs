@@ -14,6 +14,10 @@ use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{RecordingStream, RecordingStreamBuilder, SpawnOptions};
 
 /// The port a spawned viewer listens on (Rerun's own default).
+/// The application id every travlab recording carries (the viewer keeps
+/// one blueprint per application).
+pub const APP_ID: &str = "travlab";
+
 pub const SPAWN_PORT: u16 = 9876;
 
 /// The sinks of `travlab train` and `travlab infer`.
@@ -76,7 +80,7 @@ pub fn open(args: &SinkArgs, name: &str, blueprint: Blueprint) -> Opened {
             failed,
         };
     }
-    let stream = RecordingStreamBuilder::new(super::APP_ID)
+    let stream = RecordingStreamBuilder::new(APP_ID)
         .recording_name(name)
         .with_blueprint(blueprint)
         .set_sinks(sinks);

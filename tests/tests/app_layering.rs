@@ -1,0 +1,265 @@
+//! travlab-app's files and modules import one another one way only: read
+//! from the sources (paths through `crate::`, `super::` and `self::`, one
+//! level of braces expanded, and a `mod.rs` naming its own children;
+//! comments and test modules left out).
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fs;
+use std::path::Path;
+
+use travlab_tests::repo_root;
+
+/// Each source file's module path (`gui::app`; `gui` for `gui/mod.rs`;
+/// empty for `lib.rs`) with its code, tests and comments cut.
+fn sources(src: &Path) -> BTreeMap<String, String> {
+    let mut files = BTreeMap::new();
+    let mut stack = vec![src.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            if path.extension().is_none_or(|e| e != "rs") {
+                continue;
+            }
+            let rel = path.strip_prefix(src).unwrap().with_extension("");
+            let mut parts: Vec<String> = rel
+                .components()
+                .map(|c| c.as_os_str().to_string_lossy().into_owned())
+                .collect();
+            if parts.last().is_some_and(|p| p == "mod") {
+                parts.pop();
+            }
+            if parts == ["lib"] || parts == ["main"] {
+                parts.clear();
+            }
+            let text = fs::read_to_string(&path).unwrap();
+            let code = text.split("#[cfg(test)]").next().unwrap_or("");
+            let code: String = code
+                .lines()
+                .map(|l| l.split("//").next().unwrap_or(""))
+                .collect::<Vec<_>>()
+                .join("\n");
+            files.insert(parts.join("::"), code);
+        }
+    }
+    files
+}
+
+fn ident(s: &str) -> &str {
+    let end = s
+        .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == ':'))
+        .unwrap_or(s.len());
+    s[..end].trim_end_matches(':')
+}
+
+/// The paths `code` names from `root` (`crate`, `super`, `self`, or a
+/// child's name), one level of braces expanded.
+fn paths_after<'a>(code: &'a str, root: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let needle = format!("{root}::");
+    for (i, _) in code.match_indices(&needle) {
+        let before = code[..i].chars().next_back();
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
+            continue; // a longer name, or a path that does not start here
+        }
+        let rest = &code[i + needle.len()..];
+        let (head, rest) = match rest.find('{') {
+            Some(b)
+                if !rest[..b]
+                    .contains(|c: char| !(c.is_ascii_alphanumeric() || c == '_' || c == ':')) =>
+            {
+                (&rest[..b], Some(&rest[b + 1..]))
+            }
+            _ => (ident(rest), None),
+        };
+        match rest {
+            Some(group) => {
+                let inner = group.split('}').next().unwrap_or("");
+                for item in inner.split(',') {
+                    let item = ident(item.trim());
+                    if !item.is_empty() {
+                        out.push(format!("{head}{item}"));
+                    }
+                }
+                if inner.is_empty() {
+                    out.push(head.trim_end_matches(':').to_string());
+                }
+            }
+            None if !head.is_empty() => out.push(head.to_string()),
+            None => {}
+        }
+    }
+    out
+}
+
+/// Edges between file modules.
+fn file_graph(files: &BTreeMap<String, String>) -> BTreeMap<String, BTreeSet<String>> {
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (module, code) in files {
+        let here: Vec<&str> = if module.is_empty() {
+            vec![]
+        } else {
+            module.split("::").collect()
+        };
+        let deps = graph.entry(module.clone()).or_default();
+        let mut named: Vec<(Vec<&str>, String)> = Vec::new();
+        for root in ["crate", "super", "self"] {
+            let base: Vec<&str> = match root {
+                "crate" => vec![],
+                "super" => here[..here.len().saturating_sub(1)].to_vec(),
+                _ => here.clone(),
+            };
+            for p in paths_after(code, root) {
+                named.push((base.clone(), p));
+            }
+        }
+        // A module naming its own children (`pub use child::X`).
+        let prefix = if module.is_empty() {
+            String::new()
+        } else {
+            format!("{module}::")
+        };
+        for child in files
+            .keys()
+            .filter_map(|k| k.strip_prefix(&prefix))
+            .filter(|c| !c.is_empty() && !c.contains("::"))
+        {
+            for p in paths_after(code, child) {
+                named.push((here.clone(), format!("{child}::{p}")));
+            }
+        }
+        for (base, path) in named {
+            let parts: Vec<&str> = base.iter().copied().chain(path.split("::")).collect();
+            for k in (1..=parts.len()).rev() {
+                let candidate = parts[..k].join("::");
+                if files.contains_key(&candidate) {
+                    if candidate != *module {
+                        deps.insert(candidate);
+                    }
+                    break;
+                }
+            }
+        }
+    }
+    graph
+}
+
+/// The groups of two or more nodes that reach one another.
+fn cycles(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeSet<BTreeSet<String>> {
+    let reach = |from: &str| {
+        let mut seen = BTreeSet::new();
+        let mut stack = vec![from.to_string()];
+        while let Some(m) = stack.pop() {
+            for next in graph.get(&m).into_iter().flatten() {
+                if seen.insert(next.clone()) {
+                    stack.push(next.clone());
+                }
+            }
+        }
+        seen
+    };
+    let reached: BTreeMap<&String, BTreeSet<String>> =
+        graph.keys().map(|m| (m, reach(m))).collect();
+    graph
+        .keys()
+        .filter(|m| reached[m].contains(*m))
+        .map(|m| {
+            reached[m]
+                .iter()
+                .filter(|o| reached.get(o).is_some_and(|r| r.contains(m)))
+                .cloned()
+                .collect::<BTreeSet<String>>()
+        })
+        .filter(|g| g.len() > 1)
+        .collect()
+}
+
+fn modules_of(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BTreeSet<String>> {
+    let top = |m: &str| m.split("::").next().unwrap_or("").to_string();
+    let mut merged: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (m, deps) in graph.iter().filter(|(m, _)| !m.is_empty()) {
+        let entry = merged.entry(top(m)).or_default();
+        entry.extend(
+            deps.iter()
+                .map(|d| top(d))
+                .filter(|d| !d.is_empty() && *d != top(m)),
+        );
+    }
+    merged
+}
+
+/// The import circles between files still to be taken apart (the GUI's
+/// shell and its panels); the test fails when one goes, so the list only
+/// shrinks.
+const KNOWN_FILE_CYCLES: &[&[&str]] = &[&[
+    "gui",
+    "gui::app",
+    "gui::colors",
+    "gui::document",
+    "gui::files",
+    "gui::grow_tool",
+    "gui::highlight",
+    "gui::label_next",
+    "gui::messages",
+    "gui::proxy_inspector",
+    "gui::rerun_link",
+    "gui::shortcuts",
+    "gui::train_panel",
+]];
+
+#[test]
+fn app_modules_import_one_another_without_a_cycle() {
+    let graph = file_graph(&sources(&repo_root().join("app/src")));
+    assert!(
+        graph["gui::legend"].contains("colormap")
+            && graph["cli::train"].contains("training::folder"),
+        "the graph was read: {graph:?}"
+    );
+    let modules = modules_of(&graph);
+    assert!(modules["cli"].contains("gui"), "{modules:?}");
+    assert_eq!(
+        cycles(&modules),
+        BTreeSet::new(),
+        "import cycles between app modules"
+    );
+}
+
+#[test]
+fn app_files_import_one_another_without_a_new_cycle() {
+    let graph = file_graph(&sources(&repo_root().join("app/src")));
+    let found = cycles(&graph);
+    let known: BTreeSet<BTreeSet<String>> = KNOWN_FILE_CYCLES
+        .iter()
+        .map(|g| g.iter().map(|s| s.to_string()).collect())
+        .collect();
+    assert_eq!(
+        found, known,
+        "import cycles between app files (new ones, or known ones gone: update KNOWN_FILE_CYCLES)"
+    );
+}
+
+#[test]
+fn the_reader_finds_a_planted_cycle() {
+    let files: BTreeMap<String, String> = [
+        ("", "pub mod a;\npub mod b;\npub use a::X;"),
+        ("a", "use crate::b::{Y,\n    Z};\npub struct X;"),
+        ("b", "use super::a::X;\npub struct Y;"),
+        ("c", "use crate::{a, b};"),
+    ]
+    .into_iter()
+    .map(|(k, v)| (k.to_string(), v.to_string()))
+    .collect();
+    let graph = file_graph(&files);
+    assert_eq!(graph["a"], BTreeSet::from(["b".to_string()]));
+    assert_eq!(
+        graph["c"],
+        BTreeSet::from(["a".to_string(), "b".to_string()])
+    );
+    assert!(graph[""].contains("a"));
+    let found = cycles(&graph);
+    assert_eq!(found.len(), 1);
+    assert!(found.iter().next().unwrap().contains("a"));
+}
