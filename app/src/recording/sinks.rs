@@ -13,11 +13,11 @@ use rerun::external::re_uri::ProxyUri;
 use rerun::sink::{FileSink, GrpcSink, LogSink};
 use rerun::{RecordingStream, RecordingStreamBuilder, SpawnOptions};
 
-/// The port a spawned viewer listens on (Rerun's own default).
 /// The application id every travlab recording carries (the viewer keeps
 /// one blueprint per application).
 pub const APP_ID: &str = "travlab";
 
+/// The port a spawned viewer listens on (Rerun's own default).
 pub const SPAWN_PORT: u16 = 9876;
 
 /// The sinks of `travlab train` and `travlab infer`.
