@@ -9,7 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_app::gui::document::{autosave_path, support_path};
-use travlab_app::gui::select::{Region, ScreenIndex};
+use travlab_app::gui::select::{ScreenIndex, ScreenRegion};
 use travlab_core::scene::Label;
 
 fn sample(rel: &str) -> PathBuf {
@@ -69,7 +69,7 @@ fn under_stroke(h: &Harness<'_, TravlabApp>, from: Pos2, to: Pos2) -> Vec<u32> {
     let index = ScreenIndex::new(&doc.scene.positions_m, &projector, &filter);
     let mut all: Vec<u32> = centres
         .into_iter()
-        .flat_map(|center| index.select_unsorted(&Region::Circle { center, radius: r }, true))
+        .flat_map(|center| index.select_unsorted(&ScreenRegion::Circle { center, radius: r }, true))
         .collect();
     all.sort_unstable();
     all.dedup();
@@ -889,7 +889,7 @@ fn grow_takes_the_planted_cluster_stops_at_its_edge_and_undo_restores() {
         let app = h.state_mut();
         let doc = app.document_mut().unwrap();
         doc.prediction = Some(pred);
-        doc.predicted += 1;
+        doc.prediction_rev += 1;
         app.tools.radius_px = 4.0;
     }
     h.key_press(Key::M);
@@ -968,7 +968,7 @@ fn label_next_lists_go_when_a_scene_before_theirs_closes() {
     {
         let doc = h.state_mut().document_mut().unwrap();
         doc.prediction = Some(pred);
-        doc.predicted += 1;
+        doc.prediction_rev += 1;
     }
     h.key_press_modifiers(Modifiers::COMMAND, Key::L);
     h.run();

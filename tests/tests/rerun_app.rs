@@ -39,7 +39,7 @@ fn send_to_rerun_follows_strokes_and_predictions() {
     let model = Model::load(&repo_root().join("sample_scenes/model")).unwrap();
     let s = &doc.scene;
     doc.prediction = Some(predict(&model, &s.positions_m, s.intensity.as_deref()).unwrap());
-    doc.predicted += 1;
+    doc.prediction_rev += 1;
     let bank = travlab_app::recording::BankView::of(&model).unwrap();
     link.sync(&doc, bank.as_ref()).unwrap();
     drop(link);

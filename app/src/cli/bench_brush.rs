@@ -11,7 +11,7 @@ use travlab_core::synth::{RobotLimits, synth_scene};
 use travlab_core::{Role, Scene};
 
 use crate::gui::camera::Camera;
-use crate::gui::select::{Filter, Region, ScreenIndex};
+use crate::gui::select::{Filter, ScreenIndex, ScreenRegion};
 
 /// The goal for one brush event on a 4M-point scene.
 const GOAL_MS: f64 = 10.0;
@@ -77,7 +77,7 @@ pub fn run(points: usize, events: usize, scene: Option<PathBuf>) -> Result<()> {
                 if !rect.contains(center) {
                     continue;
                 }
-                let region = Region::Circle { center, radius };
+                let region = ScreenRegion::Circle { center, radius };
                 let t = Instant::now();
                 let hits = index.select_unsorted(&region, filter.visible_only);
                 times.push(t.elapsed().as_secs_f64() * 1e3);

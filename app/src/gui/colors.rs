@@ -4,7 +4,7 @@ use eframe::egui::{self, Color32};
 use travlab_core::scene::Label;
 
 use super::document::Document;
-use super::legend::Legend;
+use super::legend::ColorLegend;
 use crate::colormap::{
     DISAGREE, NEGATIVE, POSITIVE, UNLABELED, categorical, diverging, label_color, ramp,
 };
@@ -101,7 +101,7 @@ fn robust_range(values: impl Iterator<Item = f32>) -> (f32, f32) {
 pub struct Coloring {
     pub mode: ColorMode,
     pub colors: Vec<[u8; 4]>,
-    pub legend: Legend,
+    pub legend: ColorLegend,
 }
 
 pub fn rgba(c: Color32) -> [u8; 4] {
@@ -126,7 +126,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
             .collect();
         (
             colors,
-            Legend::Ramp {
+            ColorLegend::Ramp {
                 title: title.to_string(),
                 lo,
                 hi,
@@ -134,14 +134,14 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
             },
         )
     };
-    let labels_legend = |title: &str| Legend::Classes {
+    let labels_legend = |title: &str| ColorLegend::Classes {
         title: title.to_string(),
         entries: Label::ALL
             .iter()
             .map(|&l| (label_color(l), l.name().to_string()))
             .collect(),
     };
-    let label_colors = || -> (Vec<[u8; 4]>, Legend) {
+    let label_colors = || -> (Vec<[u8; 4]>, ColorLegend) {
         (
             scene.labels.iter().map(|&l| rgba(label_color(l))).collect(),
             labels_legend("label"),
@@ -164,7 +164,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
                 .iter()
                 .map(|&s| rgba(if s { POSITIVE } else { NEGATIVE }))
                 .collect(),
-            Legend::Classes {
+            ColorLegend::Classes {
                 title: "prediction s".into(),
                 entries: vec![
                     (POSITIVE, "traversable".into()),
@@ -184,7 +184,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
                     .iter()
                     .map(|&m| rgba(diverging(m / scale)))
                     .collect(),
-                Legend::Ramp {
+                ColorLegend::Ramp {
                     title: "margin S_pos - S_neg".into(),
                     lo: -scale,
                     hi: scale,
@@ -200,7 +200,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
     }
 }
 
-fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
+fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, ColorLegend) {
     let doubt = travlab_core::label_next::doubt(p);
     let th = travlab_core::label_next::Thresholds::of(p);
     let colors = doubt
@@ -218,7 +218,7 @@ fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
         .collect();
     (
         colors,
-        Legend::Ramp {
+        ColorLegend::Ramp {
             title: "doubt (magenta: t/s differ)".into(),
             lo: 0.0,
             hi: 1.0,
@@ -227,7 +227,7 @@ fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, Legend) {
     )
 }
 
-fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, Legend) {
+fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, ColorLegend) {
     let mut used = proxy.to_vec();
     used.sort_unstable();
     used.dedup();
@@ -248,7 +248,7 @@ fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, Legend) {
         .collect();
     (
         colors,
-        Legend::Classes {
+        ColorLegend::Classes {
             title: format!("most similar proxy ({} used)", used.len()),
             entries,
         },
@@ -256,7 +256,7 @@ fn proxies(proxy: &[i32]) -> (Vec<[u8; 4]>, Legend) {
 }
 
 /// Class ids as categories; without them, the traversability `a`.
-fn truth(doc: &Document) -> (Vec<[u8; 4]>, Legend) {
+fn truth(doc: &Document) -> (Vec<[u8; 4]>, ColorLegend) {
     let scene = &doc.scene;
     if let Some(ids) = &scene.class_ids {
         let mut used = ids.clone();
@@ -280,7 +280,7 @@ fn truth(doc: &Document) -> (Vec<[u8; 4]>, Legend) {
             .collect();
         return (
             colors,
-            Legend::Classes {
+            ColorLegend::Classes {
                 title: "class".into(),
                 entries,
             },
@@ -299,7 +299,7 @@ fn truth(doc: &Document) -> (Vec<[u8; 4]>, Legend) {
         .collect();
     (
         colors,
-        Legend::Ramp {
+        ColorLegend::Ramp {
             title: "traversability a".into(),
             lo: 0.0,
             hi: 1.0,

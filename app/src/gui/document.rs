@@ -46,11 +46,11 @@ pub struct Document {
     screen: Option<ScreenIndex>,
     pub prediction: Option<Prediction>,
     /// Bumped by every new prediction (what a viewer was sent is compared with it).
-    pub predicted: u64,
+    pub prediction_rev: u64,
     /// Bumped by every change of labels; compared with the saved value.
-    edits: u64,
-    saved_edits: u64,
-    autosaved_edits: u64,
+    label_rev: u64,
+    saved_label_rev: u64,
+    autosaved_label_rev: u64,
 }
 
 impl Document {
@@ -62,10 +62,10 @@ impl Document {
             history: History::default(),
             screen: None,
             prediction: None,
-            predicted: 0,
-            edits: 0,
-            saved_edits: 0,
-            autosaved_edits: 0,
+            prediction_rev: 0,
+            label_rev: 0,
+            saved_label_rev: 0,
+            autosaved_label_rev: 0,
         }
     }
 
@@ -87,32 +87,32 @@ impl Document {
     }
 
     /// Changes of labels so far (any stroke, undo, redo).
-    pub fn edits(&self) -> u64 {
-        self.edits
+    pub fn label_rev(&self) -> u64 {
+        self.label_rev
     }
 
     pub fn is_dirty(&self) -> bool {
-        self.edits != self.saved_edits
+        self.label_rev != self.saved_label_rev
     }
 
     /// Records a finished stroke (its labels are already applied).
     pub fn commit(&mut self, stroke: Stroke) {
         if !stroke.is_empty() {
             self.history.push(stroke);
-            self.edits += 1;
+            self.label_rev += 1;
         }
     }
 
     /// The indices the undo touched, for the renderer to recolour.
     pub fn undo(&mut self) -> Option<Vec<u32>> {
         let touched = self.history.undo(&mut self.scene.labels)?.indices.clone();
-        self.edits += 1;
+        self.label_rev += 1;
         Some(touched)
     }
 
     pub fn redo(&mut self) -> Option<Vec<u32>> {
         let touched = self.history.redo(&mut self.scene.labels)?.indices.clone();
-        self.edits += 1;
+        self.label_rev += 1;
         Some(touched)
     }
 
@@ -149,13 +149,13 @@ impl Document {
     }
 
     pub fn mark_saved(&mut self) {
-        self.saved_edits = self.edits;
-        self.autosaved_edits = self.edits;
+        self.saved_label_rev = self.label_rev;
+        self.autosaved_label_rev = self.label_rev;
     }
 
     /// Whether there is unsaved work the last autosave does not hold.
     pub fn needs_autosave(&self) -> bool {
-        self.is_dirty() && self.edits != self.autosaved_edits
+        self.is_dirty() && self.label_rev != self.autosaved_label_rev
     }
 }
 
@@ -190,7 +190,7 @@ mod native {
     use super::{Document, autosave_path, labels_of};
 
     /// A document just opened, with what the user should hear about it.
-    pub struct Opened {
+    pub struct OpenedDocument {
         pub document: Document,
         pub notes: Vec<String>,
         /// An autosave newer than the saved labels: offer to recover it.
@@ -212,7 +212,7 @@ mod native {
         path: &Path,
         set: Option<&SceneSet>,
         role: Option<Role>,
-    ) -> Result<Opened, IoError> {
+    ) -> Result<OpenedDocument, IoError> {
         let file = match (set, role) {
             (Some(set), Some(role)) => set.load(path, role)?,
             _ => travlab_core::sceneset::read_labelled(path)?,
@@ -239,7 +239,7 @@ mod native {
                 modified: when,
             })
         });
-        Ok(Opened {
+        Ok(OpenedDocument {
             document,
             notes,
             recovery,
@@ -273,7 +273,7 @@ mod native {
         io::write_atomic_file(&path, |f| {
             io::ply_write::write_ply_file(&document.scene, &[], f)
         })?;
-        document.autosaved_edits = document.edits;
+        document.autosaved_label_rev = document.label_rev;
         Ok(Some(path))
     }
 

@@ -13,7 +13,7 @@ use super::document::Document;
 
 /// One suggested region, and its margin under a later prediction.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Entry {
+pub struct RankedRegion {
     pub region: Region,
     /// Mean `|margin|` of its points under the newest prediction, once the
     /// list's own has been replaced.
@@ -24,10 +24,10 @@ pub struct Entry {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lists {
     pub doc: usize,
-    /// `Document::predicted` of the prediction they were ranked on.
-    pub predicted: u64,
-    pub unsure: Vec<Entry>,
-    pub disagree: Vec<Entry>,
+    /// `Document::prediction_rev` of the prediction they were ranked on.
+    pub prediction_rev: u64,
+    pub unsure: Vec<RankedRegion>,
+    pub disagree: Vec<RankedRegion>,
 }
 
 #[derive(Default)]
@@ -62,7 +62,7 @@ impl LabelNext {
         let (unsure, disagree) = regions(&doc.scene.positions_m, pred, labels, &Options::default());
         let entries = |v: Vec<Region>| {
             v.into_iter()
-                .map(|region| Entry {
+                .map(|region| RankedRegion {
                     region,
                     after: None,
                 })
@@ -70,7 +70,7 @@ impl LabelNext {
         };
         self.lists = Some(Lists {
             doc: i,
-            predicted: doc.predicted,
+            prediction_rev: doc.prediction_rev,
             unsure: entries(unsure),
             disagree: entries(disagree),
         });
@@ -80,7 +80,7 @@ impl LabelNext {
     pub fn prediction_arrived(&mut self, i: usize, doc: &Document) {
         let Some(pred) = &doc.prediction else { return };
         match &mut self.lists {
-            Some(l) if l.doc == i && l.predicted != doc.predicted => {
+            Some(l) if l.doc == i && l.prediction_rev != doc.prediction_rev => {
                 for e in l.unsure.iter_mut().chain(l.disagree.iter_mut()) {
                     e.after = e.region.mean_abs_margin_in(pred);
                 }

@@ -8,7 +8,7 @@ use super::colors::{ColorMode, coloring, rgba};
 use super::document::Document;
 use super::highlight::dimmed;
 use super::history::Stroke;
-use super::select::Region;
+use super::select::ScreenRegion;
 use super::tools::Tool;
 use crate::colormap::label_color;
 
@@ -74,7 +74,7 @@ impl TravlabApp {
     }
 
     /// The points of the active scene under `region`, as the brush takes them.
-    pub(super) fn pick(&mut self, region: &Region) -> Vec<u32> {
+    pub(super) fn pick(&mut self, region: &ScreenRegion) -> Vec<u32> {
         let Some(index) = self.active else {
             return Vec::new();
         };
@@ -90,7 +90,7 @@ impl TravlabApp {
 
     /// Paints `region` into the current stroke (with the grow tool: adds
     /// its points to the seeds). Returns the points changed.
-    pub fn paint(&mut self, region: &Region) -> usize {
+    pub fn paint(&mut self, region: &ScreenRegion) -> usize {
         let Some(index) = self.active else { return 0 };
         let picked = self.pick(region);
         if self.tools.tool == Tool::Grow {

@@ -5,7 +5,7 @@ use eframe::egui::{self, Color32};
 use crate::colormap::{diverging, ramp};
 
 /// What a colouring's colours mean.
-pub enum Legend {
+pub enum ColorLegend {
     Ramp {
         title: String,
         lo: f32,
@@ -44,11 +44,11 @@ fn legend_frame(
 }
 
 /// Draws `legend` in the top-right corner of `rect`.
-pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
+pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &ColorLegend) {
     let font = egui::FontId::proportional(13.0);
     let text = LEGEND_TEXT;
     match legend {
-        Legend::Ramp {
+        ColorLegend::Ramp {
             title,
             lo,
             hi,
@@ -88,7 +88,7 @@ pub fn legend_ui(painter: &egui::Painter, rect: egui::Rect, legend: &Legend) {
                 text,
             );
         }
-        Legend::Classes { title, entries } => {
+        ColorLegend::Classes { title, entries } => {
             let shown = entries.len().min(16);
             let size = egui::vec2(
                 170.0,

@@ -50,7 +50,7 @@ impl TravlabApp {
                     };
                     let r = prediction.resampling;
                     self.docs[i].prediction = Some(prediction);
-                    self.docs[i].predicted += 1;
+                    self.docs[i].prediction_rev += 1;
                     self.label_next.prediction_arrived(i, &self.docs[i]);
                     let resampled = r
                         .how()

@@ -135,7 +135,7 @@ impl TravlabApp {
             return;
         };
         let doc = &self.docs[i];
-        let key = (i, doc.predicted);
+        let key = (i, doc.prediction_rev);
         if self
             .proxies
             .rows

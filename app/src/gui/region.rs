@@ -4,7 +4,7 @@ use eframe::egui::{Pos2, Rect, Vec2};
 
 /// A region of the screen.
 #[derive(Clone, Debug)]
-pub enum Region {
+pub enum ScreenRegion {
     Circle {
         center: Pos2,
         radius: f32,
@@ -13,20 +13,20 @@ pub enum Region {
     Polygon(Vec<Pos2>),
 }
 
-impl Region {
+impl ScreenRegion {
     pub(super) fn bounding_rect(&self) -> Rect {
         match self {
-            Region::Circle { center, radius } => {
+            ScreenRegion::Circle { center, radius } => {
                 Rect::from_center_size(*center, eframe::egui::Vec2::splat(2.0 * radius.max(0.0)))
             }
-            Region::Polygon(points) => Rect::from_points(points),
+            ScreenRegion::Polygon(points) => Rect::from_points(points),
         }
     }
 
     /// How much of `rect` the region covers (conservatively: `Some` when unsure).
     pub(super) fn covers_rect(&self, rect: Rect) -> Cover {
         match self {
-            Region::Circle { center, radius } => {
+            ScreenRegion::Circle { center, radius } => {
                 let far = Vec2::new(
                     (center.x - rect.left())
                         .abs()
@@ -52,15 +52,15 @@ impl Region {
                     Cover::Some
                 }
             }
-            Region::Polygon(_) => Cover::Some,
+            ScreenRegion::Polygon(_) => Cover::Some,
         }
     }
 
     #[inline]
     pub(super) fn contains(&self, p: Pos2) -> bool {
         match self {
-            Region::Circle { center, radius } => (p - *center).length_sq() <= radius * radius,
-            Region::Polygon(points) => polygon_contains(points, p),
+            ScreenRegion::Circle { center, radius } => (p - *center).length_sq() <= radius * radius,
+            ScreenRegion::Polygon(points) => polygon_contains(points, p),
         }
     }
 }

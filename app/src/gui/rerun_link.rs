@@ -32,8 +32,8 @@ impl Drop for RerunLink {
 struct Sent {
     source: PathBuf,
     views: SceneViews,
-    edits: u64,
-    predicted: u64,
+    label_rev: u64,
+    prediction_rev: u64,
 }
 
 /// A live recording of the app's open scene.
@@ -85,17 +85,17 @@ impl RerunLink {
             self.sent = Some(Sent {
                 source: doc.source.clone(),
                 views,
-                edits: u64::MAX,
-                predicted: 0,
+                label_rev: u64::MAX,
+                prediction_rev: 0,
             });
         }
         let sent = self.sent.as_mut().expect("set above");
-        if sent.edits != doc.edits() {
+        if sent.label_rev != doc.label_rev() {
             sent.views.log_labels(&self.rec, &doc.scene.labels, are)?;
-            sent.edits = doc.edits();
+            sent.label_rev = doc.label_rev();
         }
         if let Some(pred) = &doc.prediction
-            && sent.predicted != doc.predicted
+            && sent.prediction_rev != doc.prediction_rev
         {
             sent.views
                 .log_prediction(&self.rec, pred, bank.map(|b| b.per_class))?;
@@ -108,7 +108,7 @@ impl RerunLink {
                 )?;
                 recording::log_health(&self.rec, &h, None)?;
             }
-            sent.predicted = doc.predicted;
+            sent.prediction_rev = doc.prediction_rev;
         }
         Ok(())
     }

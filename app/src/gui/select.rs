@@ -12,7 +12,7 @@ use rayon::prelude::*;
 
 use super::camera::{Mat4, Projector};
 use super::region::Cover;
-pub use super::region::Region;
+pub use super::region::ScreenRegion;
 
 /// The scene as seen from one view: its points binned by screen tile and
 /// sorted by depth within each. Valid for the view, band and point size it
@@ -132,7 +132,7 @@ impl ScreenIndex {
 
     /// Indices of the points `region` covers, in no particular order: all
     /// of them, or with `visible_only` those at the front of their tile.
-    pub fn select_unsorted(&self, region: &Region, visible_only: bool) -> Vec<u32> {
+    pub fn select_unsorted(&self, region: &ScreenRegion, visible_only: bool) -> Vec<u32> {
         let t = &self.tiles;
         let bbox = region.bounding_rect().intersect(self.key.rect);
         let mut out = Vec::new();
@@ -288,7 +288,7 @@ mod tests {
         .projector(rect())
     }
 
-    fn brute_force(points: &[[f32; 3]], projector: &Projector, region: &Region) -> Vec<u32> {
+    fn brute_force(points: &[[f32; 3]], projector: &Projector, region: &ScreenRegion) -> Vec<u32> {
         (0..points.len() as u32)
             .filter(|&i| {
                 projector
@@ -310,7 +310,7 @@ mod tests {
             ((90.0, 310.0), 55.0),
             ((5.0, 5.0), 12.0),
         ] {
-            let region = Region::Circle {
+            let region = ScreenRegion::Circle {
                 center: Pos2::new(center.0, center.1),
                 radius,
             };
@@ -324,7 +324,7 @@ mod tests {
     fn the_brush_does_not_paint_through_the_roof() {
         let (points, ground) = ground_and_roof();
         let projector = top_view_from_30_m();
-        let region = Region::Circle {
+        let region = ScreenRegion::Circle {
             center: rect().center(),
             radius: 10.0,
         };
@@ -354,7 +354,8 @@ mod tests {
         let projector = top_view_from_30_m();
         let corner = |x: f32, y: f32| projector.project([x, y, 0.0]).unwrap().0;
         // A triangle that holds the grid points x, y >= 1 with x + y <= 11.
-        let region = Region::Polygon(vec![corner(0.5, 0.5), corner(11.0, 0.5), corner(0.5, 11.0)]);
+        let region =
+            ScreenRegion::Polygon(vec![corner(0.5, 0.5), corner(11.0, 0.5), corner(0.5, 11.0)]);
         let index = ScreenIndex::new(&points[..ground], &projector, &Filter::default());
         let got = index.select_unsorted(&region, true);
         let expected: usize = (1..=10).map(|x| 11 - x).sum();

@@ -107,7 +107,7 @@ impl TravlabApp {
         let band = self.tools.band();
         let key = (
             index,
-            doc.edits(),
+            doc.label_rev(),
             self.stroke.as_ref().map_or(0, Stroke::len),
             band,
         );

@@ -34,7 +34,7 @@ pub struct TrainSpec {
 
 /// What the run tells the app.
 #[derive(Clone, Debug)]
-pub enum Event {
+pub enum TrainEvent {
     Status(String),
     Started {
         total_steps: usize,
@@ -63,7 +63,7 @@ pub struct Control {
 
 /// A run in flight.
 pub struct TrainJob {
-    rx: Receiver<Event>,
+    rx: Receiver<TrainEvent>,
     pub control: Arc<Control>,
 }
 
@@ -74,19 +74,19 @@ impl TrainJob {
         let control = Arc::new(Control::default());
         let c = control.clone();
         std::thread::spawn(move || {
-            let send = |e: Event| {
+            let send = |e: TrainEvent| {
                 let _ = tx.send(e);
                 ctx.request_repaint();
             };
             if let Err(e) = run(spec, &c, &send) {
-                send(Event::Failed(format!("{e:#}")));
+                send(TrainEvent::Failed(format!("{e:#}")));
             }
         });
         TrainJob { rx, control }
     }
 
     /// Events since the last call.
-    pub fn events(&self) -> Vec<Event> {
+    pub fn events(&self) -> Vec<TrainEvent> {
         self.rx.try_iter().collect()
     }
 
@@ -99,7 +99,7 @@ impl TrainJob {
     }
 }
 
-fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
+fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<()> {
     let started = Instant::now();
     let TrainSpec {
         set,
@@ -114,15 +114,15 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
             .find(|(q, _)| q == p)
             .map(|(_, s)| s.clone())
     };
-    send(Event::Status("loading the scenes…".into()));
+    send(TrainEvent::Status("loading the scenes…".into()));
     let mut trainer = match &from {
         Some(dir) => {
             let model = Model::load(dir)?;
             if !set.eval.is_empty() {
-                send(Event::Status(
+                send(TrainEvent::Status(
                     "evaluating the model before fine-tuning…".into(),
                 ));
-                send(Event::Before(evaluate(&set, Some(&model))?));
+                send(TrainEvent::Before(evaluate(&set, Some(&model))?));
             }
             // The model's own grid and spacing, so the support it learns
             // from looks like what it was trained on.
@@ -137,13 +137,13 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
         }
     };
     let mut folder = RunFolder::open(&out, true)?;
-    send(Event::Started {
+    send(TrainEvent::Started {
         total_steps: trainer.total_steps(),
         steps_per_epoch: trainer.steps_per_epoch(),
     });
     while !trainer.done() {
         if control.cancel.load(Ordering::Relaxed) {
-            send(Event::Cancelled {
+            send(TrainEvent::Cancelled {
                 out,
                 epoch: trainer.epoch(),
             });
@@ -160,7 +160,7 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
             )
         })?;
         folder.step(&report, &trainer)?;
-        send(Event::Step(Box::new(report)));
+        send(TrainEvent::Step(Box::new(report)));
     }
     trainer
         .model
@@ -168,9 +168,9 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(Event)) -> Result<()> {
         .with_context(|| format!("{}: cannot save the model", out.display()))?;
     let secs = started.elapsed().as_secs_f64();
     if !set.eval.is_empty() {
-        send(Event::Status("evaluating the trained model…".into()));
-        send(Event::After(evaluate(&set, Some(&trainer.model))?));
+        send(TrainEvent::Status("evaluating the trained model…".into()));
+        send(TrainEvent::After(evaluate(&set, Some(&trainer.model))?));
     }
-    send(Event::Finished { out, secs });
+    send(TrainEvent::Finished { out, secs });
     Ok(())
 }

@@ -12,8 +12,8 @@ use travlab_core::train::{Model, Objective, TrainConfig};
 use travlab_core::{Scene, SceneSet};
 
 use super::app::TravlabApp;
-use super::train_job::{Event, TrainJob, TrainSpec};
-pub use super::train_run::Run;
+use super::train_job::{TrainEvent, TrainJob, TrainSpec};
+pub use super::train_run::TrainRun;
 use super::train_run::{duration_text, loss_plot, metrics_ui};
 
 /// The configuration file a scene set brings beside its `scenes.toml`.
@@ -42,7 +42,7 @@ pub struct TrainPanel {
     /// The folder name the panel chose (a fine-tune gets one of its own
     /// while the field still holds it).
     auto_out: String,
-    pub run: Option<Run>,
+    pub run: Option<TrainRun>,
 }
 
 impl Default for TrainPanel {
@@ -196,7 +196,7 @@ impl TravlabApp {
     /// Starts a new run from the panel's settings (`fine_tune`: from the
     /// current model).
     pub fn start_training(&mut self, fine_tune: bool) {
-        if self.training.run.as_ref().is_some_and(Run::running) {
+        if self.training.run.as_ref().is_some_and(TrainRun::running) {
             self.info("a training run is in flight: cancel it first");
             return;
         }
@@ -274,7 +274,7 @@ impl TravlabApp {
             out: out.clone(),
             on_screen,
         };
-        self.training.run = Some(Run {
+        self.training.run = Some(TrainRun {
             fine_tune,
             out: out.clone(),
             job: Some(TrainJob::start(spec, ctx)),
@@ -318,11 +318,11 @@ impl TravlabApp {
 
     /// Whether a training run is in flight.
     pub fn training_running(&self) -> bool {
-        self.training.run.as_ref().is_some_and(Run::running)
+        self.training.run.as_ref().is_some_and(TrainRun::running)
     }
 
     /// The panel's run, for tests and the status bar.
-    pub fn training_run(&self) -> Option<&Run> {
+    pub fn training_run(&self) -> Option<&TrainRun> {
         self.training.run.as_ref()
     }
 
@@ -336,8 +336,8 @@ impl TravlabApp {
         let mut notes = Vec::new();
         for event in job.events() {
             match event {
-                Event::Status(s) => run.status = s,
-                Event::Started {
+                TrainEvent::Status(s) => run.status = s,
+                TrainEvent::Started {
                     total_steps,
                     steps_per_epoch,
                 } => {
@@ -346,10 +346,10 @@ impl TravlabApp {
                     run.status = "training".into();
                     run.rate_origin = Some((Instant::now(), 0));
                 }
-                Event::Step(r) => run.reports.push(*r),
-                Event::Before(m) => run.before = Some(m),
-                Event::After(m) => run.after = Some(m),
-                Event::Finished { out, secs } => {
+                TrainEvent::Step(r) => run.reports.push(*r),
+                TrainEvent::Before(m) => run.before = Some(m),
+                TrainEvent::After(m) => run.after = Some(m),
+                TrainEvent::Finished { out, secs } => {
                     let text = format!(
                         "trained in {}; model in {}",
                         duration_text(secs),
@@ -359,7 +359,7 @@ impl TravlabApp {
                     notes.push(Ok(text));
                     finished = Some(out);
                 }
-                Event::Cancelled { out, epoch } => {
+                TrainEvent::Cancelled { out, epoch } => {
                     let text = format!(
                         "cancelled in epoch {}; the last epoch's checkpoint is in {}",
                         epoch + 1,
@@ -368,7 +368,7 @@ impl TravlabApp {
                     run.ended = Some(Ok(text.clone()));
                     notes.push(Ok(text));
                 }
-                Event::Failed(e) => {
+                TrainEvent::Failed(e) => {
                     run.ended = Some(Err(e.clone()));
                     notes.push(Err(format!("training: {e}")));
                 }

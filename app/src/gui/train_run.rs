@@ -12,7 +12,7 @@ use travlab_core::train::StepReport;
 use super::train_job::TrainJob;
 
 /// A run started from the panel: in flight, or the last one.
-pub struct Run {
+pub struct TrainRun {
     pub fine_tune: bool,
     pub out: PathBuf,
     pub job: Option<TrainJob>,
@@ -29,7 +29,7 @@ pub struct Run {
     pub ended: Option<Result<String, String>>,
 }
 
-impl Run {
+impl TrainRun {
     pub fn running(&self) -> bool {
         self.job.is_some()
     }
@@ -101,7 +101,7 @@ pub(super) fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
 }
 
 /// `travlab eval`'s figures on the set's eval scenes, before and after.
-pub(super) fn metrics_ui(ui: &mut egui::Ui, run: &Run) {
+pub(super) fn metrics_ui(ui: &mut egui::Ui, run: &TrainRun) {
     if run.before.is_none() && run.after.is_none() {
         return;
     }

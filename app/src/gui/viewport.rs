@@ -5,9 +5,9 @@ use std::sync::{Arc, Mutex};
 use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Sense, Stroke, Vec2};
 
 use super::camera::{Camera, Projector};
-use super::legend::{Legend, legend_ui};
+use super::legend::{ColorLegend, legend_ui};
 use super::renderer::{FrameParams, GpuScene, callback};
-use super::select::Region;
+use super::select::ScreenRegion;
 use super::tools::{Tool, Tools};
 
 pub struct Viewport {
@@ -26,7 +26,7 @@ pub struct Viewport {
 #[derive(Debug, Default)]
 pub struct Gestures {
     /// Regions to paint now, in order.
-    pub regions: Vec<Region>,
+    pub regions: Vec<ScreenRegion>,
     /// The button went up: the stroke is complete.
     pub stroke_ended: bool,
 }
@@ -67,7 +67,7 @@ impl Viewport {
         ui: &mut egui::Ui,
         tools: &mut Tools,
         has_scene: bool,
-        legend: Option<&Legend>,
+        legend: Option<&ColorLegend>,
     ) -> Gestures {
         let (rect, response) = ui.allocate_exact_size(ui.available_size(), Sense::click_and_drag());
         self.rect = rect;
@@ -93,7 +93,7 @@ impl Viewport {
                     let dabs = ((pos - from).length() / step).ceil().max(1.0) as usize;
                     for k in 1..=dabs {
                         let center = from + (pos - from) * (k as f32 / dabs as f32);
-                        gestures.regions.push(Region::Circle {
+                        gestures.regions.push(ScreenRegion::Circle {
                             center,
                             radius: tools.radius_px,
                         });
@@ -119,7 +119,7 @@ impl Viewport {
             if self.lasso.len() >= 3 {
                 gestures
                     .regions
-                    .push(Region::Polygon(std::mem::take(&mut self.lasso)));
+                    .push(ScreenRegion::Polygon(std::mem::take(&mut self.lasso)));
             }
             self.lasso.clear();
             self.last_brush_pos = None;
