@@ -195,18 +195,13 @@ fn modules_of(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BT
 /// shell and its panels); the test fails when one goes, so the list only
 /// shrinks.
 const KNOWN_FILE_CYCLES: &[&[&str]] = &[&[
-    "gui",
     "gui::app",
-    "gui::colors",
-    "gui::document",
-    "gui::files",
     "gui::grow_tool",
     "gui::highlight",
     "gui::label_next",
     "gui::messages",
     "gui::proxy_inspector",
-    "gui::rerun_link",
-    "gui::shortcuts",
+    "gui::rerun_menu",
     "gui::train_panel",
 ]];
 
@@ -238,6 +233,26 @@ fn app_files_import_one_another_without_a_new_cycle() {
     assert_eq!(
         found, known,
         "import cycles between app files (new ones, or known ones gone: update KNOWN_FILE_CYCLES)"
+    );
+}
+
+#[test]
+fn only_the_platform_module_names_a_target() {
+    let files = sources(&repo_root().join("app/src"));
+    let naming: Vec<&String> = files
+        .iter()
+        .filter(|(m, code)| {
+            m.starts_with("gui") && !m.starts_with("gui::platform") && code.contains("target_arch")
+        })
+        .map(|(m, _)| m)
+        .collect();
+    assert!(
+        naming.is_empty(),
+        "GUI files outside gui/platform/ that name a target: {naming:?}"
+    );
+    assert!(
+        files["gui::platform"].contains("target_arch"),
+        "the check reads the platform module"
     );
 }
 

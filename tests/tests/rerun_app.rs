@@ -4,7 +4,7 @@
 
 use travlab_app::gui::document::Document;
 use travlab_app::gui::history::Stroke;
-use travlab_app::gui::rerun_link::RerunLink;
+use travlab_app::gui::platform::RerunLink;
 use travlab_app::recording::SinkArgs;
 use travlab_core::infer::predict;
 use travlab_core::io::read_scene;

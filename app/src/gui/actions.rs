@@ -3,6 +3,7 @@
 use eframe::egui;
 
 use super::app::TravlabApp;
+use super::platform::CAPS;
 use super::shortcuts::Action;
 use super::tools::{Paint, Tool};
 
@@ -41,14 +42,11 @@ impl TravlabApp {
             Action::Color(mode) => self.set_color_mode(mode),
             Action::RunModel => self.run_model(),
             Action::CancelModel => self.cancel_model(),
-            #[cfg(not(target_arch = "wasm32"))]
-            Action::ShowTraining => self.toggle_training(),
-            #[cfg(not(target_arch = "wasm32"))]
-            Action::ShowProxies => self.toggle_proxies(),
-            #[cfg(target_arch = "wasm32")]
-            Action::ShowTraining | Action::ShowProxies => {
+            Action::ShowTraining | Action::ShowProxies if !CAPS.threads => {
                 self.info("training and the proxy inspector need the desktop app for now")
             }
+            Action::ShowTraining => self.toggle_training(),
+            Action::ShowProxies => self.toggle_proxies(),
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
             Action::NextScene | Action::PreviousScene => {
                 if let Some(a) = self.active {

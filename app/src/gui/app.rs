@@ -1,16 +1,15 @@
 //! The app's shell: its state, and the order of a frame. Each panel, the
 //! file actions, the labels and the model jobs live in their own files.
 
-#[cfg(not(target_arch = "wasm32"))]
 use std::path::PathBuf;
 
 use eframe::egui;
 
 use super::colors::{ColorMode, Coloring, coloring};
 use super::document::Document;
-use super::files::Inbox;
 use super::history::Stroke;
 pub use super::messages::Message;
+use super::platform::{self, Inbox};
 use super::scene_list::SceneList;
 use super::shortcuts;
 use super::tools::Tools;
@@ -30,8 +29,7 @@ pub struct TravlabApp {
     /// The stroke being painted, committed on release.
     pub(super) stroke: Option<Stroke>,
     pub messages: Vec<Message>,
-    #[cfg(not(target_arch = "wasm32"))]
-    pub(super) recovery: Option<(usize, super::document::Recovery)>,
+    pub(super) recovery: Option<(usize, super::document_io::Recovery)>,
     pub show_help: bool,
     /// The message log window is open.
     pub show_messages: bool,
@@ -39,20 +37,15 @@ pub struct TravlabApp {
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
     pub(super) inbox: Inbox,
-    #[cfg(not(target_arch = "wasm32"))]
     pub(super) model: super::predict::ModelRunner,
-    #[cfg(not(target_arch = "wasm32"))]
-    pub(super) rerun: super::rerun_link::RerunPanel,
-    #[cfg(not(target_arch = "wasm32"))]
+    pub(super) rerun: super::rerun_menu::RerunPanel,
     pub training: super::train_panel::TrainPanel,
-    #[cfg(not(target_arch = "wasm32"))]
     pub proxies: super::proxy_inspector::ProxyInspector,
     pub label_next: super::label_next::LabelNext,
     pub grow: super::grow_tool::GrowState,
     /// Points picked out in the viewport.
     pub(super) highlighted: Option<super::highlight::Highlight>,
     /// A scene set to open once a frame gives us the context.
-    #[cfg(not(target_arch = "wasm32"))]
     pub(super) pending_set: Option<PathBuf>,
     pub(super) ctx: Option<egui::Context>,
     pub(super) reframe: bool,
@@ -77,25 +70,19 @@ impl TravlabApp {
             coloring: None,
             stroke: None,
             messages: Vec::new(),
-            #[cfg(not(target_arch = "wasm32"))]
             recovery: None,
             show_help: false,
             show_messages: false,
             last_autosave_s: None,
             last_select_ms: 0.0,
             inbox: Inbox::default(),
-            #[cfg(not(target_arch = "wasm32"))]
             model: Default::default(),
-            #[cfg(not(target_arch = "wasm32"))]
             rerun: Default::default(),
-            #[cfg(not(target_arch = "wasm32"))]
             training: Default::default(),
-            #[cfg(not(target_arch = "wasm32"))]
             proxies: Default::default(),
             label_next: Default::default(),
             grow: Default::default(),
             highlighted: None,
-            #[cfg(not(target_arch = "wasm32"))]
             pending_set: None,
             ctx: None,
             reframe: false,
@@ -151,16 +138,15 @@ impl TravlabApp {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.ctx = Some(ctx.clone());
-        #[cfg(not(target_arch = "wasm32"))]
         if let Some(path) = self.pending_set.take() {
             self.open_set(&path, &ctx);
         }
-        self.take_inbox();
+        platform::take_dropped(&self.inbox, &ctx);
+        self.take_inbox(&ctx);
         self.poll_jobs(&ctx);
         for action in shortcuts::pressed(&ctx) {
             self.act(&ctx, action);
         }
-        self.dropped_files(&ctx);
         self.autosave_tick(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
@@ -197,15 +183,11 @@ impl TravlabApp {
             self.messages_ui(ui);
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            self.training_ui(&ctx);
-            self.proxies_ui(&ctx);
-        }
+        self.training_ui(&ctx);
+        self.proxies_ui(&ctx);
         self.label_next_ui(&ctx);
         self.message_log_ui(&ctx);
         self.recovery_ui(&ctx);
-        #[cfg(not(target_arch = "wasm32"))]
         self.sync_rerun();
     }
 }
@@ -227,25 +209,4 @@ pub(super) fn framing_bounds(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 
         hi[a] = *v.select_nth_unstable_by(h, f32::total_cmp).1;
     }
     Some((lo, hi))
-}
-
-/// Milliseconds from an arbitrary start, for timing a selection.
-pub(super) fn now_ms() -> f64 {
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        use std::sync::OnceLock;
-        static START: OnceLock<std::time::Instant> = OnceLock::new();
-        START
-            .get_or_init(std::time::Instant::now)
-            .elapsed()
-            .as_secs_f64()
-            * 1000.0
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        web_sys::window()
-            .and_then(|w| w.performance())
-            .map(|p| p.now())
-            .unwrap_or(0.0)
-    }
 }

@@ -1,21 +1,18 @@
 //! Everything that reads or writes files: open (dialog, path, drop, the
-//! web's inbox), save, save as, download, autosave, closing a scene and
-//! adding saved labels to the scene set. Native and web parts side by side.
+//! inbox), save, save as, autosave, closing a scene and adding saved
+//! labels to the scene set. How each is done here or in a browser is the
+//! platform's.
 
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
 
 use eframe::egui;
-use travlab_core::io::{FormatError, SCENE_EXTENSIONS};
+use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
 use super::app::{AUTOSAVE_SECS, TravlabApp};
 use super::document::Document;
-#[cfg(not(target_arch = "wasm32"))]
+use super::platform::{self, Incoming};
 use super::scene_list::SceneList;
-
-/// A file read elsewhere (the web's file picker), handed to the next frame.
-pub(super) type Inbox = Arc<Mutex<Vec<(String, Result<Vec<u8>, String>)>>>;
 
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
@@ -44,83 +41,28 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn take_inbox(&mut self) {
-        let incoming: Vec<_> = self
-            .inbox
-            .lock()
-            .map(|mut v| v.drain(..).collect())
-            .unwrap_or_default();
-        for (name, bytes) in incoming {
-            match bytes {
-                Ok(b) => self.open_bytes(&name, &b),
-                Err(e) => self.error(format!("{name}: {e}")),
-            }
-        }
-    }
-
-    pub(super) fn dropped_files(&mut self, ctx: &egui::Context) {
-        let dropped = ctx.input(|i| i.raw.dropped_files.clone());
-        for file in dropped {
-            #[cfg(not(target_arch = "wasm32"))]
-            self.open_path(file.path(), ctx);
-            #[cfg(target_arch = "wasm32")]
-            {
-                // The browser reads files asynchronously: they come back through the inbox.
-                let inbox = Arc::clone(&self.inbox);
-                let ctx = ctx.clone();
-                wasm_bindgen_futures::spawn_local(async move {
-                    let name = file.path().to_string_lossy().into_owned();
-                    let bytes = file.bytes_async().await;
-                    if let Ok(mut v) = inbox.lock() {
-                        v.push((name, bytes));
-                    }
-                    ctx.request_repaint();
-                });
+    /// Opens what was picked or dropped since the last frame.
+    pub(super) fn take_inbox(&mut self, ctx: &egui::Context) {
+        for incoming in self.inbox.take() {
+            match incoming {
+                Incoming::Path(path) => self.open_path(&path, ctx),
+                Incoming::Bytes { name, bytes: Ok(b) } => self.open_bytes(&name, &b),
+                Incoming::Bytes {
+                    name,
+                    bytes: Err(e),
+                } => self.error(format!("{name}: {e}")),
             }
         }
     }
 
     pub(super) fn open_dialog(&mut self, ctx: &egui::Context) {
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let picked = rfd::FileDialog::new()
-                .add_filter(
-                    "scenes and scene sets",
-                    &[SCENE_EXTENSIONS.as_slice(), &["toml"]].concat(),
-                )
-                .set_title("Open a scene or a scenes.toml")
-                .pick_files();
-            for path in picked.unwrap_or_default() {
-                self.open_path(&path, ctx);
-            }
-        }
-        #[cfg(target_arch = "wasm32")]
-        {
-            let inbox = Arc::clone(&self.inbox);
-            let ctx = ctx.clone();
-            wasm_bindgen_futures::spawn_local(async move {
-                if let Some(files) = rfd::AsyncFileDialog::new()
-                    .add_filter("scenes", &SCENE_EXTENSIONS)
-                    .pick_files()
-                    .await
-                {
-                    for f in files {
-                        let bytes = f.read().await;
-                        if let Ok(mut v) = inbox.lock() {
-                            v.push((f.file_name(), Ok(bytes)));
-                        }
-                    }
-                    ctx.request_repaint();
-                }
-            });
-        }
+        platform::pick_scenes(&self.inbox, ctx);
     }
 
     /// Closes open scene `index`, autosaving its unsaved labels first.
     pub fn close(&mut self, index: usize) {
         self.finish_stroke();
-        #[cfg(not(target_arch = "wasm32"))]
-        if let Err(e) = super::document::autosave(&mut self.docs[index]) {
+        if let Err(e) = platform::autosave(&mut self.docs[index]) {
             // Keep it open: closing now would lose the labels.
             self.error(format!("not closed, autosave failed: {e}"));
             return;
@@ -145,17 +87,14 @@ impl TravlabApp {
     /// Autosaves every document with unsaved work not yet autosaved.
     pub fn autosave_all(&mut self) {
         self.finish_stroke();
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let mut errors = Vec::new();
-            for doc in &mut self.docs {
-                if let Err(e) = super::document::autosave(doc) {
-                    errors.push(format!("autosave failed: {e}"));
-                }
+        let mut errors = Vec::new();
+        for doc in &mut self.docs {
+            if let Err(e) = platform::autosave(doc) {
+                errors.push(format!("autosave failed: {e}"));
             }
-            for e in errors {
-                self.error(e);
-            }
+        }
+        for e in errors {
+            self.error(e);
         }
     }
 
@@ -176,80 +115,26 @@ impl TravlabApp {
     }
 
     pub fn save_active(&mut self) {
-        self.finish_stroke();
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let Some(index) = self.active else { return };
-            match super::document::save(&mut self.docs[index]) {
-                Ok(path) => self.info(format!("saved {}", path.display())),
-                Err(e) => self.error(format!("not saved (labels kept): {e}")),
-            }
-        }
-        #[cfg(target_arch = "wasm32")]
-        self.download_active();
+        self.save_with(platform::save_labels);
     }
 
     pub(super) fn save_as_dialog(&mut self) {
-        self.finish_stroke();
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let Some(index) = self.active else { return };
-            let doc = &self.docs[index];
-            let suggested = doc.support_path();
-            let mut dialog = rfd::FileDialog::new()
-                .add_filter("PLY", &["ply"])
-                .set_title("Save labels as");
-            if let Some(dir) = suggested.parent() {
-                dialog = dialog.set_directory(dir);
-            }
-            if let Some(name) = suggested.file_name() {
-                dialog = dialog.set_file_name(name.to_string_lossy());
-            }
-            let Some(path) = dialog.save_file() else {
-                return;
-            };
-            if path == doc.source {
-                self.error("not saved: that is the source scan; labels go to a new file");
-                return;
-            }
-            match travlab_core::io::write_scene(&path, &doc.scene) {
-                Ok(_) => self.info(format!("saved {}", path.display())),
-                Err(e) => self.error(format!("not saved (labels kept): {e}")),
-            }
-        }
-        #[cfg(target_arch = "wasm32")]
-        self.download_active();
+        self.save_with(platform::save_labels_as);
     }
 
-    #[cfg(target_arch = "wasm32")]
-    pub(super) fn download_active(&mut self) {
-        let Some(doc) = self.document() else { return };
-        let name = doc
-            .support_path()
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        match doc.support_bytes() {
-            Ok(bytes) => {
-                wasm_bindgen_futures::spawn_local(async move {
-                    if let Some(handle) = rfd::AsyncFileDialog::new()
-                        .set_file_name(&name)
-                        .save_file()
-                        .await
-                    {
-                        let _ = handle.write(&bytes).await;
-                    }
-                });
-                if let Some(doc) = self.document_mut() {
-                    doc.mark_saved();
-                }
-            }
-            Err(e) => self.error(format!("not saved: {e}")),
+    fn save_with(&mut self, save: fn(&mut Document) -> Result<Option<String>, String>) {
+        self.finish_stroke();
+        let Some(doc) = self.document_mut() else {
+            return;
+        };
+        match save(doc) {
+            Ok(Some(said)) => self.info(said),
+            Ok(None) => {}
+            Err(e) => self.error(e),
         }
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 impl TravlabApp {
     /// Opens a scene file, a scene set folder or its `scenes.toml`.
     pub fn open_path(&mut self, path: &Path, ctx: &egui::Context) {
@@ -292,7 +177,7 @@ impl TravlabApp {
             return;
         }
         let set = self.scene_list.as_ref().map(|l| &l.set);
-        match super::document::open(path, set, role) {
+        match super::document_io::open(path, set, role) {
             Ok(opened) => {
                 let index = self.add_document(opened.document);
                 for note in opened.notes {
@@ -336,7 +221,6 @@ impl TravlabApp {
 }
 
 /// Whether `path` names a scene set: a folder, or its `scenes.toml`.
-#[cfg(not(target_arch = "wasm32"))]
 pub(super) fn is_scene_set(path: &Path) -> bool {
     path.is_dir()
         || path
@@ -345,7 +229,6 @@ pub(super) fn is_scene_set(path: &Path) -> bool {
 }
 
 /// The scene set (`scenes.toml`) in a folder above `scene`, if any.
-#[cfg(not(target_arch = "wasm32"))]
 pub(super) fn enclosing_set(scene: &Path) -> Option<PathBuf> {
     let abs = scene.canonicalize().ok()?;
     abs.ancestors()

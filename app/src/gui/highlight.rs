@@ -79,11 +79,8 @@ impl TravlabApp {
         self.highlighted = None;
         self.grow = Default::default();
         self.label_next.lists = None;
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            self.proxies.rows = None;
-            self.proxies.selected = None;
-        }
+        self.proxies.rows = None;
+        self.proxies.selected = None;
     }
 
     /// The highlight of the active scene, if any.

@@ -3,11 +3,12 @@
 
 use eframe::egui;
 
-use super::app::{TravlabApp, now_ms};
+use super::app::TravlabApp;
 use super::colors::{ColorMode, coloring, rgba};
 use super::document::Document;
 use super::highlight::dimmed;
 use super::history::Stroke;
+use super::platform::now_ms;
 use super::select::ScreenRegion;
 use super::tools::Tool;
 use crate::colormap::label_color;

@@ -3,6 +3,7 @@
 use eframe::egui;
 
 use super::app::TravlabApp;
+use super::platform::{self, CAPS};
 use super::shortcuts::Action;
 
 impl TravlabApp {
@@ -26,8 +27,7 @@ impl TravlabApp {
                 }
             }
             ui.separator();
-            #[cfg(not(target_arch = "wasm32"))]
-            {
+            if CAPS.threads {
                 let running = self.model.running();
                 if ui
                     .add_enabled(
@@ -42,18 +42,17 @@ impl TravlabApp {
                 {
                     self.run_model();
                 }
+            }
+            if CAPS.rerun {
                 self.rerun_menu_ui(ui);
             }
             ui.menu_button("Model", |ui| {
-                #[cfg(not(target_arch = "wasm32"))]
-                {
+                if CAPS.threads {
                     if ui
                         .button("Choose a model folder…")
                         .on_hover_text(self.model.dir_text())
                         .clicked()
-                        && let Some(dir) = rfd::FileDialog::new()
-                            .set_title("Model folder")
-                            .pick_folder()
+                        && let Some(dir) = platform::pick_folder("Model folder")
                     {
                         self.model.dir = Some(dir);
                     }

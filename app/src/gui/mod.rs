@@ -6,6 +6,7 @@ pub mod app;
 pub mod camera;
 pub mod colors;
 pub mod document;
+pub mod document_io;
 mod files;
 pub mod grow_tool;
 pub mod highlight;
@@ -16,15 +17,13 @@ pub mod legend;
 mod menu_bar;
 pub mod messages;
 mod model_jobs;
-#[cfg(not(target_arch = "wasm32"))]
+pub mod platform;
 mod predict;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod proxy_inspector;
 mod recovery;
 pub mod region;
 mod renderer;
-#[cfg(not(target_arch = "wasm32"))]
-pub mod rerun_link;
+pub mod rerun_menu;
 pub mod scene_list;
 mod scenes_panel;
 pub mod select;
@@ -32,11 +31,8 @@ pub mod shortcuts;
 mod status_bar;
 pub mod tools;
 mod tools_panel;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod train_job;
-#[cfg(not(target_arch = "wasm32"))]
 pub mod train_panel;
-#[cfg(not(target_arch = "wasm32"))]
 mod train_run;
 pub mod viewport;
 
@@ -73,26 +69,16 @@ impl eframe::App for EframeApp {
 }
 
 /// Opens the app window, on `path` (a scene, a scene set) when given.
-#[cfg(not(target_arch = "wasm32"))]
 pub fn run_native(path: Option<std::path::PathBuf>) -> anyhow::Result<()> {
-    let options = eframe::NativeOptions {
-        viewport: eframe::egui::ViewportBuilder::default()
-            .with_title("travlab")
-            .with_inner_size([1280.0, 800.0])
-            .with_drag_and_drop(true),
-        depth_buffer: DEPTH_BITS,
-        ..Default::default()
-    };
-    eframe::run_native(
+    platform::run_window(
         "travlab",
-        options,
+        DEPTH_BITS,
         Box::new(move |cc| {
             let mut app = EframeApp::new(cc);
             if let Some(path) = path {
                 app.app.open_later(path);
             }
-            Ok(Box::new(app))
+            Box::new(app)
         }),
     )
-    .map_err(|e| anyhow::anyhow!("cannot open the window: {e}"))
 }

@@ -1,46 +1,38 @@
 //! Running a model on the open scene in the background.
 
-#[cfg(not(target_arch = "wasm32"))]
 use std::path::PathBuf;
 
 use eframe::egui;
 
 use super::app::TravlabApp;
-#[cfg(not(target_arch = "wasm32"))]
 use super::colors::ColorMode;
+use super::platform::CAPS;
 
 impl TravlabApp {
     pub(super) fn cancel_model(&mut self) {
-        #[cfg(not(target_arch = "wasm32"))]
         self.model.cancel();
     }
 
     pub(super) fn run_model(&mut self) {
-        #[cfg(not(target_arch = "wasm32"))]
-        {
-            let Some(doc) = self.document() else { return };
-            let scene = doc.scene.clone();
-            let source = doc.source.clone();
-            if let Err(e) = self.model.start(source, scene) {
-                self.error(format!("{e:#}"));
-            } else {
-                self.info("running the model…");
-            }
+        if !CAPS.threads {
+            self.info("running a model needs the desktop app for now");
+            return;
         }
-        #[cfg(target_arch = "wasm32")]
-        self.info("running a model needs the desktop app for now");
+        let Some(doc) = self.document() else { return };
+        let scene = doc.scene.clone();
+        let source = doc.source.clone();
+        if let Err(e) = self.model.start(source, scene) {
+            self.error(format!("{e:#}"));
+        } else {
+            self.info("running the model…");
+        }
     }
 
     pub(super) fn poll_jobs(&mut self, ctx: &egui::Context) {
-        #[cfg(not(target_arch = "wasm32"))]
         if self.model.running() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
-        #[cfg(not(target_arch = "wasm32"))]
         self.poll_training();
-        #[cfg(target_arch = "wasm32")]
-        let _ = ctx;
-        #[cfg(not(target_arch = "wasm32"))]
         if let Some((source, result)) = self.model.poll() {
             match result {
                 Ok(None) => self.info("the model's run was cancelled"),
@@ -67,7 +59,6 @@ impl TravlabApp {
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 impl TravlabApp {
     /// The model folder "Run model" uses (default: `sample_scenes/model` when
     /// the app runs from the repository).

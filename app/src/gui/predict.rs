@@ -81,7 +81,7 @@ impl ModelRunner {
         let progress = Arc::new(AtomicU64::new(0));
         let cancel = Arc::new(AtomicBool::new(false));
         let (p, c) = (progress.clone(), cancel.clone());
-        std::thread::spawn(move || {
+        super::platform::spawn(move || {
             let start = std::time::Instant::now();
             let mut report = |done: usize, total: usize| {
                 p.store(((done as u64) << 32) | total as u64, Ordering::Relaxed);

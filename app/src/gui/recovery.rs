@@ -1,17 +1,14 @@
 //! The offer to recover an autosave newer than the saved labels.
 
-#[cfg(not(target_arch = "wasm32"))]
 use std::path::Path;
 
 use eframe::egui;
 
 use super::app::TravlabApp;
-#[cfg(not(target_arch = "wasm32"))]
 use super::document::Document;
 
 impl TravlabApp {
     pub(super) fn recovery_ui(&mut self, ctx: &egui::Context) {
-        #[cfg(not(target_arch = "wasm32"))]
         {
             let Some((index, recovery)) = self.recovery.clone() else {
                 return;
@@ -45,22 +42,19 @@ impl TravlabApp {
                 }
                 Some(false) => {
                     self.recovery = None;
-                    if let Err(e) = super::document::discard_recovery(&recovery) {
+                    if let Err(e) = super::document_io::discard_recovery(&recovery) {
                         self.error(format!("{}: {e}", recovery.path.display()));
                     }
                 }
                 None => {}
             }
         }
-        #[cfg(target_arch = "wasm32")]
-        let _ = ctx;
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 impl TravlabApp {
-    pub(super) fn recover(&mut self, index: usize, recovery: &super::document::Recovery) {
-        let result = super::document::read_recovery(&self.docs[index], recovery)
+    pub(super) fn recover(&mut self, index: usize, recovery: &super::document_io::Recovery) {
+        let result = super::document_io::read_recovery(&self.docs[index], recovery)
             .map_err(anyhow::Error::from)
             .and_then(|labels| Ok(self.docs[index].take_labels(&labels)?));
         match result {
@@ -81,7 +75,6 @@ impl TravlabApp {
     }
 }
 
-#[cfg(not(target_arch = "wasm32"))]
 pub(super) fn format_age(secs: u64) -> String {
     match secs {
         0..=59 => format!("{secs} s ago"),

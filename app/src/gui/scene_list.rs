@@ -17,19 +17,17 @@ pub struct SceneList {
     /// Count messages expected from the background thread, and received.
     expected: usize,
     received: usize,
-    #[cfg(not(target_arch = "wasm32"))]
     incoming: Option<std::sync::mpsc::Receiver<(PathBuf, Counts)>>,
 }
 
 impl SceneList {
-    /// Lists `set`; label counts arrive from a background thread natively.
+    /// Lists `set`; label counts arrive from a background thread.
     pub fn new(set: SceneSet, ctx: &egui::Context) -> SceneList {
-        #[cfg(not(target_arch = "wasm32"))]
         let incoming = {
             let (tx, rx) = std::sync::mpsc::channel();
             let set = set.clone();
             let ctx = ctx.clone();
-            std::thread::spawn(move || {
+            super::platform::spawn(move || {
                 for role in Role::ALL {
                     for path in set.scenes(role) {
                         let counts = set.load(path, role).map(|f| f.scene.label_counts());
@@ -42,8 +40,6 @@ impl SceneList {
             });
             Some(rx)
         };
-        #[cfg(target_arch = "wasm32")]
-        let _ = ctx;
         let canonical = Role::ALL
             .iter()
             .flat_map(|&r| set.scenes(r))
@@ -56,14 +52,13 @@ impl SceneList {
             counts: HashMap::new(),
             expected,
             received: 0,
-            #[cfg(not(target_arch = "wasm32"))]
             incoming,
         }
     }
 
     /// Whether label counts are still coming in.
     pub fn is_loading(&self) -> bool {
-        cfg!(not(target_arch = "wasm32")) && self.received < self.expected
+        self.received < self.expected
     }
 
     /// The role of `path` in the set, if it is one of its scenes.
@@ -88,7 +83,6 @@ impl SceneList {
 
     /// The list; returns the scene clicked, with its role.
     pub fn ui(&mut self, ui: &mut egui::Ui, open: &[PathBuf]) -> Option<(PathBuf, Role)> {
-        #[cfg(not(target_arch = "wasm32"))]
         if let Some(rx) = &self.incoming {
             while let Ok((path, counts)) = rx.try_recv() {
                 self.counts.insert(path, counts);

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use eframe::egui;
 
 use super::app::TravlabApp;
+use super::platform::CAPS;
 
 impl TravlabApp {
     pub(super) fn scenes_ui(&mut self, ui: &mut egui::Ui, ctx: &egui::Context) {
@@ -42,8 +43,8 @@ impl TravlabApp {
         if let Some(i) = close {
             self.close(i);
         }
-        #[cfg(not(target_arch = "wasm32"))]
-        if let Some(doc) = self.document()
+        if CAPS.file_paths
+            && let Some(doc) = self.document()
             && !doc.is_dirty()
             && doc.support_path().is_file()
             && let Some(list) = &self.scene_list
@@ -69,12 +70,7 @@ impl TravlabApp {
         if let Some((path, role)) = clicked {
             match self.docs.iter().position(|d| d.source == path) {
                 Some(i) => self.activate(i, false),
-                None => {
-                    #[cfg(not(target_arch = "wasm32"))]
-                    self.open_scene(&path, Some(role));
-                    #[cfg(target_arch = "wasm32")]
-                    let _ = role;
-                }
+                None => self.open_scene(&path, Some(role)),
             }
         }
     }

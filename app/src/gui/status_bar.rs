@@ -35,7 +35,6 @@ impl TravlabApp {
                 }
             }
             ui.separator();
-            #[cfg(not(target_arch = "wasm32"))]
             self.jobs_status_ui(ui);
             ui.label(format!("frame {dt_ms:.1} ms"));
             if self.last_select_ms > 0.0 {
@@ -62,7 +61,6 @@ impl TravlabApp {
     }
 
     /// The model's run on the scene (with Cancel) and the training run.
-    #[cfg(not(target_arch = "wasm32"))]
     fn jobs_status_ui(&mut self, ui: &mut egui::Ui) {
         if let Some((done, total)) = self.model.progress() {
             let share = if total > 0 {

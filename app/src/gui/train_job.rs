@@ -73,7 +73,7 @@ impl TrainJob {
         let (tx, rx) = channel();
         let control = Arc::new(Control::default());
         let c = control.clone();
-        std::thread::spawn(move || {
+        super::platform::spawn(move || {
             let send = |e: TrainEvent| {
                 let _ = tx.send(e);
                 ctx.request_repaint();

@@ -525,12 +525,7 @@ impl TravlabApp {
                 metrics_ui(ui, run);
             });
         self.training.open = open;
-        if choose
-            && let Some(path) = rfd::FileDialog::new()
-                .set_title("Scene set (scenes.toml)")
-                .add_filter("scenes.toml", &["toml"])
-                .pick_file()
-        {
+        if choose && let Some(path) = super::platform::pick_scene_set() {
             match SceneSet::open(&path) {
                 Ok(set) => self.training.take_set(set),
                 Err(e) => self.error(e.to_string()),

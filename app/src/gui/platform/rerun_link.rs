@@ -7,15 +7,12 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use eframe::egui;
 use rerun::RecordingStream;
 use rerun::blueprint::BlueprintActivation;
 
-use super::app::TravlabApp;
-use super::document::Document;
-use crate::recording::{
-    self, BankView, LabelsAre, Layout, Occupancy, SceneViews, SinkArgs, Timing,
-};
+use crate::bank::{BankView, Occupancy};
+use crate::gui::document::Document;
+use crate::recording::{self, LabelsAre, Layout, SceneViews, SinkArgs, Timing};
 use travlab_core::Role;
 
 impl Drop for RerunLink {
@@ -43,6 +40,11 @@ pub struct RerunLink {
 }
 
 impl RerunLink {
+    /// The URL of a viewer this app spawns.
+    pub fn default_url() -> String {
+        format!("rerun+http://127.0.0.1:{}/proxy", recording::SPAWN_PORT)
+    }
+
     /// Spawns a viewer (`url` `None`) or connects to the one at `url`.
     pub fn open(url: Option<&str>, doc: &Document) -> Result<RerunLink> {
         let sinks = SinkArgs {
@@ -129,78 +131,4 @@ fn name_of(doc: &Document) -> String {
 
 fn root_of(doc: &Document) -> String {
     recording::scene_root(&name_of(doc))
-}
-
-/// The menu's Rerun state: the URL to connect to and the live link.
-pub struct RerunPanel {
-    pub url: String,
-    pub link: Option<RerunLink>,
-}
-
-impl Default for RerunPanel {
-    fn default() -> RerunPanel {
-        RerunPanel {
-            url: format!("rerun+http://127.0.0.1:{}/proxy", recording::SPAWN_PORT),
-            link: None,
-        }
-    }
-}
-
-impl TravlabApp {
-    /// The "Rerun" menu: spawn a viewer or connect to one, or stop.
-    pub(super) fn rerun_menu_ui(&mut self, ui: &mut egui::Ui) {
-        let live = self.rerun.link.is_some();
-        ui.menu_button(if live { "Rerun ●" } else { "Rerun" }, |ui| {
-            let has_doc = self.active.is_some();
-            if live {
-                if ui.button("Stop sending to Rerun").clicked() {
-                    self.rerun.link = None;
-                    self.info("stopped sending to Rerun");
-                }
-                return;
-            }
-            if ui
-                .add_enabled(has_doc, egui::Button::new("Send to Rerun (spawn a viewer)"))
-                .clicked()
-            {
-                self.send_to_rerun(None);
-            }
-            ui.horizontal(|ui| {
-                ui.add(egui::TextEdit::singleline(&mut self.rerun.url).desired_width(260.0));
-                if ui
-                    .add_enabled(has_doc, egui::Button::new("Connect"))
-                    .clicked()
-                {
-                    let url = self.rerun.url.clone();
-                    self.send_to_rerun(Some(&url));
-                }
-            });
-        });
-    }
-
-    pub(super) fn send_to_rerun(&mut self, url: Option<&str>) {
-        let Some(doc) = self.document() else { return };
-        match RerunLink::open(url, doc) {
-            Ok(link) => {
-                self.rerun.link = Some(link);
-                self.info("sending the scene to Rerun");
-                self.sync_rerun();
-            }
-            Err(e) => self.error(format!("{e:#}")),
-        }
-    }
-
-    /// Each frame: what changed goes to the viewer.
-    pub(super) fn sync_rerun(&mut self) {
-        let Some(link) = &mut self.rerun.link else {
-            return;
-        };
-        let Some(doc) = self.active.and_then(|a| self.docs.get(a)) else {
-            return;
-        };
-        if let Err(e) = link.sync(doc, self.model.bank.as_ref()) {
-            self.rerun.link = None;
-            self.error(format!("rerun: {e:#}; stopped sending"));
-        }
-    }
 }

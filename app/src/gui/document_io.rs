@@ -1,0 +1,105 @@
+//! A document's files: opening a scan with its saved labels, saving them,
+//! autosaving, and recovering an autosave.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use travlab_core::io::{self, IoError};
+use travlab_core::scene::Label;
+use travlab_core::sceneset::{Role, SceneSet};
+
+use super::document::{Document, autosave_path, labels_of};
+
+/// A document just opened, with what the user should hear about it.
+pub struct OpenedDocument {
+    pub document: Document,
+    pub notes: Vec<String>,
+    /// An autosave newer than the saved labels: offer to recover it.
+    pub recovery: Option<Recovery>,
+}
+
+#[derive(Clone, Debug)]
+pub struct Recovery {
+    pub path: PathBuf,
+    pub modified: SystemTime,
+}
+
+fn modified(path: &Path) -> Option<SystemTime> {
+    fs::metadata(path).and_then(|m| m.modified()).ok()
+}
+
+/// Opens `path`, with the labels of its `NAME.support.ply` when one was saved.
+pub fn open(
+    path: &Path,
+    set: Option<&SceneSet>,
+    role: Option<Role>,
+) -> Result<OpenedDocument, IoError> {
+    let file = match (set, role) {
+        (Some(set), Some(role)) => set.load(path, role)?,
+        _ => travlab_core::sceneset::read_labelled(path)?,
+    };
+    let mut document = Document::new(path.to_path_buf(), file.scene, role);
+    let mut notes = Vec::new();
+    let support = document.support_path();
+    if support != path && support.is_file() {
+        match io::read_scene(&support).and_then(|saved| {
+            labels_of(&saved.scene, &document.scene).map_err(|e| IoError::format(&support, e))
+        }) {
+            Ok(labels) => {
+                document.scene.labels = labels;
+                notes.push(format!("labels from {}", support.display()));
+            }
+            Err(e) => notes.push(format!("saved labels not loaded: {e}")),
+        }
+    }
+    let autosave = autosave_path(path);
+    let recovery = modified(&autosave).and_then(|when| {
+        let saved = modified(&support).unwrap_or(SystemTime::UNIX_EPOCH);
+        (when > saved).then(|| Recovery {
+            path: autosave.clone(),
+            modified: when,
+        })
+    });
+    Ok(OpenedDocument {
+        document,
+        notes,
+        recovery,
+    })
+}
+
+/// Reads the labels of an autosave for `document`.
+pub fn read_recovery(document: &Document, recovery: &Recovery) -> Result<Vec<Label>, IoError> {
+    let path = &recovery.path;
+    let bytes = fs::read(path).map_err(|e| IoError::io(path, e))?;
+    let (saved, _) = io::ply::read_ply(&bytes).map_err(|e| IoError::format(path, e))?;
+    labels_of(&saved, &document.scene).map_err(|e| IoError::format(path, e))
+}
+
+/// Saves the labels to `NAME.support.ply`, atomically; removes the
+/// autosave it supersedes.
+pub fn save(document: &mut Document) -> Result<PathBuf, IoError> {
+    let path = document.support_path();
+    io::write_scene(&path, &document.scene)?;
+    document.mark_saved();
+    let _ = fs::remove_file(autosave_path(&document.source));
+    Ok(path)
+}
+
+/// Writes unsaved labels to the autosave file, atomically.
+pub fn autosave(document: &mut Document) -> Result<Option<PathBuf>, IoError> {
+    if !document.needs_autosave() {
+        return Ok(None);
+    }
+    let path = autosave_path(&document.source);
+    io::write_atomic_file(&path, |f| {
+        io::ply_write::write_ply_file(&document.scene, &[], f)
+    })?;
+    document.mark_autosaved();
+    Ok(Some(path))
+}
+
+/// Drops an autosave the user chose not to recover.
+pub fn discard_recovery(recovery: &Recovery) -> std::io::Result<()> {
+    fs::remove_file(&recovery.path)
+}

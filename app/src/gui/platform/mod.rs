@@ -1,0 +1,21 @@
+//! What differs between the desktop and the browser: threads, the clock,
+//! file dialogs, saving and autosaving, dropped files, the window, the
+//! link to Rerun. The only place in the GUI that names a target; the rest
+//! asks [`CAPS`] what this platform can do.
+
+mod types;
+pub use types::{Caps, Inbox, Incoming};
+
+#[cfg(not(target_arch = "wasm32"))]
+mod native;
+#[cfg(not(target_arch = "wasm32"))]
+pub use native::*;
+#[cfg(not(target_arch = "wasm32"))]
+mod rerun_link;
+#[cfg(not(target_arch = "wasm32"))]
+pub use rerun_link::RerunLink;
+
+#[cfg(target_arch = "wasm32")]
+mod web;
+#[cfg(target_arch = "wasm32")]
+pub use web::*;
