@@ -9,6 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_app::gui::document::{autosave_path, support_path};
+use travlab_app::gui::proxy_inspector::ProxyTable;
 use travlab_app::gui::select::{ScreenIndex, ScreenRegion};
 use travlab_core::scene::Label;
 
@@ -116,7 +117,7 @@ fn brush_undo_redo_save_and_reopen() {
     let (_dir, path) = scene_copy("query/query_000.ply");
     let mut h = harness();
     open(&mut h, &path);
-    assert_eq!(h.state().docs.len(), 1, "{:?}", h.state().messages);
+    assert_eq!(h.state().workspace.len(), 1, "{:?}", h.state().messages);
     h.get_by_label("Brush (B)").click();
     h.run();
     h.key_press(Key::Num2); // paint negative
@@ -185,7 +186,12 @@ fn a_pcd_and_a_laz_scan_are_brushed_and_their_labels_saved() {
         travlab_core::io::write_scene(&path, &source.scene).unwrap();
         let mut h = harness();
         open(&mut h, &path);
-        assert_eq!(h.state().docs.len(), 1, "{ext}: {:?}", h.state().messages);
+        assert_eq!(
+            h.state().workspace.len(),
+            1,
+            "{ext}: {:?}",
+            h.state().messages
+        );
         // The LAZ scan's labels come back from its classification.
         assert_eq!(labels(&h), source.scene.labels, "{ext}");
         h.get_by_label("Brush (B)").click();
@@ -347,7 +353,7 @@ fn a_bad_file_shows_an_error_and_loses_nothing() {
     let painted = labels(&h);
     open(&mut h, &bad);
     let app = h.state();
-    assert_eq!(app.docs.len(), 1);
+    assert_eq!(app.workspace.len(), 1);
     let last = app.messages.last().unwrap();
     assert!(last.error && last.text.contains("broken.ply"), "{last:?}");
     assert_eq!(labels(&h), painted);
@@ -750,10 +756,10 @@ fn proxy_inspector_counts_match_the_prediction_and_a_click_selects_its_points() 
     for &p in &pred.proxy {
         histogram[p as usize] += 1;
     }
-    let (_, rows, health) = h
+    let ProxyTable { rows, health, .. } = h
         .state()
         .proxies
-        .rows
+        .table
         .clone()
         .expect("rows for the prediction");
     assert_eq!(rows.len(), 256);
@@ -978,17 +984,22 @@ fn label_next_lists_go_when_a_scene_before_theirs_closes() {
         .lists
         .clone()
         .expect("the plane's regions");
-    assert_eq!(lists.doc, 1);
+    let plane = h.state().workspace.id_at(1).unwrap();
+    assert_eq!(lists.doc, plane);
     // The window closed, the lists stay as they were.
     h.state_mut().label_next.open = false;
     open(&mut h, &last);
-    assert_eq!(h.state().label_next.lists.as_ref().map(|l| l.doc), Some(1));
+    assert_eq!(
+        h.state().label_next.lists.as_ref().map(|l| l.doc),
+        Some(plane)
+    );
     // The plane moves from index 1 to 0 and the last scene (no prediction)
     // takes index 1: the plane's regions must not pass for its.
-    h.state_mut().close(0);
+    let first = h.state().workspace.id_at(0).unwrap();
+    h.state_mut().close(first);
     h.state_mut().label_next.open = true;
     h.run();
-    assert_eq!(h.state().active, Some(1));
+    assert_eq!(h.state().workspace.active_index(), Some(1));
     assert!(
         h.state().label_next.lists.is_none(),
         "no regions without a prediction"

@@ -49,13 +49,9 @@ impl TravlabApp {
             Action::ShowProxies => self.toggle_proxies(),
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
             Action::NextScene | Action::PreviousScene => {
-                if let Some(a) = self.active {
-                    let n = self.docs.len();
-                    let next = if action == Action::NextScene {
-                        (a + 1) % n
-                    } else {
-                        (a + n - 1) % n
-                    };
+                if let Some(a) = self.workspace.active()
+                    && let Some(next) = self.workspace.step_from(a, action == Action::NextScene)
+                {
                     self.activate(next, false);
                 }
             }

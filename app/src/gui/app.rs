@@ -14,13 +14,14 @@ use super::scene_list::SceneList;
 use super::shortcuts;
 use super::tools::Tools;
 use super::viewport::Viewport;
+use super::workspace::{DocId, Workspace};
 
 /// Unsaved work is written to the autosave file this often.
 pub const AUTOSAVE_SECS: f64 = 60.0;
 
 pub struct TravlabApp {
-    pub docs: Vec<Document>,
-    pub active: Option<usize>,
+    /// The open documents and the active one.
+    pub workspace: Workspace,
     pub scene_list: Option<SceneList>,
     pub tools: Tools,
     pub viewport: Viewport,
@@ -29,7 +30,7 @@ pub struct TravlabApp {
     /// The stroke being painted, committed on release.
     pub(super) stroke: Option<Stroke>,
     pub messages: Vec<Message>,
-    pub(super) recovery: Option<(usize, super::document_io::Recovery)>,
+    pub(super) recovery: Option<PendingRecovery>,
     pub show_help: bool,
     /// The message log window is open.
     pub show_messages: bool,
@@ -52,17 +53,39 @@ pub struct TravlabApp {
     pub(super) last_camera: Option<super::camera::Camera>,
     /// Points shown and label counts, kept until labels or the band change:
     /// counting 4M points every frame would cost the frame.
-    pub(super) stats: Option<(StatsKey, usize, [usize; 3])>,
+    pub(super) stats: Option<ShownCounts>,
 }
 
-pub(super) type StatsKey = (usize, u64, usize, Option<(f32, f32)>);
+/// An autosave of document `doc` newer than its saved labels.
+#[derive(Clone)]
+pub(super) struct PendingRecovery {
+    pub doc: DocId,
+    pub recovery: super::document_io::Recovery,
+}
+
+/// What the status bar's counts were taken of: a document at a label
+/// revision, mid-stroke or not, under a height band.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) struct CountsKey {
+    pub doc: DocId,
+    pub label_rev: u64,
+    pub stroke_len: usize,
+    pub band: Option<(f32, f32)>,
+}
+
+/// The points shown and the label counts (unlabelled, positive, negative).
+#[derive(Clone, Copy)]
+pub(super) struct ShownCounts {
+    pub key: CountsKey,
+    pub shown: usize,
+    pub counts: [usize; 3],
+}
 
 impl TravlabApp {
     /// `has_gl`: whether a GL context will draw the points.
     pub fn new(has_gl: bool) -> TravlabApp {
         TravlabApp {
-            docs: Vec::new(),
-            active: None,
+            workspace: Workspace::default(),
             scene_list: None,
             tools: Tools::default(),
             viewport: Viewport::new(has_gl),
@@ -92,30 +115,29 @@ impl TravlabApp {
     }
 
     pub fn document(&self) -> Option<&Document> {
-        self.docs.get(self.active?)
+        self.workspace.active_doc()
     }
 
     pub fn document_mut(&mut self) -> Option<&mut Document> {
-        self.docs.get_mut(self.active?)
+        self.workspace.active_doc_mut()
     }
 
     /// Shows `doc` as the active scene.
-    pub fn add_document(&mut self, doc: Document) -> usize {
-        self.docs.push(doc);
-        let index = self.docs.len() - 1;
-        self.activate(index, true);
-        index
+    pub fn add_document(&mut self, doc: Document) -> DocId {
+        let id = self.workspace.add(doc);
+        self.activate(id, true);
+        id
     }
 
-    pub fn activate(&mut self, index: usize, reframe: bool) {
-        if index >= self.docs.len() {
+    pub fn activate(&mut self, id: DocId, reframe: bool) {
+        if !self.workspace.contains(id) {
             return;
         }
         self.finish_stroke();
         self.cancel_grow();
-        self.active = Some(index);
+        self.workspace.set_active(id);
         self.stats = None;
-        let doc = &self.docs[index];
+        let doc = &self.workspace[id];
         // The view is framed once the frame knows the viewport's size.
         self.reframe |= reframe;
         if let Some((lo, hi)) = doc.scene.bounds_m() {
@@ -138,6 +160,7 @@ impl TravlabApp {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
         self.ctx = Some(ctx.clone());
+        self.grow.retain(&self.workspace);
         if let Some(path) = self.pending_set.take() {
             self.open_set(&path, &ctx);
         }
@@ -170,7 +193,7 @@ impl TravlabApp {
                 let rect = ui.available_rect_before_wrap();
                 self.viewport.camera = super::camera::Camera::framing_in(bounds, rect);
             }
-            let has_scene = self.active.is_some();
+            let has_scene = self.workspace.active().is_some();
             let legend = self.coloring.as_ref().map(|c| &c.legend);
             let gestures = self.viewport.ui(ui, &mut self.tools, has_scene, legend);
             for region in &gestures.regions {

@@ -9,10 +9,11 @@ use eframe::egui;
 use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
-use super::app::{AUTOSAVE_SECS, TravlabApp};
+use super::app::{AUTOSAVE_SECS, PendingRecovery, TravlabApp};
 use super::document::Document;
 use super::platform::{self, Incoming};
 use super::scene_list::SceneList;
+use super::workspace::DocId;
 
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
@@ -59,28 +60,23 @@ impl TravlabApp {
         platform::pick_scenes(&self.inbox, ctx);
     }
 
-    /// Closes open scene `index`, autosaving its unsaved labels first.
-    pub fn close(&mut self, index: usize) {
+    /// Closes open scene `id`, autosaving its unsaved labels first.
+    pub fn close(&mut self, id: DocId) {
         self.finish_stroke();
-        if let Err(e) = platform::autosave(&mut self.docs[index]) {
+        let Some(doc) = self.workspace.get_mut(id) else {
+            return;
+        };
+        if let Err(e) = platform::autosave(doc) {
             // Keep it open: closing now would lose the labels.
             self.error(format!("not closed, autosave failed: {e}"));
             return;
         }
-        self.docs.remove(index);
-        // What was kept by document index points at another one now.
-        self.forget_views();
-        let next = match self.active {
-            Some(a) if a > index => Some(a - 1),
-            Some(a) if a == index => self.docs.len().checked_sub(1).map(|n| a.min(n)),
-            other => other,
-        };
-        self.active = None;
-        match next {
-            Some(n) => self.activate(n, false),
-            None => {
-                self.coloring = None;
-            }
+        let was_active = self.workspace.active() == Some(id);
+        self.workspace.remove(id);
+        match self.workspace.active() {
+            Some(next) if was_active => self.activate(next, false),
+            Some(_) => {}
+            None => self.coloring = None,
         }
     }
 
@@ -88,7 +84,7 @@ impl TravlabApp {
     pub fn autosave_all(&mut self) {
         self.finish_stroke();
         let mut errors = Vec::new();
-        for doc in &mut self.docs {
+        for doc in self.workspace.iter_mut() {
             if let Err(e) = platform::autosave(doc) {
                 errors.push(format!("autosave failed: {e}"));
             }
@@ -107,7 +103,7 @@ impl TravlabApp {
                 self.autosave_all();
             }
         }
-        if self.docs.iter().any(Document::needs_autosave) {
+        if self.workspace.iter().any(|(_, d)| d.needs_autosave()) {
             ctx.request_repaint_after(std::time::Duration::from_secs_f64(
                 (AUTOSAVE_SECS - (now - last)).max(1.0),
             ));
@@ -162,7 +158,7 @@ impl TravlabApp {
             Ok(set) => {
                 self.info(format!("scene set {}", set.path.display()));
                 let list = SceneList::new(set, ctx);
-                for doc in &mut self.docs {
+                for doc in self.workspace.iter_mut() {
                     doc.role = doc.role.or_else(|| list.role_of(&doc.source));
                 }
                 self.scene_list = Some(list);
@@ -172,20 +168,23 @@ impl TravlabApp {
     }
 
     pub fn open_scene(&mut self, path: &Path, role: Option<Role>) {
-        if let Some(i) = self.docs.iter().position(|d| d.source == path) {
-            self.activate(i, false);
+        if let Some(id) = self.workspace.find_source(path) {
+            self.activate(id, false);
             return;
         }
         let set = self.scene_list.as_ref().map(|l| &l.set);
         match super::document_io::open(path, set, role) {
             Ok(opened) => {
-                let index = self.add_document(opened.document);
+                let id = self.add_document(opened.document);
                 for note in opened.notes {
                     self.info(note);
                 }
                 self.info(format!("opened {}", path.display()));
                 if let Some(r) = opened.recovery {
-                    self.recovery = Some((index, r));
+                    self.recovery = Some(PendingRecovery {
+                        doc: id,
+                        recovery: r,
+                    });
                 }
             }
             Err(e) => self.error(e.to_string()),

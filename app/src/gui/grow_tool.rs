@@ -9,6 +9,7 @@ use travlab_core::spatial::{Tree, tree};
 
 use super::app::TravlabApp;
 use super::history::Stroke;
+use super::workspace::{DocId, Workspace};
 
 /// The seeds being brushed, the preview, and the neighbour index it grows over.
 pub struct GrowState {
@@ -18,7 +19,14 @@ pub struct GrowState {
     pub min_cosine: f32,
     pub preview: Option<GrowPreview>,
     /// The k-d tree and neighbour step of one document's points.
-    index: Option<(usize, Tree, f32)>,
+    index: Option<GrowIndex>,
+}
+
+/// The neighbour index the grow brush walks, for one document.
+struct GrowIndex {
+    doc: DocId,
+    tree: Tree,
+    step_m: f32,
 }
 
 impl Default for GrowState {
@@ -32,10 +40,31 @@ impl Default for GrowState {
     }
 }
 
+impl GrowState {
+    /// Lets go of what belongs to a closed document (its k-d tree is the
+    /// size of its scene).
+    pub(super) fn retain(&mut self, workspace: &Workspace) {
+        if self
+            .index
+            .as_ref()
+            .is_some_and(|g| !workspace.contains(g.doc))
+        {
+            self.index = None;
+        }
+        if self
+            .preview
+            .as_ref()
+            .is_some_and(|p| !workspace.contains(p.doc))
+        {
+            self.preview = None;
+        }
+    }
+}
+
 /// Points grown from seeds, not yet applied.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GrowPreview {
-    pub doc: usize,
+    pub doc: DocId,
     pub seeds: Vec<u32>,
     pub indices: Vec<u32>,
 }
@@ -46,7 +75,9 @@ impl TravlabApp {
         let mut seeds = std::mem::take(&mut self.grow.seeds);
         seeds.sort_unstable();
         seeds.dedup();
-        let Some(doc) = self.active else { return };
+        let Some(doc) = self.workspace.active() else {
+            return;
+        };
         self.grow.preview = Some(GrowPreview {
             doc,
             seeds,
@@ -61,7 +92,9 @@ impl TravlabApp {
             return;
         };
         let doc = preview.doc;
-        let Some(d) = self.docs.get(doc) else { return };
+        let Some(d) = self.workspace.get(doc) else {
+            return;
+        };
         let Some(pred) = d.prediction.as_ref().filter(|p| {
             p.embedding_dim > 0 && p.embedding.len() == d.scene.len() * p.embedding_dim
         }) else {
@@ -70,14 +103,18 @@ impl TravlabApp {
             );
             return;
         };
-        if self.grow.index.as_ref().is_none_or(|(i, _, _)| *i != doc) {
+        if self.grow.index.as_ref().is_none_or(|g| g.doc != doc) {
             let positions = &d.scene.positions_m;
             // Neighbours up to the median distance to a point's 16th: the
             // scan's own spacing, so gaps between objects are not crossed.
             let step = point_spacing_m(positions).max(1e-3);
-            self.grow.index = Some((doc, tree(positions), step));
+            self.grow.index = Some(GrowIndex {
+                doc,
+                tree: tree(positions),
+                step_m: step,
+            });
         }
-        let (_, tree, step_m) = self.grow.index.as_ref().expect("just built");
+        let GrowIndex { tree, step_m, .. } = self.grow.index.as_ref().expect("just built");
         let band = self.tools.band();
         let tools = self.tools.clone();
         let (positions, labels) = (&d.scene.positions_m, &d.scene.labels);
@@ -109,7 +146,7 @@ impl TravlabApp {
         };
         self.clear_highlight();
         let tools = self.tools.clone();
-        let Some(doc) = self.docs.get_mut(preview.doc) else {
+        let Some(doc) = self.workspace.get_mut(preview.doc) else {
             return;
         };
         let mut stroke = Stroke::default();

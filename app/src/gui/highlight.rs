@@ -4,12 +4,13 @@
 
 use super::app::{TravlabApp, framing_bounds};
 use super::camera::Camera;
+use super::workspace::DocId;
 
 /// What is highlighted, on which scene.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Highlight {
-    /// Index of the document it belongs to.
-    pub doc: usize,
+    /// The document it belongs to.
+    pub doc: DocId,
     /// Sorted point indices.
     pub indices: Vec<u32>,
     /// What they are, for the status line.
@@ -41,11 +42,13 @@ impl TravlabApp {
     /// Picks out `indices` of the active scene (replacing any highlight);
     /// `frame` points the view at them.
     pub fn highlight(&mut self, mut indices: Vec<u32>, what: impl Into<String>, frame: bool) {
-        let Some(doc) = self.active else { return };
+        let Some(doc) = self.workspace.active() else {
+            return;
+        };
         indices.sort_unstable();
         indices.dedup();
         if frame {
-            let positions = &self.docs[doc].scene.positions_m;
+            let positions = &self.workspace[doc].scene.positions_m;
             let picked: Vec<[f32; 3]> = indices
                 .iter()
                 .filter_map(|&i| positions.get(i as usize).copied())
@@ -73,21 +76,11 @@ impl TravlabApp {
         }
     }
 
-    /// Drops what is kept by document index (the highlight, the grow
-    /// preview and its index, the ranked regions, the proxy rows).
-    pub(super) fn forget_views(&mut self) {
-        self.highlighted = None;
-        self.grow = Default::default();
-        self.label_next.lists = None;
-        self.proxies.rows = None;
-        self.proxies.selected = None;
-    }
-
     /// The highlight of the active scene, if any.
     pub fn highlighted(&self) -> Option<&Highlight> {
         self.highlighted
             .as_ref()
-            .filter(|h| Some(h.doc) == self.active)
+            .filter(|h| Some(h.doc) == self.workspace.active())
     }
 }
 

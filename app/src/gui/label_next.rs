@@ -10,6 +10,7 @@ use travlab_core::sceneset::Role;
 use super::app::TravlabApp;
 use super::colors::ColorMode;
 use super::document::Document;
+use super::workspace::DocId;
 
 /// One suggested region, and its margin under a later prediction.
 #[derive(Clone, Debug, PartialEq)]
@@ -23,7 +24,7 @@ pub struct RankedRegion {
 /// The lists of one document, from one of its predictions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Lists {
-    pub doc: usize,
+    pub doc: DocId,
     /// `Document::prediction_rev` of the prediction they were ranked on.
     pub prediction_rev: u64,
     pub unsure: Vec<RankedRegion>,
@@ -48,8 +49,8 @@ fn skips_labelled(doc: &Document) -> bool {
 }
 
 impl LabelNext {
-    /// Ranks the regions of `doc` (index `i`) on its prediction.
-    pub fn rank(&mut self, i: usize, doc: &Document) {
+    /// Ranks the regions of document `id` on its prediction.
+    pub fn rank(&mut self, id: DocId, doc: &Document) {
         let Some(pred) = doc
             .prediction
             .as_ref()
@@ -69,7 +70,7 @@ impl LabelNext {
                 .collect()
         };
         self.lists = Some(Lists {
-            doc: i,
+            doc: id,
             prediction_rev: doc.prediction_rev,
             unsure: entries(unsure),
             disagree: entries(disagree),
@@ -77,10 +78,10 @@ impl LabelNext {
     }
 
     /// A new prediction of `doc`: listed regions learn their new margin.
-    pub fn prediction_arrived(&mut self, i: usize, doc: &Document) {
+    pub fn prediction_arrived(&mut self, id: DocId, doc: &Document) {
         let Some(pred) = &doc.prediction else { return };
         match &mut self.lists {
-            Some(l) if l.doc == i && l.prediction_rev != doc.prediction_rev => {
+            Some(l) if l.doc == id && l.prediction_rev != doc.prediction_rev => {
                 for e in l.unsure.iter_mut().chain(l.disagree.iter_mut()) {
                     e.after = e.region.mean_abs_margin_in(pred);
                 }
@@ -99,14 +100,14 @@ impl TravlabApp {
         let mut clicked = None;
         let mut rerank = false;
         let mut colour = false;
-        let active = self.active;
+        let active = self.workspace.active();
         let fresh = self
             .label_next
             .lists
             .as_ref()
             .is_some_and(|l| Some(l.doc) == active);
         if !fresh && let Some(i) = active {
-            self.label_next.rank(i, &self.docs[i]);
+            self.label_next.rank(i, &self.workspace[i]);
         }
         egui::Window::new("Where to label next (Ctrl+L)")
             .open(&mut open)
@@ -180,7 +181,7 @@ impl TravlabApp {
             self.set_color_mode(ColorMode::LabelNext);
         }
         if rerank && let Some(i) = active {
-            self.label_next.rank(i, &self.docs[i]);
+            self.label_next.rank(i, &self.workspace[i]);
         }
         if let Some((indices, name)) = clicked {
             self.highlight(indices, name, true);

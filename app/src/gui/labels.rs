@@ -49,10 +49,10 @@ impl TravlabApp {
         if self.color_mode != ColorMode::Label || touched.is_empty() {
             return;
         }
-        let (Some(index), Some(c)) = (self.active, self.coloring.as_mut()) else {
+        let (Some(index), Some(c)) = (self.workspace.active(), self.coloring.as_mut()) else {
             return;
         };
-        let labels = &self.docs[index].scene.labels;
+        let labels = &self.workspace[index].scene.labels;
         let (mut lo, mut hi) = (usize::MAX, 0);
         for &i in touched {
             let i = i as usize;
@@ -76,13 +76,13 @@ impl TravlabApp {
 
     /// The points of the active scene under `region`, as the brush takes them.
     pub(super) fn pick(&mut self, region: &ScreenRegion) -> Vec<u32> {
-        let Some(index) = self.active else {
+        let Some(index) = self.workspace.active() else {
             return Vec::new();
         };
         let filter = self.tools.filter(self.viewport.point_size_px);
         let projector = self.viewport.projector();
         let start = now_ms();
-        let picked = self.docs[index]
+        let picked = self.workspace[index]
             .screen_index(&projector, &filter)
             .select_unsorted(region, filter.visible_only);
         self.last_select_ms = (now_ms() - start) as f32;
@@ -92,13 +92,15 @@ impl TravlabApp {
     /// Paints `region` into the current stroke (with the grow tool: adds
     /// its points to the seeds). Returns the points changed.
     pub fn paint(&mut self, region: &ScreenRegion) -> usize {
-        let Some(index) = self.active else { return 0 };
+        let Some(index) = self.workspace.active() else {
+            return 0;
+        };
         let picked = self.pick(region);
         if self.tools.tool == Tool::Grow {
             self.grow.seeds.extend(picked);
             return 0;
         }
-        let doc = &mut self.docs[index];
+        let doc = &mut self.workspace[index];
         let tools = self.tools.clone();
         let stroke = self.stroke.get_or_insert_with(Stroke::default);
         let first = stroke.len();
@@ -118,13 +120,15 @@ impl TravlabApp {
         if !still || self.tools.tool == Tool::Navigate || self.stroke.is_some() {
             return;
         }
-        let Some(index) = self.active else { return };
+        let Some(index) = self.workspace.active() else {
+            return;
+        };
         if !ui.rect_contains_pointer(self.viewport.rect) {
             return;
         }
         let filter = self.tools.filter(self.viewport.point_size_px);
         let projector = self.viewport.projector();
-        self.docs[index].screen_index(&projector, &filter);
+        self.workspace[index].screen_index(&projector, &filter);
     }
 
     /// Commits the stroke in progress as one undo step.

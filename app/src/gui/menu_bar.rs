@@ -12,7 +12,7 @@ impl TravlabApp {
         ui.horizontal(|ui| {
             ui.strong("travlab");
             ui.separator();
-            let has_doc = self.active.is_some();
+            let has_doc = self.workspace.active().is_some();
             let can_undo = self.document().is_some_and(|d| d.history.can_undo());
             let can_redo = self.document().is_some_and(|d| d.history.can_redo());
             for (enabled, text, action) in [

@@ -35,6 +35,7 @@ pub mod train_job;
 pub mod train_panel;
 mod train_run;
 pub mod viewport;
+pub mod workspace;
 
 pub use app::TravlabApp;
 

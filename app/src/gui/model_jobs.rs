@@ -37,19 +37,19 @@ impl TravlabApp {
             match result {
                 Ok(None) => self.info("the model's run was cancelled"),
                 Ok(Some((prediction, secs))) => {
-                    let Some(i) = self.docs.iter().position(|d| d.source == source) else {
+                    let Some(i) = self.workspace.find_source(&source) else {
                         return;
                     };
                     let r = prediction.resampling;
-                    self.docs[i].prediction = Some(prediction);
-                    self.docs[i].prediction_rev += 1;
-                    self.label_next.prediction_arrived(i, &self.docs[i]);
+                    self.workspace[i].prediction = Some(prediction);
+                    self.workspace[i].prediction_rev += 1;
+                    self.label_next.prediction_arrived(i, &self.workspace[i]);
                     let resampled = r
                         .how()
                         .map(|how| format!(" (denser than the model's points: {how})"))
                         .unwrap_or_default();
                     self.info(format!("model ran in {secs:.1} s{resampled}"));
-                    if self.active == Some(i) {
+                    if self.workspace.active() == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);
                     }
                 }

@@ -8,6 +8,7 @@ use travlab_core::health::{BankHealth, NEAR_COSINE, bank_health};
 use travlab_core::infer::Prediction;
 
 use super::app::TravlabApp;
+use super::workspace::DocId;
 use crate::bank::{BankView, Occupancy};
 
 /// One proxy as the table shows it.
@@ -81,13 +82,28 @@ pub enum Column {
     Closest,
 }
 
+/// The prediction a table was made from: a document at a revision.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PredictionKey {
+    pub doc: DocId,
+    pub prediction_rev: u64,
+}
+
+/// The rows of one prediction, and the bank's health there.
+#[derive(Clone, Debug)]
+pub struct ProxyTable {
+    pub key: PredictionKey,
+    pub rows: Vec<ProxyRow>,
+    pub health: BankHealth,
+}
+
 #[derive(Default)]
 pub struct ProxyInspector {
     pub open: bool,
     pub sort: Column,
     pub descending: bool,
-    /// The rows, for (document, prediction).
-    pub rows: Option<((usize, u64), Vec<ProxyRow>, BankHealth)>,
+    /// The rows of the active document's latest prediction.
+    pub table: Option<ProxyTable>,
     /// The proxy whose points are highlighted.
     pub selected: Option<usize>,
 }
@@ -95,7 +111,7 @@ pub struct ProxyInspector {
 impl ProxyInspector {
     /// The rows in the table's order.
     pub fn sorted(&self) -> Vec<ProxyRow> {
-        let Some((_, rows, _)) = &self.rows else {
+        let Some(ProxyTable { rows, .. }) = &self.table else {
             return Vec::new();
         };
         let mut rows = rows.clone();
@@ -130,24 +146,24 @@ impl TravlabApp {
 
     /// Brings the rows up to the active scene's newest prediction.
     fn refresh_proxies(&mut self) {
-        let Some(i) = self.active else {
-            self.proxies.rows = None;
+        let Some(id) = self.workspace.active() else {
+            self.proxies.table = None;
             return;
         };
-        let doc = &self.docs[i];
-        let key = (i, doc.prediction_rev);
-        if self
-            .proxies
-            .rows
-            .as_ref()
-            .is_some_and(|(k, _, _)| *k == key)
-        {
+        let doc = &self.workspace[id];
+        let key = PredictionKey {
+            doc: id,
+            prediction_rev: doc.prediction_rev,
+        };
+        if self.proxies.table.as_ref().is_some_and(|t| t.key == key) {
             return;
         }
-        self.proxies.rows = match (&self.model.bank, &doc.prediction) {
+        // A selection belongs to the table it was made in.
+        self.proxies.selected = None;
+        self.proxies.table = match (&self.model.bank, &doc.prediction) {
             (Some(bank), Some(pred)) if pred.len() == doc.scene.len() => {
                 let (rows, health) = proxy_rows(bank, pred);
-                Some((key, rows, health))
+                Some(ProxyTable { key, rows, health })
             }
             _ => None,
         };
@@ -180,7 +196,7 @@ impl TravlabApp {
             .default_width(420.0)
             .default_pos([270.0, 380.0])
             .show(ctx, |ui| {
-                let Some((_, _, health)) = &p.rows else {
+                let Some(ProxyTable { health, .. }) = &p.table else {
                     ui.label("Run a model with a proxy bank on the open scene (Ctrl+R) to inspect its proxies.");
                     return;
                 };
@@ -269,6 +285,8 @@ impl TravlabApp {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gui::document::Document;
+    use crate::gui::workspace::Workspace;
 
     #[test]
     fn rows_count_members_and_mark_duplicates() {
@@ -292,10 +310,23 @@ mod tests {
         assert!(!rows[1].near_duplicate() && !rows[3].near_duplicate());
         assert_eq!(health.cross_pairs_above_0_9, 1);
         assert_eq!(health.positive.occupied, Some(1));
+        let mut workspace = Workspace::default();
+        let doc = workspace.add(Document::new(
+            "a.ply".into(),
+            travlab_core::Scene::from_positions(vec![[0.0; 3]; 6]),
+            None,
+        ));
         let inspector = ProxyInspector {
             sort: Column::Members,
             descending: true,
-            rows: Some(((0, 1), rows, health)),
+            table: Some(ProxyTable {
+                key: PredictionKey {
+                    doc,
+                    prediction_rev: 1,
+                },
+                rows,
+                health,
+            }),
             ..Default::default()
         };
         let order: Vec<usize> = inspector.sorted().iter().map(|r| r.id).collect();

@@ -4,19 +4,28 @@ use std::path::Path;
 
 use eframe::egui;
 
-use super::app::TravlabApp;
+use super::app::{PendingRecovery, TravlabApp};
 use super::document::Document;
+use super::workspace::DocId;
 
 impl TravlabApp {
     pub(super) fn recovery_ui(&mut self, ctx: &egui::Context) {
         {
-            let Some((index, recovery)) = self.recovery.clone() else {
+            let Some(PendingRecovery {
+                doc: index,
+                recovery,
+            }) = self.recovery.clone()
+            else {
                 return;
             };
             let mut choice = None;
             egui::Modal::new(egui::Id::unique("travlab recovery")).show(ctx, |ui| {
                 ui.heading("Recover unsaved labels?");
-                let name = self.docs.get(index).map(Document::name).unwrap_or_default();
+                let name = self
+                    .workspace
+                    .get(index)
+                    .map(Document::name)
+                    .unwrap_or_default();
                 let age = recovery
                     .modified
                     .elapsed()
@@ -53,14 +62,14 @@ impl TravlabApp {
 }
 
 impl TravlabApp {
-    pub(super) fn recover(&mut self, index: usize, recovery: &super::document_io::Recovery) {
-        let result = super::document_io::read_recovery(&self.docs[index], recovery)
+    pub(super) fn recover(&mut self, index: DocId, recovery: &super::document_io::Recovery) {
+        let result = super::document_io::read_recovery(&self.workspace[index], recovery)
             .map_err(anyhow::Error::from)
-            .and_then(|labels| Ok(self.docs[index].take_labels(&labels)?));
+            .and_then(|labels| Ok(self.workspace[index].take_labels(&labels)?));
         match result {
             Ok(n) => {
                 self.info(format!("recovered {n} changed labels (Ctrl+Z undoes it)"));
-                if self.active == Some(index) {
+                if self.workspace.active() == Some(index) {
                     self.recolor_all();
                 }
                 self.refresh_counts();
@@ -71,7 +80,7 @@ impl TravlabApp {
 
     /// The offered recovery, if any (for tests).
     pub fn pending_recovery(&self) -> Option<&Path> {
-        self.recovery.as_ref().map(|(_, r)| r.path.as_path())
+        self.recovery.as_ref().map(|r| r.recovery.path.as_path())
     }
 }
 

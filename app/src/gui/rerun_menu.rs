@@ -26,7 +26,7 @@ impl TravlabApp {
     pub(super) fn rerun_menu_ui(&mut self, ui: &mut egui::Ui) {
         let live = self.rerun.link.is_some();
         ui.menu_button(if live { "Rerun ●" } else { "Rerun" }, |ui| {
-            let has_doc = self.active.is_some();
+            let has_doc = self.workspace.active().is_some();
             if live {
                 if ui.button("Stop sending to Rerun").clicked() {
                     self.rerun.link = None;
@@ -70,7 +70,7 @@ impl TravlabApp {
         let Some(link) = &mut self.rerun.link else {
             return;
         };
-        let Some(doc) = self.active.and_then(|a| self.docs.get(a)) else {
+        let Some(doc) = self.workspace.active().and_then(|a| self.workspace.get(a)) else {
             return;
         };
         if let Err(e) = link.sync(doc, self.model.bank.as_ref()) {

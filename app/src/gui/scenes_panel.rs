@@ -12,7 +12,7 @@ impl TravlabApp {
         ui.heading("Open scenes");
         let mut activate = None;
         let mut close = None;
-        for (i, doc) in self.docs.iter().enumerate() {
+        for (i, doc) in self.workspace.iter() {
             ui.horizontal(|ui| {
                 let dirty = if doc.is_dirty() { " *" } else { "" };
                 let role = doc
@@ -21,7 +21,7 @@ impl TravlabApp {
                     .unwrap_or_default();
                 if ui
                     .selectable_label(
-                        self.active == Some(i),
+                        self.workspace.active() == Some(i),
                         format!("{}{role}{dirty}", doc.name()),
                     )
                     .clicked()
@@ -58,7 +58,11 @@ impl TravlabApp {
         }
         ui.separator();
         ui.heading("Scene set");
-        let open: Vec<PathBuf> = self.docs.iter().map(|d| d.source.clone()).collect();
+        let open: Vec<PathBuf> = self
+            .workspace
+            .iter()
+            .map(|(_, d)| d.source.clone())
+            .collect();
         let clicked = match &mut self.scene_list {
             Some(list) => list.ui(ui, &open),
             None => {
@@ -68,7 +72,7 @@ impl TravlabApp {
         };
         let _ = ctx;
         if let Some((path, role)) = clicked {
-            match self.docs.iter().position(|d| d.source == path) {
+            match self.workspace.find_source(&path) {
                 Some(i) => self.activate(i, false),
                 None => self.open_scene(&path, Some(role)),
             }

@@ -3,7 +3,7 @@
 
 use eframe::egui;
 
-use super::app::TravlabApp;
+use super::app::{CountsKey, ShownCounts, TravlabApp};
 use super::history::Stroke;
 
 impl TravlabApp {
@@ -100,19 +100,19 @@ impl TravlabApp {
     }
 
     pub(super) fn stats(&mut self) -> Option<(usize, [usize; 3])> {
-        let index = self.active?;
-        let doc = &self.docs[index];
+        let id = self.workspace.active()?;
+        let doc = &self.workspace[id];
         let band = self.tools.band();
-        let key = (
-            index,
-            doc.label_rev(),
-            self.stroke.as_ref().map_or(0, Stroke::len),
+        let key = CountsKey {
+            doc: id,
+            label_rev: doc.label_rev(),
+            stroke_len: self.stroke.as_ref().map_or(0, Stroke::len),
             band,
-        );
-        if let Some((k, shown, counts)) = self.stats
-            && k == key
+        };
+        if let Some(s) = self.stats
+            && s.key == key
         {
-            return Some((shown, counts));
+            return Some((s.shown, s.counts));
         }
         let shown = match band {
             Some((lo, hi)) => doc
@@ -124,7 +124,7 @@ impl TravlabApp {
             None => doc.scene.len(),
         };
         let counts = doc.scene.label_counts();
-        self.stats = Some((key, shown, counts));
+        self.stats = Some(ShownCounts { key, shown, counts });
         Some((shown, counts))
     }
 }

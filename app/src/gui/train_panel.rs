@@ -15,6 +15,7 @@ use super::app::TravlabApp;
 use super::train_job::{TrainEvent, TrainJob, TrainSpec};
 pub use super::train_run::TrainRun;
 use super::train_run::{duration_text, loss_plot, metrics_ui};
+use super::workspace::DocId;
 
 /// The configuration file a scene set brings beside its `scenes.toml`.
 pub const TRAIN_TOML: &str = "train.toml";
@@ -178,7 +179,7 @@ impl TravlabApp {
 
     /// The set's support scenes that are open, each with its document's
     /// index: they train as they are on screen, saved or not.
-    fn open_support(&self) -> Vec<(PathBuf, usize)> {
+    fn open_support(&self) -> Vec<(PathBuf, DocId)> {
         let Some(set) = &self.training.set else {
             return Vec::new();
         };
@@ -187,7 +188,10 @@ impl TravlabApp {
             .iter()
             .filter_map(|p| {
                 let want = canon(p);
-                let i = self.docs.iter().position(|d| canon(&d.source) == want)?;
+                let (i, _) = self
+                    .workspace
+                    .iter()
+                    .find(|(_, d)| canon(&d.source) == want)?;
                 Some((p.clone(), i))
             })
             .collect()
@@ -221,7 +225,7 @@ impl TravlabApp {
         let on_screen: Vec<(PathBuf, Scene)> = self
             .open_support()
             .into_iter()
-            .map(|(p, i)| (p, self.docs[i].scene.clone()))
+            .map(|(p, i)| (p, self.workspace[i].scene.clone()))
             .collect();
         let p = &self.training;
         let config = if fine_tune {
@@ -386,7 +390,7 @@ impl TravlabApp {
         }
         if let Some(out) = finished {
             self.model.dir = Some(out);
-            if self.active.is_some() && !self.model.running() {
+            if self.workspace.active().is_some() && !self.model.running() {
                 self.run_model();
             }
         }
@@ -406,7 +410,7 @@ impl TravlabApp {
         let on_screen = self.open_support();
         let unsaved = on_screen
             .iter()
-            .filter(|(_, i)| self.docs[*i].is_dirty())
+            .filter(|(_, i)| self.workspace[*i].is_dirty())
             .count();
         let mut open = true;
         let mut start = None;
