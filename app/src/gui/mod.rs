@@ -11,6 +11,7 @@ mod files;
 pub mod grow_tool;
 pub mod highlight;
 pub mod history;
+pub mod jobs;
 pub mod label_next;
 mod labels;
 pub mod legend;

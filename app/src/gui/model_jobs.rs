@@ -21,7 +21,8 @@ impl TravlabApp {
         let Some(doc) = self.document() else { return };
         let scene = doc.scene.clone();
         let source = doc.source.clone();
-        if let Err(e) = self.model.start(source, scene) {
+        let ctx = self.ctx.clone().unwrap_or_default();
+        if let Err(e) = self.model.start(source, scene, &ctx) {
             self.error(format!("{e:#}"));
         } else {
             self.info("running the model…");

@@ -1,28 +1,24 @@
 //! Runs a trained model on an open scene, off the UI thread.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::mpsc::{Receiver, channel};
+
+use eframe::egui;
 
 use travlab_core::infer::{Prediction, Watch, predict_with};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
+use super::jobs::{Job, Reporter};
 use crate::bank::BankView;
 
 /// A prediction and its seconds; `None` when cancelled.
 type Outcome = anyhow::Result<Option<(Prediction, f64)>>;
 type Done = Option<(Prediction, f64, Option<BankView>)>;
 
-/// A prediction in flight: the scene it is for, its result to come, how
-/// far it is, and the flag that cancels it.
-struct Job {
+/// A prediction in flight and the scene it is for.
+struct InFlight {
     source: PathBuf,
-    rx: Receiver<anyhow::Result<Done>>,
-    /// Patches done (high 32 bits) and in all (low 32).
-    progress: Arc<AtomicU64>,
-    cancel: Arc<AtomicBool>,
+    job: Job<anyhow::Result<Done>>,
 }
 
 /// The model folder and the one prediction in flight.
@@ -30,7 +26,7 @@ struct Job {
 pub struct ModelRunner {
     /// The model folder; `sample_scenes/model` when it is there and none was chosen.
     pub dir: Option<PathBuf>,
-    job: Option<Job>,
+    job: Option<InFlight>,
     /// The proxy bank of the model that made the last prediction.
     pub bank: Option<BankView>,
 }
@@ -58,34 +54,35 @@ impl ModelRunner {
 
     /// Patches done and in all (0 of 0 while the model loads).
     pub fn progress(&self) -> Option<(u32, u32)> {
-        let p = self.job.as_ref()?.progress.load(Ordering::Relaxed);
-        Some(((p >> 32) as u32, p as u32))
+        Some(self.job.as_ref()?.job.progress())
     }
 
     /// Asks the prediction in flight to stop after its current patches.
     pub fn cancel(&self) {
-        if let Some(job) = &self.job {
-            job.cancel.store(true, Ordering::Relaxed);
+        if let Some(f) = &self.job {
+            f.job.cancel();
         }
     }
 
     /// Predicts `scene` (opened from `source`) in a background thread.
-    pub fn start(&mut self, source: PathBuf, scene: Scene) -> anyhow::Result<()> {
+    pub fn start(
+        &mut self,
+        source: PathBuf,
+        scene: Scene,
+        ctx: &egui::Context,
+    ) -> anyhow::Result<()> {
         anyhow::ensure!(!self.running(), "the model is already running");
         let dir = self.model_dir().ok_or_else(|| {
             anyhow::anyhow!(
                 "no model: choose a model folder (Model…) or train one with `travlab train`"
             )
         })?;
-        let (tx, rx) = channel();
-        let progress = Arc::new(AtomicU64::new(0));
-        let cancel = Arc::new(AtomicBool::new(false));
-        let (p, c) = (progress.clone(), cancel.clone());
-        super::platform::spawn(move || {
+        let job = Job::spawn(ctx, move |r: Reporter<anyhow::Result<Done>>| {
             let start = std::time::Instant::now();
+            let control = r.control();
             let mut report = |done: usize, total: usize| {
-                p.store(((done as u64) << 32) | total as u64, Ordering::Relaxed);
-                !c.load(Ordering::Relaxed)
+                control.set_progress(done, total);
+                !control.is_cancelled()
             };
             let outcome = Model::load(&dir)
                 .map_err(anyhow::Error::from)
@@ -107,25 +104,19 @@ impl ModelRunner {
                         BankView::of(&model)?,
                     )))
                 });
-            let _ = tx.send(outcome);
+            r.send(outcome);
         });
-        self.job = Some(Job {
-            source,
-            rx,
-            progress,
-            cancel,
-        });
+        self.job = Some(InFlight { source, job });
         Ok(())
     }
 
     /// The finished prediction, once, with the scene it is for.
     pub fn poll(&mut self) -> Option<(PathBuf, Outcome)> {
-        let outcome = match self.job.as_ref()?.rx.try_recv() {
-            Ok(o) => o,
-            Err(std::sync::mpsc::TryRecvError::Empty) => return None,
-            Err(std::sync::mpsc::TryRecvError::Disconnected) => {
-                Err(anyhow::anyhow!("the model thread stopped"))
-            }
+        let f = self.job.as_mut()?;
+        let outcome = match f.job.poll().pop() {
+            Some(o) => o,
+            None if f.job.is_finished() => Err(anyhow::anyhow!("the model thread stopped")),
+            None => return None,
         };
         let source = self.job.take()?.source;
         Some((

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::{Role, SceneSet};
 
+use super::jobs::{Job, Reporter};
+
 type Counts = Result<[usize; 3], travlab_core::IoError>;
 
 pub struct SceneList {
@@ -14,31 +16,28 @@ pub struct SceneList {
     /// without a syscall per scene per frame.
     canonical: HashMap<PathBuf, PathBuf>,
     counts: HashMap<PathBuf, Counts>,
-    /// Count messages expected from the background thread, and received.
+    /// Count messages expected from the background job, and received.
     expected: usize,
     received: usize,
-    incoming: Option<std::sync::mpsc::Receiver<(PathBuf, Counts)>>,
+    incoming: Job<(PathBuf, Counts)>,
 }
 
 impl SceneList {
-    /// Lists `set`; label counts arrive from a background thread.
+    /// Lists `set`; label counts arrive from a background job.
     pub fn new(set: SceneSet, ctx: &egui::Context) -> SceneList {
         let incoming = {
-            let (tx, rx) = std::sync::mpsc::channel();
             let set = set.clone();
-            let ctx = ctx.clone();
-            super::platform::spawn(move || {
+            Job::spawn(ctx, move |r: Reporter<(PathBuf, Counts)>| {
                 for role in Role::ALL {
                     for path in set.scenes(role) {
-                        let counts = set.load(path, role).map(|f| f.scene.label_counts());
-                        if tx.send((path.clone(), counts)).is_err() {
+                        if r.control().is_cancelled() {
                             return;
                         }
-                        ctx.request_repaint();
+                        let counts = set.load(path, role).map(|f| f.scene.label_counts());
+                        r.send((path.clone(), counts));
                     }
                 }
-            });
-            Some(rx)
+            })
         };
         let canonical = Role::ALL
             .iter()
@@ -83,11 +82,9 @@ impl SceneList {
 
     /// The list; returns the scene clicked, with its role.
     pub fn ui(&mut self, ui: &mut egui::Ui, open: &[PathBuf]) -> Option<(PathBuf, Role)> {
-        if let Some(rx) = &self.incoming {
-            while let Ok((path, counts)) = rx.try_recv() {
-                self.counts.insert(path, counts);
-                self.received += 1;
-            }
+        for (path, counts) in self.incoming.poll() {
+            self.counts.insert(path, counts);
+            self.received += 1;
         }
         let open: Vec<&PathBuf> = open
             .iter()

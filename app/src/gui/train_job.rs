@@ -4,9 +4,6 @@
 //! be paused and cancelled between steps.
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, channel};
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
@@ -15,6 +12,7 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
 use travlab_core::{Scene, SceneSet};
 
+use super::jobs::{Control, Job, Reporter};
 use crate::training::data::load_data_with;
 use crate::training::eval::evaluate;
 use crate::training::folder::RunFolder;
@@ -55,48 +53,13 @@ pub enum TrainEvent {
     Failed(String),
 }
 
-#[derive(Default)]
-pub struct Control {
-    pub pause: AtomicBool,
-    pub cancel: AtomicBool,
-}
-
-/// A run in flight.
-pub struct TrainJob {
-    rx: Receiver<TrainEvent>,
-    pub control: Arc<Control>,
-}
-
-impl TrainJob {
-    /// Starts `spec` on a new thread; `ctx` is repainted at each event.
-    pub fn start(spec: TrainSpec, ctx: egui::Context) -> TrainJob {
-        let (tx, rx) = channel();
-        let control = Arc::new(Control::default());
-        let c = control.clone();
-        super::platform::spawn(move || {
-            let send = |e: TrainEvent| {
-                let _ = tx.send(e);
-                ctx.request_repaint();
-            };
-            if let Err(e) = run(spec, &c, &send) {
-                send(TrainEvent::Failed(format!("{e:#}")));
-            }
-        });
-        TrainJob { rx, control }
-    }
-
-    /// Events since the last call.
-    pub fn events(&self) -> Vec<TrainEvent> {
-        self.rx.try_iter().collect()
-    }
-
-    pub fn set_paused(&self, paused: bool) {
-        self.control.pause.store(paused, Ordering::Relaxed);
-    }
-
-    pub fn cancel(&self) {
-        self.control.cancel.store(true, Ordering::Relaxed);
-    }
+/// Starts `spec` in the background; `ctx` is repainted at each event.
+pub fn start(spec: TrainSpec, ctx: &egui::Context) -> Job<TrainEvent> {
+    Job::spawn(ctx, move |r: Reporter<TrainEvent>| {
+        if let Err(e) = run(spec, r.control(), &|e| r.send(e)) {
+            r.send(TrainEvent::Failed(format!("{e:#}")));
+        }
+    })
 }
 
 fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<()> {
@@ -142,14 +105,14 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<
         steps_per_epoch: trainer.steps_per_epoch(),
     });
     while !trainer.done() {
-        if control.cancel.load(Ordering::Relaxed) {
+        if control.is_cancelled() {
             send(TrainEvent::Cancelled {
                 out,
                 epoch: trainer.epoch(),
             });
             return Ok(());
         }
-        if control.pause.load(Ordering::Relaxed) {
+        if control.is_paused() {
             std::thread::sleep(Duration::from_millis(50));
             continue;
         }

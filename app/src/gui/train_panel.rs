@@ -12,7 +12,7 @@ use travlab_core::train::{Model, Objective, TrainConfig};
 use travlab_core::{Scene, SceneSet};
 
 use super::app::TravlabApp;
-use super::train_job::{TrainEvent, TrainJob, TrainSpec};
+use super::train_job::{self, TrainEvent, TrainSpec};
 pub use super::train_run::TrainRun;
 use super::train_run::{duration_text, loss_plot, metrics_ui};
 use super::workspace::DocId;
@@ -281,7 +281,7 @@ impl TravlabApp {
         self.training.run = Some(TrainRun {
             fine_tune,
             out: out.clone(),
-            job: Some(TrainJob::start(spec, ctx)),
+            job: Some(train_job::start(spec, &ctx)),
             paused: false,
             status: "starting…".into(),
             total_steps: 0,
@@ -335,10 +335,16 @@ impl TravlabApp {
         let Some(run) = &mut self.training.run else {
             return;
         };
-        let Some(job) = &run.job else { return };
+        let Some(job) = &mut run.job else { return };
         let mut finished = None;
         let mut notes = Vec::new();
-        for event in job.events() {
+        let events = job.poll();
+        if events.is_empty() && job.is_finished() && run.ended.is_none() {
+            let e = "the training thread stopped".to_string();
+            run.ended = Some(Err(e.clone()));
+            notes.push(Err(format!("training: {e}")));
+        }
+        for event in events {
             match event {
                 TrainEvent::Status(s) => run.status = s,
                 TrainEvent::Started {

@@ -9,13 +9,14 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 use travlab_core::metrics::Metrics;
 use travlab_core::train::StepReport;
 
-use super::train_job::TrainJob;
+use super::jobs::Job;
+use super::train_job::TrainEvent;
 
 /// A run started from the panel: in flight, or the last one.
 pub struct TrainRun {
     pub fine_tune: bool,
     pub out: PathBuf,
-    pub job: Option<TrainJob>,
+    pub job: Option<Job<TrainEvent>>,
     pub paused: bool,
     pub status: String,
     pub total_steps: usize,
