@@ -9,7 +9,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_app::gui::document::{autosave_path, support_path};
-use travlab_app::gui::proxy_inspector::ProxyTable;
+use travlab_app::gui::panels::proxy_inspector::ProxyTable;
 use travlab_app::gui::select::{ScreenIndex, ScreenRegion};
 use travlab_core::scene::Label;
 

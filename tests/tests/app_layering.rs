@@ -198,11 +198,8 @@ const KNOWN_FILE_CYCLES: &[&[&str]] = &[&[
     "gui::app",
     "gui::grow_tool",
     "gui::highlight",
-    "gui::label_next",
     "gui::messages",
-    "gui::proxy_inspector",
     "gui::rerun_menu",
-    "gui::train_panel",
 ]];
 
 #[test]
@@ -254,6 +251,21 @@ fn only_the_platform_module_names_a_target() {
         files["gui::platform"].contains("target_arch"),
         "the check reads the platform module"
     );
+}
+
+#[test]
+fn no_panel_names_the_shell() {
+    let files = sources(&repo_root().join("app/src"));
+    let panels: Vec<&String> = files
+        .keys()
+        .filter(|m| m.starts_with("gui::panels"))
+        .collect();
+    assert!(panels.len() >= 4, "the panels were read: {panels:?}");
+    let naming: Vec<&&String> = panels
+        .iter()
+        .filter(|m| files[**m].contains("TravlabApp") || files[**m].contains("gui::app"))
+        .collect();
+    assert!(naming.is_empty(), "panels that name the shell: {naming:?}");
 }
 
 #[test]

@@ -1,13 +1,33 @@
-//! The one place an [`Action`] (a shortcut, a menu button) is carried out.
+//! The one place a [`Command`] (a panel's) or an [`Action`] (a shortcut, a
+//! menu button) is carried out.
 
 use eframe::egui;
 
 use super::app::TravlabApp;
+use super::command::Command;
 use super::platform::CAPS;
 use super::shortcuts::Action;
 use super::tools::{Paint, Tool};
 
 impl TravlabApp {
+    pub(super) fn apply(&mut self, ctx: &egui::Context, command: Command) {
+        match command {
+            Command::Action(action) => self.act(ctx, action),
+            Command::Highlight {
+                indices,
+                what,
+                frame,
+            } => self.highlight(indices, what, frame),
+            Command::ClearHighlight => self.clear_highlight(),
+            Command::StartTraining { fine_tune } => self.start_training(fine_tune),
+            Command::PauseTraining(paused) => self.pause_training(paused),
+            Command::CancelTraining => self.cancel_training(),
+            Command::ChooseTrainingSet => self.choose_training_set(),
+            Command::Info(text) => self.info(text),
+            Command::Error(text) => self.error(text),
+        }
+    }
+
     pub(super) fn act(&mut self, ctx: &egui::Context, action: Action) {
         match action {
             Action::Open => self.open_dialog(ctx),
@@ -46,7 +66,7 @@ impl TravlabApp {
                 self.info("training and the proxy inspector need the desktop app for now")
             }
             Action::ShowTraining => self.toggle_training(),
-            Action::ShowProxies => self.toggle_proxies(),
+            Action::ShowProxies => self.proxies.open = !self.proxies.open,
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
             Action::NextScene | Action::PreviousScene => {
                 if let Some(a) = self.workspace.active()

@@ -6,9 +6,14 @@ use std::path::PathBuf;
 use eframe::egui;
 
 use super::colors::{ColorMode, Coloring, coloring};
+use super::command::Commands;
 use super::document::Document;
 use super::history::Stroke;
 pub use super::messages::Message;
+use super::panels::context::PanelCtx;
+use super::panels::label_next::LabelNext;
+use super::panels::proxy_inspector::ProxyInspector;
+use super::panels::training::TrainPanel;
 use super::platform::{self, Inbox};
 use super::scene_list::SceneList;
 use super::shortcuts;
@@ -40,9 +45,9 @@ pub struct TravlabApp {
     pub(super) inbox: Inbox,
     pub(super) model: super::predict::ModelRunner,
     pub(super) rerun: super::rerun_menu::RerunPanel,
-    pub training: super::train_panel::TrainPanel,
-    pub proxies: super::proxy_inspector::ProxyInspector,
-    pub label_next: super::label_next::LabelNext,
+    pub training: TrainPanel,
+    pub proxies: ProxyInspector,
+    pub label_next: LabelNext,
     pub grow: super::grow_tool::GrowState,
     /// Points picked out in the viewport.
     pub(super) highlighted: Option<super::highlight::Highlight>,
@@ -54,6 +59,8 @@ pub struct TravlabApp {
     /// Points shown and label counts, kept until labels or the band change:
     /// counting 4M points every frame would cost the frame.
     pub(super) stats: Option<ShownCounts>,
+    /// What the panels asked for this frame.
+    pub(super) commands: Commands,
 }
 
 /// An autosave of document `doc` newer than its saved labels.
@@ -111,6 +118,7 @@ impl TravlabApp {
             reframe: false,
             last_camera: None,
             stats: None,
+            commands: Commands::default(),
         }
     }
 
@@ -207,10 +215,24 @@ impl TravlabApp {
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
         self.training_ui(&ctx);
-        self.proxies_ui(&ctx);
-        self.label_next_ui(&ctx);
+        {
+            let cx = PanelCtx {
+                workspace: &self.workspace,
+                model: &self.model,
+                support_on_screen: (0, 0),
+            };
+            self.proxies.show(&ctx, &cx, &mut self.commands);
+            self.label_next.show(&ctx, &cx, &mut self.commands);
+        }
         self.message_log_ui(&ctx);
         self.recovery_ui(&ctx);
+        let commands = self.commands.take();
+        if !commands.is_empty() {
+            ctx.request_repaint();
+        }
+        for command in commands {
+            self.apply(&ctx, command);
+        }
         self.sync_rerun();
     }
 }

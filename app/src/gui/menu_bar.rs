@@ -3,6 +3,7 @@
 use eframe::egui;
 
 use super::app::TravlabApp;
+use super::command::Command;
 use super::platform::{self, CAPS};
 use super::shortcuts::Action;
 
@@ -59,14 +60,14 @@ impl TravlabApp {
                     ui.label(egui::RichText::new(self.model.dir_text()).small().weak());
                     ui.separator();
                     if ui.button("Train / fine-tune… (Ctrl+T)").clicked() {
-                        self.toggle_training();
+                        self.commands.push(Command::Action(Action::ShowTraining));
                     }
                     if ui.button("Proxy inspector (Ctrl+P)").clicked() {
-                        self.toggle_proxies();
+                        self.commands.push(Command::Action(Action::ShowProxies));
                     }
                 }
                 if ui.button("Where to label next (Ctrl+L)").clicked() {
-                    self.label_next.open = !self.label_next.open;
+                    self.commands.push(Command::Action(Action::ShowLabelNext));
                 }
             });
             ui.separator();

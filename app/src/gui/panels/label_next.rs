@@ -7,10 +7,13 @@ use eframe::egui;
 use travlab_core::label_next::{Options, Region, regions};
 use travlab_core::sceneset::Role;
 
-use super::app::TravlabApp;
-use super::colors::ColorMode;
-use super::document::Document;
-use super::workspace::DocId;
+use crate::gui::colors::ColorMode;
+use crate::gui::command::{Command, Commands};
+use crate::gui::document::Document;
+use crate::gui::shortcuts::Action;
+use crate::gui::workspace::DocId;
+
+use super::context::PanelCtx;
 
 /// One suggested region, and its margin under a later prediction.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,30 +94,27 @@ impl LabelNext {
     }
 }
 
-impl TravlabApp {
-    pub(super) fn label_next_ui(&mut self, ctx: &egui::Context) {
-        if !self.label_next.open {
+impl LabelNext {
+    /// The window, ranking the active scene's regions when they are not its.
+    pub fn show(&mut self, ctx: &egui::Context, cx: &PanelCtx<'_>, out: &mut Commands) {
+        if !self.open {
             return;
         }
         let mut open = true;
         let mut clicked = None;
         let mut rerank = false;
         let mut colour = false;
-        let active = self.workspace.active();
-        let fresh = self
-            .label_next
-            .lists
-            .as_ref()
-            .is_some_and(|l| Some(l.doc) == active);
+        let active = cx.workspace.active();
+        let fresh = self.lists.as_ref().is_some_and(|l| Some(l.doc) == active);
         if !fresh && let Some(i) = active {
-            self.label_next.rank(i, &self.workspace[i]);
+            self.rank(i, &cx.workspace[i]);
         }
         egui::Window::new("Where to label next (Ctrl+L)")
             .open(&mut open)
             .default_width(380.0)
             .default_pos([270.0, 380.0])
             .show(ctx, |ui| {
-                let Some(lists) = &self.label_next.lists else {
+                let Some(lists) = &self.lists else {
                     ui.label(
                         "Run a model on the open scene (Ctrl+R) to see where it is least sure.",
                     );
@@ -176,15 +176,19 @@ impl TravlabApp {
                         }
                     });
             });
-        self.label_next.open = open;
+        self.open = open;
         if colour {
-            self.set_color_mode(ColorMode::LabelNext);
+            out.push(Command::Action(Action::Color(ColorMode::LabelNext)));
         }
         if rerank && let Some(i) = active {
-            self.label_next.rank(i, &self.workspace[i]);
+            self.rank(i, &cx.workspace[i]);
         }
-        if let Some((indices, name)) = clicked {
-            self.highlight(indices, name, true);
+        if let Some((indices, what)) = clicked {
+            out.push(Command::Highlight {
+                indices,
+                what,
+                frame: true,
+            });
         }
     }
 }

@@ -7,9 +7,10 @@ use eframe::egui;
 use travlab_core::health::{BankHealth, NEAR_COSINE, bank_health};
 use travlab_core::infer::Prediction;
 
-use super::app::TravlabApp;
-use super::workspace::DocId;
+use super::context::PanelCtx;
 use crate::bank::{BankView, Occupancy};
+use crate::gui::command::{Command, Commands};
+use crate::gui::workspace::DocId;
 
 /// One proxy as the table shows it.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,28 +140,24 @@ impl ProxyInspector {
     }
 }
 
-impl TravlabApp {
-    pub(super) fn toggle_proxies(&mut self) {
-        self.proxies.open = !self.proxies.open;
-    }
-
+impl ProxyInspector {
     /// Brings the rows up to the active scene's newest prediction.
-    fn refresh_proxies(&mut self) {
-        let Some(id) = self.workspace.active() else {
-            self.proxies.table = None;
+    fn refresh(&mut self, cx: &PanelCtx<'_>) {
+        let Some(id) = cx.workspace.active() else {
+            self.table = None;
             return;
         };
-        let doc = &self.workspace[id];
+        let doc = &cx.workspace[id];
         let key = PredictionKey {
             doc: id,
             prediction_rev: doc.prediction_rev,
         };
-        if self.proxies.table.as_ref().is_some_and(|t| t.key == key) {
+        if self.table.as_ref().is_some_and(|t| t.key == key) {
             return;
         }
         // A selection belongs to the table it was made in.
-        self.proxies.selected = None;
-        self.proxies.table = match (&self.model.bank, &doc.prediction) {
+        self.selected = None;
+        self.table = match (&cx.model.bank, &doc.prediction) {
             (Some(bank), Some(pred)) if pred.len() == doc.scene.len() => {
                 let (rows, health) = proxy_rows(bank, pred);
                 Some(ProxyTable { key, rows, health })
@@ -169,28 +166,38 @@ impl TravlabApp {
         };
     }
 
-    /// Highlights and frames the points that took proxy `id`.
-    pub fn select_proxy(&mut self, id: usize) {
-        let Some(pred) = self.document().and_then(|d| d.prediction.as_ref()) else {
+    /// Highlights and frames the points of the active scene that took
+    /// proxy `id`.
+    fn select(&mut self, id: usize, cx: &PanelCtx<'_>, out: &mut Commands) {
+        let Some(pred) = cx
+            .workspace
+            .active_doc()
+            .and_then(|d| d.prediction.as_ref())
+        else {
             return;
         };
         let indices: Vec<u32> = (0..pred.proxy.len() as u32)
             .filter(|&i| pred.proxy[i as usize] == id as i32)
             .collect();
-        self.proxies.selected = Some(id);
-        self.highlight(indices, format!("proxy {id}"), true);
+        self.selected = Some(id);
+        out.push(Command::Highlight {
+            indices,
+            what: format!("proxy {id}"),
+            frame: true,
+        });
     }
 
-    pub(super) fn proxies_ui(&mut self, ctx: &egui::Context) {
-        if !self.proxies.open {
+    /// The window: the bank's health, a sortable table of its proxies.
+    pub fn show(&mut self, ctx: &egui::Context, cx: &PanelCtx<'_>, out: &mut Commands) {
+        if !self.open {
             return;
         }
-        self.refresh_proxies();
+        self.refresh(cx);
         let mut open = true;
         let mut clicked = None;
         let mut clear = false;
-        let rows = self.proxies.sorted();
-        let p = &mut self.proxies;
+        let rows = self.sorted();
+        let p = &mut *self;
         egui::Window::new("Proxies (Ctrl+P)")
             .open(&mut open)
             .default_width(420.0)
@@ -270,14 +277,14 @@ impl TravlabApp {
                     });
                 });
             });
-        self.proxies.open = open;
+        self.open = open;
         // Closing the inspector drops the highlight it made.
-        if clear || (!open && self.proxies.selected.is_some()) {
-            self.proxies.selected = None;
-            self.clear_highlight();
+        if clear || (!open && self.selected.is_some()) {
+            self.selected = None;
+            out.push(Command::ClearHighlight);
         }
         if let Some(id) = clicked {
-            self.select_proxy(id);
+            self.select(id, cx, out);
         }
     }
 }

@@ -1,0 +1,50 @@
+//! What a panel asks the app to do. Panels draw from a read-only context
+//! and push commands; the shell applies them once, at the end of the frame.
+
+use super::shortcuts::Action;
+
+pub enum Command {
+    /// What a shortcut or the menu does.
+    Action(Action),
+    /// Picks out points of the active scene; `frame` points the view at them.
+    Highlight {
+        indices: Vec<u32>,
+        what: String,
+        frame: bool,
+    },
+    ClearHighlight,
+    /// Train a new model (`false`) or fine-tune the current one (`true`)
+    /// from the training panel's settings.
+    StartTraining {
+        fine_tune: bool,
+    },
+    PauseTraining(bool),
+    CancelTraining,
+    /// Pick the scene set the training panel trains on.
+    ChooseTrainingSet,
+    Info(String),
+    Error(String),
+}
+
+/// The commands of one frame, in the order they were given.
+#[derive(Default)]
+pub struct Commands(Vec<Command>);
+
+impl Commands {
+    pub fn push(&mut self, command: Command) {
+        self.0.push(command);
+    }
+
+    pub fn take(&mut self) -> Vec<Command> {
+        std::mem::take(&mut self.0)
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// For tests of a panel alone: what it asked for.
+    pub fn as_slice(&self) -> &[Command] {
+        &self.0
+    }
+}

@@ -1,0 +1,8 @@
+//! Panels that own their state: each draws from a [`context::PanelCtx`]
+//! and says what it wants done as commands, so it can be built and tested
+//! on its own.
+
+pub mod context;
+pub mod label_next;
+pub mod proxy_inspector;
+pub mod training;

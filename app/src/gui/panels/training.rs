@@ -1,0 +1,286 @@
+//! The training panel: train a model on the open scene set, or fine-tune
+//! the current one on the support scenes as they are on screen; progress,
+//! live loss curves, and the eval scenes' figures before and after.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+
+use eframe::egui;
+use travlab_core::SceneSet;
+use travlab_core::sceneset::{Role, SCENES_TOML};
+use travlab_core::train::{Model, Objective, TrainConfig};
+
+use super::context::PanelCtx;
+use crate::gui::command::{Command, Commands};
+pub use crate::gui::train_run::TrainRun;
+use crate::gui::train_run::{loss_plot, metrics_ui};
+
+/// The configuration file a scene set brings beside its `scenes.toml`.
+pub const TRAIN_TOML: &str = "train.toml";
+
+pub struct TrainPanel {
+    pub open: bool,
+    pub set: Option<SceneSet>,
+    /// Why the set or its configuration could not be read.
+    pub problem: Option<String>,
+    /// The set's `train.toml`, or the defaults.
+    pub base: TrainConfig,
+    pub base_from: String,
+    pub objective: Objective,
+    pub epochs: usize,
+    pub learning_rate: f64,
+    pub seed: u64,
+    pub tune_epochs: usize,
+    pub tune_learning_rate: f64,
+    /// The model the fine-tune fields were filled from.
+    tune_from: Option<PathBuf>,
+    pub out: String,
+    /// What the set was last resolved for (the scene list's set or the
+    /// active scene), so it is looked up once, not every frame.
+    pub(crate) resolved_for: Option<PathBuf>,
+    /// The folder name the panel chose (a fine-tune gets one of its own
+    /// while the field still holds it).
+    pub(crate) auto_out: String,
+    pub run: Option<TrainRun>,
+}
+
+impl Default for TrainPanel {
+    fn default() -> TrainPanel {
+        let base = TrainConfig::default();
+        TrainPanel {
+            open: false,
+            set: None,
+            problem: None,
+            objective: base.objective,
+            epochs: base.epochs,
+            learning_rate: base.learning_rate,
+            seed: base.seed,
+            tune_epochs: 10,
+            tune_learning_rate: base.learning_rate,
+            tune_from: None,
+            base,
+            base_from: "travlab's defaults".into(),
+            out: String::new(),
+            resolved_for: None,
+            auto_out: String::new(),
+            run: None,
+        }
+    }
+}
+
+/// `models/NN-name` in the set's folder, the first not yet there.
+pub fn free_model_dir(set: &SceneSet, name: &str) -> PathBuf {
+    let models = set.dir().join("models");
+    (1..)
+        .map(|i| models.join(format!("{i:02}-{name}")))
+        .find(|p| !p.exists())
+        .expect("some number is free")
+}
+
+/// The scene set `path` belongs to: a `scenes.toml` in its folder or one
+/// of the two above that lists it.
+pub fn set_of(path: &Path) -> Option<SceneSet> {
+    let scan = path.canonicalize().ok()?;
+    scan.ancestors().skip(1).take(3).find_map(|dir| {
+        let toml = dir.join(SCENES_TOML);
+        let set = SceneSet::open(&toml).ok().filter(|_| toml.is_file())?;
+        let listed = Role::ALL.iter().any(|&r| {
+            set.scenes(r)
+                .iter()
+                .any(|p| p.canonicalize().is_ok_and(|p| p == scan))
+        });
+        listed.then_some(set)
+    })
+}
+
+impl TrainPanel {
+    /// Takes `set` and the configuration it brings.
+    pub fn take_set(&mut self, set: SceneSet) {
+        self.problem = None;
+        let toml = set.dir().join(TRAIN_TOML);
+        (self.base, self.base_from) = if toml.is_file() {
+            match fs::read_to_string(&toml)
+                .map_err(|e| e.to_string())
+                .and_then(|t| toml::from_str::<TrainConfig>(&t).map_err(|e| e.to_string()))
+            {
+                Ok(c) => (c, toml.display().to_string()),
+                Err(e) => {
+                    self.problem = Some(format!(
+                        "{}: {}; using the defaults",
+                        toml.display(),
+                        travlab_core::io::one_line(&e)
+                    ));
+                    (TrainConfig::default(), "travlab's defaults".into())
+                }
+            }
+        } else {
+            (TrainConfig::default(), "travlab's defaults".into())
+        };
+        self.objective = self.base.objective;
+        self.epochs = self.base.epochs;
+        self.learning_rate = self.base.learning_rate;
+        self.seed = self.base.seed;
+        self.out = free_model_dir(&set, self.objective.name())
+            .display()
+            .to_string();
+        self.auto_out = self.out.clone();
+        self.set = Some(set);
+    }
+
+    /// Fills the fine-tune fields from `model`: the rate its run ended at.
+    fn take_model(&mut self, dir: &Path) {
+        if self.tune_from.as_deref() == Some(dir) {
+            return;
+        }
+        self.tune_from = Some(dir.to_path_buf());
+        if let Ok(m) = Model::load(dir) {
+            (self.tune_epochs, self.tune_learning_rate) = m.config.fine_tune_defaults();
+        }
+    }
+}
+
+impl TrainPanel {
+    /// The window: the set, a new run's and a fine-tune's settings, the run
+    /// in flight with its curves and figures.
+    pub fn show(&mut self, ctx: &egui::Context, cx: &PanelCtx<'_>, out: &mut Commands) {
+        if !self.open {
+            return;
+        }
+        let model_dir = cx.model.model_dir();
+        if let Some(dir) = &model_dir {
+            self.take_model(dir);
+        }
+        let model_text = cx.model.dir_text();
+        let has_model = model_dir.is_some();
+        let (on_screen, unsaved) = cx.support_on_screen;
+        let mut open = true;
+        let mut start = None;
+        let mut pause = None;
+        let mut cancel = false;
+        let mut choose = false;
+        let running = self.run.as_ref().is_some_and(TrainRun::running);
+        let p = &mut *self;
+        egui::Window::new("Training (Ctrl+T)")
+            .open(&mut open)
+            .default_width(460.0)
+            .default_pos([290.0, 60.0])
+            .show(ctx, |ui| {
+                ui.horizontal(|ui| {
+                    match &p.set {
+                        Some(set) => ui.label(format!("scene set {}", set.path.display())),
+                        None => ui.label("no scene set: open a folder with scenes.toml"),
+                    };
+                    choose = ui.button("Choose…").clicked();
+                });
+                if let Some(set) = &p.set {
+                    ui.label(format!(
+                        "{} query, {} support, {} eval scenes; defaults from {}",
+                        set.query.len(),
+                        set.support.len(),
+                        set.eval.len(),
+                        p.base_from
+                    ));
+                }
+                if let Some(problem) = &p.problem {
+                    ui.colored_label(egui::Color32::LIGHT_RED, problem);
+                }
+                ui.separator();
+                ui.add_enabled_ui(!running, |ui| {
+                    ui.strong("New model");
+                    ui.horizontal(|ui| {
+                        egui::ComboBox::from_label("objective")
+                            .selected_text(p.objective.name())
+                            .show_ui(ui, |ui| {
+                                for o in Objective::ALL {
+                                    ui.selectable_value(&mut p.objective, o, o.name());
+                                }
+                            });
+                        ui.add(egui::DragValue::new(&mut p.epochs).range(1..=1000).prefix("epochs "));
+                    });
+                    ui.horizontal(|ui| {
+                        ui.add(
+                            egui::DragValue::new(&mut p.learning_rate)
+                                .range(1e-6..=1.0)
+                                .speed(1e-4)
+                                .prefix("learning rate "),
+                        );
+                        ui.add(egui::DragValue::new(&mut p.seed).prefix("seed "));
+                        if ui.button("Train").clicked() {
+                            start = Some(false);
+                        }
+                    });
+                    ui.separator();
+                    ui.strong("Fine-tune the current model");
+                    ui.label(if has_model {
+                        format!("from the {model_text}")
+                    } else {
+                        "no model yet: train one first (or choose one: Model > Choose a model folder)".into()
+                    });
+                    ui.label(format!(
+                        "on {} support scenes as on screen ({unsaved} with unsaved labels, autosaved first)",
+                        on_screen
+                    ));
+                    ui.horizontal(|ui| {
+                        ui.add(egui::DragValue::new(&mut p.tune_epochs).range(1..=1000).prefix("epochs "));
+                        ui.add(
+                            egui::DragValue::new(&mut p.tune_learning_rate)
+                                .range(1e-6..=1.0)
+                                .speed(1e-5)
+                                .prefix("learning rate "),
+                        );
+                        if ui.add_enabled(has_model, egui::Button::new("Fine-tune")).clicked() {
+                            start = Some(true);
+                        }
+                    });
+                    ui.horizontal(|ui| {
+                        let label = ui.label("model folder");
+                        ui.text_edit_singleline(&mut p.out).labelled_by(label.id);
+                    });
+                });
+                let Some(run) = &p.run else { return };
+                ui.separator();
+                ui.strong(format!(
+                    "{} into {}",
+                    if run.fine_tune { "Fine-tune" } else { "Training" },
+                    run.out.display()
+                ));
+                let done = run.steps_done();
+                let share = done as f32 / run.total_steps.max(1) as f32;
+                ui.add(egui::ProgressBar::new(share).text(run.progress_text()));
+                ui.horizontal(|ui| {
+                    if run.running() {
+                        let label = if run.paused { "Resume" } else { "Pause" };
+                        if ui.button(label).clicked() {
+                            pause = Some(!run.paused);
+                        }
+                        cancel = ui.button("Cancel").clicked();
+                    }
+                    ui.label(&run.status);
+                });
+                match &run.ended {
+                    Some(Ok(t)) => {
+                        ui.label(t);
+                    }
+                    Some(Err(e)) => {
+                        ui.colored_label(egui::Color32::LIGHT_RED, e);
+                    }
+                    None => {}
+                }
+                loss_plot(ui, &run.reports);
+                metrics_ui(ui, run);
+            });
+        self.open = open;
+        if choose {
+            out.push(Command::ChooseTrainingSet);
+        }
+        if let Some(paused) = pause {
+            out.push(Command::PauseTraining(paused));
+        }
+        if cancel {
+            out.push(Command::CancelTraining);
+        }
+        if let Some(fine_tune) = start {
+            out.push(Command::StartTraining { fine_tune });
+        }
+    }
+}

@@ -1,0 +1,309 @@
+//! The shell's side of training: which set the panel trains on, starting,
+//! pausing and cancelling a run, and taking its news each frame.
+
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use travlab_core::train::TrainConfig;
+use travlab_core::{Scene, SceneSet};
+
+use super::app::TravlabApp;
+use super::panels::context::PanelCtx;
+use super::panels::training::{TrainRun, free_model_dir, set_of};
+use super::platform;
+use super::train_job::{self, TrainEvent, TrainSpec};
+use super::train_run::duration_text;
+use super::workspace::DocId;
+
+impl TravlabApp {
+    pub(super) fn toggle_training(&mut self) {
+        self.training.open = !self.training.open;
+    }
+
+    /// The set the panel trains on: the open scene set, else the one the
+    /// open scene belongs to.
+    fn resolve_training_set(&mut self) {
+        let key = match &self.scene_list {
+            Some(l) => Some(l.set.path.clone()),
+            None => self.document().map(|d| d.source.clone()),
+        };
+        if key.is_none() || key == self.training.resolved_for {
+            return;
+        }
+        self.training.resolved_for = key;
+        let wanted = match &self.scene_list {
+            Some(l) => Some(l.set.path.clone()),
+            None => self
+                .document()
+                .and_then(|d| set_of(&d.source))
+                .map(|s| s.path),
+        };
+        let have = self.training.set.as_ref().map(|s| s.path.clone());
+        if wanted.is_none() || wanted == have {
+            return;
+        }
+        let set = match &self.scene_list {
+            Some(l) => Some(l.set.clone()),
+            None => wanted.and_then(|p| SceneSet::open(&p).ok()),
+        };
+        if let Some(set) = set {
+            self.training.take_set(set);
+        }
+    }
+
+    /// The set's support scenes that are open, each with its document's
+    /// index: they train as they are on screen, saved or not.
+    fn open_support(&self) -> Vec<(PathBuf, DocId)> {
+        let Some(set) = &self.training.set else {
+            return Vec::new();
+        };
+        let canon = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
+        set.support
+            .iter()
+            .filter_map(|p| {
+                let want = canon(p);
+                let (i, _) = self
+                    .workspace
+                    .iter()
+                    .find(|(_, d)| canon(&d.source) == want)?;
+                Some((p.clone(), i))
+            })
+            .collect()
+    }
+
+    /// Starts a new run from the panel's settings (`fine_tune`: from the
+    /// current model).
+    pub fn start_training(&mut self, fine_tune: bool) {
+        if self.training.run.as_ref().is_some_and(TrainRun::running) {
+            self.info("a training run is in flight: cancel it first");
+            return;
+        }
+        self.resolve_training_set();
+        let Some(set) = self.training.set.clone() else {
+            self.error("training needs a scene set: open one (a folder with scenes.toml)");
+            return;
+        };
+        let from = if fine_tune {
+            match self.model.model_dir() {
+                Some(d) => Some(d),
+                None => {
+                    self.error("nothing to fine-tune: train a model or choose one (Model…)");
+                    return;
+                }
+            }
+        } else {
+            None
+        };
+        // Unsaved labels go to the autosave first: a failed run loses nothing.
+        self.autosave_all();
+        let on_screen: Vec<(PathBuf, Scene)> = self
+            .open_support()
+            .into_iter()
+            .map(|(p, i)| (p, self.workspace[i].scene.clone()))
+            .collect();
+        let p = &self.training;
+        let config = if fine_tune {
+            TrainConfig {
+                epochs: p.tune_epochs,
+                learning_rate: p.tune_learning_rate,
+                ..p.base.clone()
+            }
+        } else {
+            TrainConfig {
+                objective: p.objective,
+                epochs: p.epochs,
+                learning_rate: p.learning_rate,
+                seed: p.seed,
+                ..p.base.clone()
+            }
+        };
+        if let Err(e) = config.validate() {
+            self.error(e.to_string());
+            return;
+        }
+        let out = if p.out == p.auto_out {
+            let kind = if fine_tune {
+                "finetune"
+            } else {
+                p.objective.name()
+            };
+            free_model_dir(&set, kind)
+        } else {
+            PathBuf::from(p.out.trim())
+        };
+        if out.as_os_str().is_empty() {
+            self.error("choose an output folder for the model");
+            return;
+        }
+        if from.as_deref() == Some(out.as_path()) {
+            self.error("the fine-tuned model needs a folder of its own, not the model's");
+            return;
+        }
+        if let Err(e) = fs::create_dir_all(&out) {
+            self.error(format!("{}: cannot create: {e}", out.display()));
+            return;
+        }
+        let Some(ctx) = self.ctx.clone() else { return };
+        let n = on_screen.len();
+        let spec = TrainSpec {
+            set: set.clone(),
+            config,
+            from,
+            out: out.clone(),
+            on_screen,
+        };
+        self.training.run = Some(TrainRun {
+            fine_tune,
+            out: out.clone(),
+            job: Some(train_job::start(spec, &ctx)),
+            paused: false,
+            status: "starting…".into(),
+            total_steps: 0,
+            steps_per_epoch: 1,
+            reports: Vec::new(),
+            before: None,
+            after: None,
+            rate_origin: None,
+            ended: None,
+        });
+        let next = free_model_dir(&set, self.training.objective.name());
+        self.training.out = next.display().to_string();
+        self.training.auto_out = self.training.out.clone();
+        self.info(format!(
+            "{} into {} ({n} support scenes as on screen)",
+            if fine_tune { "fine-tuning" } else { "training" },
+            out.display()
+        ));
+    }
+
+    pub fn pause_training(&mut self, paused: bool) {
+        if let Some(run) = &mut self.training.run
+            && let Some(job) = &run.job
+        {
+            job.set_paused(paused);
+            run.paused = paused;
+            if !paused {
+                run.rate_origin = Some((Instant::now(), run.steps_done()));
+            }
+        }
+    }
+
+    pub fn cancel_training(&mut self) {
+        if let Some(job) = self.training.run.as_ref().and_then(|r| r.job.as_ref()) {
+            job.cancel();
+        }
+    }
+
+    /// Whether a training run is in flight.
+    pub fn training_running(&self) -> bool {
+        self.training.run.as_ref().is_some_and(TrainRun::running)
+    }
+
+    /// The panel's run, for tests and the status bar.
+    pub fn training_run(&self) -> Option<&TrainRun> {
+        self.training.run.as_ref()
+    }
+
+    /// Takes the run's news; a finished run's model runs on the open scene.
+    pub(super) fn poll_training(&mut self) {
+        let Some(run) = &mut self.training.run else {
+            return;
+        };
+        let Some(job) = &mut run.job else { return };
+        let mut finished = None;
+        let mut notes = Vec::new();
+        let events = job.poll();
+        if events.is_empty() && job.is_finished() && run.ended.is_none() {
+            let e = "the training thread stopped".to_string();
+            run.ended = Some(Err(e.clone()));
+            notes.push(Err(format!("training: {e}")));
+        }
+        for event in events {
+            match event {
+                TrainEvent::Status(s) => run.status = s,
+                TrainEvent::Started {
+                    total_steps,
+                    steps_per_epoch,
+                } => {
+                    run.total_steps = total_steps;
+                    run.steps_per_epoch = steps_per_epoch.max(1);
+                    run.status = "training".into();
+                    run.rate_origin = Some((Instant::now(), 0));
+                }
+                TrainEvent::Step(r) => run.reports.push(*r),
+                TrainEvent::Before(m) => run.before = Some(m),
+                TrainEvent::After(m) => run.after = Some(m),
+                TrainEvent::Finished { out, secs } => {
+                    let text = format!(
+                        "trained in {}; model in {}",
+                        duration_text(secs),
+                        out.display()
+                    );
+                    run.ended = Some(Ok(text.clone()));
+                    notes.push(Ok(text));
+                    finished = Some(out);
+                }
+                TrainEvent::Cancelled { out, epoch } => {
+                    let text = format!(
+                        "cancelled in epoch {}; the last epoch's checkpoint is in {}",
+                        epoch + 1,
+                        out.join("checkpoint").display()
+                    );
+                    run.ended = Some(Ok(text.clone()));
+                    notes.push(Ok(text));
+                }
+                TrainEvent::Failed(e) => {
+                    run.ended = Some(Err(e.clone()));
+                    notes.push(Err(format!("training: {e}")));
+                }
+            }
+        }
+        if run.ended.is_some() {
+            run.job = None;
+            run.status = "done".into();
+        }
+        for n in notes {
+            match n {
+                Ok(t) => self.info(t),
+                Err(e) => self.error(e),
+            }
+        }
+        if let Some(out) = finished {
+            self.model.dir = Some(out);
+            if self.workspace.active().is_some() && !self.model.running() {
+                self.run_model();
+            }
+        }
+    }
+
+    /// The training window, on the set it would train on now.
+    pub(super) fn training_ui(&mut self, ctx: &eframe::egui::Context) {
+        if !self.training.open {
+            return;
+        }
+        self.resolve_training_set();
+        let on_screen = self.open_support();
+        let unsaved = on_screen
+            .iter()
+            .filter(|(_, id)| self.workspace[*id].is_dirty())
+            .count();
+        let cx = PanelCtx {
+            workspace: &self.workspace,
+            model: &self.model,
+            support_on_screen: (on_screen.len(), unsaved),
+        };
+        self.training.show(ctx, &cx, &mut self.commands);
+    }
+
+    /// The scene set dialog of the training panel.
+    pub(super) fn choose_training_set(&mut self) {
+        let Some(path) = platform::pick_scene_set() else {
+            return;
+        };
+        match SceneSet::open(&path) {
+            Ok(set) => self.training.take_set(set),
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+}
