@@ -20,7 +20,7 @@ pub mod messages;
 mod model_jobs;
 pub mod panels;
 pub mod platform;
-mod predict;
+pub mod predict;
 mod recovery;
 pub mod region;
 mod renderer;

@@ -1,0 +1,259 @@
+//! Panels built and driven on their own, on a workspace and a model of the
+//! test's making, with no app around them: what they draw and the commands
+//! they give.
+
+use std::fs;
+use std::path::PathBuf;
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use travlab_app::bank::BankView;
+use travlab_app::gui::colors::ColorMode;
+use travlab_app::gui::command::{Command, Commands};
+use travlab_app::gui::document::Document;
+use travlab_app::gui::panels::context::PanelCtx;
+use travlab_app::gui::panels::label_next::LabelNext;
+use travlab_app::gui::panels::proxy_inspector::{Column, ProxyInspector};
+use travlab_app::gui::panels::training::TrainPanel;
+use travlab_app::gui::predict::ModelRunner;
+use travlab_app::gui::shortcuts::Action;
+use travlab_app::gui::workspace::Workspace;
+use travlab_core::SceneSet;
+use travlab_core::infer::Prediction;
+use travlab_core::synth::{SynthConfig, write_set};
+
+/// A panel with what it reads and what it said.
+struct Fixture<P> {
+    workspace: Workspace,
+    model: ModelRunner,
+    support_on_screen: (usize, usize),
+    panel: P,
+    out: Commands,
+}
+
+impl<P> Fixture<P> {
+    fn new(panel: P) -> Fixture<P> {
+        Fixture {
+            workspace: Workspace::default(),
+            model: ModelRunner::default(),
+            support_on_screen: (0, 0),
+            panel,
+            out: Commands::default(),
+        }
+    }
+}
+
+type Show<P> = fn(&mut P, &eframe::egui::Context, &PanelCtx<'_>, &mut Commands);
+
+fn harness<'a, P: 'a>(fixture: Fixture<P>, show: Show<P>) -> Harness<'a, Fixture<P>> {
+    Harness::new_ui_state(
+        move |ui, f: &mut Fixture<P>| {
+            let cx = PanelCtx {
+                workspace: &f.workspace,
+                model: &f.model,
+                support_on_screen: f.support_on_screen,
+            };
+            show(&mut f.panel, ui.ctx(), &cx, &mut f.out);
+        },
+        fixture,
+    )
+}
+
+/// A scene of `n` points in a row, opened as the active document.
+fn with_scene(workspace: &mut Workspace, n: usize, prediction: Prediction) {
+    let positions = (0..n).map(|i| [i as f32 * 0.1, 0.0, 0.0]).collect();
+    let mut doc = Document::new(
+        PathBuf::from("scene.ply"),
+        travlab_core::Scene::from_positions(positions),
+        None,
+    );
+    doc.prediction = Some(prediction);
+    doc.prediction_rev += 1;
+    let id = workspace.add(doc);
+    workspace.set_active(id);
+}
+
+#[test]
+fn the_proxy_inspector_shows_the_bank_sorts_and_highlights_a_proxy() {
+    let mut f = Fixture::new(ProxyInspector {
+        open: true,
+        ..Default::default()
+    });
+    // Two proxies a class in 2-D: positive 0 and negative 2 on one spot.
+    f.model.bank = Some(BankView {
+        unit: vec![1.0, 0.0, 0.0, 1.0, 1.0, 0.0, -1.0, 0.0],
+        per_class: 2,
+        dim: 2,
+    });
+    let pred = Prediction {
+        proxy: vec![0, 0, 2, 3, 3, 3],
+        margin: vec![1.0, 3.0, -1.0, -2.0, -2.0, -5.0],
+        positive: vec![true, true, false, false, false, false],
+        ..Default::default()
+    };
+    with_scene(&mut f.workspace, 6, pred);
+    let mut h = harness(f, ProxyInspector::show);
+    h.run();
+    h.get_by_label("positive: 1 of 2 occupied, 2 distinct");
+    h.get_by_label("negative: 2 of 2 occupied, 2 distinct");
+    h.get_by_label("points").click();
+    h.run();
+    assert_eq!(h.state().panel.sort, Column::Members);
+    let order: Vec<usize> = h.state().panel.sorted().iter().map(|r| r.id).collect();
+    assert_eq!(order, [1, 2, 0, 3], "fewest points first");
+    h.get_by_label("proxy 3").click();
+    h.run();
+    assert_eq!(h.state().panel.selected, Some(3));
+    match h.state().out.as_slice() {
+        [
+            Command::Highlight {
+                indices,
+                what,
+                frame: true,
+            },
+        ] => assert_eq!(
+            (indices.as_slice(), what.as_str()),
+            (&[3, 4, 5][..], "proxy 3")
+        ),
+        _ => panic!("one highlight of proxy 3's points"),
+    }
+    h.get_by_label("Clear highlight").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice().last(),
+        Some(Command::ClearHighlight)
+    ));
+    assert_eq!(h.state().panel.selected, None);
+}
+
+#[test]
+fn where_to_label_next_ranks_the_unsure_block_and_frames_it() {
+    // A 60 x 60 grid, sure everywhere but a 20 x 20 block.
+    let n = 3600;
+    let block = |i: usize| (20..40).contains(&(i % 60)) && (20..40).contains(&(i / 60));
+    let pred = Prediction {
+        positive: vec![true; n],
+        traversability: vec![0.9; n],
+        masked: vec![0.9; n],
+        margin: (0..n).map(|i| if block(i) { 0.01 } else { 1.0 }).collect(),
+        proxy: vec![0; n],
+        ..Default::default()
+    };
+    let mut f = Fixture::new(LabelNext {
+        open: true,
+        ..Default::default()
+    });
+    let positions = (0..n)
+        .map(|i| [(i % 60) as f32 * 0.1, (i / 60) as f32 * 0.1, 0.0])
+        .collect();
+    let mut doc = Document::new(
+        PathBuf::from("plane.ply"),
+        travlab_core::Scene::from_positions(positions),
+        None,
+    );
+    doc.prediction = Some(pred);
+    doc.prediction_rev += 1;
+    let id = f.workspace.add(doc);
+    f.workspace.set_active(id);
+    let mut h = harness(f, LabelNext::show);
+    h.run();
+    let lists = h.state().panel.lists.clone().expect("ranked on open");
+    assert_eq!(lists.doc, id);
+    let top = &lists.unsure.first().expect("the block is unsure").region;
+    let inside = top.indices.iter().filter(|&&i| block(i as usize)).count();
+    assert!(
+        inside > 0 && top.mean_abs_margin < 0.95,
+        "the least sure region holds the block's points: {inside} of {}, |margin| {}",
+        top.indices.len(),
+        top.mean_abs_margin
+    );
+    h.get_by_label("unsure 1").click();
+    h.run();
+    match h.state().out.as_slice() {
+        [
+            Command::Highlight {
+                indices,
+                frame: true,
+                ..
+            },
+        ] => assert_eq!(indices, &top.indices),
+        _ => panic!("one framed highlight"),
+    }
+    h.get_by_label("Colour by doubt (F11)").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice().last(),
+        Some(Command::Action(Action::Color(ColorMode::LabelNext)))
+    ));
+}
+
+#[test]
+fn where_to_label_next_without_a_prediction_says_how_to_get_one() {
+    let mut f = Fixture::new(LabelNext {
+        open: true,
+        ..Default::default()
+    });
+    let doc = Document::new(
+        PathBuf::from("a.ply"),
+        travlab_core::Scene::from_positions(vec![[0.0; 3]; 4]),
+        None,
+    );
+    let id = f.workspace.add(doc);
+    f.workspace.set_active(id);
+    let mut h = harness(f, LabelNext::show);
+    h.run();
+    h.get_by_label("Run a model on the open scene (Ctrl+R) to see where it is least sure.");
+    assert!(h.state().out.is_empty());
+}
+
+#[test]
+fn the_training_panel_takes_a_sets_settings_and_asks_to_train_and_fine_tune() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = SynthConfig {
+        seed: 3,
+        points: 2000,
+        query: 2,
+        support: 1,
+        eval: 1,
+        ..Default::default()
+    };
+    write_set(dir.path(), &config, |_, _, _| {}).unwrap();
+    fs::write(dir.path().join("train.toml"), "epochs = 50\n").unwrap();
+    let mut panel = TrainPanel::default();
+    panel.open = true;
+    panel.take_set(SceneSet::open(dir.path()).unwrap());
+    assert_eq!(panel.epochs, 50, "the set's train.toml");
+    assert!(panel.out.contains("models"), "{}", panel.out);
+    let mut f = Fixture::new(panel);
+    f.support_on_screen = (1, 1);
+    let mut h = harness(f, TrainPanel::show);
+    h.run();
+    h.get_by_label("on 1 support scenes as on screen (1 with unsaved labels, autosaved first)");
+    h.get_by_label("Fine-tune").click();
+    h.run();
+    assert!(
+        h.state().out.is_empty(),
+        "no model yet: nothing to fine-tune"
+    );
+    h.get_by_label("Train").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice(),
+        [Command::StartTraining { fine_tune: false }]
+    ));
+    h.state_mut().model.dir =
+        Some(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../sample_scenes/model"));
+    h.run();
+    h.get_by_label("Fine-tune").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice().last(),
+        Some(Command::StartTraining { fine_tune: true })
+    ));
+    h.get_by_label("Choose…").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice().last(),
+        Some(Command::ChooseTrainingSet)
+    ));
+}
