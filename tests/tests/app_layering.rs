@@ -191,17 +191,6 @@ fn modules_of(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BT
     merged
 }
 
-/// The import circles between files still to be taken apart (the GUI's
-/// shell and its panels); the test fails when one goes, so the list only
-/// shrinks.
-const KNOWN_FILE_CYCLES: &[&[&str]] = &[&[
-    "gui::app",
-    "gui::grow_tool",
-    "gui::highlight",
-    "gui::messages",
-    "gui::rerun_menu",
-]];
-
 #[test]
 fn app_modules_import_one_another_without_a_cycle() {
     let graph = file_graph(&sources(&repo_root().join("app/src")));
@@ -220,16 +209,12 @@ fn app_modules_import_one_another_without_a_cycle() {
 }
 
 #[test]
-fn app_files_import_one_another_without_a_new_cycle() {
+fn app_files_import_one_another_without_a_cycle() {
     let graph = file_graph(&sources(&repo_root().join("app/src")));
-    let found = cycles(&graph);
-    let known: BTreeSet<BTreeSet<String>> = KNOWN_FILE_CYCLES
-        .iter()
-        .map(|g| g.iter().map(|s| s.to_string()).collect())
-        .collect();
     assert_eq!(
-        found, known,
-        "import cycles between app files (new ones, or known ones gone: update KNOWN_FILE_CYCLES)"
+        cycles(&graph),
+        BTreeSet::new(),
+        "import cycles between app files"
     );
 }
 

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
+use super::camera::framing_bounds;
 use super::colors::{ColorMode, Coloring, coloring};
 use super::command::Commands;
 use super::document::Document;
@@ -44,7 +45,7 @@ pub struct TravlabApp {
     pub last_select_ms: f32,
     pub(super) inbox: Inbox,
     pub(super) model: super::predict::ModelRunner,
-    pub(super) rerun: super::rerun_menu::RerunPanel,
+    pub(super) rerun: super::rerun_panel::RerunPanel,
     pub training: TrainPanel,
     pub proxies: ProxyInspector,
     pub label_next: LabelNext,
@@ -235,23 +236,4 @@ impl TravlabApp {
         }
         self.sync_rerun();
     }
-}
-
-/// Bounds of all but the outermost 0.5 % of points on each axis: a few
-/// stray returns far away should not shrink the scene to a dot.
-pub(super) fn framing_bounds(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
-    if positions.is_empty() {
-        return None;
-    }
-    let step = (positions.len() / 100_000).max(1);
-    let mut lo = [0.0; 3];
-    let mut hi = [0.0; 3];
-    for a in 0..3 {
-        let mut v: Vec<f32> = positions.iter().step_by(step).map(|p| p[a]).collect();
-        let n = v.len();
-        let (l, h) = (n / 200, (n - 1) - n / 200);
-        lo[a] = *v.select_nth_unstable_by(l, f32::total_cmp).1;
-        hi[a] = *v.select_nth_unstable_by(h, f32::total_cmp).1;
-    }
-    Some((lo, hi))
 }

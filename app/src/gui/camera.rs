@@ -259,6 +259,25 @@ fn normalize(a: [f32; 3]) -> [f32; 3] {
     [a[0] / n, a[1] / n, a[2] / n]
 }
 
+/// Bounds of all but the outermost 0.5 % of points on each axis: a few
+/// stray returns far away should not shrink the scene to a dot.
+pub fn framing_bounds(positions: &[[f32; 3]]) -> Option<([f32; 3], [f32; 3])> {
+    if positions.is_empty() {
+        return None;
+    }
+    let step = (positions.len() / 100_000).max(1);
+    let mut lo = [0.0; 3];
+    let mut hi = [0.0; 3];
+    for a in 0..3 {
+        let mut v: Vec<f32> = positions.iter().step_by(step).map(|p| p[a]).collect();
+        let n = v.len();
+        let (l, h) = (n / 200, (n - 1) - n / 200);
+        lo[a] = *v.select_nth_unstable_by(l, f32::total_cmp).1;
+        hi[a] = *v.select_nth_unstable_by(h, f32::total_cmp).1;
+    }
+    Some((lo, hi))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,8 +2,6 @@
 //! region, a grow preview): they keep their colours, the rest are dimmed,
 //! and the view can frame them.
 
-use super::app::{TravlabApp, framing_bounds};
-use super::camera::Camera;
 use super::workspace::DocId;
 
 /// What is highlighted, on which scene.
@@ -21,7 +19,7 @@ pub struct Highlight {
 const DIM: f32 = 0.35;
 
 /// The smallest extent framing a highlight shows, in metres.
-const MIN_FRAME_M: f32 = 8.0;
+pub const MIN_FRAME_M: f32 = 8.0;
 
 /// `colors` with every point not in the sorted `indices` dimmed.
 pub fn dimmed(colors: &[[u8; 4]], indices: &[u32]) -> Vec<[u8; 4]> {
@@ -36,52 +34,6 @@ pub fn dimmed(colors: &[[u8; 4]], indices: &[u32]) -> Vec<[u8; 4]> {
         }
     }
     out
-}
-
-impl TravlabApp {
-    /// Picks out `indices` of the active scene (replacing any highlight);
-    /// `frame` points the view at them.
-    pub fn highlight(&mut self, mut indices: Vec<u32>, what: impl Into<String>, frame: bool) {
-        let Some(doc) = self.workspace.active() else {
-            return;
-        };
-        indices.sort_unstable();
-        indices.dedup();
-        if frame {
-            let positions = &self.workspace[doc].scene.positions_m;
-            let picked: Vec<[f32; 3]> = indices
-                .iter()
-                .filter_map(|&i| positions.get(i as usize).copied())
-                .collect();
-            if let Some((lo, hi)) = framing_bounds(&picked) {
-                // A few points still get a view with some of their
-                // surroundings (8 m across at least).
-                let pad = |a: usize| (MIN_FRAME_M - (hi[a] - lo[a])).max(0.0) * 0.5;
-                let lo = [0, 1, 2].map(|a| lo[a] - pad(a));
-                let hi = [0, 1, 2].map(|a| hi[a] + pad(a));
-                self.viewport.camera = Camera::framing_in((lo, hi), self.viewport.rect);
-            }
-        }
-        self.highlighted = Some(Highlight {
-            doc,
-            indices,
-            what: what.into(),
-        });
-        self.recolor_all();
-    }
-
-    pub fn clear_highlight(&mut self) {
-        if self.highlighted.take().is_some() {
-            self.recolor_all();
-        }
-    }
-
-    /// The highlight of the active scene, if any.
-    pub fn highlighted(&self) -> Option<&Highlight> {
-        self.highlighted
-            .as_ref()
-            .filter(|h| Some(h.doc) == self.workspace.active())
-    }
 }
 
 #[cfg(test)]

@@ -6,21 +6,6 @@ use eframe::egui;
 use super::app::TravlabApp;
 use super::platform::RerunLink;
 
-/// The menu's Rerun state: the URL to connect to and the live link.
-pub struct RerunPanel {
-    pub url: String,
-    pub link: Option<RerunLink>,
-}
-
-impl Default for RerunPanel {
-    fn default() -> RerunPanel {
-        RerunPanel {
-            url: RerunLink::default_url(),
-            link: None,
-        }
-    }
-}
-
 impl TravlabApp {
     /// The "Rerun" menu: spawn a viewer or connect to one, or stop.
     pub(super) fn rerun_menu_ui(&mut self, ui: &mut egui::Ui) {
