@@ -11,12 +11,15 @@ use travlab_app::bank::BankView;
 use travlab_app::gui::colors::ColorMode;
 use travlab_app::gui::command::{Command, Commands};
 use travlab_app::gui::document::Document;
+use travlab_app::gui::grow_tool::GrowState;
+use travlab_app::gui::messages::Message;
 use travlab_app::gui::panels::context::PanelCtx;
 use travlab_app::gui::panels::label_next::LabelNext;
 use travlab_app::gui::panels::proxy_inspector::{Column, ProxyInspector};
 use travlab_app::gui::panels::training::TrainPanel;
 use travlab_app::gui::predict::ModelRunner;
 use travlab_app::gui::shortcuts::Action;
+use travlab_app::gui::tools::Tools;
 use travlab_app::gui::workspace::Workspace;
 use travlab_core::SceneSet;
 use travlab_core::infer::Prediction;
@@ -26,6 +29,9 @@ use travlab_core::synth::{SynthConfig, write_set};
 struct Fixture<P> {
     workspace: Workspace,
     model: ModelRunner,
+    tools: Tools,
+    grow: GrowState,
+    messages: Vec<Message>,
     support_on_screen: (usize, usize),
     panel: P,
     out: Commands,
@@ -36,6 +42,9 @@ impl<P> Fixture<P> {
         Fixture {
             workspace: Workspace::default(),
             model: ModelRunner::default(),
+            tools: Tools::default(),
+            grow: GrowState::default(),
+            messages: Vec::new(),
             support_on_screen: (0, 0),
             panel,
             out: Commands::default(),
@@ -51,6 +60,15 @@ fn harness<'a, P: 'a>(fixture: Fixture<P>, show: Show<P>) -> Harness<'a, Fixture
             let cx = PanelCtx {
                 workspace: &f.workspace,
                 model: &f.model,
+                training_run: None,
+                scene_list: None,
+                tools: &f.tools,
+                grow: &f.grow,
+                color_mode: ColorMode::Label,
+                highlight: None,
+                messages: &f.messages,
+                stroke_len: 0,
+                last_select_ms: 0.0,
                 support_on_screen: f.support_on_screen,
             };
             show(&mut f.panel, ui.ctx(), &cx, &mut f.out);

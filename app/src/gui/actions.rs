@@ -23,6 +23,8 @@ impl TravlabApp {
             Command::PauseTraining(paused) => self.pause_training(paused),
             Command::CancelTraining => self.cancel_training(),
             Command::ChooseTrainingSet => self.choose_training_set(),
+            Command::OpenTraining => self.training.open = true,
+            Command::ToggleMessageLog => self.status_bar.log_open = !self.status_bar.log_open,
             Command::Info(text) => self.info(text),
             Command::Error(text) => self.error(text),
         }

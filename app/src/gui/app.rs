@@ -14,6 +14,7 @@ pub use super::messages::Message;
 use super::panels::context::PanelCtx;
 use super::panels::label_next::LabelNext;
 use super::panels::proxy_inspector::ProxyInspector;
+use super::panels::status_bar::StatusBar;
 use super::panels::training::TrainPanel;
 use super::platform::{self, Inbox};
 use super::scene_list::SceneList;
@@ -38,8 +39,6 @@ pub struct TravlabApp {
     pub messages: Vec<Message>,
     pub(super) recovery: Option<PendingRecovery>,
     pub show_help: bool,
-    /// The message log window is open.
-    pub show_messages: bool,
     pub(super) last_autosave_s: Option<f64>,
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
@@ -59,7 +58,7 @@ pub struct TravlabApp {
     pub(super) last_camera: Option<super::camera::Camera>,
     /// Points shown and label counts, kept until labels or the band change:
     /// counting 4M points every frame would cost the frame.
-    pub(super) stats: Option<ShownCounts>,
+    pub status_bar: StatusBar,
     /// What the panels asked for this frame.
     pub(super) commands: Commands,
 }
@@ -69,24 +68,6 @@ pub struct TravlabApp {
 pub(super) struct PendingRecovery {
     pub doc: DocId,
     pub recovery: super::document_io::Recovery,
-}
-
-/// What the status bar's counts were taken of: a document at a label
-/// revision, mid-stroke or not, under a height band.
-#[derive(Clone, Copy, PartialEq)]
-pub(super) struct CountsKey {
-    pub doc: DocId,
-    pub label_rev: u64,
-    pub stroke_len: usize,
-    pub band: Option<(f32, f32)>,
-}
-
-/// The points shown and the label counts (unlabelled, positive, negative).
-#[derive(Clone, Copy)]
-pub(super) struct ShownCounts {
-    pub key: CountsKey,
-    pub shown: usize,
-    pub counts: [usize; 3],
 }
 
 impl TravlabApp {
@@ -103,7 +84,6 @@ impl TravlabApp {
             messages: Vec::new(),
             recovery: None,
             show_help: false,
-            show_messages: false,
             last_autosave_s: None,
             last_select_ms: 0.0,
             inbox: Inbox::default(),
@@ -118,7 +98,7 @@ impl TravlabApp {
             ctx: None,
             reframe: false,
             last_camera: None,
-            stats: None,
+            status_bar: StatusBar::default(),
             commands: Commands::default(),
         }
     }
@@ -145,7 +125,6 @@ impl TravlabApp {
         self.finish_stroke();
         self.cancel_grow();
         self.workspace.set_active(id);
-        self.stats = None;
         let doc = &self.workspace[id];
         // The view is framed once the frame knows the viewport's size.
         self.reframe |= reframe;
@@ -165,6 +144,38 @@ impl TravlabApp {
         self.coloring = Some(c);
     }
 
+    /// What panels read this frame.
+    pub(super) fn panel_ctx(&self) -> PanelCtx<'_> {
+        PanelCtx {
+            workspace: &self.workspace,
+            model: &self.model,
+            training_run: self.training.run.as_ref(),
+            scene_list: self.scene_list.as_ref(),
+            tools: &self.tools,
+            grow: &self.grow,
+            color_mode: self.color_mode,
+            highlight: self.highlighted(),
+            messages: &self.messages,
+            stroke_len: self.stroke.as_ref().map_or(0, |s| s.len()),
+            last_select_ms: self.last_select_ms,
+            support_on_screen: (0, 0),
+        }
+    }
+
+    /// Shows a panel the app holds: it is taken out while it draws, so it
+    /// may read the rest of the app, and its commands join the frame's.
+    pub(super) fn with_panel<P: Default>(
+        &mut self,
+        panel: impl Fn(&mut TravlabApp) -> &mut P,
+        show: impl FnOnce(&mut P, &PanelCtx<'_>, &mut Commands),
+    ) {
+        let mut p = std::mem::take(panel(self));
+        let mut out = std::mem::take(&mut self.commands);
+        show(&mut p, &self.panel_ctx(), &mut out);
+        *panel(self) = p;
+        self.commands = out;
+    }
+
     /// One frame of the whole app inside `ui`.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
@@ -182,7 +193,9 @@ impl TravlabApp {
         self.autosave_tick(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        egui::Panel::bottom("status").show(ui, |ui| {
+            self.with_panel(|a| &mut a.status_bar, |p, cx, out| p.show(ui, cx, out))
+        });
         egui::Panel::left("scenes")
             .resizable(true)
             .default_size(260.0)
@@ -216,15 +229,8 @@ impl TravlabApp {
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
         self.training_ui(&ctx);
-        {
-            let cx = PanelCtx {
-                workspace: &self.workspace,
-                model: &self.model,
-                support_on_screen: (0, 0),
-            };
-            self.proxies.show(&ctx, &cx, &mut self.commands);
-            self.label_next.show(&ctx, &cx, &mut self.commands);
-        }
+        self.with_panel(|a| &mut a.proxies, |p, cx, out| p.show(&ctx, cx, out));
+        self.with_panel(|a| &mut a.label_next, |p, cx, out| p.show(&ctx, cx, out));
         self.message_log_ui(&ctx);
         self.recovery_ui(&ctx);
         let commands = self.commands.take();

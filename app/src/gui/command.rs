@@ -22,6 +22,9 @@ pub enum Command {
     CancelTraining,
     /// Pick the scene set the training panel trains on.
     ChooseTrainingSet,
+    /// Open the training panel (the status bar's link to a run).
+    OpenTraining,
+    ToggleMessageLog,
     Info(String),
     Error(String),
 }

@@ -61,7 +61,7 @@ impl TravlabApp {
 
     /// The message log window, newest first.
     pub(super) fn message_log_ui(&mut self, ctx: &egui::Context) {
-        let mut open = self.show_messages;
+        let mut open = self.status_bar.log_open;
         let mut clear = false;
         egui::Window::new("Messages")
             .open(&mut open)
@@ -83,6 +83,6 @@ impl TravlabApp {
         if clear {
             self.messages.clear();
         }
-        self.show_messages = open;
+        self.status_bar.log_open = open;
     }
 }

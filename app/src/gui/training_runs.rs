@@ -288,12 +288,17 @@ impl TravlabApp {
             .iter()
             .filter(|(_, id)| self.workspace[*id].is_dirty())
             .count();
-        let cx = PanelCtx {
-            workspace: &self.workspace,
-            model: &self.model,
-            support_on_screen: (on_screen.len(), unsaved),
-        };
-        self.training.show(ctx, &cx, &mut self.commands);
+        let support_on_screen = (on_screen.len(), unsaved);
+        self.with_panel(
+            |a| &mut a.training,
+            |p, cx, out| {
+                let cx = PanelCtx {
+                    support_on_screen,
+                    ..*cx
+                };
+                p.show(ctx, &cx, out)
+            },
+        );
     }
 
     /// The scene set dialog of the training panel.

@@ -1,12 +1,34 @@
-//! What a panel may read: the open documents, the model and its jobs.
+//! What a panel may read: the open documents, the model and its jobs, the
+//! tools, the messages.
 
-use super::super::predict::ModelRunner;
-use super::super::workspace::Workspace;
+use crate::gui::colors::ColorMode;
+use crate::gui::grow_tool::GrowState;
+use crate::gui::highlight::Highlight;
+use crate::gui::messages::Message;
+use crate::gui::predict::ModelRunner;
+use crate::gui::scene_list::SceneList;
+use crate::gui::tools::Tools;
+use crate::gui::train_run::TrainRun;
+use crate::gui::workspace::Workspace;
 
 pub struct PanelCtx<'a> {
     pub workspace: &'a Workspace,
     /// The model folder, the prediction in flight and the last bank.
     pub model: &'a ModelRunner,
+    /// The training run, in flight or ended.
+    pub training_run: Option<&'a TrainRun>,
+    /// The open scene set and its label counts.
+    pub scene_list: Option<&'a SceneList>,
+    pub tools: &'a Tools,
+    pub grow: &'a GrowState,
+    pub color_mode: ColorMode,
+    /// The active scene's highlight.
+    pub highlight: Option<&'a Highlight>,
+    pub messages: &'a [Message],
+    /// Points in the stroke being painted.
+    pub stroke_len: usize,
+    /// What the last brush selection took, in milliseconds.
+    pub last_select_ms: f32,
     /// The training set's support scenes that are open, and how many of
     /// them have unsaved labels.
     pub support_on_screen: (usize, usize),
