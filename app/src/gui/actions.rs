@@ -19,6 +19,11 @@ impl TravlabApp {
                 frame,
             } => self.highlight(indices, what, frame),
             Command::ClearHighlight => self.clear_highlight(),
+            Command::SetTools(tools) => self.tools = *tools,
+            Command::SetGrowThreshold(c) => {
+                self.grow.min_cosine = c;
+                self.regrow();
+            }
             Command::StartTraining { fine_tune } => self.start_training(fine_tune),
             Command::PauseTraining(paused) => self.pause_training(paused),
             Command::CancelTraining => self.cancel_training(),

@@ -15,6 +15,7 @@ use super::panels::context::PanelCtx;
 use super::panels::label_next::LabelNext;
 use super::panels::proxy_inspector::ProxyInspector;
 use super::panels::status_bar::StatusBar;
+use super::panels::tools::ToolsPanel;
 use super::panels::training::TrainPanel;
 use super::platform::{self, Inbox};
 use super::scene_list::SceneList;
@@ -59,6 +60,7 @@ pub struct TravlabApp {
     /// Points shown and label counts, kept until labels or the band change:
     /// counting 4M points every frame would cost the frame.
     pub status_bar: StatusBar,
+    pub(super) tools_panel: ToolsPanel,
     /// What the panels asked for this frame.
     pub(super) commands: Commands,
 }
@@ -99,6 +101,7 @@ impl TravlabApp {
             reframe: false,
             last_camera: None,
             status_bar: StatusBar::default(),
+            tools_panel: ToolsPanel,
             commands: Commands::default(),
         }
     }
@@ -205,7 +208,9 @@ impl TravlabApp {
         egui::Panel::right("tools")
             .resizable(true)
             .default_size(250.0)
-            .show(ui, |ui| self.tools_ui(ui));
+            .show(ui, |ui| {
+                self.with_panel(|a| &mut a.tools_panel, |p, cx, out| p.show(ui, cx, out))
+            });
         egui::CentralPanel::no_frame().show(ui, |ui| {
             if std::mem::take(&mut self.reframe)
                 && let Some(bounds) = self

@@ -2,6 +2,7 @@
 //! and push commands; the shell applies them once, at the end of the frame.
 
 use super::shortcuts::Action;
+use super::tools::Tools;
 
 pub enum Command {
     /// What a shortcut or the menu does.
@@ -13,6 +14,10 @@ pub enum Command {
         frame: bool,
     },
     ClearHighlight,
+    /// The tools as the tools panel left them.
+    SetTools(Box<Tools>),
+    /// The grow brush's similarity threshold; the preview grows again.
+    SetGrowThreshold(f32),
     /// Train a new model (`false`) or fine-tune the current one (`true`)
     /// from the training panel's settings.
     StartTraining {

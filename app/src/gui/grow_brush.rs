@@ -1,7 +1,6 @@
 //! The grow brush at work: previewing what grows from the seeds, growing
 //! again at another threshold, painting the preview as one stroke.
 
-use eframe::egui;
 use travlab_core::grow::Grow;
 use travlab_core::spacing::point_spacing_m;
 use travlab_core::spatial::tree;
@@ -110,37 +109,6 @@ impl TravlabApp {
         self.grow.seeds.clear();
         if self.grow.preview.take().is_some() {
             self.clear_highlight();
-        }
-    }
-
-    /// The grow brush's settings, under the tools.
-    pub(super) fn grow_ui(&mut self, ui: &mut egui::Ui) {
-        ui.label("Grow: brush seeds; connected points with embeddings like theirs are previewed.");
-        let mut c = self.grow.min_cosine;
-        let changed = ui
-            .add(egui::Slider::new(&mut c, 0.5..=1.0).text("similarity at least (cosine)"))
-            .changed();
-        self.grow.min_cosine = c;
-        if changed {
-            self.regrow();
-        }
-        let count = self.grow.preview.as_ref().map(|p| p.indices.len());
-        ui.horizontal(|ui| {
-            if ui
-                .add_enabled(count.is_some(), egui::Button::new("Apply (Enter)"))
-                .clicked()
-            {
-                self.apply_grow();
-            }
-            if ui
-                .add_enabled(count.is_some(), egui::Button::new("Cancel (Esc)"))
-                .clicked()
-            {
-                self.cancel_grow();
-            }
-        });
-        if let Some(n) = count {
-            ui.label(format!("{n} points in the preview"));
         }
     }
 }

@@ -34,7 +34,6 @@ mod scenes_panel;
 pub mod select;
 pub mod shortcuts;
 pub mod tools;
-mod tools_panel;
 pub mod train_job;
 pub mod train_run;
 mod training_runs;

@@ -6,4 +6,5 @@ pub mod context;
 pub mod label_next;
 pub mod proxy_inspector;
 pub mod status_bar;
+pub mod tools;
 pub mod training;

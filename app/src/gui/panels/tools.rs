@@ -1,0 +1,76 @@
+//! The right panel: the labelling tools, the grow brush's settings and the
+//! colour modes.
+
+use eframe::egui;
+
+use super::context::PanelCtx;
+use crate::gui::colors::ColorMode;
+use crate::gui::command::{Command, Commands};
+use crate::gui::shortcuts::Action;
+use crate::gui::tools::Tool;
+
+#[derive(Default)]
+pub struct ToolsPanel;
+
+impl ToolsPanel {
+    pub fn show(&mut self, ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
+        let doc = cx.workspace.active_doc();
+        let z = doc
+            .and_then(|d| d.scene.bounds_m())
+            .map(|(lo, hi)| (lo[2], hi[2]))
+            .unwrap_or((-1.0, 3.0));
+        let mut tools = cx.tools.clone();
+        tools.ui(ui, z);
+        if tools != *cx.tools {
+            out.push(Command::SetTools(Box::new(tools)));
+        }
+        if cx.tools.tool == Tool::Grow {
+            grow_ui(ui, cx, out);
+        }
+        ui.separator();
+        ui.label("Colour by");
+        for mode in ColorMode::ALL {
+            let enabled = doc.is_some_and(|d| mode.available(d));
+            let text = format!("{} ({:?})", mode.name(), mode.key());
+            if ui
+                .add_enabled(
+                    enabled,
+                    egui::Button::selectable(cx.color_mode == mode, text),
+                )
+                .clicked()
+            {
+                out.push(Command::Action(Action::Color(mode)));
+            }
+        }
+    }
+}
+
+/// The grow brush's settings, under the tools.
+fn grow_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
+    ui.label("Grow: brush seeds; connected points with embeddings like theirs are previewed.");
+    let mut c = cx.grow.min_cosine;
+    if ui
+        .add(egui::Slider::new(&mut c, 0.5..=1.0).text("similarity at least (cosine)"))
+        .changed()
+    {
+        out.push(Command::SetGrowThreshold(c));
+    }
+    let count = cx.grow.preview.as_ref().map(|p| p.indices.len());
+    ui.horizontal(|ui| {
+        if ui
+            .add_enabled(count.is_some(), egui::Button::new("Apply (Enter)"))
+            .clicked()
+        {
+            out.push(Command::Action(Action::ApplyGrow));
+        }
+        if ui
+            .add_enabled(count.is_some(), egui::Button::new("Cancel (Esc)"))
+            .clicked()
+        {
+            out.push(Command::Action(Action::CancelGrow));
+        }
+    });
+    if let Some(n) = count {
+        ui.label(format!("{n} points in the preview"));
+    }
+}
