@@ -44,7 +44,7 @@ fn toasts_are_few_then_fold_into_the_message_log() {
     assert_eq!(count(&h, 4), 0, "a toast goes after its time");
     h.get_by_label("Messages (5)").click();
     h.run();
-    assert!(h.state().status_bar.log_open, "the log opens");
+    assert!(h.state().message_log.open, "the log opens");
     for i in 0..5 {
         assert_eq!(count(&h, i), 1, "message {i} is in the log");
     }

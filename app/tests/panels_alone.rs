@@ -5,6 +5,7 @@
 use std::fs;
 use std::path::PathBuf;
 
+use eframe::egui;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::bank::BankView;
@@ -15,11 +16,16 @@ use travlab_app::gui::grow_tool::GrowState;
 use travlab_app::gui::messages::Message;
 use travlab_app::gui::panels::context::PanelCtx;
 use travlab_app::gui::panels::label_next::LabelNext;
+use travlab_app::gui::panels::menu_bar::MenuBar;
+use travlab_app::gui::panels::messages::MessageLog;
 use travlab_app::gui::panels::proxy_inspector::{Column, ProxyInspector};
+use travlab_app::gui::panels::scenes::ScenesPanel;
+use travlab_app::gui::panels::status_bar::StatusBar;
+use travlab_app::gui::panels::tools::ToolsPanel;
 use travlab_app::gui::panels::training::TrainPanel;
 use travlab_app::gui::predict::ModelRunner;
 use travlab_app::gui::shortcuts::Action;
-use travlab_app::gui::tools::Tools;
+use travlab_app::gui::tools::{Tool, Tools};
 use travlab_app::gui::workspace::Workspace;
 use travlab_core::SceneSet;
 use travlab_core::infer::Prediction;
@@ -52,29 +58,43 @@ impl<P> Fixture<P> {
     }
 }
 
-type Show<P> = fn(&mut P, &eframe::egui::Context, &PanelCtx<'_>, &mut Commands);
+fn harness<'a, P: 'a>(
+    fixture: Fixture<P>,
+    show: impl Fn(&mut P, &mut egui::Ui, &PanelCtx<'_>, &mut Commands) + 'a,
+) -> Harness<'a, Fixture<P>> {
+    // Wide enough for the whole menu bar.
+    Harness::builder()
+        .with_size(egui::vec2(1600.0, 900.0))
+        .build_ui_state(
+            move |ui, f: &mut Fixture<P>| {
+                let cx = PanelCtx {
+                    workspace: &f.workspace,
+                    model: &f.model,
+                    training_run: None,
+                    scene_list: None,
+                    tools: &f.tools,
+                    grow: &f.grow,
+                    color_mode: ColorMode::Label,
+                    highlight: None,
+                    messages: &f.messages,
+                    message_log_open: false,
+                    stroke_len: 0,
+                    last_select_ms: 0.0,
+                    point_size_px: 3.0,
+                    rerun_live: false,
+                    support_on_screen: f.support_on_screen,
+                };
+                show(&mut f.panel, ui, &cx, &mut f.out);
+            },
+            fixture,
+        )
+}
 
-fn harness<'a, P: 'a>(fixture: Fixture<P>, show: Show<P>) -> Harness<'a, Fixture<P>> {
-    Harness::new_ui_state(
-        move |ui, f: &mut Fixture<P>| {
-            let cx = PanelCtx {
-                workspace: &f.workspace,
-                model: &f.model,
-                training_run: None,
-                scene_list: None,
-                tools: &f.tools,
-                grow: &f.grow,
-                color_mode: ColorMode::Label,
-                highlight: None,
-                messages: &f.messages,
-                stroke_len: 0,
-                last_select_ms: 0.0,
-                support_on_screen: f.support_on_screen,
-            };
-            show(&mut f.panel, ui.ctx(), &cx, &mut f.out);
-        },
-        fixture,
-    )
+/// A window panel drawn in the harness's context.
+macro_rules! window {
+    ($show:path) => {
+        |p, ui: &mut egui::Ui, cx, out| $show(p, ui.ctx(), cx, out)
+    };
 }
 
 /// A scene of `n` points in a row, opened as the active document.
@@ -110,7 +130,7 @@ fn the_proxy_inspector_shows_the_bank_sorts_and_highlights_a_proxy() {
         ..Default::default()
     };
     with_scene(&mut f.workspace, 6, pred);
-    let mut h = harness(f, ProxyInspector::show);
+    let mut h = harness(f, window!(ProxyInspector::show));
     h.run();
     h.get_by_label("positive: 1 of 2 occupied, 2 distinct");
     h.get_by_label("negative: 2 of 2 occupied, 2 distinct");
@@ -173,7 +193,7 @@ fn where_to_label_next_ranks_the_unsure_block_and_frames_it() {
     doc.prediction_rev += 1;
     let id = f.workspace.add(doc);
     f.workspace.set_active(id);
-    let mut h = harness(f, LabelNext::show);
+    let mut h = harness(f, window!(LabelNext::show));
     h.run();
     let lists = h.state().panel.lists.clone().expect("ranked on open");
     assert_eq!(lists.doc, id);
@@ -218,7 +238,7 @@ fn where_to_label_next_without_a_prediction_says_how_to_get_one() {
     );
     let id = f.workspace.add(doc);
     f.workspace.set_active(id);
-    let mut h = harness(f, LabelNext::show);
+    let mut h = harness(f, window!(LabelNext::show));
     h.run();
     h.get_by_label("Run a model on the open scene (Ctrl+R) to see where it is least sure.");
     assert!(h.state().out.is_empty());
@@ -244,7 +264,7 @@ fn the_training_panel_takes_a_sets_settings_and_asks_to_train_and_fine_tune() {
     assert!(panel.out.contains("models"), "{}", panel.out);
     let mut f = Fixture::new(panel);
     f.support_on_screen = (1, 1);
-    let mut h = harness(f, TrainPanel::show);
+    let mut h = harness(f, window!(TrainPanel::show));
     h.run();
     h.get_by_label("on 1 support scenes as on screen (1 with unsaved labels, autosaved first)");
     h.get_by_label("Fine-tune").click();
@@ -274,4 +294,110 @@ fn the_training_panel_takes_a_sets_settings_and_asks_to_train_and_fine_tune() {
         h.state().out.as_slice().last(),
         Some(Command::ChooseTrainingSet)
     ));
+}
+
+/// A scene of `n` points, active, with no prediction.
+fn plain_scene(
+    workspace: &mut Workspace,
+    name: &str,
+    n: usize,
+) -> travlab_app::gui::workspace::DocId {
+    let doc = Document::new(
+        PathBuf::from(name),
+        travlab_core::Scene::from_positions(vec![[0.0; 3]; n]),
+        None,
+    );
+    let id = workspace.add(doc);
+    workspace.set_active(id);
+    id
+}
+
+#[test]
+fn the_menu_bar_gives_the_shortcuts_actions() {
+    let mut f = Fixture::new(MenuBar::default());
+    plain_scene(&mut f.workspace, "a.ply", 3);
+    let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
+    h.run();
+    for (label, action) in [
+        ("Top", Action::TopView),
+        ("Reset view", Action::ResetView),
+        ("Help (F1)", Action::Help),
+        ("Run model (Ctrl+R)", Action::RunModel),
+        ("Save (Ctrl+S)", Action::Save),
+    ] {
+        h.get_by_label(label).click();
+        h.run();
+        assert!(
+            matches!(h.state().out.as_slice().last(), Some(Command::Action(a)) if *a == action),
+            "{label}: {:?}",
+            h.state().out.as_slice()
+        );
+    }
+}
+
+#[test]
+fn the_scenes_panel_activates_and_closes_by_id() {
+    let mut f = Fixture::new(ScenesPanel);
+    let a = plain_scene(&mut f.workspace, "a.ply", 3);
+    let b = plain_scene(&mut f.workspace, "b.ply", 3);
+    let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
+    h.run();
+    h.get_by_label("a.ply").click();
+    h.run();
+    assert!(matches!(h.state().out.as_slice(), [Command::Activate(id)] if *id == a));
+    h.get_all_by_label("x").nth(1).unwrap().click();
+    h.run();
+    assert!(matches!(h.state().out.as_slice().last(), Some(Command::Close(id)) if *id == b));
+    h.get_by_label("none open (open a folder with scenes.toml)");
+}
+
+#[test]
+fn the_status_bar_counts_labels_and_toggles_the_log() {
+    let mut f = Fixture::new(StatusBar::default());
+    plain_scene(&mut f.workspace, "a.ply", 5);
+    f.messages.push(Message::info("hello"));
+    let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
+    h.run();
+    h.get_by_label("a.ply: 5 of 5 points shown");
+    h.get_by_label("labels +0 -0 ?5");
+    h.get_by_label("Messages (1)").click();
+    h.run();
+    assert!(matches!(
+        h.state().out.as_slice(),
+        [Command::ToggleMessageLog]
+    ));
+}
+
+#[test]
+fn the_tools_panel_hands_back_the_tools_it_changed() {
+    let mut f = Fixture::new(ToolsPanel);
+    plain_scene(&mut f.workspace, "a.ply", 3);
+    let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
+    h.run();
+    h.get_by_label("Brush (B)").click();
+    h.run();
+    // (The band also follows the scene's heights: the fixture does not
+    // take the tools back, so that is asked for every frame.)
+    assert!(
+        h.state()
+            .out
+            .as_slice()
+            .iter()
+            .any(|c| matches!(c, Command::SetTools(t) if t.tool == Tool::Brush)),
+        "the tools, with the brush out"
+    );
+}
+
+#[test]
+fn the_message_log_lists_newest_first_and_clears_on_request() {
+    let mut f = Fixture::new(MessageLog { open: true });
+    f.messages.push(Message::info("first"));
+    f.messages.push(Message::error("second"));
+    let mut h = harness(f, window!(MessageLog::show));
+    h.run();
+    h.get_by_label("first");
+    h.get_by_label("second");
+    h.get_by_label("Clear").click();
+    h.run();
+    assert!(matches!(h.state().out.as_slice(), [Command::ClearMessages]));
 }

@@ -5,7 +5,7 @@ use eframe::egui;
 
 use super::app::TravlabApp;
 use super::command::Command;
-use super::platform::CAPS;
+use super::platform::{self, CAPS};
 use super::shortcuts::Action;
 use super::tools::{Paint, Tool};
 
@@ -19,6 +19,10 @@ impl TravlabApp {
                 frame,
             } => self.highlight(indices, what, frame),
             Command::ClearHighlight => self.clear_highlight(),
+            Command::Activate(id) => self.activate(id, false),
+            Command::Close(id) => self.close(id),
+            Command::OpenListed { path, role } => self.open_scene(&path, Some(role)),
+            Command::AddToSet => self.add_to_set(),
             Command::SetTools(tools) => self.tools = *tools,
             Command::SetGrowThreshold(c) => {
                 self.grow.min_cosine = c;
@@ -29,7 +33,31 @@ impl TravlabApp {
             Command::CancelTraining => self.cancel_training(),
             Command::ChooseTrainingSet => self.choose_training_set(),
             Command::OpenTraining => self.training.open = true,
-            Command::ToggleMessageLog => self.status_bar.log_open = !self.status_bar.log_open,
+            Command::ToggleMessageLog => self.message_log.open = !self.message_log.open,
+            Command::DismissToast(i) => {
+                let now = ctx.input(|i| i.time);
+                if let Some(m) = self.messages.get_mut(i) {
+                    m.dismiss(now);
+                }
+            }
+            Command::ClearMessages => self.messages.clear(),
+            Command::ChooseModelDir => {
+                if let Some(dir) = platform::pick_folder("Model folder") {
+                    self.model.dir = Some(dir);
+                }
+            }
+            Command::SetPointSize(px) => self.viewport.point_size_px = px,
+            Command::SendToRerun { url } => self.send_to_rerun(url.as_deref()),
+            Command::StopRerun => {
+                self.rerun = None;
+                self.info("stopped sending to Rerun");
+            }
+            Command::Recover(p) => self.recover(p.doc, &p.recovery),
+            Command::DiscardRecovery(p) => {
+                if let Err(e) = super::document_io::discard_recovery(&p.recovery) {
+                    self.error(format!("{}: {e}", p.recovery.path.display()));
+                }
+            }
             Command::Info(text) => self.info(text),
             Command::Error(text) => self.error(text),
         }

@@ -11,9 +11,14 @@ use super::command::Commands;
 use super::document::Document;
 use super::history::Stroke;
 pub use super::messages::Message;
+use super::messages::toasts;
 use super::panels::context::PanelCtx;
 use super::panels::label_next::LabelNext;
+use super::panels::menu_bar::MenuBar;
+use super::panels::messages::{MessageLog, Toasts};
 use super::panels::proxy_inspector::ProxyInspector;
+use super::panels::recovery::RecoveryPanel;
+use super::panels::scenes::ScenesPanel;
 use super::panels::status_bar::StatusBar;
 use super::panels::tools::ToolsPanel;
 use super::panels::training::TrainPanel;
@@ -38,14 +43,15 @@ pub struct TravlabApp {
     /// The stroke being painted, committed on release.
     pub(super) stroke: Option<Stroke>,
     pub messages: Vec<Message>,
-    pub(super) recovery: Option<PendingRecovery>,
+    pub(super) recovery: RecoveryPanel,
     pub show_help: bool,
     pub(super) last_autosave_s: Option<f64>,
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
     pub(super) inbox: Inbox,
     pub(super) model: super::predict::ModelRunner,
-    pub(super) rerun: super::rerun_panel::RerunPanel,
+    /// The live link to a Rerun viewer.
+    pub(super) rerun: Option<platform::RerunLink>,
     pub training: TrainPanel,
     pub proxies: ProxyInspector,
     pub label_next: LabelNext,
@@ -61,15 +67,12 @@ pub struct TravlabApp {
     /// counting 4M points every frame would cost the frame.
     pub status_bar: StatusBar,
     pub(super) tools_panel: ToolsPanel,
+    pub(super) scenes_panel: ScenesPanel,
+    pub menu_bar: MenuBar,
+    pub message_log: MessageLog,
+    pub(super) toasts: Toasts,
     /// What the panels asked for this frame.
     pub(super) commands: Commands,
-}
-
-/// An autosave of document `doc` newer than its saved labels.
-#[derive(Clone)]
-pub(super) struct PendingRecovery {
-    pub doc: DocId,
-    pub recovery: super::document_io::Recovery,
 }
 
 impl TravlabApp {
@@ -84,7 +87,7 @@ impl TravlabApp {
             coloring: None,
             stroke: None,
             messages: Vec::new(),
-            recovery: None,
+            recovery: RecoveryPanel::default(),
             show_help: false,
             last_autosave_s: None,
             last_select_ms: 0.0,
@@ -102,6 +105,10 @@ impl TravlabApp {
             last_camera: None,
             status_bar: StatusBar::default(),
             tools_panel: ToolsPanel,
+            scenes_panel: ScenesPanel,
+            menu_bar: MenuBar::default(),
+            message_log: MessageLog::default(),
+            toasts: Toasts::default(),
             commands: Commands::default(),
         }
     }
@@ -159,8 +166,11 @@ impl TravlabApp {
             color_mode: self.color_mode,
             highlight: self.highlighted(),
             messages: &self.messages,
+            message_log_open: self.message_log.open,
             stroke_len: self.stroke.as_ref().map_or(0, |s| s.len()),
             last_select_ms: self.last_select_ms,
+            point_size_px: self.viewport.point_size_px,
+            rerun_live: self.rerun.is_some(),
             support_on_screen: (0, 0),
         }
     }
@@ -195,7 +205,9 @@ impl TravlabApp {
         }
         self.autosave_tick(&ctx);
 
-        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::top("menu").show(ui, |ui| {
+            self.with_panel(|a| &mut a.menu_bar, |p, cx, out| p.show(ui, cx, out))
+        });
         egui::Panel::bottom("status").show(ui, |ui| {
             self.with_panel(|a| &mut a.status_bar, |p, cx, out| p.show(ui, cx, out))
         });
@@ -203,7 +215,9 @@ impl TravlabApp {
             .resizable(true)
             .default_size(260.0)
             .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| self.scenes_ui(ui, &ctx));
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    self.with_panel(|a| &mut a.scenes_panel, |p, cx, out| p.show(ui, cx, out))
+                });
             });
         egui::Panel::right("tools")
             .resizable(true)
@@ -230,14 +244,17 @@ impl TravlabApp {
                 self.finish_stroke();
             }
             self.prepare_brush(ui);
-            self.messages_ui(ui);
+            let now = ui.input(|i| i.time);
+            self.toasts.shown = toasts(&mut self.messages, now);
+            self.toasts.corner = self.viewport.rect.left_bottom();
+            self.with_panel(|a| &mut a.toasts, |p, cx, out| p.show(ui, cx, out));
         });
         shortcuts::help_ui(&ctx, &mut self.show_help);
         self.training_ui(&ctx);
         self.with_panel(|a| &mut a.proxies, |p, cx, out| p.show(&ctx, cx, out));
         self.with_panel(|a| &mut a.label_next, |p, cx, out| p.show(&ctx, cx, out));
-        self.message_log_ui(&ctx);
-        self.recovery_ui(&ctx);
+        self.with_panel(|a| &mut a.message_log, |p, cx, out| p.show(&ctx, cx, out));
+        self.with_panel(|a| &mut a.recovery, |p, cx, out| p.show(&ctx, cx, out));
         let commands = self.commands.take();
         if !commands.is_empty() {
             ctx.request_repaint();

@@ -1,12 +1,30 @@
 //! What a panel asks the app to do. Panels draw from a read-only context
 //! and push commands; the shell applies them once, at the end of the frame.
 
+use std::path::PathBuf;
+
+use travlab_core::sceneset::Role;
+
+use super::document_io::PendingRecovery;
 use super::shortcuts::Action;
 use super::tools::Tools;
+use super::workspace::DocId;
 
+#[derive(Debug)]
 pub enum Command {
     /// What a shortcut or the menu does.
     Action(Action),
+    /// Shows an open document.
+    Activate(DocId),
+    /// Closes a document (its unsaved labels autosaved first).
+    Close(DocId),
+    /// Opens a scene of the scene set in its role.
+    OpenListed {
+        path: PathBuf,
+        role: Role,
+    },
+    /// Adds the active scene's saved labels to the scene set.
+    AddToSet,
     /// Picks out points of the active scene; `frame` points the view at them.
     Highlight {
         indices: Vec<u32>,
@@ -30,6 +48,20 @@ pub enum Command {
     /// Open the training panel (the status bar's link to a run).
     OpenTraining,
     ToggleMessageLog,
+    /// Pick the folder of the model that runs.
+    ChooseModelDir,
+    SetPointSize(f32),
+    /// Send the open scene to a viewer: spawn one (`None`) or connect.
+    SendToRerun {
+        url: Option<String>,
+    },
+    StopRerun,
+    /// Takes message `i` out of the toasts.
+    DismissToast(usize),
+    ClearMessages,
+    /// The user's answer to the offered autosave.
+    Recover(PendingRecovery),
+    DiscardRecovery(PendingRecovery),
     Info(String),
     Error(String),
 }

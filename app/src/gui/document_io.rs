@@ -10,6 +10,7 @@ use travlab_core::scene::Label;
 use travlab_core::sceneset::{Role, SceneSet};
 
 use super::document::{Document, autosave_path, labels_of};
+use super::workspace::DocId;
 
 /// A document just opened, with what the user should hear about it.
 pub struct OpenedDocument {
@@ -23,6 +24,13 @@ pub struct OpenedDocument {
 pub struct Recovery {
     pub path: PathBuf,
     pub modified: SystemTime,
+}
+
+/// An autosave of document `doc` newer than its saved labels, on offer.
+#[derive(Clone, Debug)]
+pub struct PendingRecovery {
+    pub doc: DocId,
+    pub recovery: Recovery,
 }
 
 fn modified(path: &Path) -> Option<SystemTime> {

@@ -9,8 +9,9 @@ use eframe::egui;
 use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
-use super::app::{AUTOSAVE_SECS, PendingRecovery, TravlabApp};
+use super::app::{AUTOSAVE_SECS, TravlabApp};
 use super::document::Document;
+use super::document_io::PendingRecovery;
 use super::platform::{self, Incoming};
 use super::scene_list::SceneList;
 use super::workspace::DocId;
@@ -181,7 +182,7 @@ impl TravlabApp {
                 }
                 self.info(format!("opened {}", path.display()));
                 if let Some(r) = opened.recovery {
-                    self.recovery = Some(PendingRecovery {
+                    self.recovery.pending = Some(PendingRecovery {
                         doc: id,
                         recovery: r,
                     });

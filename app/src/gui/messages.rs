@@ -18,6 +18,31 @@ pub struct Message {
 }
 
 impl Message {
+    pub fn info(text: impl Into<String>) -> Message {
+        Message {
+            text: text.into(),
+            error: false,
+            toast_until_s: None,
+        }
+    }
+
+    pub fn error(text: impl Into<String>) -> Message {
+        Message {
+            error: true,
+            ..Message::info(text)
+        }
+    }
+
+    /// When its toast goes, once it has been shown.
+    pub fn toast_until_s(&self) -> Option<f64> {
+        self.toast_until_s
+    }
+
+    /// Takes it out of the toasts (it stays in the log).
+    pub fn dismiss(&mut self, now_s: f64) {
+        self.toast_until_s = Some(now_s);
+    }
+
     pub fn color(&self, ui: &egui::Ui) -> egui::Color32 {
         if self.error {
             egui::Color32::LIGHT_RED

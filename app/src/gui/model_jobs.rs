@@ -34,6 +34,9 @@ impl TravlabApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         self.poll_training();
+        if let Some(list) = &mut self.scene_list {
+            list.poll();
+        }
         if let Some((source, result)) = self.model.poll() {
             match result {
                 Ok(None) => self.info("the model's run was cancelled"),

@@ -80,12 +80,16 @@ impl SceneList {
         }
     }
 
-    /// The list; returns the scene clicked, with its role.
-    pub fn ui(&mut self, ui: &mut egui::Ui, open: &[PathBuf]) -> Option<(PathBuf, Role)> {
+    /// Takes the label counts counted since the last frame.
+    pub fn poll(&mut self) {
         for (path, counts) in self.incoming.poll() {
             self.counts.insert(path, counts);
             self.received += 1;
         }
+    }
+
+    /// The list; returns the scene clicked, with its role.
+    pub fn ui(&self, ui: &mut egui::Ui, open: &[PathBuf]) -> Option<(PathBuf, Role)> {
         let open: Vec<&PathBuf> = open
             .iter()
             .filter_map(|p| self.canonical.get(&canonical(p)))

@@ -25,10 +25,15 @@ pub struct PanelCtx<'a> {
     /// The active scene's highlight.
     pub highlight: Option<&'a Highlight>,
     pub messages: &'a [Message],
+    /// Whether the message log is open (its button is lit).
+    pub message_log_open: bool,
     /// Points in the stroke being painted.
     pub stroke_len: usize,
     /// What the last brush selection took, in milliseconds.
     pub last_select_ms: f32,
+    pub point_size_px: f32,
+    /// Whether the open scene is being sent to a Rerun viewer.
+    pub rerun_live: bool,
     /// The training set's support scenes that are open, and how many of
     /// them have unsaved labels.
     pub support_on_screen: (usize, usize),

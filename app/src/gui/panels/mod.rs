@@ -4,7 +4,11 @@
 
 pub mod context;
 pub mod label_next;
+pub mod menu_bar;
+pub mod messages;
 pub mod proxy_inspector;
+pub mod recovery;
+pub mod scenes;
 pub mod status_bar;
 pub mod tools;
 pub mod training;

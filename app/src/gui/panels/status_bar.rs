@@ -31,8 +31,6 @@ struct ShownCounts {
 #[derive(Default)]
 pub struct StatusBar {
     counts: Option<ShownCounts>,
-    /// Whether the message log is open (its button is lit).
-    pub log_open: bool,
 }
 
 impl StatusBar {
@@ -72,7 +70,7 @@ impl StatusBar {
             ui.separator();
             let log = format!("Messages ({})", cx.messages.len());
             if ui
-                .selectable_label(self.log_open, log)
+                .selectable_label(cx.message_log_open, log)
                 .on_hover_text("every message since the app opened")
                 .clicked()
             {

@@ -1,0 +1,33 @@
+//! Sending the open scene to Rerun: a link opened on the menu's word and,
+//! while it is live, what changed each frame ([`RerunLink`]).
+
+use super::app::TravlabApp;
+use super::platform::RerunLink;
+
+impl TravlabApp {
+    pub(super) fn send_to_rerun(&mut self, url: Option<&str>) {
+        let Some(doc) = self.document() else { return };
+        match RerunLink::open(url, doc) {
+            Ok(link) => {
+                self.rerun = Some(link);
+                self.info("sending the scene to Rerun");
+                self.sync_rerun();
+            }
+            Err(e) => self.error(format!("{e:#}")),
+        }
+    }
+
+    /// Each frame: what changed goes to the viewer.
+    pub(super) fn sync_rerun(&mut self) {
+        let Some(link) = &mut self.rerun else {
+            return;
+        };
+        let Some(doc) = self.workspace.active().and_then(|a| self.workspace.get(a)) else {
+            return;
+        };
+        if let Err(e) = link.sync(doc, self.model.bank.as_ref()) {
+            self.rerun = None;
+            self.error(format!("rerun: {e:#}; stopped sending"));
+        }
+    }
+}
