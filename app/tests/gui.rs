@@ -8,9 +8,9 @@ use eframe::egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
-use travlab_app::gui::document::{autosave_path, support_path};
 use travlab_app::gui::panels::proxy_inspector::ProxyTable;
-use travlab_app::gui::select::{ScreenIndex, ScreenRegion};
+use travlab_app::gui::view::select::{ScreenIndex, ScreenRegion};
+use travlab_app::gui::workspace::document::{autosave_path, support_path};
 use travlab_core::scene::Label;
 
 fn sample(rel: &str) -> PathBuf {
@@ -438,20 +438,20 @@ fn colour_modes_switch_by_key_when_the_scene_has_them() {
     h.run();
     assert_eq!(
         h.state().color_mode,
-        travlab_app::gui::colors::ColorMode::Height
+        travlab_app::gui::view::colors::ColorMode::Height
     );
     h.key_press(Key::F5);
     h.run();
     assert_eq!(
         h.state().color_mode,
-        travlab_app::gui::colors::ColorMode::Truth
+        travlab_app::gui::view::colors::ColorMode::Truth
     );
     // No model has run: prediction modes are refused with a message.
     h.key_press(Key::F6);
     h.run();
     assert_eq!(
         h.state().color_mode,
-        travlab_app::gui::colors::ColorMode::Truth
+        travlab_app::gui::view::colors::ColorMode::Truth
     );
     assert!(
         h.state()
@@ -486,7 +486,7 @@ fn the_bundled_model_runs_on_an_open_scene() {
     assert_eq!(p.positive.len(), doc.scene.len(), "every point predicted");
     assert_eq!(
         app.color_mode,
-        travlab_app::gui::colors::ColorMode::Prediction
+        travlab_app::gui::view::colors::ColorMode::Prediction
     );
     // The prediction agrees with the eval scene's truth on most points.
     let agree = doc
@@ -509,7 +509,7 @@ fn the_bundled_model_runs_on_an_open_scene() {
     }
     assert_eq!(
         h.state().color_mode,
-        travlab_app::gui::colors::ColorMode::Margin
+        travlab_app::gui::view::colors::ColorMode::Margin
     );
 }
 
@@ -517,7 +517,7 @@ fn the_bundled_model_runs_on_an_open_scene() {
 
 use std::time::{Duration, Instant};
 
-use travlab_app::gui::colors::ColorMode;
+use travlab_app::gui::view::colors::ColorMode;
 use travlab_core::infer::Prediction;
 use travlab_core::synth::{SynthConfig, write_set};
 

@@ -195,7 +195,7 @@ fn modules_of(graph: &BTreeMap<String, BTreeSet<String>>) -> BTreeMap<String, BT
 fn app_modules_import_one_another_without_a_cycle() {
     let graph = file_graph(&sources(&repo_root().join("app/src")));
     assert!(
-        graph["gui::legend"].contains("colormap")
+        graph["gui::view::legend"].contains("colormap")
             && graph["cli::train"].contains("training::folder"),
         "the graph was read: {graph:?}"
     );

@@ -2,9 +2,9 @@
 //! once, a stroke re-sends the labels' class ids only, a model's run sends
 //! its views; read back by the Rerun SDK.
 
-use travlab_app::gui::document::Document;
-use travlab_app::gui::history::Stroke;
 use travlab_app::gui::platform::RerunLink;
+use travlab_app::gui::workspace::document::Document;
+use travlab_app::gui::workspace::history::Stroke;
 use travlab_app::recording::SinkArgs;
 use travlab_core::infer::predict;
 use travlab_core::io::read_scene;

@@ -10,8 +10,8 @@ use rand_chacha::ChaCha8Rng;
 use travlab_core::synth::{RobotLimits, synth_scene};
 use travlab_core::{Role, Scene};
 
-use crate::gui::camera::Camera;
-use crate::gui::select::{Filter, ScreenIndex, ScreenRegion};
+use crate::gui::view::camera::Camera;
+use crate::gui::view::select::{Filter, ScreenIndex, ScreenRegion};
 
 /// The goal for one brush event on a 4M-point scene.
 const GOAL_MS: f64 = 10.0;

@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use travlab_core::sceneset::Role;
 
-use super::document_io::PendingRecovery;
-use super::shortcuts::Action;
-use super::tools::Tools;
-use super::workspace::DocId;
+use crate::gui::shortcuts::Action;
+use crate::gui::view::tools::Tools;
+use crate::gui::workspace::DocId;
+use crate::gui::workspace::document_io::PendingRecovery;
 
 #[derive(Debug)]
 pub enum Command {

@@ -14,7 +14,7 @@ pub struct Message {
     pub text: String,
     pub error: bool,
     /// When its toast goes (set the first frame it is shown).
-    pub(super) toast_until_s: Option<f64>,
+    pub(crate) toast_until_s: Option<f64>,
 }
 
 impl Message {

@@ -1,43 +1,21 @@
 //! The desktop (and web) app: a 3D point viewer and brush labelling of
-//! support scenes.
+//! support scenes. Its rooms: `workspace` (the open documents, no egui),
+//! `view` (what is drawn: the camera, colours, the brush's screen index),
+//! `jobs` (work off the UI thread), `platform` (desktop or browser),
+//! `panels` (each its own state, speaking in commands) and `shell` (the
+//! app that applies them).
 
-mod actions;
-pub mod app;
-pub mod camera;
-pub mod colors;
 pub mod command;
-pub mod document;
-pub mod document_io;
-mod files;
-pub mod grow_brush;
-pub mod grow_tool;
-pub mod highlight;
-mod highlighting;
-pub mod history;
 pub mod jobs;
-mod labels;
-pub mod legend;
-mod message_log;
 pub mod messages;
-mod model_jobs;
 pub mod panels;
 pub mod platform;
-pub mod predict;
-mod recovery;
-pub mod region;
-mod renderer;
-mod rerun_live;
-pub mod scene_list;
-pub mod select;
+pub mod shell;
 pub mod shortcuts;
-pub mod tools;
-pub mod train_job;
-pub mod train_run;
-mod training_runs;
-pub mod viewport;
+pub mod view;
 pub mod workspace;
 
-pub use app::TravlabApp;
+pub use shell::TravlabApp;
 
 /// Depth bits the viewport asks of the window, so near points hide far ones.
 pub const DEPTH_BITS: u8 = 24;

@@ -3,7 +3,7 @@
 
 use eframe::egui::{self, Key, KeyboardShortcut, Modifiers};
 
-use super::colors::ColorMode;
+use crate::gui::view::colors::ColorMode;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {

@@ -3,4 +3,8 @@
 //! cancelled; the frame polls it.
 
 mod job;
+pub mod predict;
+pub mod train_job;
+pub mod train_run;
+
 pub use job::{Control, Job, Reporter};

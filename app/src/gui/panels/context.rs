@@ -1,15 +1,15 @@
 //! What a panel may read: the open documents, the model and its jobs, the
 //! tools, the messages.
 
-use crate::gui::colors::ColorMode;
-use crate::gui::grow_tool::GrowState;
-use crate::gui::highlight::Highlight;
+use crate::gui::jobs::predict::ModelRunner;
+use crate::gui::jobs::train_run::TrainRun;
 use crate::gui::messages::Message;
-use crate::gui::predict::ModelRunner;
-use crate::gui::scene_list::SceneList;
-use crate::gui::tools::Tools;
-use crate::gui::train_run::TrainRun;
+use crate::gui::view::colors::ColorMode;
+use crate::gui::view::grow::GrowState;
+use crate::gui::view::highlight::Highlight;
+use crate::gui::view::tools::Tools;
 use crate::gui::workspace::Workspace;
+use crate::gui::workspace::scene_list::SceneList;
 
 pub struct PanelCtx<'a> {
     pub workspace: &'a Workspace,

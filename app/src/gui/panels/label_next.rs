@@ -7,11 +7,11 @@ use eframe::egui;
 use travlab_core::label_next::{Options, Region, regions};
 use travlab_core::sceneset::Role;
 
-use crate::gui::colors::ColorMode;
 use crate::gui::command::{Command, Commands};
-use crate::gui::document::Document;
 use crate::gui::shortcuts::Action;
+use crate::gui::view::colors::ColorMode;
 use crate::gui::workspace::DocId;
+use crate::gui::workspace::document::Document;
 
 use super::context::PanelCtx;
 

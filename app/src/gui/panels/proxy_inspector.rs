@@ -292,8 +292,8 @@ impl ProxyInspector {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::gui::document::Document;
     use crate::gui::workspace::Workspace;
+    use crate::gui::workspace::document::Document;
 
     #[test]
     fn rows_count_members_and_mark_duplicates() {

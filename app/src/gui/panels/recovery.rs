@@ -4,8 +4,8 @@ use eframe::egui;
 
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
-use crate::gui::document::Document;
-use crate::gui::document_io::PendingRecovery;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::document_io::PendingRecovery;
 
 #[derive(Default)]
 pub struct RecoveryPanel {

@@ -4,10 +4,10 @@
 use eframe::egui;
 
 use super::context::PanelCtx;
-use crate::gui::colors::ColorMode;
 use crate::gui::command::{Command, Commands};
 use crate::gui::shortcuts::Action;
-use crate::gui::tools::Tool;
+use crate::gui::view::colors::ColorMode;
+use crate::gui::view::tools::Tool;
 
 #[derive(Default)]
 pub struct ToolsPanel;

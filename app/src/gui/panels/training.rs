@@ -12,8 +12,8 @@ use travlab_core::train::{Model, Objective, TrainConfig};
 
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
-pub use crate::gui::train_run::TrainRun;
-use crate::gui::train_run::{loss_plot, metrics_ui};
+pub use crate::gui::jobs::train_run::TrainRun;
+use crate::gui::jobs::train_run::{loss_plot, metrics_ui};
 
 /// The configuration file a scene set brings beside its `scenes.toml`.
 pub const TRAIN_TOML: &str = "train.toml";

@@ -6,8 +6,8 @@ use eframe::egui;
 use travlab_core::io::SCENE_EXTENSIONS;
 
 use super::types::{Caps, Inbox, Incoming};
-use crate::gui::document::Document;
-use crate::gui::document_io;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::document_io;
 
 pub const CAPS: Caps = Caps {
     threads: true,

@@ -11,7 +11,7 @@ use rerun::RecordingStream;
 use rerun::blueprint::BlueprintActivation;
 
 use crate::bank::{BankView, Occupancy};
-use crate::gui::document::Document;
+use crate::gui::workspace::document::Document;
 use crate::recording::{self, LabelsAre, Layout, SceneViews, SinkArgs, Timing};
 use travlab_core::Role;
 

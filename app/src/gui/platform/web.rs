@@ -7,7 +7,7 @@ use eframe::egui;
 use travlab_core::io::SCENE_EXTENSIONS;
 
 use super::types::{Caps, Inbox, Incoming};
-use crate::gui::document::Document;
+use crate::gui::workspace::document::Document;
 
 pub const CAPS: Caps = Caps {
     threads: false,

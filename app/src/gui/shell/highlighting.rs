@@ -1,9 +1,9 @@
 //! Picking points out in the viewport: the highlight of the active scene,
 //! framed on request, and clearing it.
 
-use super::app::TravlabApp;
-use super::camera::{Camera, framing_bounds};
-use super::highlight::{Highlight, MIN_FRAME_M};
+use crate::gui::shell::TravlabApp;
+use crate::gui::view::camera::{Camera, framing_bounds};
+use crate::gui::view::highlight::{Highlight, MIN_FRAME_M};
 
 impl TravlabApp {
     /// Picks out `indices` of the active scene (replacing any highlight);

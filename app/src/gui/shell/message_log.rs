@@ -1,8 +1,8 @@
 //! The app's messages: info and errors pushed by any part of the shell
 //! (shown by `panels/messages.rs`).
 
-use super::app::TravlabApp;
-use super::messages::Message;
+use crate::gui::messages::Message;
+use crate::gui::shell::TravlabApp;
 
 impl TravlabApp {
     pub fn info(&mut self, text: impl Into<String>) {

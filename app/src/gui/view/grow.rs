@@ -4,7 +4,7 @@
 
 use travlab_core::spatial::Tree;
 
-use super::workspace::{DocId, Workspace};
+use crate::gui::workspace::{DocId, Workspace};
 
 /// The seeds being brushed, the preview, and the neighbour index it grows over.
 pub struct GrowState {
@@ -14,11 +14,11 @@ pub struct GrowState {
     pub min_cosine: f32,
     pub preview: Option<GrowPreview>,
     /// The k-d tree and neighbour step of one document's points.
-    pub(super) index: Option<GrowIndex>,
+    pub(crate) index: Option<GrowIndex>,
 }
 
 /// The neighbour index the grow brush walks, for one document.
-pub(super) struct GrowIndex {
+pub(crate) struct GrowIndex {
     pub doc: DocId,
     pub tree: Tree,
     pub step_m: f32,
@@ -38,7 +38,7 @@ impl Default for GrowState {
 impl GrowState {
     /// Lets go of what belongs to a closed document (its k-d tree is the
     /// size of its scene).
-    pub(super) fn retain(&mut self, workspace: &Workspace) {
+    pub(crate) fn retain(&mut self, workspace: &Workspace) {
         if self
             .index
             .as_ref()

@@ -14,9 +14,9 @@ use travlab_core::io::FormatError;
 use travlab_core::scene::{Label, Scene};
 use travlab_core::sceneset::Role;
 
-use super::camera::Projector;
-use super::history::{History, Stroke};
-use super::select::{Filter, ScreenIndex};
+use crate::gui::view::camera::Projector;
+use crate::gui::view::select::{Filter, ScreenIndex};
+use crate::gui::workspace::history::{History, Stroke};
 
 /// Where the labels brushed on `source` are saved.
 pub fn support_path(source: &Path) -> PathBuf {

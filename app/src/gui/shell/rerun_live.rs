@@ -1,11 +1,11 @@
 //! Sending the open scene to Rerun: a link opened on the menu's word and,
 //! while it is live, what changed each frame ([`RerunLink`]).
 
-use super::app::TravlabApp;
-use super::platform::RerunLink;
+use crate::gui::platform::RerunLink;
+use crate::gui::shell::TravlabApp;
 
 impl TravlabApp {
-    pub(super) fn send_to_rerun(&mut self, url: Option<&str>) {
+    pub(crate) fn send_to_rerun(&mut self, url: Option<&str>) {
         let Some(doc) = self.document() else { return };
         match RerunLink::open(url, doc) {
             Ok(link) => {
@@ -18,7 +18,7 @@ impl TravlabApp {
     }
 
     /// Each frame: what changed goes to the viewer.
-    pub(super) fn sync_rerun(&mut self) {
+    pub(crate) fn sync_rerun(&mut self) {
         let Some(link) = &mut self.rerun else {
             return;
         };

@@ -9,8 +9,8 @@ use egui_plot::{Legend, Line, Plot, PlotPoints};
 use travlab_core::metrics::Metrics;
 use travlab_core::train::StepReport;
 
-use super::jobs::Job;
-use super::train_job::TrainEvent;
+use crate::gui::jobs::Job;
+use crate::gui::jobs::train_job::TrainEvent;
 
 /// A run started from the panel: in flight, or the last one.
 pub struct TrainRun {
@@ -25,7 +25,7 @@ pub struct TrainRun {
     pub before: Option<Metrics>,
     pub after: Option<Metrics>,
     /// When the step rate was last measured from, and the steps done then.
-    pub(super) rate_origin: Option<(Instant, usize)>,
+    pub(crate) rate_origin: Option<(Instant, usize)>,
     /// How it ended, when it has.
     pub ended: Option<Result<String, String>>,
 }
@@ -58,7 +58,7 @@ impl TrainRun {
     }
 }
 
-pub(super) fn duration_text(secs: f64) -> String {
+pub(crate) fn duration_text(secs: f64) -> String {
     let s = secs.round() as u64;
     if s >= 60 {
         format!("{} min {:02} s", s / 60, s % 60)
@@ -68,7 +68,7 @@ pub(super) fn duration_text(secs: f64) -> String {
 }
 
 /// Every loss term by step; the empty proxies at each epoch's end.
-pub(super) fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
+pub(crate) fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
     let series = |f: fn(&StepReport) -> f64| -> PlotPoints<'static> {
         reports
             .iter()
@@ -102,7 +102,7 @@ pub(super) fn loss_plot(ui: &mut egui::Ui, reports: &[StepReport]) {
 }
 
 /// `travlab eval`'s figures on the set's eval scenes, before and after.
-pub(super) fn metrics_ui(ui: &mut egui::Ui, run: &TrainRun) {
+pub(crate) fn metrics_ui(ui: &mut egui::Ui, run: &TrainRun) {
     if run.before.is_none() && run.after.is_none() {
         return;
     }

@@ -8,8 +8,8 @@ use travlab_core::infer::{Prediction, Watch, predict_with};
 use travlab_core::scene::Scene;
 use travlab_core::train::Model;
 
-use super::jobs::{Job, Reporter};
 use crate::bank::BankView;
+use crate::gui::jobs::{Job, Reporter};
 
 /// A prediction and its seconds; `None` when cancelled.
 type Outcome = anyhow::Result<Option<(Prediction, f64)>>;

@@ -4,16 +4,16 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
-use super::app::TravlabApp;
-use super::colors::ColorMode;
-use super::platform::CAPS;
+use crate::gui::platform::CAPS;
+use crate::gui::shell::TravlabApp;
+use crate::gui::view::colors::ColorMode;
 
 impl TravlabApp {
-    pub(super) fn cancel_model(&mut self) {
+    pub(crate) fn cancel_model(&mut self) {
         self.model.cancel();
     }
 
-    pub(super) fn run_model(&mut self) {
+    pub(crate) fn run_model(&mut self) {
         if !CAPS.threads {
             self.info("running a model needs the desktop app for now");
             return;
@@ -29,7 +29,7 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn poll_jobs(&mut self, ctx: &egui::Context) {
+    pub(crate) fn poll_jobs(&mut self, ctx: &egui::Context) {
         if self.model.running() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }

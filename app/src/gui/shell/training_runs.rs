@@ -8,16 +8,16 @@ use std::time::Instant;
 use travlab_core::train::TrainConfig;
 use travlab_core::{Scene, SceneSet};
 
-use super::app::TravlabApp;
-use super::panels::context::PanelCtx;
-use super::panels::training::{TrainRun, free_model_dir, set_of};
-use super::platform;
-use super::train_job::{self, TrainEvent, TrainSpec};
-use super::train_run::duration_text;
-use super::workspace::DocId;
+use crate::gui::jobs::train_job::{self, TrainEvent, TrainSpec};
+use crate::gui::jobs::train_run::duration_text;
+use crate::gui::panels::context::PanelCtx;
+use crate::gui::panels::training::{TrainRun, free_model_dir, set_of};
+use crate::gui::platform;
+use crate::gui::shell::TravlabApp;
+use crate::gui::workspace::DocId;
 
 impl TravlabApp {
-    pub(super) fn toggle_training(&mut self) {
+    pub(crate) fn toggle_training(&mut self) {
         self.training.open = !self.training.open;
     }
 
@@ -206,7 +206,7 @@ impl TravlabApp {
     }
 
     /// Takes the run's news; a finished run's model runs on the open scene.
-    pub(super) fn poll_training(&mut self) {
+    pub(crate) fn poll_training(&mut self) {
         let Some(run) = &mut self.training.run else {
             return;
         };
@@ -278,7 +278,7 @@ impl TravlabApp {
     }
 
     /// The training window, on the set it would train on now.
-    pub(super) fn training_ui(&mut self, ctx: &eframe::egui::Context) {
+    pub(crate) fn training_ui(&mut self, ctx: &eframe::egui::Context) {
         if !self.training.open {
             return;
         }
@@ -302,7 +302,7 @@ impl TravlabApp {
     }
 
     /// The scene set dialog of the training panel.
-    pub(super) fn choose_training_set(&mut self) {
+    pub(crate) fn choose_training_set(&mut self) {
         let Some(path) = platform::pick_scene_set() else {
             return;
         };

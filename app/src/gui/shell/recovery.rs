@@ -2,14 +2,19 @@
 
 use std::path::Path;
 
-use super::app::TravlabApp;
-use super::workspace::DocId;
+use crate::gui::shell::TravlabApp;
+use crate::gui::workspace::DocId;
 
 impl TravlabApp {
-    pub(super) fn recover(&mut self, index: DocId, recovery: &super::document_io::Recovery) {
-        let result = super::document_io::read_recovery(&self.workspace[index], recovery)
-            .map_err(anyhow::Error::from)
-            .and_then(|labels| Ok(self.workspace[index].take_labels(&labels)?));
+    pub(crate) fn recover(
+        &mut self,
+        index: DocId,
+        recovery: &crate::gui::workspace::document_io::Recovery,
+    ) {
+        let result =
+            crate::gui::workspace::document_io::read_recovery(&self.workspace[index], recovery)
+                .map_err(anyhow::Error::from)
+                .and_then(|labels| Ok(self.workspace[index].take_labels(&labels)?));
         match result {
             Ok(n) => {
                 self.info(format!("recovered {n} changed labels (Ctrl+Z undoes it)"));

@@ -3,15 +3,15 @@
 
 use eframe::egui;
 
-use super::app::TravlabApp;
-use super::colors::{ColorMode, coloring, rgba};
-use super::document::Document;
-use super::highlight::dimmed;
-use super::history::Stroke;
-use super::platform::now_ms;
-use super::select::ScreenRegion;
-use super::tools::Tool;
 use crate::colormap::label_color;
+use crate::gui::platform::now_ms;
+use crate::gui::shell::TravlabApp;
+use crate::gui::view::colors::{ColorMode, coloring, rgba};
+use crate::gui::view::highlight::dimmed;
+use crate::gui::view::select::ScreenRegion;
+use crate::gui::view::tools::Tool;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::history::Stroke;
 
 impl TravlabApp {
     pub fn set_color_mode(&mut self, mode: ColorMode) {
@@ -33,7 +33,7 @@ impl TravlabApp {
         self.recolor_all();
     }
 
-    pub(super) fn recolor_all(&mut self) {
+    pub(crate) fn recolor_all(&mut self) {
         let Some(doc) = self.document() else { return };
         let c = coloring(doc, self.color_mode);
         let shown = match self.highlighted() {
@@ -45,7 +45,7 @@ impl TravlabApp {
     }
 
     /// Recolours the points a stroke, undo or redo touched.
-    pub(super) fn recolor(&mut self, touched: &[u32]) {
+    pub(crate) fn recolor(&mut self, touched: &[u32]) {
         if self.color_mode != ColorMode::Label || touched.is_empty() {
             return;
         }
@@ -75,7 +75,7 @@ impl TravlabApp {
     }
 
     /// The points of the active scene under `region`, as the brush takes them.
-    pub(super) fn pick(&mut self, region: &ScreenRegion) -> Vec<u32> {
+    pub(crate) fn pick(&mut self, region: &ScreenRegion) -> Vec<u32> {
         let Some(index) = self.workspace.active() else {
             return Vec::new();
         };
@@ -114,7 +114,7 @@ impl TravlabApp {
 
     /// Projects the scene for the brush while the view holds still and a
     /// labelling tool is out, so the first dab of a stroke does not wait.
-    pub(super) fn prepare_brush(&mut self, ui: &egui::Ui) {
+    pub(crate) fn prepare_brush(&mut self, ui: &egui::Ui) {
         let still = self.last_camera == Some(self.viewport.camera);
         self.last_camera = Some(self.viewport.camera);
         if !still || self.tools.tool == Tool::Navigate || self.stroke.is_some() {
@@ -161,7 +161,7 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn refresh_counts(&mut self) {
+    pub(crate) fn refresh_counts(&mut self) {
         let Some(doc) = self.document() else { return };
         let (path, counts) = (doc.source.clone(), doc.scene.label_counts());
         if let Some(list) = &mut self.scene_list {

@@ -14,7 +14,7 @@ pub enum ScreenRegion {
 }
 
 impl ScreenRegion {
-    pub(super) fn bounding_rect(&self) -> Rect {
+    pub(crate) fn bounding_rect(&self) -> Rect {
         match self {
             ScreenRegion::Circle { center, radius } => {
                 Rect::from_center_size(*center, eframe::egui::Vec2::splat(2.0 * radius.max(0.0)))
@@ -24,7 +24,7 @@ impl ScreenRegion {
     }
 
     /// How much of `rect` the region covers (conservatively: `Some` when unsure).
-    pub(super) fn covers_rect(&self, rect: Rect) -> Cover {
+    pub(crate) fn covers_rect(&self, rect: Rect) -> Cover {
         match self {
             ScreenRegion::Circle { center, radius } => {
                 let far = Vec2::new(
@@ -57,7 +57,7 @@ impl ScreenRegion {
     }
 
     #[inline]
-    pub(super) fn contains(&self, p: Pos2) -> bool {
+    pub(crate) fn contains(&self, p: Pos2) -> bool {
         match self {
             ScreenRegion::Circle { center, radius } => (p - *center).length_sq() <= radius * radius,
             ScreenRegion::Polygon(points) => polygon_contains(points, p),
@@ -65,7 +65,7 @@ impl ScreenRegion {
     }
 }
 
-pub(super) enum Cover {
+pub(crate) enum Cover {
     All,
     Some,
     None,

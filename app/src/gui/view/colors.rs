@@ -3,11 +3,11 @@
 use eframe::egui::{self, Color32};
 use travlab_core::scene::Label;
 
-use super::document::Document;
-use super::legend::ColorLegend;
 use crate::colormap::{
     DISAGREE, NEGATIVE, POSITIVE, UNLABELED, categorical, diverging, label_color, ramp,
 };
+use crate::gui::view::legend::ColorLegend;
+use crate::gui::workspace::document::Document;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ColorMode {

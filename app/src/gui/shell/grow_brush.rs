@@ -5,13 +5,13 @@ use travlab_core::grow::Grow;
 use travlab_core::spacing::point_spacing_m;
 use travlab_core::spatial::tree;
 
-use super::app::TravlabApp;
-use super::grow_tool::{GrowIndex, GrowPreview};
-use super::history::Stroke;
+use crate::gui::shell::TravlabApp;
+use crate::gui::view::grow::{GrowIndex, GrowPreview};
+use crate::gui::workspace::history::Stroke;
 
 impl TravlabApp {
     /// Grows from the seeds just brushed and shows the result.
-    pub(super) fn preview_grow(&mut self) {
+    pub(crate) fn preview_grow(&mut self) {
         let mut seeds = std::mem::take(&mut self.grow.seeds);
         seeds.sort_unstable();
         seeds.dedup();

@@ -9,12 +9,12 @@ use eframe::egui;
 use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
-use super::app::{AUTOSAVE_SECS, TravlabApp};
-use super::document::Document;
-use super::document_io::PendingRecovery;
-use super::platform::{self, Incoming};
-use super::scene_list::SceneList;
-use super::workspace::DocId;
+use crate::gui::platform::{self, Incoming};
+use crate::gui::shell::{AUTOSAVE_SECS, TravlabApp};
+use crate::gui::workspace::DocId;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::document_io::PendingRecovery;
+use crate::gui::workspace::scene_list::SceneList;
 
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
@@ -44,7 +44,7 @@ impl TravlabApp {
     }
 
     /// Opens what was picked or dropped since the last frame.
-    pub(super) fn take_inbox(&mut self, ctx: &egui::Context) {
+    pub(crate) fn take_inbox(&mut self, ctx: &egui::Context) {
         for incoming in self.inbox.take() {
             match incoming {
                 Incoming::Path(path) => self.open_path(&path, ctx),
@@ -57,7 +57,7 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn open_dialog(&mut self, ctx: &egui::Context) {
+    pub(crate) fn open_dialog(&mut self, ctx: &egui::Context) {
         platform::pick_scenes(&self.inbox, ctx);
     }
 
@@ -95,7 +95,7 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn autosave_tick(&mut self, ctx: &egui::Context) {
+    pub(crate) fn autosave_tick(&mut self, ctx: &egui::Context) {
         let now = ctx.input(|i| i.time);
         let last = *self.last_autosave_s.get_or_insert(now);
         if now - last >= AUTOSAVE_SECS {
@@ -115,7 +115,7 @@ impl TravlabApp {
         self.save_with(platform::save_labels);
     }
 
-    pub(super) fn save_as_dialog(&mut self) {
+    pub(crate) fn save_as_dialog(&mut self) {
         self.save_with(platform::save_labels_as);
     }
 
@@ -174,7 +174,7 @@ impl TravlabApp {
             return;
         }
         let set = self.scene_list.as_ref().map(|l| &l.set);
-        match super::document_io::open(path, set, role) {
+        match crate::gui::workspace::document_io::open(path, set, role) {
             Ok(opened) => {
                 let id = self.add_document(opened.document);
                 for note in opened.notes {
@@ -201,7 +201,9 @@ impl TravlabApp {
         let mut file = list.set.file.clone();
         let dir = list.set.dir().to_path_buf();
         file.support
-            .push(super::scene_list::relative_to(&support, &dir));
+            .push(crate::gui::workspace::scene_list::relative_to(
+                &support, &dir,
+            ));
         let result = file
             .write(&dir)
             .and_then(|p| travlab_core::sceneset::SceneSet::open(&p));
@@ -221,7 +223,7 @@ impl TravlabApp {
 }
 
 /// Whether `path` names a scene set: a folder, or its `scenes.toml`.
-pub(super) fn is_scene_set(path: &Path) -> bool {
+pub(crate) fn is_scene_set(path: &Path) -> bool {
     path.is_dir()
         || path
             .file_name()
@@ -229,7 +231,7 @@ pub(super) fn is_scene_set(path: &Path) -> bool {
 }
 
 /// The scene set (`scenes.toml`) in a folder above `scene`, if any.
-pub(super) fn enclosing_set(scene: &Path) -> Option<PathBuf> {
+pub(crate) fn enclosing_set(scene: &Path) -> Option<PathBuf> {
     let abs = scene.canonicalize().ok()?;
     abs.ancestors()
         .skip(1)

@@ -3,7 +3,7 @@
 use eframe::egui;
 use travlab_core::scene::Label;
 
-use super::select::Filter;
+use crate::gui::view::select::Filter;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Tool {

@@ -4,11 +4,11 @@ use std::sync::{Arc, Mutex};
 
 use eframe::egui::{self, Color32, PointerButton, Pos2, Rect, Sense, Stroke, Vec2};
 
-use super::camera::{Camera, Projector};
-use super::legend::{ColorLegend, legend_ui};
-use super::renderer::{FrameParams, GpuScene, callback};
-use super::select::ScreenRegion;
-use super::tools::{Tool, Tools};
+use crate::gui::view::camera::{Camera, Projector};
+use crate::gui::view::legend::{ColorLegend, legend_ui};
+use crate::gui::view::renderer::{FrameParams, GpuScene, callback};
+use crate::gui::view::select::ScreenRegion;
+use crate::gui::view::tools::{Tool, Tools};
 
 pub struct Viewport {
     pub camera: Camera,

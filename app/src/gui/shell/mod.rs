@@ -1,33 +1,45 @@
-//! The app's shell: its state, and the order of a frame. Each panel, the
-//! file actions, the labels and the model jobs live in their own files.
+//! The app's shell, [`TravlabApp`]: what it holds and the order of a
+//! frame. It gathers the panels' commands and applies them at the frame's
+//! end; its methods sit one concern a file below (files, labels, jobs,
+//! training, messages, Rerun).
+mod actions;
+mod files;
+mod grow_brush;
+mod highlighting;
+mod labels;
+mod message_log;
+mod model_jobs;
+mod recovery;
+mod rerun_live;
+mod training_runs;
 
 use std::path::PathBuf;
 
 use eframe::egui;
 
-use super::camera::framing_bounds;
-use super::colors::{ColorMode, Coloring, coloring};
-use super::command::Commands;
-use super::document::Document;
-use super::history::Stroke;
-pub use super::messages::Message;
-use super::messages::toasts;
-use super::panels::context::PanelCtx;
-use super::panels::label_next::LabelNext;
-use super::panels::menu_bar::MenuBar;
-use super::panels::messages::{MessageLog, Toasts};
-use super::panels::proxy_inspector::ProxyInspector;
-use super::panels::recovery::RecoveryPanel;
-use super::panels::scenes::ScenesPanel;
-use super::panels::status_bar::StatusBar;
-use super::panels::tools::ToolsPanel;
-use super::panels::training::TrainPanel;
-use super::platform::{self, Inbox};
-use super::scene_list::SceneList;
-use super::shortcuts;
-use super::tools::Tools;
-use super::viewport::Viewport;
-use super::workspace::{DocId, Workspace};
+use crate::gui::command::Commands;
+pub use crate::gui::messages::Message;
+use crate::gui::messages::toasts;
+use crate::gui::panels::context::PanelCtx;
+use crate::gui::panels::label_next::LabelNext;
+use crate::gui::panels::menu_bar::MenuBar;
+use crate::gui::panels::messages::{MessageLog, Toasts};
+use crate::gui::panels::proxy_inspector::ProxyInspector;
+use crate::gui::panels::recovery::RecoveryPanel;
+use crate::gui::panels::scenes::ScenesPanel;
+use crate::gui::panels::status_bar::StatusBar;
+use crate::gui::panels::tools::ToolsPanel;
+use crate::gui::panels::training::TrainPanel;
+use crate::gui::platform::{self, Inbox};
+use crate::gui::shortcuts;
+use crate::gui::view::camera::framing_bounds;
+use crate::gui::view::colors::{ColorMode, Coloring, coloring};
+use crate::gui::view::tools::Tools;
+use crate::gui::view::viewport::Viewport;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::history::Stroke;
+use crate::gui::workspace::scene_list::SceneList;
+use crate::gui::workspace::{DocId, Workspace};
 
 /// Unsaved work is written to the autosave file this often.
 pub const AUTOSAVE_SECS: f64 = 60.0;
@@ -39,40 +51,40 @@ pub struct TravlabApp {
     pub tools: Tools,
     pub viewport: Viewport,
     pub color_mode: ColorMode,
-    pub(super) coloring: Option<Coloring>,
+    pub(crate) coloring: Option<Coloring>,
     /// The stroke being painted, committed on release.
-    pub(super) stroke: Option<Stroke>,
+    pub(crate) stroke: Option<Stroke>,
     pub messages: Vec<Message>,
-    pub(super) recovery: RecoveryPanel,
+    pub(crate) recovery: RecoveryPanel,
     pub show_help: bool,
-    pub(super) last_autosave_s: Option<f64>,
+    pub(crate) last_autosave_s: Option<f64>,
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
-    pub(super) inbox: Inbox,
-    pub(super) model: super::predict::ModelRunner,
+    pub(crate) inbox: Inbox,
+    pub(crate) model: crate::gui::jobs::predict::ModelRunner,
     /// The live link to a Rerun viewer.
-    pub(super) rerun: Option<platform::RerunLink>,
+    pub(crate) rerun: Option<platform::RerunLink>,
     pub training: TrainPanel,
     pub proxies: ProxyInspector,
     pub label_next: LabelNext,
-    pub grow: super::grow_tool::GrowState,
+    pub grow: crate::gui::view::grow::GrowState,
     /// Points picked out in the viewport.
-    pub(super) highlighted: Option<super::highlight::Highlight>,
+    pub(crate) highlighted: Option<crate::gui::view::highlight::Highlight>,
     /// A scene set to open once a frame gives us the context.
-    pub(super) pending_set: Option<PathBuf>,
-    pub(super) ctx: Option<egui::Context>,
-    pub(super) reframe: bool,
-    pub(super) last_camera: Option<super::camera::Camera>,
+    pub(crate) pending_set: Option<PathBuf>,
+    pub(crate) ctx: Option<egui::Context>,
+    pub(crate) reframe: bool,
+    pub(crate) last_camera: Option<crate::gui::view::camera::Camera>,
     /// Points shown and label counts, kept until labels or the band change:
     /// counting 4M points every frame would cost the frame.
     pub status_bar: StatusBar,
-    pub(super) tools_panel: ToolsPanel,
-    pub(super) scenes_panel: ScenesPanel,
+    pub(crate) tools_panel: ToolsPanel,
+    pub(crate) scenes_panel: ScenesPanel,
     pub menu_bar: MenuBar,
     pub message_log: MessageLog,
-    pub(super) toasts: Toasts,
+    pub(crate) toasts: Toasts,
     /// What the panels asked for this frame.
-    pub(super) commands: Commands,
+    pub(crate) commands: Commands,
 }
 
 impl TravlabApp {
@@ -155,7 +167,7 @@ impl TravlabApp {
     }
 
     /// What panels read this frame.
-    pub(super) fn panel_ctx(&self) -> PanelCtx<'_> {
+    pub(crate) fn panel_ctx(&self) -> PanelCtx<'_> {
         PanelCtx {
             workspace: &self.workspace,
             model: &self.model,
@@ -177,7 +189,7 @@ impl TravlabApp {
 
     /// Shows a panel the app holds: it is taken out while it draws, so it
     /// may read the rest of the app, and its commands join the frame's.
-    pub(super) fn with_panel<P: Default>(
+    pub(crate) fn with_panel<P: Default>(
         &mut self,
         panel: impl Fn(&mut TravlabApp) -> &mut P,
         show: impl FnOnce(&mut P, &PanelCtx<'_>, &mut Commands),
@@ -232,7 +244,7 @@ impl TravlabApp {
                     .and_then(|d| framing_bounds(&d.scene.positions_m))
             {
                 let rect = ui.available_rect_before_wrap();
-                self.viewport.camera = super::camera::Camera::framing_in(bounds, rect);
+                self.viewport.camera = crate::gui::view::camera::Camera::framing_in(bounds, rect);
             }
             let has_scene = self.workspace.active().is_some();
             let legend = self.coloring.as_ref().map(|c| &c.legend);

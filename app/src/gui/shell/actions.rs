@@ -3,14 +3,14 @@
 
 use eframe::egui;
 
-use super::app::TravlabApp;
-use super::command::Command;
-use super::platform::{self, CAPS};
-use super::shortcuts::Action;
-use super::tools::{Paint, Tool};
+use crate::gui::command::Command;
+use crate::gui::platform::{self, CAPS};
+use crate::gui::shell::TravlabApp;
+use crate::gui::shortcuts::Action;
+use crate::gui::view::tools::{Paint, Tool};
 
 impl TravlabApp {
-    pub(super) fn apply(&mut self, ctx: &egui::Context, command: Command) {
+    pub(crate) fn apply(&mut self, ctx: &egui::Context, command: Command) {
         match command {
             Command::Action(action) => self.act(ctx, action),
             Command::Highlight {
@@ -54,7 +54,7 @@ impl TravlabApp {
             }
             Command::Recover(p) => self.recover(p.doc, &p.recovery),
             Command::DiscardRecovery(p) => {
-                if let Err(e) = super::document_io::discard_recovery(&p.recovery) {
+                if let Err(e) = crate::gui::workspace::document_io::discard_recovery(&p.recovery) {
                     self.error(format!("{}: {e}", p.recovery.path.display()));
                 }
             }
@@ -63,7 +63,7 @@ impl TravlabApp {
         }
     }
 
-    pub(super) fn act(&mut self, ctx: &egui::Context, action: Action) {
+    pub(crate) fn act(&mut self, ctx: &egui::Context, action: Action) {
         match action {
             Action::Open => self.open_dialog(ctx),
             Action::Save => self.save_active(),

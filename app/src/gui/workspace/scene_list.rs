@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::{Role, SceneSet};
 
-use super::jobs::{Job, Reporter};
+use crate::gui::jobs::{Job, Reporter};
 
 type Counts = Result<[usize; 3], travlab_core::IoError>;
 

@@ -2,10 +2,15 @@
 //! one is active. Whatever a panel keeps about a document it keys by the
 //! id, so a closed document's views simply stop matching.
 
+pub mod document;
+pub mod document_io;
+pub mod history;
+pub mod scene_list;
+
 use std::ops::{Index, IndexMut};
 use std::path::Path;
 
-use super::document::Document;
+use document::Document;
 
 /// An open document's id: its own until the app exits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]

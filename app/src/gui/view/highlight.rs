@@ -2,7 +2,7 @@
 //! region, a grow preview): they keep their colours, the rest are dimmed,
 //! and the view can frame them.
 
-use super::workspace::DocId;
+use crate::gui::workspace::DocId;
 
 /// What is highlighted, on which scene.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,8 +9,8 @@ use travlab_core::io::{self, IoError};
 use travlab_core::scene::Label;
 use travlab_core::sceneset::{Role, SceneSet};
 
-use super::document::{Document, autosave_path, labels_of};
-use super::workspace::DocId;
+use crate::gui::workspace::DocId;
+use crate::gui::workspace::document::{Document, autosave_path, labels_of};
 
 /// A document just opened, with what the user should hear about it.
 pub struct OpenedDocument {

@@ -11,7 +11,7 @@ use eframe::egui;
 use eframe::egui_glow;
 use eframe::glow::{self, HasContext as _};
 
-use super::camera::Mat4;
+use crate::gui::view::camera::Mat4;
 
 /// What the UI hands the GPU side; the paint callback drains it.
 #[derive(Default)]

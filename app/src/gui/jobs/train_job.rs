@@ -12,7 +12,7 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
 use travlab_core::{Scene, SceneSet};
 
-use super::jobs::{Control, Job, Reporter};
+use crate::gui::jobs::{Control, Job, Reporter};
 use crate::training::data::load_data_with;
 use crate::training::eval::evaluate;
 use crate::training::folder::RunFolder;

@@ -10,9 +10,9 @@
 use eframe::egui::{Pos2, Rect, Vec2};
 use rayon::prelude::*;
 
-use super::camera::{Mat4, Projector};
-use super::region::Cover;
-pub use super::region::ScreenRegion;
+use crate::gui::view::camera::{Mat4, Projector};
+use crate::gui::view::region::Cover;
+pub use crate::gui::view::region::ScreenRegion;
 
 /// The scene as seen from one view: its points binned by screen tile and
 /// sorted by depth within each. Valid for the view, band and point size it
@@ -256,7 +256,7 @@ mod tests {
     use eframe::egui::Vec2;
 
     use super::*;
-    use crate::gui::camera::Camera;
+    use crate::gui::view::camera::Camera;
 
     fn rect() -> Rect {
         Rect::from_min_size(Pos2::ZERO, Vec2::new(400.0, 400.0))
