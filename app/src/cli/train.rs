@@ -17,6 +17,7 @@ use crate::training::config::overlay_config;
 use crate::training::data::load_data;
 use crate::training::eval::evaluate_with;
 use crate::training::folder::{RunFolder, same_folder};
+use crate::training::steps::{Flow, run_steps};
 
 #[derive(Debug, Args)]
 pub struct TrainArgs {
@@ -288,22 +289,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
     let mut epoch_started = Instant::now();
     let mut sums = EpochSums::default();
     let mut last_report = None;
-    while !trainer.done() {
-        bar.set_prefix(format!("{}/{}", trainer.epoch() + 1, config.run_epochs()));
-        let report = match trainer.step() {
-            Ok(r) => r,
-            Err(e) => {
-                bar.abandon();
-                bail!(
-                    "training stopped: {e} (the last good checkpoint is in {})",
-                    out.join("checkpoint").display()
-                );
-            }
-        };
-        sums.add(&report);
+    let run_epochs = config.run_epochs();
+    let each = |report: &StepReport, trainer: &Trainer| -> Result<()> {
+        sums.add(report);
         last_report = Some(report.clone());
         if let Some(l) = &mut log
-            && let Err(e) = l.step(&report, &trainer.model, trainer.done())
+            && let Err(e) = l.step(report, &trainer.model, trainer.done())
         {
             // Logging is for looking: a failure costs the recording, not the run.
             bar.println(format!(
@@ -311,7 +302,6 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             ));
             log = None;
         }
-        folder.step(&report, &trainer)?;
         bar.set_message(format!(
             "loss {:.4} (reg {:.4} seg {:.4} unl {:.4})",
             report.loss, report.regression, report.segmentation, report.unlabeled
@@ -322,11 +312,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 let dir = out.join("epochs").join(format!("{:02}", report.epoch + 1));
                 trainer.model.save(&dir)?;
             }
-            let line = sums.line(
-                &report,
-                config.run_epochs(),
-                epoch_started.elapsed().as_secs_f64(),
-            );
+            let line = sums.line(report, run_epochs, epoch_started.elapsed().as_secs_f64());
             if bar.is_hidden() {
                 eprintln!("{line}");
             } else {
@@ -335,9 +321,15 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             sums = EpochSums::default();
             epoch_started = Instant::now();
         }
+        bar.set_prefix(format!("{}/{run_epochs}", trainer.epoch() + 1));
+        Ok(())
+    };
+    bar.set_prefix(format!("{}/{run_epochs}", trainer.epoch() + 1));
+    if let Err(e) = run_steps(&mut trainer, &mut folder, || Flow::Go, each) {
+        bar.abandon();
+        return Err(e);
     }
     bar.finish_and_clear();
-    trainer.model.save(out)?;
     eprintln!(
         "trained in {:.1} s ({} network steps); model in {}",
         started.elapsed().as_secs_f64(),

@@ -6,3 +6,4 @@ pub mod config;
 pub mod data;
 pub mod eval;
 pub mod folder;
+pub mod steps;

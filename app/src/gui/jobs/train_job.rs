@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use eframe::egui;
 use travlab_core::metrics::Metrics;
 use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
@@ -16,6 +16,7 @@ use crate::gui::jobs::{Control, Job, Reporter};
 use crate::training::data::load_data_with;
 use crate::training::eval::evaluate;
 use crate::training::folder::RunFolder;
+use crate::training::steps::{Ended, Flow, run_steps};
 
 /// What a run is asked to do.
 pub struct TrainSpec {
@@ -104,31 +105,25 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<
         total_steps: trainer.total_steps(),
         steps_per_epoch: trainer.steps_per_epoch(),
     });
-    while !trainer.done() {
-        if control.is_cancelled() {
-            send(TrainEvent::Cancelled {
-                out,
-                epoch: trainer.epoch(),
-            });
-            return Ok(());
-        }
-        if control.is_paused() {
+    // Paused, the run waits here between steps.
+    let flow = || {
+        while control.is_paused() && !control.is_cancelled() {
             std::thread::sleep(Duration::from_millis(50));
-            continue;
         }
-        let report = trainer.step().map_err(|e| {
-            anyhow::anyhow!(
-                "training stopped: {e} (the last good checkpoint is in {})",
-                out.join("checkpoint").display()
-            )
-        })?;
-        folder.step(&report, &trainer)?;
-        send(TrainEvent::Step(Box::new(report)));
+        if control.is_cancelled() {
+            Flow::Stop
+        } else {
+            Flow::Go
+        }
+    };
+    let each = |report: &StepReport, _: &Trainer| {
+        send(TrainEvent::Step(Box::new(report.clone())));
+        Ok(())
+    };
+    if let Ended::Stopped { epoch } = run_steps(&mut trainer, &mut folder, flow, each)? {
+        send(TrainEvent::Cancelled { out, epoch });
+        return Ok(());
     }
-    trainer
-        .model
-        .save(&out)
-        .with_context(|| format!("{}: cannot save the model", out.display()))?;
     let secs = started.elapsed().as_secs_f64();
     if !set.eval.is_empty() {
         send(TrainEvent::Status("evaluating the trained model…".into()));
