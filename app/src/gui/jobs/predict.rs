@@ -12,13 +12,27 @@ use crate::bank::BankView;
 use crate::gui::jobs::{Job, Reporter};
 
 /// A prediction and its seconds; `None` when cancelled.
-type Outcome = anyhow::Result<Option<(Prediction, f64)>>;
-type Done = Option<(Prediction, f64, Option<BankView>)>;
+#[derive(Debug)]
+pub struct Predicted {
+    pub prediction: Prediction,
+    pub secs: f64,
+    /// The proxy bank of the model that predicted (none for `supervised`).
+    pub bank: Option<BankView>,
+}
+
+/// What a run of the model gives: `None` when it was cancelled.
+pub type Outcome = anyhow::Result<Option<Predicted>>;
+
+/// A prediction and the scene it is for.
+pub struct Finished {
+    pub source: PathBuf,
+    pub outcome: Outcome,
+}
 
 /// A prediction in flight and the scene it is for.
 struct InFlight {
     source: PathBuf,
-    job: Job<anyhow::Result<Done>>,
+    job: Job<Outcome>,
 }
 
 /// The model folder and the one prediction in flight.
@@ -77,7 +91,7 @@ impl ModelRunner {
                 "no model: choose a model folder (Model…) or train one with `travlab train`"
             )
         })?;
-        let job = Job::spawn(ctx, move |r: Reporter<anyhow::Result<Done>>| {
+        let job = Job::spawn(ctx, move |r: Reporter<Outcome>| {
             let start = std::time::Instant::now();
             let control = r.control();
             let mut report = |done: usize, total: usize| {
@@ -98,11 +112,11 @@ impl ModelRunner {
                     else {
                         return Ok(None);
                     };
-                    Ok(Some((
-                        p,
-                        start.elapsed().as_secs_f64(),
-                        BankView::of(&model)?,
-                    )))
+                    Ok(Some(Predicted {
+                        prediction: p,
+                        secs: start.elapsed().as_secs_f64(),
+                        bank: BankView::of(&model)?,
+                    }))
                 });
             r.send(outcome);
         });
@@ -110,8 +124,9 @@ impl ModelRunner {
         Ok(())
     }
 
-    /// The finished prediction, once, with the scene it is for.
-    pub fn poll(&mut self) -> Option<(PathBuf, Outcome)> {
+    /// The finished prediction, once, with the scene it is for; its bank
+    /// becomes the bank the inspector shows.
+    pub fn poll(&mut self) -> Option<Finished> {
         let f = self.job.as_mut()?;
         let outcome = match f.job.poll().pop() {
             Some(o) => o,
@@ -119,14 +134,9 @@ impl ModelRunner {
             None => return None,
         };
         let source = self.job.take()?.source;
-        Some((
-            source,
-            outcome.map(|done| {
-                done.map(|(p, secs, bank)| {
-                    self.bank = bank;
-                    (p, secs)
-                })
-            }),
-        ))
+        if let Ok(Some(p)) = &outcome {
+            self.bank = p.bank.clone();
+        }
+        Some(Finished { source, outcome })
     }
 }

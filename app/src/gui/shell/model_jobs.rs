@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
+use crate::gui::jobs::predict::{Finished, Predicted};
 use crate::gui::platform::CAPS;
 use crate::gui::shell::TravlabApp;
 use crate::gui::view::colors::ColorMode;
@@ -37,10 +38,12 @@ impl TravlabApp {
         if let Some(list) = &mut self.scene_list {
             list.poll();
         }
-        if let Some((source, result)) = self.model.poll() {
-            match result {
+        if let Some(Finished { source, outcome }) = self.model.poll() {
+            match outcome {
                 Ok(None) => self.info("the model's run was cancelled"),
-                Ok(Some((prediction, secs))) => {
+                Ok(Some(Predicted {
+                    prediction, secs, ..
+                })) => {
                     let Some(i) = self.workspace.find_source(&source) else {
                         return;
                     };
