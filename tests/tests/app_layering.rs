@@ -57,7 +57,7 @@ fn ident(s: &str) -> &str {
 
 /// The paths `code` names from `root` (`crate`, `super`, `self`, or a
 /// child's name), one level of braces expanded.
-fn paths_after<'a>(code: &'a str, root: &str) -> Vec<String> {
+fn paths_after(code: &str, root: &str) -> Vec<String> {
     let mut out = Vec::new();
     let needle = format!("{root}::");
     for (i, _) in code.match_indices(&needle) {
