@@ -8,7 +8,7 @@ import json
 import sys
 from collections import defaultdict
 
-ORDER = ["supervised", "proxy", "traverse-no-reinit", "traverse"]
+ORDER = ["protonet", "mpti", "supervised", "proxy", "traverse-no-reinit", "traverse"]
 
 
 def key(r):
