@@ -17,6 +17,7 @@ use crate::training::config::overlay_config;
 use crate::training::data::load_data;
 use crate::training::eval::evaluate_with;
 use crate::training::folder::{RunFolder, same_folder};
+use crate::training::start;
 use crate::training::steps::{Flow, run_steps};
 
 #[derive(Debug, Args)]
@@ -114,12 +115,7 @@ fn fine_tune_trainer(args: &TrainArgs, from: &Path, set: &SceneSet) -> Result<(T
     let (epochs, rate) = model.config.fine_tune_defaults();
     let epochs = args.epochs.unwrap_or(epochs);
     let rate = args.learning_rate.unwrap_or(rate);
-    if epochs == 0 || !(rate > 0.0 && rate.is_finite()) {
-        bail!("a fine-tune needs at least 1 epoch and a positive learning rate");
-    }
-    let mut config = model.config.clone();
-    let (data, denser) = load_data(set, &mut config)?;
-    Ok((Trainer::fine_tune(model, epochs, rate, data)?, denser))
+    start::fine_tune(model, epochs, rate, set, &|_| None)
 }
 
 /// The configuration of the run checkpointed in `out`.
@@ -229,8 +225,8 @@ pub fn run(args: &TrainArgs) -> Result<()> {
         coarsened = denser;
         Trainer::resume(out, data, args.epochs)?
     } else {
-        let mut config = fresh_config(args)?;
-        let (data, denser) = load_data(&set, &mut config)?;
+        let config = fresh_config(args)?;
+        let (trainer, denser) = start::fresh(config, &set, &|_| None)?;
         coarsened = denser;
         if find_checkpoint(out).is_some() {
             eprintln!(
@@ -238,7 +234,7 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 out.display()
             );
         }
-        Trainer::new(config, data)?
+        trainer
     };
     if trainer.done() {
         bail!(

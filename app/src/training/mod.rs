@@ -6,4 +6,5 @@ pub mod config;
 pub mod data;
 pub mod eval;
 pub mod folder;
+pub mod start;
 pub mod steps;

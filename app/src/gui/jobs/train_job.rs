@@ -13,9 +13,9 @@ use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
 use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::{Control, Job, Reporter};
-use crate::training::data::load_data_with;
 use crate::training::eval::evaluate;
 use crate::training::folder::RunFolder;
+use crate::training::start;
 use crate::training::steps::{Ended, Flow, run_steps};
 
 /// What a run is asked to do.
@@ -88,17 +88,9 @@ fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<
                 ));
                 send(TrainEvent::Before(evaluate(&set, Some(&model))?));
             }
-            // The model's own grid and spacing, so the support it learns
-            // from looks like what it was trained on.
-            let mut base = model.config.clone();
-            let (data, _) = load_data_with(&set, &mut base, &on_screen)?;
-            Trainer::fine_tune(model, config.epochs, config.learning_rate, data)?
+            start::fine_tune(model, config.epochs, config.learning_rate, &set, &on_screen)?.0
         }
-        None => {
-            let mut config = config;
-            let (data, _) = load_data_with(&set, &mut config, &on_screen)?;
-            Trainer::new(config, data)?
-        }
+        None => start::fresh(config, &set, &on_screen)?.0,
     };
     let mut folder = RunFolder::open(&out, true)?;
     send(TrainEvent::Started {
