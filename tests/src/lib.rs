@@ -262,3 +262,22 @@ pub fn rrd_dump(rrd: &Path) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).expect("rrd_dump.py prints JSON")
 }
+
+/// Every `.rs` file under `src`, with its text (the layering tests read
+/// the sources).
+pub fn rust_sources(src: &Path) -> Vec<(PathBuf, String)> {
+    let mut files = Vec::new();
+    let mut stack = vec![src.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                let text = std::fs::read_to_string(&path).unwrap();
+                files.push((path, text));
+            }
+        }
+    }
+    files
+}
