@@ -25,8 +25,8 @@ use travlab_app::gui::shortcuts::Action;
 use travlab_app::gui::view::colors::ColorMode;
 use travlab_app::gui::view::grow::GrowState;
 use travlab_app::gui::view::tools::{Tool, Tools};
-use travlab_app::gui::workspace::Workspace;
 use travlab_app::gui::workspace::document::Document;
+use travlab_app::gui::workspace::{DocId, Workspace};
 use travlab_core::SceneSet;
 use travlab_core::infer::Prediction;
 use travlab_core::synth::{SynthConfig, write_set};
@@ -97,18 +97,26 @@ macro_rules! window {
     };
 }
 
-/// A scene of `n` points in a row, opened as the active document.
-fn with_scene(workspace: &mut Workspace, n: usize, prediction: Prediction) {
-    let positions = (0..n).map(|i| [i as f32 * 0.1, 0.0, 0.0]).collect();
+/// A scene of `positions`, with `prediction` when given, opened as the
+/// active document.
+fn open_scene(
+    workspace: &mut Workspace,
+    name: &str,
+    positions: Vec<[f32; 3]>,
+    prediction: Option<Prediction>,
+) -> DocId {
     let mut doc = Document::new(
-        PathBuf::from("scene.ply"),
+        PathBuf::from(name),
         travlab_core::Scene::from_positions(positions),
         None,
     );
-    doc.prediction = Some(prediction);
-    doc.prediction_rev += 1;
+    if let Some(p) = prediction {
+        doc.prediction = Some(p);
+        doc.prediction_rev += 1;
+    }
     let id = workspace.add(doc);
     workspace.set_active(id);
+    id
 }
 
 #[test]
@@ -129,7 +137,8 @@ fn the_proxy_inspector_shows_the_bank_sorts_and_highlights_a_proxy() {
         positive: vec![true, true, false, false, false, false],
         ..Default::default()
     };
-    with_scene(&mut f.workspace, 6, pred);
+    let row = (0..6).map(|i| [i as f32 * 0.1, 0.0, 0.0]).collect();
+    open_scene(&mut f.workspace, "scene.ply", row, Some(pred));
     let mut h = harness(f, window!(ProxyInspector::show));
     h.run();
     h.get_by_label("positive: 1 of 2 occupied, 2 distinct");
@@ -184,15 +193,7 @@ fn where_to_label_next_ranks_the_unsure_block_and_frames_it() {
     let positions = (0..n)
         .map(|i| [(i % 60) as f32 * 0.1, (i / 60) as f32 * 0.1, 0.0])
         .collect();
-    let mut doc = Document::new(
-        PathBuf::from("plane.ply"),
-        travlab_core::Scene::from_positions(positions),
-        None,
-    );
-    doc.prediction = Some(pred);
-    doc.prediction_rev += 1;
-    let id = f.workspace.add(doc);
-    f.workspace.set_active(id);
+    let id = open_scene(&mut f.workspace, "plane.ply", positions, Some(pred));
     let mut h = harness(f, window!(LabelNext::show));
     h.run();
     let lists = h.state().panel.lists.clone().expect("ranked on open");
@@ -231,13 +232,7 @@ fn where_to_label_next_without_a_prediction_says_how_to_get_one() {
         open: true,
         ..Default::default()
     });
-    let doc = Document::new(
-        PathBuf::from("a.ply"),
-        travlab_core::Scene::from_positions(vec![[0.0; 3]; 4]),
-        None,
-    );
-    let id = f.workspace.add(doc);
-    f.workspace.set_active(id);
+    open_scene(&mut f.workspace, "a.ply", vec![[0.0; 3]; 4], None);
     let mut h = harness(f, window!(LabelNext::show));
     h.run();
     h.get_by_label("Run a model on the open scene (Ctrl+R) to see where it is least sure.");
@@ -296,26 +291,10 @@ fn the_training_panel_takes_a_sets_settings_and_asks_to_train_and_fine_tune() {
     ));
 }
 
-/// A scene of `n` points, active, with no prediction.
-fn plain_scene(
-    workspace: &mut Workspace,
-    name: &str,
-    n: usize,
-) -> travlab_app::gui::workspace::DocId {
-    let doc = Document::new(
-        PathBuf::from(name),
-        travlab_core::Scene::from_positions(vec![[0.0; 3]; n]),
-        None,
-    );
-    let id = workspace.add(doc);
-    workspace.set_active(id);
-    id
-}
-
 #[test]
 fn the_menu_bar_gives_the_shortcuts_actions() {
     let mut f = Fixture::new(MenuBar::default());
-    plain_scene(&mut f.workspace, "a.ply", 3);
+    open_scene(&mut f.workspace, "a.ply", vec![[0.0; 3]; 3], None);
     let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
     h.run();
     for (label, action) in [
@@ -338,8 +317,8 @@ fn the_menu_bar_gives_the_shortcuts_actions() {
 #[test]
 fn the_scenes_panel_activates_and_closes_by_id() {
     let mut f = Fixture::new(ScenesPanel);
-    let a = plain_scene(&mut f.workspace, "a.ply", 3);
-    let b = plain_scene(&mut f.workspace, "b.ply", 3);
+    let a = open_scene(&mut f.workspace, "a.ply", vec![[0.0; 3]; 3], None);
+    let b = open_scene(&mut f.workspace, "b.ply", vec![[0.0; 3]; 3], None);
     let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
     h.run();
     h.get_by_label("a.ply").click();
@@ -354,7 +333,7 @@ fn the_scenes_panel_activates_and_closes_by_id() {
 #[test]
 fn the_status_bar_counts_labels_and_toggles_the_log() {
     let mut f = Fixture::new(StatusBar::default());
-    plain_scene(&mut f.workspace, "a.ply", 5);
+    open_scene(&mut f.workspace, "a.ply", vec![[0.0; 3]; 5], None);
     f.messages.push(Message::info("hello"));
     let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
     h.run();
@@ -371,7 +350,7 @@ fn the_status_bar_counts_labels_and_toggles_the_log() {
 #[test]
 fn the_tools_panel_hands_back_the_tools_it_changed() {
     let mut f = Fixture::new(ToolsPanel);
-    plain_scene(&mut f.workspace, "a.ply", 3);
+    open_scene(&mut f.workspace, "a.ply", vec![[0.0; 3]; 3], None);
     let mut h = harness(f, |p, ui, cx, out| p.show(ui, cx, out));
     h.run();
     h.get_by_label("Brush (B)").click();
