@@ -36,7 +36,7 @@ impl Occupancy {
 }
 
 /// A model's unit proxies, as plain data (positive rows first).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BankView {
     pub unit: Vec<f32>,
     pub per_class: usize,

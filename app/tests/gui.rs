@@ -222,6 +222,56 @@ fn a_pcd_and_a_laz_scan_are_brushed_and_their_labels_saved() {
 }
 
 #[test]
+fn a_semantickitti_scan_dropped_with_its_label_file_opens_labelled() {
+    let mut scene = travlab_core::io::read_scene(&sample("support/support_000.ply"))
+        .unwrap()
+        .scene;
+    // Road (40) where the sample is traversable, building (50) elsewhere.
+    let ids: Vec<u16> = scene
+        .labels
+        .iter()
+        .map(|l| if *l == Label::Positive { 40 } else { 50 })
+        .collect();
+    scene.class_ids = Some(ids.clone());
+    let (mut scan, mut label) = (Vec::new(), Vec::new());
+    travlab_core::io::kitti::write_scan(&scene, &mut scan).unwrap();
+    travlab_core::io::kitti::write_labels(&ids, &mut label).unwrap();
+    let mut h = harness();
+    h.state_mut().open_dropped(vec![
+        ("000007.label".into(), label.clone()),
+        ("000007.bin".into(), scan.clone()),
+    ]);
+    h.run();
+    assert_eq!(h.state().workspace.len(), 1, "{:?}", h.state().messages);
+    let got = labels(&h);
+    let want: Vec<Label> = ids
+        .iter()
+        .map(|&id| {
+            if id == 40 {
+                Label::Positive
+            } else {
+                Label::Negative
+            }
+        })
+        .collect();
+    assert_eq!(got, want, "road positive, building negative");
+    // A .label alone is refused with its name.
+    let mut h = harness();
+    h.state_mut()
+        .open_dropped(vec![("000009.label".into(), label)]);
+    h.run();
+    assert_eq!(h.state().workspace.len(), 0);
+    assert!(
+        h.state()
+            .messages
+            .iter()
+            .any(|m| m.error && m.text.contains("000009.label")),
+        "{:?}",
+        h.state().messages
+    );
+}
+
+#[test]
 fn lasso_paints_what_it_encloses_and_overwrite_off_keeps_labels() {
     let (_dir, path) = scene_copy("support/support_000.ply");
     let mut h = harness();
@@ -728,7 +778,11 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
         (run.before.as_ref().unwrap().miou - miou).abs() < 1e-9,
         "before is the trained model's figure"
     );
-    assert_eq!(run.out, tune_out, "a fine-tune's own folder");
+    assert_eq!(
+        run.out.as_ref(),
+        Some(&tune_out),
+        "a fine-tune's own folder"
+    );
     let tuned = std::fs::read_to_string(tune_out.join("model.json")).unwrap();
     assert!(tuned.contains("\"warmup_epochs\": 0"), "{tuned}");
     // No proxy re-initialised in a fine-tune.

@@ -18,7 +18,7 @@ use crate::train::{Model, Objective, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Prediction {
     /// `s`: segmented traversable.
     pub positive: Vec<bool>,

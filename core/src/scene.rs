@@ -73,7 +73,7 @@ impl Label {
 /// Positions are `f32` relative to a `f64` origin, so georeferenced clouds
 /// (UTM coordinates in the millions of metres) keep centimetre precision.
 /// Every per-point vector has `len()` entries.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
 pub struct Scene {
     /// World position of the scene's local frame, in metres.
     pub origin_m: [f64; 3],

@@ -54,7 +54,7 @@ pub fn point_spacing_m(positions: &[[f32; 3]]) -> f32 {
 
 /// How a scene is sub-sampled for a model: the grid cell, the share of the
 /// grid's points thinning kept, and the spacing they give.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Resampling {
     pub cell_m: f32,
     /// 1 unless the scene was thinned.

@@ -1,17 +1,23 @@
-//! travlab in the browser: starts the app's GUI (the same as the desktop's)
-//! in the page's canvas.
+//! travlab in the browser, as two modules of this crate: the page's
+//! (feature `page`) starts the app's GUI, the same as the desktop's, in the
+//! page's canvas; the worker's (feature `worker`) runs the GUI's jobs (the
+//! network) in a web worker, `worker.js` handing it the page's messages.
+//! Apart, the page loads without the network's code and the worker without
+//! the GUI's.
 //!
 //! Only the wasm32 build does anything; natively this crate is empty so the
 //! workspace builds and tests on any machine.
 
 #[cfg(target_arch = "wasm32")]
 mod web {
-    use eframe::wasm_bindgen::{self, JsCast, prelude::*};
-    use travlab_app::gui::{DEPTH_BITS, EframeApp};
+    use eframe::wasm_bindgen::{self, prelude::*};
 
-    /// Entry point: runs when the wasm module is loaded.
-    #[wasm_bindgen(start)]
+    /// The page's entry (`index.html` calls it once the module is loaded).
+    #[cfg(feature = "page")]
+    #[wasm_bindgen]
     pub fn start() {
+        use eframe::wasm_bindgen::JsCast;
+        use travlab_app::gui::{DEPTH_BITS, EframeApp};
         wasm_bindgen_futures::spawn_local(async {
             let Some(document) = web_sys::window().and_then(|w| w.document()) else {
                 web_sys::console::error_1(&"travlab: no document".into());
@@ -39,5 +45,12 @@ mod web {
                 web_sys::console::error_1(&format!("travlab failed to start: {e:?}").into());
             }
         });
+    }
+
+    /// The worker's entry: one message from the page (`worker.js`).
+    #[cfg(feature = "worker")]
+    #[wasm_bindgen]
+    pub fn worker_message(data: js_sys::Uint8Array) {
+        travlab_app::gui::jobs::worker_message(&data.to_vec());
     }
 }

@@ -62,6 +62,8 @@ pub enum Command {
     /// The user's answer to the offered autosave.
     Recover(PendingRecovery),
     DiscardRecovery(PendingRecovery),
+    /// Saves a model the page holds as its two files (a browser's download).
+    DownloadModel(travlab_core::train::ModelFiles),
     Info(String),
     Error(String),
 }

@@ -22,7 +22,7 @@ pub fn load_data_with(
     config: &mut TrainConfig,
     on_screen: &dyn Fn(&Path) -> Option<Scene>,
 ) -> Result<(TrainData, usize)> {
-    let load = |role: Role| -> Result<Vec<Scene>> {
+    let load = |role: Role| -> Result<Vec<(String, Scene)>> {
         set.scenes(role)
             .iter()
             .map(|p| {
@@ -30,10 +30,30 @@ pub fn load_data_with(
                     Some(scene) => scene,
                     None => set.load(p, role)?.scene,
                 };
+                Ok((p.display().to_string(), scene))
+            })
+            .collect()
+    };
+    let name = set.path.display().to_string();
+    data_from_scenes(load(Role::Query)?, load(Role::Support)?, config, &name)
+}
+
+/// Named query and support scenes, grid sub-sampled as `config` says and
+/// brought to one point spacing, which `config` records; with how many
+/// were denser and sub-sampled to it. `set` names them in errors.
+pub fn data_from_scenes(
+    query: Vec<(String, Scene)>,
+    support: Vec<(String, Scene)>,
+    config: &mut TrainConfig,
+    set: &str,
+) -> Result<(TrainData, usize)> {
+    let prepare = |scenes: Vec<(String, Scene)>| -> Result<Vec<Scene>> {
+        scenes
+            .into_iter()
+            .map(|(name, scene)| {
                 if config.backbone.input_channels == 4 && scene.intensity.is_none() {
                     bail!(
-                        "{}: no intensity, and the configuration's backbone takes it (backbone.input_channels = 4; use 3 for xyz only)",
-                        p.display()
+                        "{name}: no intensity, and the configuration's backbone takes it (backbone.input_channels = 4; use 3 for xyz only)"
                     );
                 }
                 Ok(grid_scene(&scene, config.grid_m))
@@ -41,21 +61,18 @@ pub fn load_data_with(
             .collect()
     };
     let (data, spacing) = TrainData::at_one_spacing(
-        load(Role::Query)?,
-        load(Role::Support)?,
+        prepare(query)?,
+        prepare(support)?,
         config.point_spacing_m,
         config.resample_by,
     );
     let coarsened = spacing.scenes.iter().filter(|r| r.coarsened).count();
     config.point_spacing_m = spacing.spacing_m;
     if data.query.is_empty() {
-        bail!("{}: the scene set has no query scenes", set.path.display());
+        bail!("{set}: the scene set has no query scenes");
     }
     if data.support.is_empty() {
-        bail!(
-            "{}: the scene set has no support scenes",
-            set.path.display()
-        );
+        bail!("{set}: the scene set has no support scenes");
     }
     Ok((data, coarsened))
 }

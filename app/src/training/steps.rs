@@ -23,6 +23,21 @@ pub enum Ended {
     Stopped { epoch: usize },
 }
 
+/// One step of `trainer`, its report into `folder` when there is one.
+pub fn next_step(trainer: &mut Trainer, folder: Option<&mut RunFolder>) -> Result<StepReport> {
+    let report = trainer.step().map_err(|e| match &folder {
+        Some(f) => anyhow!(
+            "training stopped: {e} (the last good checkpoint is in {})",
+            f.out.join("checkpoint").display()
+        ),
+        None => anyhow!("training stopped: {e}"),
+    })?;
+    if let Some(f) = folder {
+        f.step(&report, trainer)?;
+    }
+    Ok(report)
+}
+
 /// Steps `trainer` to its end, or until `flow` says stop; `each` sees every
 /// report after the run folder has it.
 pub fn run_steps(
@@ -37,13 +52,7 @@ pub fn run_steps(
                 epoch: trainer.epoch(),
             });
         }
-        let report = trainer.step().map_err(|e| {
-            anyhow!(
-                "training stopped: {e} (the last good checkpoint is in {})",
-                folder.out.join("checkpoint").display()
-            )
-        })?;
-        folder.step(&report, trainer)?;
+        let report = next_step(trainer, Some(folder))?;
         each(&report, trainer)?;
     }
     trainer

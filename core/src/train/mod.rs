@@ -18,5 +18,5 @@ pub use checkpoint::find_checkpoint;
 pub use config::{Objective, TrainConfig};
 pub use data::{SceneData, TrainData};
 pub use error::TrainError;
-pub use model::{FORMAT_VERSION, Model, ModelInfo, Segmenter};
+pub use model::{FORMAT_VERSION, Model, ModelFiles, ModelInfo, Segmenter};
 pub use trainer::{StepReport, Trainer};

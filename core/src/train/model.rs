@@ -1,7 +1,6 @@
 //! A model: backbone, heads and segmenter with the configuration that
 //! built them, saved as `model.safetensors` + `model.json`.
 
-use std::collections::HashMap;
 use std::fs;
 use std::path::{Path, PathBuf};
 
@@ -26,6 +25,17 @@ pub struct ModelInfo {
     pub travlab_version: String,
     /// Architecture and training configuration.
     pub config: TrainConfig,
+}
+
+/// A model's two files as bytes.
+#[derive(Clone, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ModelFiles {
+    /// `model.json`.
+    #[serde(with = "serde_bytes")]
+    pub json: Vec<u8>,
+    /// `model.safetensors`.
+    #[serde(with = "serde_bytes")]
+    pub weights: Vec<u8>,
 }
 
 /// The networks of one training run.
@@ -114,35 +124,42 @@ impl Model {
         Ok((net, bank))
     }
 
-    /// Writes `dir/model.safetensors` and `dir/model.json`, each atomically.
-    pub fn save(&self, dir: &Path) -> Result<(), IoError> {
-        fs::create_dir_all(dir).map_err(|e| IoError::io(dir, e))?;
-        let weights = dir.join("model.safetensors");
-        crate::io::remove_stale_temporaries(dir, "model.safetensors");
-        let tmp = dir.join(crate::io::temporary_name(
-            "model.safetensors",
-            std::process::id(),
-        ));
-        let tensors: HashMap<String, Tensor> = {
-            let data = self.varmap.data().lock().expect("varmap lock");
-            data.iter()
-                .map(|(k, v)| (k.clone(), v.as_tensor().clone()))
-                .collect()
-        };
-        candle_core::safetensors::save(&tensors, &tmp).map_err(|e| IoError::format(&weights, e))?;
-        fs::rename(&tmp, &weights).map_err(|e| IoError::io(&weights, e))?;
+    /// `model.json` and `model.safetensors` as bytes: what [`Model::save`]
+    /// writes, for a page that downloads them.
+    pub fn to_bytes(&self) -> candle_core::Result<ModelFiles> {
+        let data = self.varmap.data().lock().expect("varmap lock");
+        let mut tensors: Vec<(String, Tensor)> = data
+            .iter()
+            .map(|(k, v)| (k.clone(), v.as_tensor().clone()))
+            .collect();
+        tensors.sort_by(|a, b| a.0.cmp(&b.0));
+        let weights = safetensors::serialize(tensors.iter().map(|(k, t)| (k.as_str(), t)), None)
+            .map_err(|e| candle_core::Error::Msg(e.to_string()))?;
         let info = ModelInfo {
             format_version: FORMAT_VERSION,
             travlab_version: env!("CARGO_PKG_VERSION").to_string(),
             config: self.config.clone(),
         };
-        let json_path = dir.join("model.json");
         let json =
-            serde_json::to_string_pretty(&info).map_err(|e| IoError::format(&json_path, e))?;
-        crate::io::write_atomic(&json_path, |w| {
-            w.write_all(json.as_bytes())
-                .map_err(|e| crate::io::FormatError::new(e.to_string()))
-        })
+            serde_json::to_vec_pretty(&info).map_err(|e| candle_core::Error::Msg(e.to_string()))?;
+        Ok(ModelFiles { json, weights })
+    }
+
+    /// Writes `dir/model.safetensors` and `dir/model.json`, each atomically.
+    pub fn save(&self, dir: &Path) -> Result<(), IoError> {
+        fs::create_dir_all(dir).map_err(|e| IoError::io(dir, e))?;
+        let weights = dir.join("model.safetensors");
+        let json_path = dir.join("model.json");
+        let files = self.to_bytes().map_err(|e| IoError::format(&weights, e))?;
+        crate::io::remove_stale_temporaries(dir, "model.safetensors");
+        let write = |path: &Path, bytes: &[u8]| {
+            crate::io::write_atomic(path, |w| {
+                w.write_all(bytes)
+                    .map_err(|e| crate::io::FormatError::new(e.to_string()))
+            })
+        };
+        write(&weights, &files.weights)?;
+        write(&json_path, &files.json)
     }
 
     /// Reads a model folder. A folder from another format version, or
@@ -150,9 +167,24 @@ impl Model {
     /// is refused with the reason.
     pub fn load(dir: &Path) -> Result<Model, IoError> {
         let json_path = dir.join("model.json");
-        let text = fs::read_to_string(&json_path).map_err(|e| IoError::io(&json_path, e))?;
+        let weights = dir.join("model.safetensors");
+        let json = fs::read(&json_path).map_err(|e| IoError::io(&json_path, e))?;
+        let bytes = fs::read(&weights).map_err(|e| IoError::io(&weights, e))?;
+        Model::from_bytes(
+            &ModelFiles {
+                json,
+                weights: bytes,
+            },
+            dir,
+        )
+    }
+
+    /// A model from its two files' bytes (a browser has no folder); `dir`
+    /// names them in errors.
+    pub fn from_bytes(files: &ModelFiles, dir: &Path) -> Result<Model, IoError> {
+        let json_path = dir.join("model.json");
         let value: serde_json::Value =
-            serde_json::from_str(&text).map_err(|e| IoError::format(&json_path, e))?;
+            serde_json::from_slice(&files.json).map_err(|e| IoError::format(&json_path, e))?;
         let version = value.get("format_version").and_then(|v| v.as_u64());
         if version != Some(FORMAT_VERSION as u64) {
             return Err(IoError::format(
@@ -171,8 +203,7 @@ impl Model {
             serde_json::from_value(value).map_err(|e| IoError::format(&json_path, e))?;
         let model = Model::new(info.config).map_err(|e| IoError::format(&json_path, e))?;
         let weights: PathBuf = dir.join("model.safetensors");
-        let bytes = fs::read(&weights).map_err(|e| IoError::io(&weights, e))?;
-        let tensors = candle_core::safetensors::load_buffer(&bytes, &model.device)
+        let tensors = candle_core::safetensors::load_buffer(&files.weights, &model.device)
             .map_err(|e| IoError::format(&weights, e))?;
         {
             let data = model.varmap.data().lock().expect("varmap lock");

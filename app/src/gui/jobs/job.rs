@@ -1,54 +1,40 @@
 //! A background job: its events, progress, pause and cancel.
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, TryRecvError, channel};
+use std::sync::{Arc, Mutex};
 
 use eframe::egui;
+use serde::de::DeserializeOwned;
 
-use crate::gui::platform;
+use crate::gui::platform::{self, Control, FromWorker};
 
-/// What the UI asks of a job and what the job says of its progress.
-#[derive(Default)]
-pub struct Control {
-    paused: AtomicBool,
-    cancelled: AtomicBool,
-    /// Done (high 32 bits) of total (low 32).
-    progress: AtomicU64,
-}
-
-impl Control {
-    pub fn is_paused(&self) -> bool {
-        self.paused.load(Ordering::Relaxed)
-    }
-
-    pub fn is_cancelled(&self) -> bool {
-        self.cancelled.load(Ordering::Relaxed)
-    }
-
-    pub fn set_progress(&self, done: usize, total: usize) {
-        let clamp = |v: usize| u32::try_from(v).unwrap_or(u32::MAX) as u64;
-        self.progress
-            .store((clamp(done) << 32) | clamp(total), Ordering::Relaxed);
-    }
-
-    fn progress(&self) -> (u32, u32) {
-        let p = self.progress.load(Ordering::Relaxed);
-        ((p >> 32) as u32, p as u32)
-    }
-}
-
-/// The job's side: send events (each wakes the UI) and read the control.
+/// The job's side: send events (each wakes the UI), say how far it is,
+/// read the control.
 pub struct Reporter<E> {
-    tx: Sender<E>,
-    wake: egui::Context,
+    sink: Box<dyn Fn(E) + Send + Sync>,
+    progress: Box<dyn Fn(usize, usize) + Send + Sync>,
     control: Arc<Control>,
 }
 
 impl<E> Reporter<E> {
+    pub fn new(
+        sink: Box<dyn Fn(E) + Send + Sync>,
+        progress: Box<dyn Fn(usize, usize) + Send + Sync>,
+        control: Arc<Control>,
+    ) -> Reporter<E> {
+        Reporter {
+            sink,
+            progress,
+            control,
+        }
+    }
+
     pub fn send(&self, event: E) {
-        let _ = self.tx.send(event);
-        self.wake.request_repaint();
+        (self.sink)(event);
+    }
+
+    pub fn set_progress(&self, done: usize, total: usize) {
+        (self.progress)(done, total);
     }
 
     pub fn control(&self) -> &Control {
@@ -60,24 +46,75 @@ impl<E> Reporter<E> {
 pub struct Job<E> {
     rx: Receiver<E>,
     control: Arc<Control>,
+    /// The worker it runs in, for a job started with [`Job::start`].
+    worker: Option<platform::Worker>,
     finished: bool,
 }
 
 impl<E: Send + 'static> Job<E> {
-    /// Runs `work` on the platform's background thread; `wake` repaints at
-    /// each event.
+    /// Runs `work` on the platform's background thread (inline in a
+    /// browser); `wake` repaints at each event.
     pub fn spawn(wake: &egui::Context, work: impl FnOnce(Reporter<E>) + Send + 'static) -> Job<E> {
         let (tx, rx) = channel();
         let control = Arc::new(Control::default());
-        let reporter = Reporter {
-            tx,
-            wake: wake.clone(),
-            control: control.clone(),
-        };
+        let wake = wake.clone();
+        let tx = Mutex::new(tx);
+        let progress_control = control.clone();
+        let reporter = Reporter::new(
+            Box::new(move |e| {
+                if let Ok(tx) = tx.lock() {
+                    let _ = tx.send(e);
+                }
+                wake.request_repaint();
+            }),
+            Box::new(move |d, t| progress_control.set_progress(d, t)),
+            control.clone(),
+        );
         platform::spawn(move || work(reporter));
         Job {
             rx,
             control,
+            worker: None,
+            finished: false,
+        }
+    }
+}
+
+impl<E: DeserializeOwned + Send + 'static> Job<E> {
+    /// Runs `work` in a worker: a thread on the desktop, a web worker in a
+    /// browser (so the page never waits on it). The request and the events
+    /// cross as bytes on both, so the desktop runs what the browser does.
+    pub fn start<W: super::work::Work<Event = E>>(wake: &egui::Context, work: &W) -> Job<E> {
+        let (tx, rx) = channel::<E>();
+        let control = Arc::new(Control::default());
+        let tx: Mutex<Option<Sender<E>>> = Mutex::new(Some(tx));
+        let wake = wake.clone();
+        let shown = control.clone();
+        let on = move |m: FromWorker| {
+            match m {
+                FromWorker::Event(bytes) => {
+                    if let (Some(e), Ok(tx)) = (platform::decode::<E>(&bytes), tx.lock())
+                        && let Some(tx) = tx.as_ref()
+                    {
+                        let _ = tx.send(e);
+                    }
+                }
+                FromWorker::Progress(d, t) => shown.set_progress(d as usize, t as usize),
+                // Dropping the sender tells `poll` the job has ended.
+                FromWorker::End => {
+                    if let Ok(mut tx) = tx.lock() {
+                        tx.take();
+                    }
+                }
+            }
+            wake.request_repaint();
+        };
+        let request = platform::encode(work);
+        let worker = platform::Worker::start(W::KIND, request, Arc::new(on), super::work::serve);
+        Job {
+            rx,
+            control,
+            worker: Some(worker),
             finished: false,
         }
     }
@@ -111,11 +148,17 @@ impl<E> Job<E> {
     }
 
     pub fn set_paused(&self, paused: bool) {
-        self.control.paused.store(paused, Ordering::Relaxed);
+        self.control.set_paused(paused);
+        if let Some(w) = &self.worker {
+            w.set_paused(paused);
+        }
     }
 
     pub fn cancel(&self) {
-        self.control.cancelled.store(true, Ordering::Relaxed);
+        self.control.cancel();
+        if let Some(w) = &self.worker {
+            w.cancel();
+        }
     }
 }
 
@@ -136,7 +179,7 @@ mod tests {
         let (go, wait) = channel::<()>();
         let mut job = Job::spawn(&ctx, move |r: Reporter<u32>| {
             r.send(1);
-            r.control().set_progress(3, 7);
+            r.set_progress(3, 7);
             let _ = wait.recv();
             if r.control().is_cancelled() {
                 r.send(2);

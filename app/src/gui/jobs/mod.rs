@@ -1,10 +1,13 @@
-//! Work off the UI thread, one way for all of it: a [`Job`] is spawned on
-//! the platform, reports events and progress, and can be paused and
-//! cancelled; the frame polls it.
+//! Work off the UI thread, one way for all of it: a [`Job`] is started in
+//! the platform's worker (a thread, or a browser's web worker) from a
+//! request of plain data ([`work::Work`]), reports events and progress,
+//! and can be paused and cancelled; the frame polls it.
 
 mod job;
 pub mod predict;
 pub mod train_job;
 pub mod train_run;
+pub mod work;
 
-pub use job::{Control, Job, Reporter};
+pub use job::{Job, Reporter};
+pub use work::worker_message;

@@ -1,38 +1,58 @@
-//! A training run of the app, on its own thread: it writes the same model
-//! folder as `travlab train` (reports, a checkpoint each epoch, the model),
-//! evaluates the set's eval scenes before (a fine-tune) and after, and can
-//! be paused and cancelled between steps.
+//! A training run of the app, in a worker: on the desktop it writes the
+//! same model folder as `travlab train` (reports, a checkpoint each epoch,
+//! the model) and evaluates the set's eval scenes before (a fine-tune) and
+//! after; in a browser the model comes back as its two files. It can be
+//! paused and cancelled between steps.
 
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::path::PathBuf;
 
 use anyhow::Result;
-use eframe::egui;
+use serde::{Deserialize, Serialize};
 use travlab_core::metrics::Metrics;
-use travlab_core::train::{Model, StepReport, TrainConfig, Trainer};
+use travlab_core::train::{ModelFiles, StepReport, TrainConfig, TrainData, Trainer};
 use travlab_core::{Scene, SceneSet};
 
-use crate::gui::jobs::{Control, Job, Reporter};
+use crate::gui::jobs::Reporter;
+use crate::gui::jobs::predict::ModelSource;
+use crate::gui::jobs::work::{Step, Stepper, Work};
+use crate::gui::platform;
+use crate::training::data::{data_from_scenes, load_data_with};
 use crate::training::eval::evaluate;
 use crate::training::folder::RunFolder;
 use crate::training::start;
-use crate::training::steps::{Ended, Flow, run_steps};
+use crate::training::steps::next_step;
+
+/// The scenes a run learns from.
+#[derive(Serialize, Deserialize)]
+pub enum TrainScenes {
+    /// A scene set on disk, with its support scenes as the app holds them
+    /// (labels not yet saved), by path.
+    Set {
+        path: PathBuf,
+        on_screen: Vec<(PathBuf, Scene)>,
+    },
+    /// The scenes themselves, by name (a browser's, which has no paths).
+    Given {
+        query: Vec<(String, Scene)>,
+        support: Vec<(String, Scene)>,
+    },
+}
 
 /// What a run is asked to do.
-pub struct TrainSpec {
-    pub set: SceneSet,
+#[derive(Serialize, Deserialize)]
+pub struct TrainWork {
     /// A new run's whole configuration; a fine-tune takes its epochs and
     /// learning rate.
     pub config: TrainConfig,
-    /// Fine-tune the model in this folder instead of training a new one.
-    pub from: Option<PathBuf>,
-    pub out: PathBuf,
-    /// Support scenes as the app holds them (labels not yet saved), by path.
-    pub on_screen: Vec<(PathBuf, Scene)>,
+    /// Fine-tune this model instead of training a new one.
+    pub from: Option<ModelSource>,
+    pub scenes: TrainScenes,
+    /// The model folder; `None`: the model comes back as bytes.
+    pub out: Option<PathBuf>,
 }
 
 /// What the run tells the app.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum TrainEvent {
     Status(String),
     Started {
@@ -44,83 +64,138 @@ pub enum TrainEvent {
     Before(Metrics),
     After(Metrics),
     Finished {
-        out: PathBuf,
+        out: Option<PathBuf>,
+        /// The model, where there is no folder.
+        model: Option<ModelFiles>,
         secs: f64,
     },
     Cancelled {
-        out: PathBuf,
+        out: Option<PathBuf>,
         epoch: usize,
     },
     Failed(String),
 }
 
-/// Starts `spec` in the background; `ctx` is repainted at each event.
-pub fn start(spec: TrainSpec, ctx: &egui::Context) -> Job<TrainEvent> {
-    Job::spawn(ctx, move |r: Reporter<TrainEvent>| {
-        if let Err(e) = run(spec, r.control(), &|e| r.send(e)) {
-            r.send(TrainEvent::Failed(format!("{e:#}")));
+impl Work for TrainWork {
+    type Event = TrainEvent;
+    const KIND: &'static str = "train";
+
+    fn begin(self, r: &Reporter<TrainEvent>) -> Stepper<TrainEvent> {
+        match Run::begin(self, r) {
+            Ok(mut run) => Box::new(move |r| match run.step(r) {
+                Ok(step) => step,
+                Err(e) => {
+                    r.send(TrainEvent::Failed(format!("{e:#}")));
+                    Step::Done
+                }
+            }),
+            Err(e) => {
+                r.send(TrainEvent::Failed(format!("{e:#}")));
+                Box::new(|_| Step::Done)
+            }
         }
-    })
+    }
 }
 
-fn run(spec: TrainSpec, control: &Control, send: &dyn Fn(TrainEvent)) -> Result<()> {
-    let started = Instant::now();
-    let TrainSpec {
-        set,
-        config,
-        from,
-        out,
-        on_screen,
-    } = spec;
-    let on_screen = |p: &Path| {
-        on_screen
-            .iter()
-            .find(|(q, _)| q == p)
-            .map(|(_, s)| s.clone())
-    };
-    send(TrainEvent::Status("loading the scenes…".into()));
-    let mut trainer = match &from {
-        Some(dir) => {
-            let model = Model::load(dir)?;
-            if !set.eval.is_empty() {
-                send(TrainEvent::Status(
-                    "evaluating the model before fine-tuning…".into(),
-                ));
-                send(TrainEvent::Before(evaluate(&set, Some(&model))?));
+/// Loads a run's scenes at a configuration's spacing.
+type Load = dyn Fn(&mut TrainConfig) -> Result<(TrainData, usize)>;
+
+/// A run under way.
+struct Run {
+    trainer: Trainer,
+    folder: Option<RunFolder>,
+    set: Option<SceneSet>,
+    started_ms: f64,
+}
+
+impl Run {
+    fn begin(work: TrainWork, r: &Reporter<TrainEvent>) -> Result<Run> {
+        let started_ms = platform::now_ms();
+        let TrainWork {
+            config,
+            from,
+            scenes,
+            out,
+        } = work;
+        r.send(TrainEvent::Status("loading the scenes…".into()));
+        let (set, load): (Option<SceneSet>, Box<Load>) = match scenes {
+            TrainScenes::Set { path, on_screen } => {
+                let set = SceneSet::open(&path)?;
+                let s = set.clone();
+                let load = move |c: &mut TrainConfig| {
+                    let on_screen = |p: &std::path::Path| {
+                        on_screen
+                            .iter()
+                            .find(|(q, _)| q == p)
+                            .map(|(_, s)| s.clone())
+                    };
+                    load_data_with(&s, c, &on_screen)
+                };
+                (Some(set), Box::new(load))
             }
-            start::fine_tune(model, config.epochs, config.learning_rate, &set, &on_screen)?.0
-        }
-        None => start::fresh(config, &set, &on_screen)?.0,
-    };
-    let mut folder = RunFolder::open(&out, true)?;
-    send(TrainEvent::Started {
-        total_steps: trainer.total_steps(),
-        steps_per_epoch: trainer.steps_per_epoch(),
-    });
-    // Paused, the run waits here between steps.
-    let flow = || {
-        while control.is_paused() && !control.is_cancelled() {
-            std::thread::sleep(Duration::from_millis(50));
-        }
-        if control.is_cancelled() {
-            Flow::Stop
-        } else {
-            Flow::Go
-        }
-    };
-    let each = |report: &StepReport, _: &Trainer| {
-        send(TrainEvent::Step(Box::new(report.clone())));
-        Ok(())
-    };
-    if let Ended::Stopped { epoch } = run_steps(&mut trainer, &mut folder, flow, each)? {
-        send(TrainEvent::Cancelled { out, epoch });
-        return Ok(());
+            TrainScenes::Given { query, support } => (
+                None,
+                Box::new(move |c: &mut TrainConfig| {
+                    data_from_scenes(query.clone(), support.clone(), c, "the page's scenes")
+                }),
+            ),
+        };
+        let with_eval = set.as_ref().filter(|s| !s.eval.is_empty());
+        let trainer = match &from {
+            Some(source) => {
+                let model = source.load()?;
+                if let Some(set) = with_eval {
+                    r.send(TrainEvent::Status(
+                        "evaluating the model before fine-tuning…".into(),
+                    ));
+                    r.send(TrainEvent::Before(evaluate(set, Some(&model))?));
+                }
+                start::fine_tune_from(model, config.epochs, config.learning_rate, &*load)?.0
+            }
+            None => start::fresh_from(config, &*load)?.0,
+        };
+        let folder = out.map(|o| RunFolder::open(&o, true)).transpose()?;
+        r.send(TrainEvent::Started {
+            total_steps: trainer.total_steps(),
+            steps_per_epoch: trainer.steps_per_epoch(),
+        });
+        Ok(Run {
+            trainer,
+            folder,
+            set,
+            started_ms,
+        })
     }
-    let secs = started.elapsed().as_secs_f64();
-    if !set.eval.is_empty() {
-        send(TrainEvent::Status("evaluating the trained model…".into()));
-        send(TrainEvent::After(evaluate(&set, Some(&trainer.model))?));
+
+    fn step(&mut self, r: &Reporter<TrainEvent>) -> Result<Step> {
+        let out = self.folder.as_ref().map(|f| f.out.clone());
+        if r.control().is_cancelled() {
+            r.send(TrainEvent::Cancelled {
+                out,
+                epoch: self.trainer.epoch(),
+            });
+            return Ok(Step::Done);
+        }
+        if !self.trainer.done() {
+            let report = next_step(&mut self.trainer, self.folder.as_mut())?;
+            r.send(TrainEvent::Step(Box::new(report)));
+            return Ok(Step::More);
+        }
+        let model = match &out {
+            Some(dir) => {
+                self.trainer.model.save(dir).map_err(|e| {
+                    anyhow::anyhow!("{}: cannot save the model: {e}", dir.display())
+                })?;
+                None
+            }
+            None => Some(self.trainer.model.to_bytes()?),
+        };
+        let secs = (platform::now_ms() - self.started_ms) / 1000.0;
+        if let Some(set) = self.set.as_ref().filter(|s| !s.eval.is_empty()) {
+            r.send(TrainEvent::Status("evaluating the trained model…".into()));
+            r.send(TrainEvent::After(evaluate(set, Some(&self.trainer.model))?));
+        }
+        r.send(TrainEvent::Finished { out, model, secs });
+        Ok(Step::Done)
     }
-    send(TrainEvent::Finished { out, secs });
-    Ok(())
 }

@@ -2,7 +2,6 @@
 //! reports, the loss curves and the eval figures before and after.
 
 use std::path::PathBuf;
-use std::time::Instant;
 
 use eframe::egui;
 use egui_plot::{Legend, Line, Plot, PlotPoints};
@@ -15,7 +14,10 @@ use crate::gui::jobs::train_job::TrainEvent;
 /// A run started from the panel: in flight, or the last one.
 pub struct TrainRun {
     pub fine_tune: bool,
-    pub out: PathBuf,
+    /// The model folder; `None` in a browser, where the model is `model`.
+    pub out: Option<PathBuf>,
+    /// The trained model's files, where there is no folder.
+    pub model: Option<travlab_core::train::ModelFiles>,
     pub job: Option<Job<TrainEvent>>,
     pub paused: bool,
     pub status: String,
@@ -24,13 +26,42 @@ pub struct TrainRun {
     pub reports: Vec<StepReport>,
     pub before: Option<Metrics>,
     pub after: Option<Metrics>,
-    /// When the step rate was last measured from, and the steps done then.
-    pub(crate) rate_origin: Option<(Instant, usize)>,
+    /// When the step rate was last measured from (the platform's
+    /// milliseconds), and the steps done then.
+    pub(crate) rate_origin: Option<(f64, usize)>,
     /// How it ended, when it has.
     pub ended: Option<Result<String, String>>,
 }
 
 impl TrainRun {
+    /// A run just started.
+    pub fn new(fine_tune: bool, out: Option<PathBuf>, job: Job<TrainEvent>) -> TrainRun {
+        TrainRun {
+            fine_tune,
+            out,
+            model: None,
+            job: Some(job),
+            paused: false,
+            status: "starting…".into(),
+            total_steps: 0,
+            steps_per_epoch: 1,
+            reports: Vec::new(),
+            before: None,
+            after: None,
+            rate_origin: None,
+            ended: None,
+        }
+    }
+
+    /// Where the model goes: its folder, or "the page" in a browser.
+    pub fn out_text(&self) -> String {
+        self.out
+            .as_ref()
+            .map_or("this page (download it when done)".into(), |o| {
+                o.display().to_string()
+            })
+    }
+
     pub fn running(&self) -> bool {
         self.job.is_some()
     }
@@ -50,7 +81,7 @@ impl TrainRun {
             && done > s0
             && !self.paused
         {
-            let per_step = t0.elapsed().as_secs_f64() / (done - s0) as f64;
+            let per_step = (crate::gui::platform::now_ms() - t0) / 1000.0 / (done - s0) as f64;
             let left = per_step * (self.total_steps.saturating_sub(done)) as f64;
             text += &format!(", ETA {}", duration_text(left));
         }

@@ -43,40 +43,41 @@ impl MenuBar {
                 }
             }
             ui.separator();
-            if CAPS.threads {
-                let running = cx.model.running();
-                let text = if running {
-                    "Running model…"
-                } else {
-                    "Run model (Ctrl+R)"
-                };
-                if ui
-                    .add_enabled(has_doc && !running, egui::Button::new(text))
-                    .clicked()
-                {
-                    action(out, Action::RunModel);
-                }
+            let running = cx.model.running();
+            let text = if running {
+                "Running model…"
+            } else {
+                "Run model (Ctrl+R)"
+            };
+            if ui
+                .add_enabled(has_doc && !running, egui::Button::new(text))
+                .clicked()
+            {
+                action(out, Action::RunModel);
             }
             if CAPS.rerun {
                 self.rerun_ui(ui, cx, out);
             }
             ui.menu_button("Model", |ui| {
-                if CAPS.threads {
-                    if ui
-                        .button("Choose a model folder…")
-                        .on_hover_text(cx.model.dir_text())
-                        .clicked()
-                    {
-                        out.push(Command::ChooseModelDir);
-                    }
-                    ui.label(egui::RichText::new(cx.model.dir_text()).small().weak());
-                    ui.separator();
-                    if ui.button("Train / fine-tune… (Ctrl+T)").clicked() {
-                        action(out, Action::ShowTraining);
-                    }
-                    if ui.button("Proxy inspector (Ctrl+P)").clicked() {
-                        action(out, Action::ShowProxies);
-                    }
+                let choose = if CAPS.file_paths {
+                    "Choose a model folder…"
+                } else {
+                    "Open a model (model.json and model.safetensors)…"
+                };
+                if ui
+                    .button(choose)
+                    .on_hover_text(cx.model.dir_text())
+                    .clicked()
+                {
+                    out.push(Command::ChooseModelDir);
+                }
+                ui.label(egui::RichText::new(cx.model.dir_text()).small().weak());
+                ui.separator();
+                if ui.button("Train / fine-tune… (Ctrl+T)").clicked() {
+                    action(out, Action::ShowTraining);
+                }
+                if ui.button("Proxy inspector (Ctrl+P)").clicked() {
+                    action(out, Action::ShowProxies);
                 }
                 if ui.button("Where to label next (Ctrl+L)").clicked() {
                     action(out, Action::ShowLabelNext);

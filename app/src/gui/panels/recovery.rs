@@ -26,12 +26,8 @@ impl RecoveryPanel {
                 .get(pending.doc)
                 .map(Document::name)
                 .unwrap_or_default();
-            let age = pending
-                .recovery
-                .modified
-                .elapsed()
-                .map(|d| d.as_secs())
-                .unwrap_or(0);
+            let age =
+                (crate::gui::platform::unix_now_s() - pending.recovery.modified_s).max(0.0) as u64;
             ui.label(format!(
                 "{name} has an autosave from {} newer than its saved labels.",
                 format_age(age)

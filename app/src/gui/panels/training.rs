@@ -8,12 +8,14 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::SceneSet;
 use travlab_core::sceneset::{Role, SCENES_TOML};
-use travlab_core::train::{Model, Objective, TrainConfig};
+use travlab_core::train::{Objective, TrainConfig};
 
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
+use crate::gui::jobs::predict::ModelSource;
 pub use crate::gui::jobs::train_run::TrainRun;
 use crate::gui::jobs::train_run::{loss_plot, metrics_ui};
+use crate::gui::platform::CAPS;
 
 /// The configuration file a scene set brings beside its `scenes.toml`.
 pub const TRAIN_TOML: &str = "train.toml";
@@ -42,6 +44,8 @@ pub struct TrainPanel {
     /// while the field still holds it).
     pub(crate) auto_out: String,
     pub run: Option<TrainRun>,
+    /// A browser's query scenes (the bundled sample's), by name.
+    pub page_query: Vec<(String, travlab_core::Scene)>,
 }
 
 impl Default for TrainPanel {
@@ -64,6 +68,7 @@ impl Default for TrainPanel {
             resolved_for: None,
             auto_out: String::new(),
             run: None,
+            page_query: Vec::new(),
         }
     }
 }
@@ -127,14 +132,29 @@ impl TrainPanel {
         self.set = Some(set);
     }
 
+    /// A browser's query scenes and the configuration they came with (the
+    /// bundled sample's `train.toml`).
+    pub fn take_page_scenes(&mut self, query: Vec<(String, travlab_core::Scene)>, toml: &str) {
+        if let Ok(c) = toml::from_str::<TrainConfig>(toml) {
+            self.base = c;
+            self.base_from = "the sample's train.toml".into();
+            self.objective = self.base.objective;
+            self.epochs = self.base.epochs;
+            self.learning_rate = self.base.learning_rate;
+            self.seed = self.base.seed;
+        }
+        self.page_query = query;
+    }
+
     /// Fills the fine-tune fields from `model`: the rate its run ended at.
-    fn take_model(&mut self, dir: &Path) {
-        if self.tune_from.as_deref() == Some(dir) {
+    fn take_model(&mut self, source: &ModelSource) {
+        let key = PathBuf::from(source.name());
+        if self.tune_from.as_ref() == Some(&key) {
             return;
         }
-        self.tune_from = Some(dir.to_path_buf());
-        if let Ok(m) = Model::load(dir) {
-            (self.tune_epochs, self.tune_learning_rate) = m.config.fine_tune_defaults();
+        self.tune_from = Some(key);
+        if let Ok(config) = source.config() {
+            (self.tune_epochs, self.tune_learning_rate) = config.fine_tune_defaults();
         }
     }
 }
@@ -146,18 +166,19 @@ impl TrainPanel {
         if !self.open {
             return;
         }
-        let model_dir = cx.model.model_dir();
-        if let Some(dir) = &model_dir {
-            self.take_model(dir);
+        let source = cx.model.source();
+        if let Some(s) = &source {
+            self.take_model(s);
         }
         let model_text = cx.model.dir_text();
-        let has_model = model_dir.is_some();
+        let has_model = source.is_some();
         let (on_screen, unsaved) = cx.support_on_screen;
         let mut open = true;
         let mut start = None;
         let mut pause = None;
         let mut cancel = false;
         let mut choose = false;
+        let mut download = None;
         let running = self.run.as_ref().is_some_and(TrainRun::running);
         let p = &mut *self;
         egui::Window::new("Training (Ctrl+T)")
@@ -165,13 +186,21 @@ impl TrainPanel {
             .default_width(460.0)
             .default_pos([290.0, 60.0])
             .show(ctx, |ui| {
-                ui.horizontal(|ui| {
-                    match &p.set {
-                        Some(set) => ui.label(format!("scene set {}", set.path.display())),
-                        None => ui.label("no scene set: open a folder with scenes.toml"),
-                    };
-                    choose = ui.button("Choose…").clicked();
-                });
+                if CAPS.file_paths {
+                    ui.horizontal(|ui| {
+                        match &p.set {
+                            Some(set) => ui.label(format!("scene set {}", set.path.display())),
+                            None => ui.label("no scene set: open a folder with scenes.toml"),
+                        };
+                        choose = ui.button("Choose…").clicked();
+                    });
+                } else {
+                    ui.label(format!(
+                        "{} query scenes from the sample; the open scenes with labels are the support; defaults from {}",
+                        p.page_query.len(),
+                        p.base_from
+                    ));
+                }
                 if let Some(set) = &p.set {
                     ui.label(format!(
                         "{} query, {} support, {} eval scenes; defaults from {}",
@@ -232,17 +261,19 @@ impl TrainPanel {
                             start = Some(true);
                         }
                     });
-                    ui.horizontal(|ui| {
-                        let label = ui.label("model folder");
-                        ui.text_edit_singleline(&mut p.out).labelled_by(label.id);
-                    });
+                    if CAPS.file_paths {
+                        ui.horizontal(|ui| {
+                            let label = ui.label("model folder");
+                            ui.text_edit_singleline(&mut p.out).labelled_by(label.id);
+                        });
+                    }
                 });
                 let Some(run) = &p.run else { return };
                 ui.separator();
                 ui.strong(format!(
                     "{} into {}",
                     if run.fine_tune { "Fine-tune" } else { "Training" },
-                    run.out.display()
+                    run.out_text()
                 ));
                 let done = run.steps_done();
                 let share = done as f32 / run.total_steps.max(1) as f32;
@@ -266,12 +297,20 @@ impl TrainPanel {
                     }
                     None => {}
                 }
+                if let Some(files) = &run.model
+                    && ui.button("Download model (model.json, model.safetensors)").clicked()
+                {
+                    download = Some(files.clone());
+                }
                 loss_plot(ui, &run.reports);
                 metrics_ui(ui, run);
             });
         self.open = open;
         if choose {
             out.push(Command::ChooseTrainingSet);
+        }
+        if let Some(files) = download {
+            out.push(Command::DownloadModel(files));
         }
         if let Some(paused) = pause {
             out.push(Command::PauseTraining(paused));

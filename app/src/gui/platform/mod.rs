@@ -4,7 +4,9 @@
 //! asks [`CAPS`] what this platform can do.
 
 mod types;
-pub use types::{Caps, Inbox, Incoming};
+pub use types::{
+    Caps, Control, FromWorker, Inbox, Incoming, Post, Serve, ToWorker, decode, encode,
+};
 
 #[cfg(not(target_arch = "wasm32"))]
 mod native;

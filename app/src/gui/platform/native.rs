@@ -1,13 +1,16 @@
 //! The desktop: threads, files by path, rfd's dialogs, the native window.
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
 
 use eframe::egui;
 use travlab_core::io::SCENE_EXTENSIONS;
+use travlab_core::scene::Label;
 
-use super::types::{Caps, Inbox, Incoming};
+use super::types::{Caps, Control, Inbox, Incoming, Post, Serve, ToWorker};
 use crate::gui::workspace::document::Document;
-use crate::gui::workspace::document_io;
+use crate::gui::workspace::document_io::{self, Recovery};
 
 pub const CAPS: Caps = Caps {
     threads: true,
@@ -26,10 +29,83 @@ pub fn now_ms() -> f64 {
         * 1000.0
 }
 
+/// Seconds since 1970, for the age of an autosave.
+pub fn unix_now_s() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map_or(0.0, |d| d.as_secs_f64())
+}
+
+/// Unsaved labels are autosaved this often, in seconds.
+pub const AUTOSAVE_SECS: f64 = 60.0;
+
 /// Runs `work` off the UI thread.
 pub fn spawn(work: impl FnOnce() + Send + 'static) {
     std::thread::spawn(work);
 }
+
+/// A job's worker: a thread of its own.
+pub struct Worker {
+    control: Arc<Control>,
+}
+
+impl Worker {
+    /// Runs the job `kind` on `request` in a new thread, where `serve`
+    /// begins and drives it.
+    pub fn start(
+        kind: &str,
+        request: Vec<u8>,
+        post: Post,
+        serve: impl FnOnce(&str, &[u8], Post, Arc<Control>) + Send + 'static,
+    ) -> Worker {
+        let control = Arc::new(Control::default());
+        let theirs = control.clone();
+        let kind = kind.to_string();
+        std::thread::spawn(move || serve(&kind, &request, post, theirs));
+        Worker { control }
+    }
+
+    pub fn set_paused(&self, paused: bool) {
+        self.control.set_paused(paused);
+    }
+
+    pub fn cancel(&self) {
+        self.control.cancel();
+    }
+}
+
+/// Steps a job to its end on this thread, waiting while it is paused.
+pub fn drive(mut step: Box<dyn FnMut() -> bool>, control: Arc<Control>, end: Box<dyn FnOnce()>) {
+    loop {
+        while control.is_paused() && !control.is_cancelled() {
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        if !step() {
+            break;
+        }
+    }
+    end();
+}
+
+/// A [`ToWorker::Start`] run here, on this thread, to its end (a
+/// browser's worker gets these as messages).
+pub fn worker_message(bytes: &[u8], serve: Serve) {
+    if let Some(ToWorker::Start { kind, request }) = super::types::decode(bytes) {
+        serve(&kind, &request, Arc::new(|_| {}), Arc::default());
+    }
+}
+
+/// Automation is for the browser's page (`?automation`); the desktop's
+/// tests drive the app with egui_kittest.
+pub fn automation(_ctx: &egui::Context) -> bool {
+    false
+}
+
+pub fn publish_state(_state: &str) {}
+
+/// Files the page fetches at load; the desktop finds the bundled model
+/// by path.
+pub fn open_bundled(_inbox: &Inbox, _ctx: &egui::Context) {}
 
 /// The open dialog: scenes and scene sets, into `inbox`.
 pub fn pick_scenes(inbox: &Inbox, ctx: &egui::Context) {
@@ -44,6 +120,30 @@ pub fn pick_scenes(inbox: &Inbox, ctx: &egui::Context) {
         inbox.push(Incoming::Path(path));
     }
     ctx.request_repaint();
+}
+
+/// A model folder's `model.json`, into `inbox`.
+pub fn pick_model(inbox: &Inbox, ctx: &egui::Context) {
+    if let Some(path) = rfd::FileDialog::new()
+        .add_filter("model.json", &["json"])
+        .set_title("A model's model.json")
+        .pick_file()
+    {
+        inbox.push(Incoming::Path(path));
+    }
+    ctx.request_repaint();
+}
+
+/// Saves `bytes` as `name` where the user picks.
+pub fn download(name: &str, bytes: &[u8]) -> Result<(), String> {
+    let Some(path) = rfd::FileDialog::new().set_file_name(name).save_file() else {
+        return Ok(());
+    };
+    travlab_core::io::write_atomic(&path, |w| {
+        w.write_all(bytes)
+            .map_err(|e| travlab_core::io::FormatError::new(e.to_string()))
+    })
+    .map_err(|e| e.to_string())
 }
 
 /// Files dropped on the window, into `inbox`.
@@ -88,6 +188,21 @@ pub fn autosave(doc: &mut Document) -> Result<(), String> {
     document_io::autosave(doc)
         .map(|_| ())
         .map_err(|e| e.to_string())
+}
+
+/// An autosave of `doc` newer than its saved labels.
+pub fn find_autosave(doc: &Document) -> Option<Recovery> {
+    document_io::newer_autosave(doc)
+}
+
+/// The labels of `recovery`, for `doc`.
+pub fn read_autosave(doc: &Document, recovery: &Recovery) -> Result<Vec<Label>, String> {
+    document_io::read_recovery(doc, recovery).map_err(|e| e.to_string())
+}
+
+/// Drops an autosave the user chose not to recover.
+pub fn discard_autosave(recovery: &Recovery) -> Result<(), String> {
+    std::fs::remove_file(&recovery.path).map_err(|e| format!("{}: {e}", recovery.path.display()))
 }
 
 /// A folder the user picks.

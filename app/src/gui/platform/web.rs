@@ -1,13 +1,22 @@
-//! The browser: one thread, no paths (files come as bytes and labels leave
-//! as downloads), no Rerun SDK.
+//! The browser: one thread for the page and a web worker for each job, no
+//! paths (files come as bytes, labels and models leave as downloads),
+//! autosave to the page's storage, no Rerun SDK.
 
+use std::cell::RefCell;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use eframe::egui;
+use eframe::wasm_bindgen::{JsCast, JsValue, closure::Closure};
 use travlab_core::io::SCENE_EXTENSIONS;
+use travlab_core::scene::Label;
 
-use super::types::{Caps, Inbox, Incoming};
+use super::types::{
+    Caps, Control, FromWorker, Inbox, Incoming, Post, Serve, ToWorker, decode, encode,
+};
 use crate::gui::workspace::document::Document;
+use crate::gui::workspace::document_io::Recovery;
+use crate::gui::workspace::label_text;
 
 pub const CAPS: Caps = Caps {
     threads: false,
@@ -15,29 +24,176 @@ pub const CAPS: Caps = Caps {
     rerun: false,
 };
 
-/// Milliseconds from the page's start.
+/// Unsaved labels go to the page's storage this soon after a stroke: a
+/// closed tab loses at most this much.
+pub const AUTOSAVE_SECS: f64 = 1.0;
+
+/// The page's (or the worker's) clock, in milliseconds.
 pub fn now_ms() -> f64 {
-    web_sys::window()
-        .and_then(|w| w.performance())
-        .map(|p| p.now())
-        .unwrap_or(0.0)
+    js_sys::Reflect::get(&js_sys::global(), &"performance".into())
+        .ok()
+        .and_then(|p| p.dyn_into::<web_sys::Performance>().ok())
+        .map_or(0.0, |p| p.now())
 }
 
-/// Runs `work` at once: a page has no threads of its own.
+pub fn unix_now_s() -> f64 {
+    js_sys::Date::now() / 1000.0
+}
+
+/// Runs `work` at once: the page has one thread (jobs that take long run
+/// in a [`Worker`]).
 pub fn spawn(work: impl FnOnce() + Send + 'static) {
     work();
 }
 
+/// A job's web worker (`worker.js`, the same wasm in a worker's scope).
+pub struct Worker {
+    worker: Option<web_sys::Worker>,
+    _on_message: Option<Closure<dyn FnMut(web_sys::MessageEvent)>>,
+    _on_error: Option<Closure<dyn FnMut(JsValue)>>,
+}
+
+impl Worker {
+    /// Starts a worker on the job `kind` of `request`; what it says reaches
+    /// `post`. The worker's own module serves it (`_serve` is the desktop's,
+    /// and is never compiled into the page's module).
+    pub fn start(
+        kind: &str,
+        request: Vec<u8>,
+        post: Post,
+        _serve: impl FnOnce(&str, &[u8], Post, Arc<Control>) + Send + 'static,
+    ) -> Worker {
+        let opts = web_sys::WorkerOptions::new();
+        opts.set_type(web_sys::WorkerType::Module);
+        let Ok(worker) = web_sys::Worker::new_with_options("./worker.js", &opts) else {
+            web_sys::console::warn_1(&"travlab: cannot start a web worker".into());
+            post(FromWorker::End);
+            return Worker {
+                worker: None,
+                _on_message: None,
+                _on_error: None,
+            };
+        };
+        let heard = post.clone();
+        let on_message =
+            Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
+                let bytes = js_sys::Uint8Array::new(&e.data()).to_vec();
+                if let Some(m) = decode::<FromWorker>(&bytes) {
+                    heard(m);
+                }
+            });
+        worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
+        // A worker that cannot load or dies ends its job.
+        let on_error = Closure::<dyn FnMut(JsValue)>::new(move |_| post(FromWorker::End));
+        worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
+        let w = Worker {
+            worker: Some(worker),
+            _on_message: Some(on_message),
+            _on_error: Some(on_error),
+        };
+        w.tell(&ToWorker::Start {
+            kind: kind.to_string(),
+            request,
+        });
+        w
+    }
+
+    fn tell(&self, m: &ToWorker) {
+        if let Some(w) = &self.worker {
+            let _ = w.post_message(&js_sys::Uint8Array::from(encode(m).as_slice()));
+        }
+    }
+
+    pub fn set_paused(&self, paused: bool) {
+        self.tell(&ToWorker::Pause(paused));
+    }
+
+    pub fn cancel(&self) {
+        self.tell(&ToWorker::Cancel);
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        if let Some(w) = &self.worker {
+            w.terminate();
+        }
+    }
+}
+
+thread_local! {
+    /// The control of the job this worker runs.
+    static CONTROL: RefCell<Option<Arc<Control>>> = const { RefCell::new(None) };
+}
+
+/// In a worker: a message from the page (its first starts the job).
+pub fn worker_message(bytes: &[u8], serve: Serve) {
+    let Some(m) = decode::<ToWorker>(bytes) else {
+        return;
+    };
+    let control = CONTROL.with(|c| c.borrow_mut().get_or_insert_with(Arc::default).clone());
+    match m {
+        ToWorker::Start { kind, request } => {
+            let post: Post = Arc::new(|m: FromWorker| {
+                let scope =
+                    js_sys::global().unchecked_into::<web_sys::DedicatedWorkerGlobalScope>();
+                let _ = scope.post_message(&js_sys::Uint8Array::from(encode(&m).as_slice()));
+            });
+            serve(&kind, &request, post, control);
+        }
+        ToWorker::Pause(p) => control.set_paused(p),
+        ToWorker::Cancel => control.cancel(),
+    }
+}
+
+/// A promise resolved after `ms` (0: at the worker's next turn, once the
+/// messages that came meanwhile are handled).
+async fn after_ms(ms: i32) {
+    let promise = js_sys::Promise::new(&mut |resolve, _| {
+        let scope = js_sys::global().unchecked_into::<web_sys::WorkerGlobalScope>();
+        let _ = scope.set_timeout_with_callback_and_timeout_and_arguments_0(&resolve, ms);
+    });
+    let _ = wasm_bindgen_futures::JsFuture::from(promise).await;
+}
+
+/// Steps a job to its end, yielding to the worker's event loop between
+/// steps so that pause and cancel are heard.
+pub fn drive(mut step: Box<dyn FnMut() -> bool>, control: Arc<Control>, end: Box<dyn FnOnce()>) {
+    wasm_bindgen_futures::spawn_local(async move {
+        loop {
+            while control.is_paused() && !control.is_cancelled() {
+                after_ms(50).await;
+            }
+            if !step() {
+                break;
+            }
+            after_ms(0).await;
+        }
+        end();
+    });
+}
+
 /// The browser's file picker; the files arrive through `inbox`.
 pub fn pick_scenes(inbox: &Inbox, ctx: &egui::Context) {
+    pick_into(inbox, ctx, "scenes", &SCENE_EXTENSIONS);
+}
+
+/// A model's two files, picked together.
+pub fn pick_model(inbox: &Inbox, ctx: &egui::Context) {
+    pick_into(
+        inbox,
+        ctx,
+        "model.json and model.safetensors",
+        &["json", "safetensors"],
+    );
+}
+
+fn pick_into(inbox: &Inbox, ctx: &egui::Context, what: &str, extensions: &[&str]) {
     let inbox = inbox.clone();
     let ctx = ctx.clone();
+    let dialog = rfd::AsyncFileDialog::new().add_filter(what, extensions);
     wasm_bindgen_futures::spawn_local(async move {
-        if let Some(files) = rfd::AsyncFileDialog::new()
-            .add_filter("scenes", &SCENE_EXTENSIONS)
-            .pick_files()
-            .await
-        {
+        if let Some(files) = dialog.pick_files().await {
             for f in files {
                 let bytes = f.read().await;
                 inbox.push(Incoming::Bytes {
@@ -64,35 +220,190 @@ pub fn take_dropped(inbox: &Inbox, ctx: &egui::Context) {
     }
 }
 
-/// Downloads `doc`'s labels as `NAME.support.ply`.
+/// The browser downloads `bytes` as `name`.
+pub fn download(name: &str, bytes: &[u8]) -> Result<(), String> {
+    let js = |e: JsValue| format!("{e:?}");
+    let document = web_sys::window()
+        .and_then(|w| w.document())
+        .ok_or("no document")?;
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
+    let props = web_sys::BlobPropertyBag::new();
+    props.set_type("application/octet-stream");
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &props).map_err(js)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(js)?;
+    let a = document
+        .create_element("a")
+        .map_err(js)?
+        .dyn_into::<web_sys::HtmlAnchorElement>()
+        .map_err(|_| "no anchor")?;
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    let _ = web_sys::Url::revoke_object_url(&url);
+    Ok(())
+}
+
+/// Downloads `doc`'s labels as `NAME.support.ply`; the page's autosave
+/// keeps them too, for the next visit.
 pub fn save_labels(doc: &mut Document) -> Result<Option<String>, String> {
+    autosave(doc)?;
     let name = doc
         .support_path()
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let bytes = doc.support_bytes().map_err(|e| format!("not saved: {e}"))?;
-    wasm_bindgen_futures::spawn_local(async move {
-        if let Some(handle) = rfd::AsyncFileDialog::new()
-            .set_file_name(&name)
-            .save_file()
-            .await
-        {
-            let _ = handle.write(&bytes).await;
-        }
-    });
+    download(&name, &bytes).map_err(|e| format!("not saved: {e}"))?;
     doc.mark_saved();
-    Ok(None)
+    Ok(Some(format!("downloaded {name}")))
 }
 
-/// The same download: the browser asks where.
+/// The same download: the browser asks where, if it is set to.
 pub fn save_labels_as(doc: &mut Document) -> Result<Option<String>, String> {
     save_labels(doc)
 }
 
-/// Nothing yet: the page has no files to write beside the scan.
-pub fn autosave(_doc: &mut Document) -> Result<(), String> {
+fn storage() -> Result<web_sys::Storage, String> {
+    web_sys::window()
+        .and_then(|w| w.local_storage().ok().flatten())
+        .ok_or_else(|| "this browser keeps no local storage".to_string())
+}
+
+/// Where `doc`'s autosave lives in the page's storage.
+fn autosave_key(doc: &Document) -> String {
+    format!("travlab.autosave/{}", doc.source.display())
+}
+
+/// Writes `doc`'s unsaved labels to the page's storage.
+pub fn autosave(doc: &mut Document) -> Result<(), String> {
+    if !doc.needs_autosave() {
+        return Ok(());
+    }
+    let text = label_text::to_text(&doc.scene.labels, unix_now_s());
+    storage()?
+        .set_item(&autosave_key(doc), &text)
+        .map_err(|_| "the page's storage is full".to_string())?;
+    doc.mark_autosaved();
     Ok(())
+}
+
+/// The labels an earlier visit left for `doc`.
+pub fn find_autosave(doc: &Document) -> Option<Recovery> {
+    let key = autosave_key(doc);
+    let text = storage().ok()?.get_item(&key).ok().flatten()?;
+    Some(Recovery {
+        path: PathBuf::from(key),
+        modified_s: label_text::modified_s(&text)?,
+    })
+}
+
+pub fn read_autosave(doc: &Document, recovery: &Recovery) -> Result<Vec<Label>, String> {
+    let key = recovery.path.to_string_lossy();
+    let text = storage()?
+        .get_item(&key)
+        .ok()
+        .flatten()
+        .ok_or_else(|| format!("{key}: gone from the page's storage"))?;
+    label_text::from_text(&text, doc.scene.len()).map_err(|e| format!("{key}: {e}"))
+}
+
+pub fn discard_autosave(recovery: &Recovery) -> Result<(), String> {
+    storage()?
+        .remove_item(&recovery.path.to_string_lossy())
+        .map_err(|e| format!("{e:?}"))
+}
+
+async fn fetch_bytes(url: &str) -> Result<Vec<u8>, String> {
+    let js = |e: JsValue| format!("{url}: {e:?}");
+    let window = web_sys::window().ok_or("no window")?;
+    let response: web_sys::Response =
+        wasm_bindgen_futures::JsFuture::from(window.fetch_with_str(url))
+            .await
+            .map_err(js)?
+            .dyn_into()
+            .map_err(js)?;
+    if !response.ok() {
+        return Err(format!("{url}: HTTP {}", response.status()));
+    }
+    let buffer = wasm_bindgen_futures::JsFuture::from(response.array_buffer().map_err(js)?)
+        .await
+        .map_err(js)?;
+    Ok(js_sys::Uint8Array::new(&buffer).to_vec())
+}
+
+/// `sample/index.json`, written by `web/build.sh`.
+#[derive(serde::Deserialize)]
+struct SampleIndex {
+    open: Vec<String>,
+    model: Vec<String>,
+    query: Vec<String>,
+    train_toml: String,
+}
+
+/// The value of `key` in the page's address (`?scene=big.ply`).
+fn query_param(key: &str) -> Option<String> {
+    let search = web_sys::window()?.location().search().ok()?;
+    search.trim_start_matches('?').split('&').find_map(|kv| {
+        let (k, v) = kv.split_once('=')?;
+        (k == key).then(|| js_sys::decode_uri_component(v).ok().map(String::from))?
+    })
+}
+
+/// The bundled sample, fetched from the page's own folder: the scene to
+/// draw first (or the one `?scene=URL` names), then the model, then the
+/// query scenes training needs.
+pub fn open_bundled(inbox: &Inbox, ctx: &egui::Context) {
+    let inbox = inbox.clone();
+    let ctx = ctx.clone();
+    let asked = query_param("scene");
+    wasm_bindgen_futures::spawn_local(async move {
+        if let Some(url) = &asked {
+            let bytes = fetch_bytes(url).await;
+            inbox.push(Incoming::Bytes {
+                name: url.rsplit('/').next().unwrap_or(url).to_string(),
+                bytes,
+            });
+            ctx.request_repaint();
+        }
+        let index = match fetch_bytes("sample/index.json").await.and_then(|b| {
+            serde_json::from_slice::<SampleIndex>(&b).map_err(|e| format!("sample/index.json: {e}"))
+        }) {
+            Ok(i) => i,
+            Err(e) => {
+                web_sys::console::warn_1(&format!("travlab: no bundled sample ({e})").into());
+                return;
+            }
+        };
+        let open = if asked.is_some() {
+            &[][..]
+        } else {
+            &index.open[..]
+        };
+        for name in open.iter().chain(&index.model) {
+            let bytes = fetch_bytes(&format!("sample/{name}")).await;
+            inbox.push(Incoming::Bytes {
+                name: name.clone(),
+                bytes,
+            });
+            ctx.request_repaint();
+        }
+        let mut scenes = Vec::new();
+        for name in &index.query {
+            match fetch_bytes(&format!("sample/{name}")).await {
+                Ok(b) => scenes.push((name.clone(), b)),
+                Err(e) => inbox.push(Incoming::Bytes {
+                    name: name.clone(),
+                    bytes: Err(e),
+                }),
+            }
+        }
+        let train_toml = match fetch_bytes(&format!("sample/{}", index.train_toml)).await {
+            Ok(b) => String::from_utf8_lossy(&b).into_owned(),
+            Err(_) => String::new(),
+        };
+        inbox.push(Incoming::SampleQuery { scenes, train_toml });
+        ctx.request_repaint();
+    });
 }
 
 pub fn pick_folder(_title: &str) -> Option<PathBuf> {
@@ -129,5 +440,78 @@ impl RerunLink {
         _bank: Option<&crate::bank::BankView>,
     ) -> anyhow::Result<()> {
         Ok(())
+    }
+}
+
+/// Whether the page was opened for automation (`?automation` in its
+/// address): then `window.travlab.widgets` lists the accessibility tree's
+/// labelled widgets with their rectangles (in CSS pixels) every frame, and
+/// `window.travlab.state` what the app holds, for a script to drive it as
+/// a user would.
+pub fn automation(ctx: &egui::Context) -> bool {
+    let on = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .is_some_and(|s| s.contains("automation"));
+    if on {
+        ctx.enable_accesskit();
+        ctx.add_plugin(Automation);
+        let _ = js_sys::Reflect::set(&js_sys::global(), &"travlab".into(), &js_sys::Object::new());
+    }
+    on
+}
+
+/// Sets `window.travlab.state` to the JSON `state`.
+pub fn publish_state(state: &str) {
+    if let Ok(value) = js_sys::JSON::parse(state) {
+        publish("state", &value);
+    }
+}
+
+fn publish(key: &str, value: &JsValue) {
+    if let Ok(t) = js_sys::Reflect::get(&js_sys::global(), &"travlab".into())
+        && t.is_object()
+    {
+        let _ = js_sys::Reflect::set(&t, &key.into(), value);
+    }
+}
+
+/// Copies the labelled widgets of each frame's accessibility tree to the page.
+struct Automation;
+
+impl egui::Plugin for Automation {
+    fn debug_name(&self) -> &'static str {
+        "travlab automation"
+    }
+
+    fn output_hook(&mut self, _ctx: &egui::Context, output: &mut egui::FullOutput) {
+        let Some(update) = &output.platform_output.accesskit_update else {
+            return;
+        };
+        let widgets = js_sys::Array::new();
+        for (_, node) in &update.nodes {
+            let Some(b) = node.bounds() else { continue };
+            let value = node.numeric_value();
+            let label = match (node.label(), value) {
+                (Some(l), _) => l.to_string(),
+                (None, Some(_)) => String::new(),
+                (None, None) => continue,
+            };
+            let w = js_sys::Object::new();
+            let set = |k: &str, v: JsValue| {
+                let _ = js_sys::Reflect::set(&w, &k.into(), &v);
+            };
+            set("label", label.into());
+            if let Some(v) = value {
+                set("value", v.into());
+            }
+            set("role", format!("{:?}", node.role()).into());
+            set("disabled", node.is_disabled().into());
+            set("x", ((b.x0 + b.x1) / 2.0).into());
+            set("y", ((b.y0 + b.y1) / 2.0).into());
+            set("w", (b.x1 - b.x0).into());
+            set("h", (b.y1 - b.y0).into());
+            widgets.push(&w);
+        }
+        publish("widgets", &widgets);
     }
 }

@@ -42,8 +42,12 @@ impl TravlabApp {
             }
             Command::ClearMessages => self.messages.clear(),
             Command::ChooseModelDir => {
-                if let Some(dir) = platform::pick_folder("Model folder") {
-                    self.model.dir = Some(dir);
+                if CAPS.file_paths {
+                    if let Some(dir) = platform::pick_folder("Model folder") {
+                        self.set_model_dir(dir);
+                    }
+                } else {
+                    platform::pick_model(&self.inbox, ctx);
                 }
             }
             Command::SetPointSize(px) => self.viewport.point_size_px = px,
@@ -54,8 +58,18 @@ impl TravlabApp {
             }
             Command::Recover(p) => self.recover(p.doc, &p.recovery),
             Command::DiscardRecovery(p) => {
-                if let Err(e) = crate::gui::workspace::document_io::discard_recovery(&p.recovery) {
-                    self.error(format!("{}: {e}", p.recovery.path.display()));
+                if let Err(e) = platform::discard_autosave(&p.recovery) {
+                    self.error(e);
+                }
+            }
+            Command::DownloadModel(files) => {
+                for (name, bytes) in [
+                    ("model.json", &files.json),
+                    ("model.safetensors", &files.weights),
+                ] {
+                    if let Err(e) = platform::download(name, bytes) {
+                        self.error(format!("{name} not saved: {e}"));
+                    }
                 }
             }
             Command::Info(text) => self.info(text),
@@ -97,9 +111,6 @@ impl TravlabApp {
             Action::Color(mode) => self.set_color_mode(mode),
             Action::RunModel => self.run_model(),
             Action::CancelModel => self.cancel_model(),
-            Action::ShowTraining | Action::ShowProxies if !CAPS.threads => {
-                self.info("training and the proxy inspector need the desktop app for now")
-            }
             Action::ShowTraining => self.toggle_training(),
             Action::ShowProxies => self.proxies.open = !self.proxies.open,
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,

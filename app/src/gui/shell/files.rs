@@ -9,8 +9,9 @@ use eframe::egui;
 use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
+use crate::gui::platform::AUTOSAVE_SECS;
 use crate::gui::platform::{self, Incoming};
-use crate::gui::shell::{AUTOSAVE_SECS, TravlabApp};
+use crate::gui::shell::TravlabApp;
 use crate::gui::workspace::DocId;
 use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::PendingRecovery;
@@ -19,15 +20,36 @@ use crate::gui::workspace::scene_list::SceneList;
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
-        let scene =
-            travlab_core::io::scene_from_bytes(Path::new(name), bytes.to_vec()).map(|mut f| {
-                // Class ids (LAS classification, say) become labels as a lone
-                // scene's do on the desktop.
+        self.open_bytes_with(name, bytes, None);
+    }
+
+    /// Files that came as bytes together (dropped, or picked in a
+    /// browser), opened at the next frame.
+    pub fn open_dropped(&mut self, files: Vec<(String, Vec<u8>)>) {
+        for (name, bytes) in files {
+            self.inbox.push(Incoming::Bytes {
+                name,
+                bytes: Ok(bytes),
+            });
+        }
+    }
+
+    /// [`Self::open_bytes`], with a SemanticKITTI scan's `.label` bytes.
+    fn open_bytes_with(&mut self, name: &str, bytes: &[u8], kitti_labels: Option<&[u8]>) {
+        let scene = travlab_core::io::scene_from_bytes(Path::new(name), bytes.to_vec()).and_then(
+            |mut f| {
+                if let Some(labels) = kitti_labels {
+                    let ids = travlab_core::io::kitti::read_labels(labels, f.scene.len())?;
+                    f.scene.class_ids = Some(ids);
+                }
+                // Class ids (LAS classification, a .label) become labels as a
+                // lone scene's do on the desktop.
                 if !f.labels_from_file {
                     f.default_class_map().label_scene(&mut f.scene, Role::Eval);
                 }
-                f.scene
-            });
+                Ok(f.scene)
+            },
+        );
         match scene.and_then(|s| {
             if s.is_empty() {
                 Err(FormatError::new("the scene has no points"))
@@ -36,24 +58,93 @@ impl TravlabApp {
             }
         }) {
             Ok(scene) => {
-                self.add_document(Document::new(PathBuf::from(name), scene, None));
+                let id = self.add_document(Document::new(PathBuf::from(name), scene, None));
                 self.info(format!("opened {name}"));
+                if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
+                    self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
+                }
             }
             Err(e) => self.error(format!("{name}: {e}")),
         }
     }
 
-    /// Opens what was picked or dropped since the last frame.
+    /// Opens what was picked or dropped since the last frame; a
+    /// SemanticKITTI `.label` goes with the `.bin` of its name that came
+    /// with it.
     pub(crate) fn take_inbox(&mut self, ctx: &egui::Context) {
-        for incoming in self.inbox.take() {
+        let mut incoming = self.inbox.take();
+        let mut labels = Vec::new();
+        incoming.retain_mut(|i| match i {
+            Incoming::Bytes { name, bytes: Ok(b) } if name.ends_with(".label") => {
+                labels.push((std::mem::take(name), std::mem::take(b)));
+                false
+            }
+            _ => true,
+        });
+        for incoming in incoming {
             match incoming {
+                Incoming::Bytes { name, bytes: Ok(b) } if name.ends_with(".bin") => {
+                    let stem = name.trim_end_matches(".bin");
+                    let label = labels
+                        .iter()
+                        .position(|(l, _)| l.trim_end_matches(".label") == stem)
+                        .map(|i| labels.swap_remove(i).1);
+                    self.open_bytes_with(&name, &b, label.as_deref());
+                }
+                Incoming::Path(path) if is_model_file(&path.to_string_lossy()) => {
+                    if let Some(dir) = path.parent() {
+                        self.set_model_dir(dir.to_path_buf());
+                        self.info(format!("model: {}", dir.display()));
+                    }
+                }
                 Incoming::Path(path) => self.open_path(&path, ctx),
+                Incoming::Bytes { name, bytes: Ok(b) } if is_model_file(&name) => {
+                    self.take_model_file(&name, b)
+                }
                 Incoming::Bytes { name, bytes: Ok(b) } => self.open_bytes(&name, &b),
+                Incoming::SampleQuery { scenes, train_toml } => {
+                    let mut query = Vec::new();
+                    for (name, bytes) in scenes {
+                        match travlab_core::io::scene_from_bytes(Path::new(&name), bytes) {
+                            Ok(f) => query.push((name, f.scene)),
+                            Err(e) => self.error(format!("{name}: {e}")),
+                        }
+                    }
+                    self.training.take_page_scenes(query, &train_toml);
+                }
                 Incoming::Bytes {
                     name,
                     bytes: Err(e),
                 } => self.error(format!("{name}: {e}")),
             }
+        }
+        for (name, _) in labels {
+            self.error(format!("{name}: open it together with its .bin scan"));
+        }
+    }
+
+    /// One of a model's two files, as bytes; with both, the model runs.
+    fn take_model_file(&mut self, name: &str, bytes: Vec<u8>) {
+        let files = &mut self.pending_model;
+        if name.ends_with(".json") {
+            files.json = bytes;
+        } else {
+            files.weights = bytes;
+        }
+        if files.json.is_empty() || files.weights.is_empty() {
+            return;
+        }
+        let files = std::mem::take(files);
+        let label = name
+            .rsplit_once('/')
+            .map_or("the opened model", |(dir, _)| dir);
+        // Its weights are checked where it runs (the worker).
+        match serde_json::from_slice::<travlab_core::train::ModelInfo>(&files.json) {
+            Ok(_) => {
+                self.model.files = Some((label.to_string(), files));
+                self.info(format!("model: {label}"));
+            }
+            Err(e) => self.error(format!("model not taken: {e}")),
         }
     }
 
@@ -220,6 +311,11 @@ impl TravlabApp {
             Err(e) => self.error(format!("scene set not changed: {e}")),
         }
     }
+}
+
+/// Whether `name` is one of a model folder's two files.
+fn is_model_file(name: &str) -> bool {
+    name.ends_with("model.json") || name.ends_with(".safetensors")
 }
 
 /// Whether `path` names a scene set: a folder, or its `scenes.toml`.

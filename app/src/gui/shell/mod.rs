@@ -3,6 +3,7 @@
 //! end; its methods sit one concern a file below (files, labels, jobs,
 //! training, messages, Rerun).
 mod actions;
+mod automation;
 mod files;
 mod grow_brush;
 mod highlighting;
@@ -41,9 +42,6 @@ use crate::gui::workspace::history::Stroke;
 use crate::gui::workspace::scene_list::SceneList;
 use crate::gui::workspace::{DocId, Workspace};
 
-/// Unsaved work is written to the autosave file this often.
-pub const AUTOSAVE_SECS: f64 = 60.0;
-
 pub struct TravlabApp {
     /// The open documents and the active one.
     pub workspace: Workspace,
@@ -61,6 +59,14 @@ pub struct TravlabApp {
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
     pub(crate) inbox: Inbox,
+    /// A model's files as they arrive one by one (a browser's).
+    pub(crate) pending_model: travlab_core::train::ModelFiles,
+    /// Whether a script drives the page (`?automation`).
+    pub(crate) automation: bool,
+    /// When the first scene was drawn, on the platform's clock.
+    pub(crate) first_draw_ms: Option<f64>,
+    /// The active document's positive and negative labels, at a label revision.
+    pub(crate) automation_counts: Option<((DocId, u64), [usize; 2])>,
     pub(crate) model: crate::gui::jobs::predict::ModelRunner,
     /// The live link to a Rerun viewer.
     pub(crate) rerun: Option<platform::RerunLink>,
@@ -104,6 +110,10 @@ impl TravlabApp {
             last_autosave_s: None,
             last_select_ms: 0.0,
             inbox: Inbox::default(),
+            pending_model: Default::default(),
+            automation: false,
+            first_draw_ms: None,
+            automation_counts: None,
             model: Default::default(),
             rerun: Default::default(),
             training: Default::default(),
@@ -204,6 +214,12 @@ impl TravlabApp {
     /// One frame of the whole app inside `ui`.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
+        if self.ctx.is_none() {
+            self.automation = platform::automation(&ctx);
+            if self.workspace.is_empty() {
+                platform::open_bundled(&self.inbox, &ctx);
+            }
+        }
         self.ctx = Some(ctx.clone());
         self.grow.retain(&self.workspace);
         if let Some(path) = self.pending_set.take() {
@@ -275,5 +291,6 @@ impl TravlabApp {
             self.apply(&ctx, command);
         }
         self.sync_rerun();
+        self.publish_automation();
     }
 }

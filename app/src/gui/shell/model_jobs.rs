@@ -5,7 +5,6 @@ use std::path::PathBuf;
 use eframe::egui;
 
 use crate::gui::jobs::predict::{Finished, Predicted};
-use crate::gui::platform::CAPS;
 use crate::gui::shell::TravlabApp;
 use crate::gui::view::colors::ColorMode;
 
@@ -15,15 +14,12 @@ impl TravlabApp {
     }
 
     pub(crate) fn run_model(&mut self) {
-        if !CAPS.threads {
-            self.info("running a model needs the desktop app for now");
-            return;
-        }
         let Some(doc) = self.document() else { return };
-        let scene = doc.scene.clone();
+        let positions = doc.scene.positions_m.clone();
+        let intensity = doc.scene.intensity.clone();
         let source = doc.source.clone();
         let ctx = self.ctx.clone().unwrap_or_default();
-        if let Err(e) = self.model.start(source, scene, &ctx) {
+        if let Err(e) = self.model.start(source, positions, intensity, &ctx) {
             self.error(format!("{e:#}"));
         } else {
             self.info("running the model…");
@@ -71,6 +67,7 @@ impl TravlabApp {
     /// the app runs from the repository).
     pub fn set_model_dir(&mut self, dir: PathBuf) {
         self.model.dir = Some(dir);
+        self.model.files = None;
     }
 
     /// Whether a prediction is being computed.

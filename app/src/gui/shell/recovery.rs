@@ -11,10 +11,9 @@ impl TravlabApp {
         index: DocId,
         recovery: &crate::gui::workspace::document_io::Recovery,
     ) {
-        let result =
-            crate::gui::workspace::document_io::read_recovery(&self.workspace[index], recovery)
-                .map_err(anyhow::Error::from)
-                .and_then(|labels| Ok(self.workspace[index].take_labels(&labels)?));
+        let result = crate::gui::platform::read_autosave(&self.workspace[index], recovery)
+            .map_err(|e| anyhow::anyhow!(e))
+            .and_then(|labels| Ok(self.workspace[index].take_labels(&labels)?));
         match result {
             Ok(n) => {
                 self.info(format!("recovered {n} changed labels (Ctrl+Z undoes it)"));

@@ -3,16 +3,17 @@
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
-
+use travlab_core::scene::Label;
 use travlab_core::train::TrainConfig;
 use travlab_core::{Scene, SceneSet};
 
-use crate::gui::jobs::train_job::{self, TrainEvent, TrainSpec};
+use crate::gui::jobs::Job;
+use crate::gui::jobs::predict::ModelSource;
+use crate::gui::jobs::train_job::{TrainEvent, TrainScenes, TrainWork};
 use crate::gui::jobs::train_run::duration_text;
 use crate::gui::panels::context::PanelCtx;
 use crate::gui::panels::training::{TrainRun, free_model_dir, set_of};
-use crate::gui::platform;
+use crate::gui::platform::{self, CAPS};
 use crate::gui::shell::TravlabApp;
 use crate::gui::workspace::DocId;
 
@@ -80,12 +81,8 @@ impl TravlabApp {
             return;
         }
         self.resolve_training_set();
-        let Some(set) = self.training.set.clone() else {
-            self.error("training needs a scene set: open one (a folder with scenes.toml)");
-            return;
-        };
         let from = if fine_tune {
-            match self.model.model_dir() {
+            match self.model.source() {
                 Some(d) => Some(d),
                 None => {
                     self.error("nothing to fine-tune: train a model or choose one (Model…)");
@@ -97,11 +94,6 @@ impl TravlabApp {
         };
         // Unsaved labels go to the autosave first: a failed run loses nothing.
         self.autosave_all();
-        let on_screen: Vec<(PathBuf, Scene)> = self
-            .open_support()
-            .into_iter()
-            .map(|(p, i)| (p, self.workspace[i].scene.clone()))
-            .collect();
         let p = &self.training;
         let config = if fine_tune {
             TrainConfig {
@@ -122,6 +114,55 @@ impl TravlabApp {
             self.error(e.to_string());
             return;
         }
+        let planned = if CAPS.file_paths {
+            self.set_scenes(fine_tune, from.as_ref())
+        } else {
+            self.page_scenes()
+        };
+        let (scenes, out, n) = match planned {
+            Ok(p) => p,
+            Err(e) => {
+                self.error(e);
+                return;
+            }
+        };
+        let Some(ctx) = self.ctx.clone() else { return };
+        let work = TrainWork {
+            config,
+            from,
+            scenes,
+            out: out.clone(),
+        };
+        let run = TrainRun::new(fine_tune, out, Job::start(&ctx, &work));
+        let into = run.out_text();
+        self.training.run = Some(run);
+        if let Some(set) = &self.training.set {
+            let next = free_model_dir(set, self.training.objective.name());
+            self.training.out = next.display().to_string();
+            self.training.auto_out = self.training.out.clone();
+        }
+        self.info(format!(
+            "{} into {into} ({n} support scenes as on screen)",
+            if fine_tune { "fine-tuning" } else { "training" },
+        ));
+    }
+
+    /// The scene set's scenes, its open support scenes as on screen, and
+    /// the model folder the run writes.
+    fn set_scenes(
+        &self,
+        fine_tune: bool,
+        from: Option<&ModelSource>,
+    ) -> Result<(TrainScenes, Option<PathBuf>, usize), String> {
+        let Some(set) = self.training.set.clone() else {
+            return Err("training needs a scene set: open one (a folder with scenes.toml)".into());
+        };
+        let on_screen: Vec<(PathBuf, Scene)> = self
+            .open_support()
+            .into_iter()
+            .map(|(p, i)| (p, self.workspace[i].scene.clone()))
+            .collect();
+        let p = &self.training;
         let out = if p.out == p.auto_out {
             let kind = if fine_tune {
                 "finetune"
@@ -133,48 +174,48 @@ impl TravlabApp {
             PathBuf::from(p.out.trim())
         };
         if out.as_os_str().is_empty() {
-            self.error("choose an output folder for the model");
-            return;
+            return Err("choose an output folder for the model".into());
         }
-        if from.as_deref() == Some(out.as_path()) {
-            self.error("the fine-tuned model needs a folder of its own, not the model's");
-            return;
+        if let Some(ModelSource::Dir(d)) = from
+            && d == &out
+        {
+            return Err("the fine-tuned model needs a folder of its own, not the model's".into());
         }
-        if let Err(e) = fs::create_dir_all(&out) {
-            self.error(format!("{}: cannot create: {e}", out.display()));
-            return;
-        }
-        let Some(ctx) = self.ctx.clone() else { return };
+        fs::create_dir_all(&out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
         let n = on_screen.len();
-        let spec = TrainSpec {
-            set: set.clone(),
-            config,
-            from,
-            out: out.clone(),
-            on_screen,
-        };
-        self.training.run = Some(TrainRun {
-            fine_tune,
-            out: out.clone(),
-            job: Some(train_job::start(spec, &ctx)),
-            paused: false,
-            status: "starting…".into(),
-            total_steps: 0,
-            steps_per_epoch: 1,
-            reports: Vec::new(),
-            before: None,
-            after: None,
-            rate_origin: None,
-            ended: None,
-        });
-        let next = free_model_dir(&set, self.training.objective.name());
-        self.training.out = next.display().to_string();
-        self.training.auto_out = self.training.out.clone();
-        self.info(format!(
-            "{} into {} ({n} support scenes as on screen)",
-            if fine_tune { "fine-tuning" } else { "training" },
-            out.display()
-        ));
+        Ok((
+            TrainScenes::Set {
+                path: set.path.clone(),
+                on_screen,
+            },
+            Some(out),
+            n,
+        ))
+    }
+
+    /// In a browser: the bundled query scenes, and every open scene with
+    /// labels as a support scene; the model comes back to the page.
+    fn page_scenes(&self) -> Result<(TrainScenes, Option<PathBuf>, usize), String> {
+        let query = self.training.page_query.clone();
+        if query.is_empty() {
+            return Err(
+                "the sample's query scenes have not arrived yet: try again in a moment".into(),
+            );
+        }
+        let support: Vec<(String, Scene)> = self
+            .workspace
+            .iter()
+            .filter(|(_, d)| d.scene.labels.iter().any(|l| *l != Label::Unlabeled))
+            .map(|(_, d)| (d.name(), d.scene.clone()))
+            .collect();
+        if support.is_empty() {
+            return Err(
+                "nothing to learn from: brush some traversable and non-traversable points first"
+                    .into(),
+            );
+        }
+        let n = support.len();
+        Ok((TrainScenes::Given { query, support }, None, n))
     }
 
     pub fn pause_training(&mut self, paused: bool) {
@@ -184,7 +225,7 @@ impl TravlabApp {
             job.set_paused(paused);
             run.paused = paused;
             if !paused {
-                run.rate_origin = Some((Instant::now(), run.steps_done()));
+                run.rate_origin = Some((platform::now_ms(), run.steps_done()));
             }
         }
     }
@@ -215,7 +256,7 @@ impl TravlabApp {
         let mut notes = Vec::new();
         let events = job.poll();
         if events.is_empty() && job.is_finished() && run.ended.is_none() {
-            let e = "the training thread stopped".to_string();
+            let e = "the training worker stopped".to_string();
             run.ended = Some(Err(e.clone()));
             notes.push(Err(format!("training: {e}")));
         }
@@ -229,27 +270,44 @@ impl TravlabApp {
                     run.total_steps = total_steps;
                     run.steps_per_epoch = steps_per_epoch.max(1);
                     run.status = "training".into();
-                    run.rate_origin = Some((Instant::now(), 0));
+                    run.rate_origin = Some((platform::now_ms(), 0));
                 }
                 TrainEvent::Step(r) => run.reports.push(*r),
                 TrainEvent::Before(m) => run.before = Some(m),
                 TrainEvent::After(m) => run.after = Some(m),
-                TrainEvent::Finished { out, secs } => {
-                    let text = format!(
-                        "trained in {}; model in {}",
-                        duration_text(secs),
-                        out.display()
-                    );
+                TrainEvent::Finished { out, model, secs } => {
+                    let text = match &out {
+                        Some(o) => format!(
+                            "trained in {}; model in {}",
+                            duration_text(secs),
+                            o.display()
+                        ),
+                        None => format!(
+                            "trained in {}; Download model saves it",
+                            duration_text(secs)
+                        ),
+                    };
                     run.ended = Some(Ok(text.clone()));
                     notes.push(Ok(text));
-                    finished = Some(out);
+                    run.model = model.clone();
+                    finished = match (out, model) {
+                        (Some(o), _) => Some(ModelSource::Dir(o)),
+                        (None, Some(files)) => Some(ModelSource::Files {
+                            name: "the model trained here".into(),
+                            files,
+                        }),
+                        (None, None) => None,
+                    };
                 }
                 TrainEvent::Cancelled { out, epoch } => {
-                    let text = format!(
-                        "cancelled in epoch {}; the last epoch's checkpoint is in {}",
-                        epoch + 1,
-                        out.join("checkpoint").display()
-                    );
+                    let text = match out {
+                        Some(o) => format!(
+                            "cancelled in epoch {}; the last epoch's checkpoint is in {}",
+                            epoch + 1,
+                            o.join("checkpoint").display()
+                        ),
+                        None => format!("cancelled in epoch {}", epoch + 1),
+                    };
                     run.ended = Some(Ok(text.clone()));
                     notes.push(Ok(text));
                 }
@@ -269,8 +327,11 @@ impl TravlabApp {
                 Err(e) => self.error(e),
             }
         }
-        if let Some(out) = finished {
-            self.model.dir = Some(out);
+        if let Some(source) = finished {
+            match source {
+                ModelSource::Dir(d) => self.set_model_dir(d),
+                ModelSource::Files { name, files } => self.model.files = Some((name, files)),
+            }
             if self.workspace.active().is_some() && !self.model.running() {
                 self.run_model();
             }
@@ -283,10 +344,18 @@ impl TravlabApp {
             return;
         }
         self.resolve_training_set();
-        let on_screen = self.open_support();
+        let on_screen: Vec<DocId> = if CAPS.file_paths {
+            self.open_support().into_iter().map(|(_, id)| id).collect()
+        } else {
+            self.workspace
+                .iter()
+                .filter(|(_, d)| d.scene.labels.iter().any(|l| *l != Label::Unlabeled))
+                .map(|(id, _)| id)
+                .collect()
+        };
         let unsaved = on_screen
             .iter()
-            .filter(|(_, id)| self.workspace[*id].is_dirty())
+            .filter(|id| self.workspace[**id].is_dirty())
             .count();
         let support_on_screen = (on_screen.len(), unsaved);
         self.with_panel(

@@ -22,8 +22,10 @@ pub struct OpenedDocument {
 
 #[derive(Clone, Debug)]
 pub struct Recovery {
+    /// The autosave file (in a browser, its key in the page's storage).
     pub path: PathBuf,
-    pub modified: SystemTime,
+    /// When it was written, in seconds since 1970.
+    pub modified_s: f64,
 }
 
 /// An autosave of document `doc` newer than its saved labels, on offer.
@@ -61,18 +63,24 @@ pub fn open(
             Err(e) => notes.push(format!("saved labels not loaded: {e}")),
         }
     }
-    let autosave = autosave_path(path);
-    let recovery = modified(&autosave).and_then(|when| {
-        let saved = modified(&support).unwrap_or(SystemTime::UNIX_EPOCH);
-        (when > saved).then(|| Recovery {
-            path: autosave.clone(),
-            modified: when,
-        })
-    });
+    let recovery = newer_autosave(&document);
     Ok(OpenedDocument {
         document,
         notes,
         recovery,
+    })
+}
+
+/// The autosave of `document` when it is newer than its saved labels.
+pub fn newer_autosave(document: &Document) -> Option<Recovery> {
+    let autosave = autosave_path(&document.source);
+    let when = modified(&autosave)?;
+    let saved = modified(&document.support_path()).unwrap_or(SystemTime::UNIX_EPOCH);
+    (when > saved).then(|| Recovery {
+        path: autosave.clone(),
+        modified_s: when
+            .duration_since(SystemTime::UNIX_EPOCH)
+            .map_or(0.0, |d| d.as_secs_f64()),
     })
 }
 
@@ -105,9 +113,4 @@ pub fn autosave(document: &mut Document) -> Result<Option<PathBuf>, IoError> {
     })?;
     document.mark_autosaved();
     Ok(Some(path))
-}
-
-/// Drops an autosave the user chose not to recover.
-pub fn discard_recovery(recovery: &Recovery) -> std::io::Result<()> {
-    fs::remove_file(&recovery.path)
 }

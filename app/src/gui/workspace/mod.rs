@@ -5,6 +5,7 @@
 pub mod document;
 pub mod document_io;
 pub mod history;
+pub mod label_text;
 pub mod scene_list;
 
 use std::ops::{Index, IndexMut};

@@ -1,0 +1,64 @@
+//! What the app holds, published for a script that drives the page
+//! (`?automation`; see the platform's `automation`).
+
+use serde_json::json;
+use travlab_core::scene::Label;
+
+use crate::gui::platform;
+use crate::gui::shell::TravlabApp;
+
+impl TravlabApp {
+    /// Publishes the app's state at a frame's end, when automated.
+    pub(crate) fn publish_automation(&mut self) {
+        if !self.automation {
+            return;
+        }
+        if self.document().is_some() && self.first_draw_ms.is_none() {
+            self.first_draw_ms = Some(platform::now_ms());
+        }
+        // Counted again only when the labels change: a frame stays cheap.
+        let key = self
+            .workspace
+            .active()
+            .zip(self.document().map(|d| d.label_rev()));
+        if self.automation_counts.as_ref().map(|c| c.0) != key {
+            let count = |l: Label| {
+                self.document()
+                    .map_or(0, |d| d.scene.labels.iter().filter(|x| **x == l).count())
+            };
+            let counts = [count(Label::Positive), count(Label::Negative)];
+            self.automation_counts = key.map(|k| (k, counts));
+        }
+        let [positive, negative] = self.automation_counts.map_or([0, 0], |c| c.1);
+        let doc = self.document();
+        let run = self.training.run.as_ref();
+        let losses: Vec<f64> =
+            run.map_or(Vec::new(), |r| r.reports.iter().map(|s| s.loss).collect());
+        let state = json!({
+            "scenes": self.workspace.len(),
+            "scene": doc.map(|d| d.name()),
+            "points": doc.map_or(0, |d| d.scene.len()),
+            "positive": positive,
+            "negative": negative,
+            "select_ms": self.last_select_ms,
+            "prediction": doc.is_some_and(|d| d.prediction.is_some()),
+            "color_mode": format!("{:?}", self.color_mode),
+            "model": self.model.source_name(),
+            "model_running": self.model.running(),
+            "recovery_offered": self.recovery.pending.is_some(),
+            "query_scenes": self.training.page_query.len(),
+            "training": run.map(|r| json!({
+                "running": r.running(),
+                "status": r.status,
+                "steps": r.reports.len(),
+                "total_steps": r.total_steps,
+                "losses": losses,
+                "ended": r.ended.as_ref().map(|e| match e { Ok(t) => t.clone(), Err(e) => format!("error: {e}") }),
+                "model_files": r.model.is_some(),
+            })),
+            "errors": self.messages.iter().filter(|m| m.error).map(|m| m.text.clone()).collect::<Vec<_>>(),
+            "first_draw_ms": self.first_draw_ms,
+        });
+        platform::publish_state(&state.to_string());
+    }
+}

@@ -1,0 +1,135 @@
+// Drives the web build in headless Chromium as a user would: waits for the
+// sample scene, paints strokes with the mouse, reloads and recovers them,
+// downloads the labels, runs the model, fine-tunes on the strokes and
+// downloads the model, then takes a screenshot. Every figure it measures
+// goes to OUT/web-figures.json.
+//
+// node tests/web/drive.cjs URL OUT_DIR   (TRAVLAB_TOOLS: where playwright-core is)
+const path = require("path");
+const fs = require("fs");
+const { open, fail } = require("./page.cjs");
+
+const [url, out] = process.argv.slice(2);
+const figures = {};
+const errors = [];
+let current = null;
+
+async function main() {
+  const { browser, page, app } = await open(errors);
+  current = page;
+  const until = app.until.bind(app);
+  const widget = app.widget.bind(app);
+  const click = app.click.bind(app);
+  const stroke = app.drag.bind(app);
+  const countFrames = () => app.frames();
+
+  // Load: the sample scene is drawn and the model and query scenes arrive.
+  const loadStart = Date.now();
+  await page.goto(url);
+  let s = await until("the sample scene", (s) => s.scenes >= 1 && s.first_draw_ms != null, 60);
+  figures.first_draw_ms = Math.round(s.first_draw_ms);
+  figures.points = s.points;
+  s = await until("the bundled model and query scenes", (s) => s.model && s.query_scenes > 0, 60);
+  figures.everything_loaded_ms = Date.now() - loadStart;
+
+  // Labelling: a positive stroke and a negative one, with the mouse.
+  await page.keyboard.press("b");
+  await page.waitForTimeout(200);
+  const { width, height } = page.viewportSize();
+  const cx = width / 2;
+  const cy = height / 2;
+  const before = s;
+  await stroke(cx - 40, cy + 40, 120, 10);
+  s = await until("the positive stroke", (s) => s.positive > before.positive, 10);
+  const afterPositive = s;
+  await page.keyboard.press("2");
+  await page.waitForTimeout(200);
+  // Try strokes until one lands on points (the view has gaps).
+  for (const [x, y] of [[-60, -60], [150, -120], [-200, 120], [200, 150], [-250, -150]]) {
+    await stroke(cx + x, cy + y, 80, -20);
+    await page.waitForTimeout(300);
+    s = await app.state();
+    if (s.negative > afterPositive.negative) break;
+  }
+  s = await until("the negative stroke", (s) => s.negative > afterPositive.negative, 10);
+  const painted = s;
+  figures.painted = { positive: s.positive, negative: s.negative };
+
+  // The autosave is written a moment after the stroke; a reload offers it back.
+  await page.waitForTimeout(2500);
+  const keys = await page.evaluate(() => Object.keys(localStorage));
+  if (!keys.some((k) => k.startsWith("travlab.autosave/"))) fail(`no autosave in localStorage: ${keys}`);
+  await page.reload();
+  s = await until("the recovery offer after a reload", (s) => s.recovery_offered, 60);
+  if (s.positive !== before.positive) fail(`a reload should start from the scan's own labels: ${s.positive} positive, not ${before.positive}`);
+  await click("Recover");
+  s = await until("the recovered strokes", (s) => s.positive === painted.positive && s.negative === painted.negative, 10);
+
+  // Labels download as NAME.support.ply.
+  const labels = await app.download("Save (Ctrl+S)");
+  figures.labels_download = labels.suggestedFilename();
+  if (figures.labels_download !== "support_000.support.ply") fail(`labels downloaded as ${figures.labels_download}`);
+  const labelsPath = path.join(out, figures.labels_download);
+  await labels.saveAs(labelsPath);
+  figures.labels_bytes = fs.statSync(labelsPath).size;
+
+  // Inference in a worker: the page keeps drawing meanwhile.
+  await until("the model and query scenes after the reload", (s) => s.model && s.query_scenes > 0, 60);
+  figures.frames_idle = await countFrames();
+  const inferStart = Date.now();
+  await click("Run model (Ctrl+R)");
+  await until("the model to start", (s) => s.model_running || s.prediction, 10);
+  figures.frames_inferring = await countFrames();
+  if (figures.frames_inferring.longest_gap_ms > 2500) fail(`the page froze for ${figures.frames_inferring.longest_gap_ms} ms while the model ran`);
+  s = await until("the prediction", (s) => s.prediction, 300);
+  figures.inference_s = (Date.now() - inferStart) / 1000;
+  if (s.color_mode !== "Prediction") fail(`after a run the view shows ${s.color_mode}`);
+
+  // Fine-tuning in a worker on the strokes, one epoch, with live losses.
+  await click("Model");
+  await click("Train / fine-tune");
+  // The fine-tune's epochs (the second "epochs": a new model's is first).
+  const tuneEpochs = await widget("epochs", 1);
+  // Dragged far left it stops at its least, 1 epoch.
+  await page.mouse.move(tuneEpochs.x, tuneEpochs.y);
+  await page.mouse.down();
+  for (let i = 1; i <= 10; i++) {
+    await page.mouse.move(tuneEpochs.x - 40 * i, tuneEpochs.y);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+  await page.waitForTimeout(300);
+  const set = await widget("epochs", 1);
+  if (set.value !== 1) fail(`the fine-tune's epochs are ${set.value}, not 1`);
+  const trainStart = Date.now();
+  await click("Fine-tune");
+  s = await until("the fine-tune's first step", (s) => s.training && s.training.steps >= 1, 300);
+  figures.first_step_s = (Date.now() - trainStart) / 1000;
+  figures.frames_training = await countFrames();
+  if (figures.frames_training.longest_gap_ms > 2500) fail(`the page froze for ${figures.frames_training.longest_gap_ms} ms while training`);
+  s = await until("the fine-tune's end", (s) => s.training && s.training.ended, 900);
+  if (s.training.ended.startsWith("error")) fail(s.training.ended);
+  figures.training = { steps: s.training.steps, losses: s.training.losses, seconds: (Date.now() - trainStart) / 1000 };
+  const losses = s.training.losses;
+  if (losses.length < 2 || losses.every((l) => l === losses[0])) fail(`the loss curve did not move: ${losses}`);
+  if (!s.training.model_files) fail("the trained model is not held for download");
+  figures.model_download = (await app.download("Download model")).suggestedFilename();
+
+  await page.waitForTimeout(1000);
+  await page.screenshot({ path: path.join(out, "web.png") });
+  figures.console_errors = errors;
+  fs.writeFileSync(path.join(out, "web-figures.json"), JSON.stringify(figures, null, 2));
+  await browser.close();
+  if (errors.length) fail(`console errors: ${errors.join("\n")}`);
+}
+
+main().then(
+  () => console.log(JSON.stringify(figures)),
+  async (e) => {
+    console.error(`web test failed: ${e.message}`);
+    if (current) await current.screenshot({ path: path.join(out, "failure.png") }).catch(() => {});
+    console.error(`console: ${errors.join("\n")}`);
+    fs.writeFileSync(path.join(out, "web-figures.json"), JSON.stringify({ ...figures, failed: e.message, errors }, null, 2));
+    process.exit(1);
+  },
+);

@@ -1,0 +1,123 @@
+// Headless Chromium on the web build, driven as a user would: the app's
+// state and widgets come from `window.travlab` (the page opened with
+// `?automation`), input from synthetic mouse and keyboard events.
+const path = require("path");
+const tools = process.env.TRAVLAB_TOOLS || path.join(process.env.HOME, ".cache/travlab-tools");
+const { chromium } = require(path.join(tools, "node_modules/playwright-core"));
+
+function fail(msg) {
+  throw new Error(msg);
+}
+
+// A browser and a page whose console errors land in `errors`.
+async function open(errors) {
+  const browser = await chromium.launch({
+    executablePath: process.env.CHROMIUM || "/usr/bin/chromium",
+    headless: true,
+    args: ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+  });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 }, acceptDownloads: true });
+  const page = await context.newPage();
+  const watch = (what) => (m) => {
+    if (m.type() === "error") errors.push(`${what}: ${m.text()}`);
+  };
+  page.on("console", watch("page"));
+  page.on("pageerror", (e) => errors.push(`page: ${e}`));
+  page.on("worker", (w) => w.on("console", watch("worker")));
+  return { browser, page, app: new App(page) };
+}
+
+class App {
+  constructor(page) {
+    this.page = page;
+  }
+
+  state() {
+    return this.page.evaluate(() => (window.travlab && window.travlab.state) || null);
+  }
+
+  widgets() {
+    return this.page.evaluate(() => (window.travlab && window.travlab.widgets) || []);
+  }
+
+  // Waits until `test` holds of the app's state; an error the app shows fails.
+  async until(what, test, seconds) {
+    const start = Date.now();
+    for (;;) {
+      const s = await this.state();
+      if (s && test(s)) return s;
+      if (s && s.errors.length) fail(`${what}: the app says ${JSON.stringify(s.errors)}`);
+      if (Date.now() - start > seconds * 1000) fail(`${what}: not within ${seconds} s; state ${JSON.stringify(s)}`);
+      await this.page.waitForTimeout(100);
+    }
+  }
+
+  // The `nth` widget labelled `label` (else whose label starts so), top to bottom.
+  async widget(label, nth = 0) {
+    for (let i = 0; i < 50; i++) {
+      const all = (await this.widgets()).sort((a, b) => a.y - b.y || a.x - b.x);
+      const exact = all.filter((w) => w.label === label);
+      const found = exact.length ? exact : all.filter((w) => w.label.startsWith(label));
+      if (found.length > nth) return found[nth];
+      await this.page.waitForTimeout(100);
+    }
+    fail(`no widget "${label}" among ${JSON.stringify((await this.widgets()).map((w) => w.label))}`);
+  }
+
+  async click(label, nth = 0) {
+    const w = await this.widget(label, nth);
+    await this.page.mouse.click(w.x, w.y);
+    await this.page.waitForTimeout(150);
+  }
+
+  // A click the frame in flight may miss (egui reads input once a frame)
+  // is made again.
+  async download(label) {
+    for (let i = 0; i < 4; i++) {
+      const got = this.page.waitForEvent("download", { timeout: 5000 }).catch(() => null);
+      await this.click(label);
+      const d = await got;
+      if (d) return d;
+    }
+    fail(`"${label}" gave no download`);
+  }
+
+  // A press, a drag of (dx, dy) in 12 moves, a release.
+  async drag(x0, y0, dx, dy) {
+    const mouse = this.page.mouse;
+    await mouse.move(x0, y0);
+    await mouse.down();
+    for (let i = 1; i <= 12; i++) {
+      await mouse.move(x0 + (dx * i) / 12, y0 + (dy * i) / 12);
+      await this.page.waitForTimeout(30);
+    }
+    await mouse.up();
+  }
+
+  // The frames the page drew in `ms` and the longest wait between two
+  // (while `during` runs, if given).
+  async frames(ms = 3000, during = null) {
+    const counted = this.page.evaluate(
+      (ms) =>
+        new Promise((resolve) => {
+          let frames = 0;
+          let longest = 0;
+          const start = performance.now();
+          let last = start;
+          const tick = (now) => {
+            longest = Math.max(longest, now - last);
+            last = now;
+            frames++;
+            if (now - start < ms) requestAnimationFrame(tick);
+            else resolve({ frames, longest_gap_ms: Math.round(longest), mean_frame_ms: Math.round((now - start) / frames) });
+          };
+          requestAnimationFrame(tick);
+        }),
+      ms,
+    );
+    if (during) await during();
+    return counted;
+  }
+}
+
+module.exports = { open, fail };

@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The web build's test: builds web/dist (bash web/build.sh, which installs
+# its tools and Chromium), serves it on 127.0.0.1, drives headless Chromium
+# through it (tests/web/drive.cjs: load, strokes, reload and recover,
+# download, inference, fine-tune, download the model) and checks the
+# screenshot is not blank. Figures and the screenshot go to OUT_DIR
+# (target/web-test).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+OUT="${1:-${CARGO_TARGET_DIR:-target}/web-test}"
+mkdir -p "$OUT"
+export TRAVLAB_TOOLS
+TRAVLAB_TOOLS=$(bash web/install_tools.sh --test)
+bash web/build.sh
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+python3 -m http.server "$port" --bind 127.0.0.1 --directory web/dist >"$OUT/server.log" 2>&1 &
+server=$!
+trap 'kill $server 2>/dev/null || true' EXIT
+for _ in $(seq 50); do
+  curl -sf "http://127.0.0.1:$port/index.html" >/dev/null && break
+  sleep 0.1
+done
+node tests/web/drive.cjs "http://127.0.0.1:$port/?automation" "$OUT"
+# Not blank: a drawn scene has many colours and some contrast.
+colours=$(convert "$OUT/web.png" -format %k info:)
+spread=$(convert "$OUT/web.png" -colorspace gray -format '%[fx:standard_deviation]' info:)
+echo "screenshot $OUT/web.png: $colours colours, grey spread $spread"
+python3 -c "import sys; sys.exit(0 if $colours > 200 and $spread > 0.03 else 1)" \
+  || { echo "the screenshot is blank" >&2; exit 1; }
+echo "web test passed: $(cat "$OUT/web-figures.json" | tr -d '\n ' | head -c 600)"
