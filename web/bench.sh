@@ -3,13 +3,15 @@
 # fine-tune step come from the web test (tests/web/run.sh); this adds scenes
 # of 0.25 to 4M points, written by `travlab synth` into web/dist/bench/, and
 # measures load to first draw, frames while orbiting and the brush in
-# headless Chromium. bash web/bench.sh [POINTS...]  (needs web/dist and target/release/travlab)
+# headless Chromium. bash web/bench.sh [POINTS...]  (needs web/dist and a built travlab)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ -d web/dist ] || { echo "no web/dist: run bash web/build.sh first" >&2; exit 1; }
 export TRAVLAB_TOOLS
 TRAVLAB_TOOLS=$(bash web/install_tools.sh --test)
-TRAVLAB="${TRAVLAB:-${CARGO_TARGET_DIR:-target}/release/travlab}"
+T="${CARGO_TARGET_DIR:-target}"
+TRAVLAB="${TRAVLAB:-$T/release/travlab}"
+[ -x "$TRAVLAB" ] || TRAVLAB="$T/debug/travlab"
 sizes=("${@:-250000 500000 1000000 2000000 4000000}")
 scenes=()
 for n in ${sizes[*]}; do

@@ -18,11 +18,20 @@ for module in page worker; do
   cargo build --profile web --target wasm32-unknown-unknown -p travlab-web --lib "${features[@]}" >&2
   "$TOOLS/bin/wasm-bindgen" --target web --no-typescript --out-dir "$TMP" --out-name "travlab_$module" \
     "$CARGO_TARGET_DIR/wasm32-unknown-unknown/web/travlab_web.wasm"
-  "$TOOLS/node_modules/.bin/wasm-opt" -Oz --enable-simd --enable-bulk-memory \
+done
+# The page for size; the worker for speed (-Oz takes it over 10 min).
+echo "== wasm-opt, both modules at once" >&2
+pids=()
+for module in page worker; do
+  level=-Oz
+  [ "$module" = worker ] && level=-O2
+  "$TOOLS/node_modules/.bin/wasm-opt" "$level" --enable-simd --enable-bulk-memory \
     --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
     --enable-reference-types --enable-multivalue \
-    "$TMP/travlab_${module}_bg.wasm" -o "$TMP/travlab_${module}_bg.wasm"
+    "$TMP/travlab_${module}_bg.wasm" -o "$TMP/travlab_${module}_bg.wasm" &
+  pids+=($!)
 done
+for pid in "${pids[@]}"; do wait "$pid"; done
 cp web/index.html web/worker.js "$TMP/"
 # The sample: the first support scene opens at load; the query scenes and
 # train.toml are what training in the page learns from.

@@ -107,7 +107,17 @@ async function main() {
   figures.first_step_s = (Date.now() - trainStart) / 1000;
   figures.frames_training = await countFrames();
   if (figures.frames_training.longest_gap_ms > 2500) fail(`the page froze for ${figures.frames_training.longest_gap_ms} ms while training`);
-  s = await until("the fine-tune's end", (s) => s.training && s.training.ended, 900);
+  // Each step's seconds, as the page hears of them.
+  const stepAt = [Date.now()];
+  s = await until(
+    "the fine-tune's end",
+    (s) => {
+      while (s.training && stepAt.length <= s.training.steps) stepAt.push(Date.now());
+      return s.training && s.training.ended;
+    },
+    900,
+  );
+  figures.step_s = stepAt.slice(2).map((t, i) => (t - stepAt[i + 1]) / 1000);
   if (s.training.ended.startsWith("error")) fail(s.training.ended);
   figures.training = { steps: s.training.steps, losses: s.training.losses, seconds: (Date.now() - trainStart) / 1000 };
   const losses = s.training.losses;

@@ -51,6 +51,6 @@ mod web {
     #[cfg(feature = "worker")]
     #[wasm_bindgen]
     pub fn worker_message(data: js_sys::Uint8Array) {
-        travlab_app::gui::jobs::worker_message(&data.to_vec());
+        travlab_app::gui::jobs::serve::worker_message(&data.to_vec());
     }
 }

@@ -6,41 +6,10 @@ use std::sync::{Arc, Mutex};
 use eframe::egui;
 use serde::de::DeserializeOwned;
 
+use super::reporter::Reporter;
+use super::serve::serve;
+use super::work::Work;
 use crate::gui::platform::{self, Control, FromWorker};
-
-/// The job's side: send events (each wakes the UI), say how far it is,
-/// read the control.
-pub struct Reporter<E> {
-    sink: Box<dyn Fn(E) + Send + Sync>,
-    progress: Box<dyn Fn(usize, usize) + Send + Sync>,
-    control: Arc<Control>,
-}
-
-impl<E> Reporter<E> {
-    pub fn new(
-        sink: Box<dyn Fn(E) + Send + Sync>,
-        progress: Box<dyn Fn(usize, usize) + Send + Sync>,
-        control: Arc<Control>,
-    ) -> Reporter<E> {
-        Reporter {
-            sink,
-            progress,
-            control,
-        }
-    }
-
-    pub fn send(&self, event: E) {
-        (self.sink)(event);
-    }
-
-    pub fn set_progress(&self, done: usize, total: usize) {
-        (self.progress)(done, total);
-    }
-
-    pub fn control(&self) -> &Control {
-        &self.control
-    }
-}
 
 /// The UI's side of a job in flight.
 pub struct Job<E> {
@@ -84,7 +53,7 @@ impl<E: DeserializeOwned + Send + 'static> Job<E> {
     /// Runs `work` in a worker: a thread on the desktop, a web worker in a
     /// browser (so the page never waits on it). The request and the events
     /// cross as bytes on both, so the desktop runs what the browser does.
-    pub fn start<W: super::work::Work<Event = E>>(wake: &egui::Context, work: &W) -> Job<E> {
+    pub fn start<W: Work<Event = E>>(wake: &egui::Context, work: &W) -> Job<E> {
         let (tx, rx) = channel::<E>();
         let control = Arc::new(Control::default());
         let tx: Mutex<Option<Sender<E>>> = Mutex::new(Some(tx));
@@ -110,7 +79,7 @@ impl<E: DeserializeOwned + Send + 'static> Job<E> {
             wake.request_repaint();
         };
         let request = platform::encode(work);
-        let worker = platform::Worker::start(W::KIND, request, Arc::new(on), super::work::serve);
+        let worker = platform::Worker::start(W::KIND, request, Arc::new(on), serve);
         Job {
             rx,
             control,

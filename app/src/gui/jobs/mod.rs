@@ -5,9 +5,12 @@
 
 mod job;
 pub mod predict;
+pub mod predict_work;
+pub mod reporter;
+pub mod serve;
 pub mod train_job;
 pub mod train_run;
 pub mod work;
 
-pub use job::{Job, Reporter};
-pub use work::worker_message;
+pub use job::Job;
+pub use reporter::Reporter;

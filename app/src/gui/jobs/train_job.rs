@@ -12,9 +12,9 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::{ModelFiles, StepReport, TrainConfig, TrainData, Trainer};
 use travlab_core::{Scene, SceneSet};
 
-use crate::gui::jobs::Reporter;
-use crate::gui::jobs::predict::ModelSource;
-use crate::gui::jobs::work::{Step, Stepper, Work};
+use super::predict_work::ModelSource;
+use super::reporter::Reporter;
+use super::work::{Step, Stepper, Work};
 use crate::gui::platform;
 use crate::training::data::{data_from_scenes, load_data_with};
 use crate::training::eval::evaluate;

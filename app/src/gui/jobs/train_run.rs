@@ -57,7 +57,7 @@ impl TrainRun {
     pub fn out_text(&self) -> String {
         self.out
             .as_ref()
-            .map_or("this page (download it when done)".into(), |o| {
+            .map_or("this page (Download model saves it)".into(), |o| {
                 o.display().to_string()
             })
     }

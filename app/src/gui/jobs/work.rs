@@ -8,9 +8,7 @@ use std::sync::Arc;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 
-use super::job::Reporter;
-use super::predict::PredictWork;
-use super::train_job::TrainWork;
+use super::reporter::Reporter;
 use crate::gui::platform::{self, Control, FromWorker, Post};
 
 /// Whether a job has more to do.
@@ -24,26 +22,17 @@ pub enum Step {
 /// and cancel (a browser's worker only hears them then).
 pub type Stepper<E> = Box<dyn FnMut(&Reporter<E>) -> Step>;
 
-/// A job a worker can run.
+/// A job a worker can run (each is in [`serve`](super::serve::serve)'s table).
 pub trait Work: Serialize + DeserializeOwned + 'static {
     type Event: Serialize + DeserializeOwned + Send + 'static;
-    /// The job's name in the worker's table ([`serve`]).
+    /// The job's name in the worker's table.
     const KIND: &'static str;
     /// Begins the job; the stepper does the rest.
     fn begin(self, r: &Reporter<Self::Event>) -> Stepper<Self::Event>;
 }
 
-/// The worker's table: begins the job `kind` names and drives it to its
-/// end, then posts [`FromWorker::End`].
-pub fn serve(kind: &str, request: &[u8], post: Post, control: Arc<Control>) {
-    match kind {
-        PredictWork::KIND => run::<PredictWork>(request, post, control),
-        TrainWork::KIND => run::<TrainWork>(request, post, control),
-        _ => post(FromWorker::End),
-    }
-}
-
-fn run<W: Work>(request: &[u8], post: Post, control: Arc<Control>) {
+/// Decodes a request for `W`, begins it and drives it to its end.
+pub fn run<W: Work>(request: &[u8], post: Post, control: Arc<Control>) {
     let Some(work) = platform::decode::<W>(request) else {
         post(FromWorker::End);
         return;
@@ -64,65 +53,4 @@ fn run<W: Work>(request: &[u8], post: Post, control: Arc<Control>) {
         control,
         Box::new(move || post(FromWorker::End)),
     );
-}
-
-/// A message the page sent this web worker (the worker's entry calls it).
-pub fn worker_message(bytes: &[u8]) {
-    platform::worker_message(bytes, serve);
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::gui::jobs::predict::{PredictEvent, Predicted};
-    use crate::gui::jobs::train_job::TrainEvent;
-    use crate::gui::platform::{decode, encode};
-    use travlab_core::infer::Prediction;
-    use travlab_core::train::StepReport;
-
-    #[test]
-    fn events_cross_the_wire_whole() {
-        // A report leaves out its unset fields; the wire must not mind.
-        let step = TrainEvent::Step(Box::new(StepReport {
-            step: 3,
-            loss: 0.5,
-            ..Default::default()
-        }));
-        let back: TrainEvent = decode(&encode(&step)).unwrap();
-        assert!(matches!(back, TrainEvent::Step(r) if r.step == 3 && r.loss == 0.5));
-        let predicted: PredictEvent = Ok(Some(Predicted {
-            prediction: Prediction {
-                positive: vec![true, false],
-                traversability: vec![0.25, f32::NAN],
-                proxy: vec![-1, 7],
-                embedding: vec![-127, 0, 127, 5],
-                ..Default::default()
-            },
-            secs: 1.5,
-            bank: None,
-        }));
-        let back: PredictEvent = decode(&encode(&predicted)).unwrap();
-        let p = back.unwrap().unwrap().prediction;
-        assert_eq!(p.proxy, [-1, 7]);
-        assert_eq!(p.embedding, [-127, 0, 127, 5]);
-        assert!(p.traversability[1].is_nan());
-        assert!(decode::<TrainEvent>(b"not cbor").is_none());
-    }
-
-    #[test]
-    fn a_job_of_no_known_kind_ends_at_once() {
-        let ended = Arc::new(std::sync::atomic::AtomicBool::new(false));
-        let seen = ended.clone();
-        serve(
-            "no such job",
-            &[],
-            Arc::new(move |m| {
-                if matches!(m, FromWorker::End) {
-                    seen.store(true, std::sync::atomic::Ordering::Relaxed);
-                }
-            }),
-            Arc::default(),
-        );
-        assert!(ended.load(std::sync::atomic::Ordering::Relaxed));
-    }
 }

@@ -12,7 +12,7 @@ use travlab_core::train::{Objective, TrainConfig};
 
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
-use crate::gui::jobs::predict::ModelSource;
+use crate::gui::jobs::predict_work::ModelSource;
 pub use crate::gui::jobs::train_run::TrainRun;
 use crate::gui::jobs::train_run::{loss_plot, metrics_ui};
 use crate::gui::platform::CAPS;

@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
-use crate::gui::jobs::predict::{Finished, Predicted};
+use crate::gui::jobs::predict::Finished;
+use crate::gui::jobs::predict_work::Predicted;
 use crate::gui::shell::TravlabApp;
 use crate::gui::view::colors::ColorMode;
 

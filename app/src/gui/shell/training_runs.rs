@@ -8,7 +8,7 @@ use travlab_core::train::TrainConfig;
 use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::Job;
-use crate::gui::jobs::predict::ModelSource;
+use crate::gui::jobs::predict_work::ModelSource;
 use crate::gui::jobs::train_job::{TrainEvent, TrainScenes, TrainWork};
 use crate::gui::jobs::train_run::duration_text;
 use crate::gui::panels::context::PanelCtx;
