@@ -84,6 +84,13 @@ async function main() {
   s = await until("the prediction", (s) => s.prediction, 300);
   figures.inference_s = (Date.now() - inferStart) / 1000;
   if (s.color_mode !== "Prediction") fail(`after a run the view shows ${s.color_mode}`);
+  // A second run, cancelled: the worker stops within its grace.
+  await click("Run model (Ctrl+R)");
+  await until("the second run", (s) => s.model_running, 10);
+  const cancelAt = Date.now();
+  await click("Cancel model");
+  await until("the cancel", (s) => !s.model_running, 15);
+  figures.cancel_s = (Date.now() - cancelAt) / 1000;
 
   // Fine-tuning in a worker on the strokes, one epoch, with live losses.
   await click("Model");
@@ -105,9 +112,9 @@ async function main() {
   await click("Fine-tune");
   s = await until("the fine-tune's first step", (s) => s.training && s.training.steps >= 1, 300);
   figures.first_step_s = (Date.now() - trainStart) / 1000;
-  figures.frames_training = await countFrames();
-  if (figures.frames_training.longest_gap_ms > 2500) fail(`the page froze for ${figures.frames_training.longest_gap_ms} ms while training`);
-  // Each step's seconds, as the page hears of them.
+  // Each step's seconds, as the page hears of them, and the page's frames
+  // meanwhile.
+  const framesTraining = app.frames(12000);
   const stepAt = [Date.now()];
   s = await until(
     "the fine-tune's end",
@@ -118,6 +125,11 @@ async function main() {
     900,
   );
   figures.step_s = stepAt.slice(2).map((t, i) => (t - stepAt[i + 1]) / 1000);
+  figures.frames_training = await framesTraining;
+  // On the page, the epoch's last step (seconds) would stop every frame.
+  const longestStep = Math.max(...figures.step_s) * 1000;
+  if (figures.frames_training.longest_gap_ms > Math.max(2500, longestStep / 2))
+    fail(`the page froze for ${figures.frames_training.longest_gap_ms} ms while training (steps: ${figures.step_s} s)`);
   if (s.training.ended.startsWith("error")) fail(s.training.ended);
   figures.training = { steps: s.training.steps, losses: s.training.losses, seconds: (Date.now() - trainStart) / 1000 };
   const losses = s.training.losses;

@@ -123,6 +123,12 @@ impl<E> Job<E> {
         }
     }
 
+    /// Whether the UI asked it to stop (a job that ends without its last
+    /// word after this was cancelled, not lost).
+    pub fn was_cancelled(&self) -> bool {
+        self.control.is_cancelled()
+    }
+
     pub fn cancel(&self) {
         self.control.cancel();
         if let Some(w) = &self.worker {

@@ -118,6 +118,7 @@ impl ModelRunner {
         let f = self.job.as_mut()?;
         let outcome = match f.job.poll().pop() {
             Some(o) => o.map_err(anyhow::Error::msg),
+            None if f.job.is_finished() && f.job.was_cancelled() => Ok(None),
             None if f.job.is_finished() => Err(anyhow::anyhow!("the model's worker stopped")),
             None => return None,
         };

@@ -49,6 +49,7 @@ pub fn spawn(work: impl FnOnce() + Send + 'static) {
 /// A job's web worker (`worker.js`, the same wasm in a worker's scope).
 pub struct Worker {
     worker: Option<web_sys::Worker>,
+    post: Post,
     _on_message: Option<Closure<dyn FnMut(web_sys::MessageEvent)>>,
     _on_error: Option<Closure<dyn FnMut(JsValue)>>,
 }
@@ -70,6 +71,7 @@ impl Worker {
             post(FromWorker::End);
             return Worker {
                 worker: None,
+                post,
                 _on_message: None,
                 _on_error: None,
             };
@@ -84,10 +86,12 @@ impl Worker {
             });
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
         // A worker that cannot load or dies ends its job.
-        let on_error = Closure::<dyn FnMut(JsValue)>::new(move |_| post(FromWorker::End));
+        let ended = post.clone();
+        let on_error = Closure::<dyn FnMut(JsValue)>::new(move |_| ended(FromWorker::End));
         worker.set_onerror(Some(on_error.as_ref().unchecked_ref()));
         let w = Worker {
             worker: Some(worker),
+            post,
             _on_message: Some(on_message),
             _on_error: Some(on_error),
         };
@@ -108,8 +112,23 @@ impl Worker {
         self.tell(&ToWorker::Pause(paused));
     }
 
+    /// Asks the job to stop; a worker that has not stopped by
+    /// [`CANCEL_GRACE_MS`] (its job hears only between steps, and a model
+    /// run is one step) is stopped outright.
     pub fn cancel(&self) {
         self.tell(&ToWorker::Cancel);
+        let (Some(worker), Some(window)) = (self.worker.clone(), web_sys::window()) else {
+            return;
+        };
+        let post = self.post.clone();
+        let stop = Closure::once_into_js(move || {
+            worker.terminate();
+            post(FromWorker::End);
+        });
+        let _ = window.set_timeout_with_callback_and_timeout_and_arguments_0(
+            stop.unchecked_ref(),
+            CANCEL_GRACE_MS,
+        );
     }
 }
 
@@ -120,6 +139,9 @@ impl Drop for Worker {
         }
     }
 }
+
+/// How long a cancelled job may take to stop by itself.
+const CANCEL_GRACE_MS: i32 = 3000;
 
 thread_local! {
     /// The control of the job this worker runs.

@@ -255,7 +255,11 @@ impl TravlabApp {
         let mut finished = None;
         let mut notes = Vec::new();
         let events = job.poll();
-        if events.is_empty() && job.is_finished() && run.ended.is_none() {
+        if events.is_empty() && job.is_finished() && run.ended.is_none() && job.was_cancelled() {
+            let text = "cancelled".to_string();
+            run.ended = Some(Ok(text.clone()));
+            notes.push(Ok(format!("training {text}")));
+        } else if events.is_empty() && job.is_finished() && run.ended.is_none() {
             let e = "the training worker stopped".to_string();
             run.ended = Some(Err(e.clone()));
             notes.push(Err(format!("training: {e}")));
