@@ -51,6 +51,7 @@ mod web {
     #[cfg(feature = "worker")]
     #[wasm_bindgen]
     pub fn worker_message(data: js_sys::Uint8Array) {
-        travlab_app::gui::jobs::serve::worker_message(&data.to_vec());
+        use travlab_app::gui::{jobs::serve::serve, platform};
+        platform::worker_message(&data.to_vec(), serve);
     }
 }

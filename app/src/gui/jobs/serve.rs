@@ -1,11 +1,12 @@
-//! The worker's table of jobs, and its entry for the page's messages.
+//! The worker's table of jobs (a browser's worker hands it the page's
+//! messages through the platform's `worker_message`).
 
 use std::sync::Arc;
 
 use super::predict_work::PredictWork;
 use super::train_job::TrainWork;
 use super::work::{Work, run};
-use crate::gui::platform::{self, Control, FromWorker, Post};
+use crate::gui::platform::{Control, FromWorker, Post};
 
 /// The worker's table: begins the job `kind` names and drives it to its
 /// end, then posts [`FromWorker::End`].
@@ -15,11 +16,6 @@ pub fn serve(kind: &str, request: &[u8], post: Post, control: Arc<Control>) {
         TrainWork::KIND => run::<TrainWork>(request, post, control),
         _ => post(FromWorker::End),
     }
-}
-
-/// A message the page sent this web worker (the worker's entry calls it).
-pub fn worker_message(bytes: &[u8]) {
-    platform::worker_message(bytes, serve);
 }
 
 #[cfg(test)]

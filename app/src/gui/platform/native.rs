@@ -8,7 +8,7 @@ use eframe::egui;
 use travlab_core::io::SCENE_EXTENSIONS;
 use travlab_core::scene::Label;
 
-use super::types::{Caps, Control, Inbox, Incoming, Post, Serve, ToWorker};
+use super::types::{Caps, Control, Inbox, Incoming, Post};
 use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::{self, Recovery};
 
@@ -85,14 +85,6 @@ pub fn drive(mut step: Box<dyn FnMut() -> bool>, control: Arc<Control>, end: Box
         }
     }
     end();
-}
-
-/// A [`ToWorker::Start`] run here, on this thread, to its end (a
-/// browser's worker gets these as messages).
-pub fn worker_message(bytes: &[u8], serve: Serve) {
-    if let Some(ToWorker::Start { kind, request }) = super::types::decode(bytes) {
-        serve(&kind, &request, Arc::new(|_| {}), Arc::default());
-    }
 }
 
 /// Automation is for the browser's page (`?automation`); the desktop's
