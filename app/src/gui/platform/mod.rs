@@ -1,7 +1,8 @@
-//! What differs between the desktop and the browser: threads, the clock,
-//! file dialogs, saving and autosaving, dropped files, the window, the
-//! link to Rerun. The only place in the GUI that names a target; the rest
-//! asks [`CAPS`] what this platform can do.
+//! What differs between the desktop and the browser: where jobs run (a
+//! thread, a web worker), the clock, file dialogs, saving and autosaving,
+//! dropped and fetched files, the window, the link to Rerun. The only
+//! place in the GUI that names a target; the rest asks [`CAPS`] what this
+//! platform can do.
 
 mod types;
 pub use types::{

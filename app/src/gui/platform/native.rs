@@ -13,7 +13,6 @@ use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::{self, Recovery};
 
 pub const CAPS: Caps = Caps {
-    threads: true,
     file_paths: true,
     rerun: true,
 };

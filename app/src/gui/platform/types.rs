@@ -10,8 +10,6 @@ use serde::{Deserialize, Serialize};
 /// What this platform can do, for the parts of the app that need it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Caps {
-    /// Work off the UI thread (running a model, training, counting labels).
-    pub threads: bool,
     /// Files by path: scene sets, saving beside the scan, autosave.
     pub file_paths: bool,
     /// Streaming to a Rerun viewer.

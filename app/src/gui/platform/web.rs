@@ -19,7 +19,6 @@ use crate::gui::workspace::document_io::Recovery;
 use crate::gui::workspace::label_text;
 
 pub const CAPS: Caps = Caps {
-    threads: false,
     file_paths: false,
     rerun: false,
 };
