@@ -12,14 +12,18 @@
 //! positives are road (the default class map's query ids), the rest
 //! unlabeled.
 //!
-//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper]`
+//! CLASSES names the scan's class ids: `semantickitti` (the default) or
+//! `rellis3d`; an Ouster frame's no-returns (points at the origin) are
+//! dropped.
+//!
+//! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper] [CLASSES]`
 
 use std::f32::consts::TAU;
 use std::path::PathBuf;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use travlab_core::io::write_scene;
+use travlab_core::io::{kitti, write_scene};
 use travlab_core::sceneset::read_labelled;
 use travlab_core::synth::truth::brush_support;
 use travlab_core::{ClassMap, Label, Role, Scene};
@@ -27,7 +31,9 @@ use travlab_core::{ClassMap, Label, Role, Scene};
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [scan, out, rest @ ..] = args.as_slice() else {
-        return Err("usage: split_scan SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper]".into());
+        return Err(
+            "usage: split_scan SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper] [CLASSES]".into(),
+        );
     };
     let paper = match rest.get(3).map(String::as_str) {
         None | Some("strokes") => false,
@@ -40,8 +46,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if fold > 1 {
         return Err("FOLD is 0 (even sectors train) or 1 (odd sectors train)".into());
     }
-    let file = read_labelled(&PathBuf::from(scan))?;
-    let scene = file.scene;
+    let map = match rest.get(4).map(String::as_str) {
+        None | Some("semantickitti") => ClassMap::default(),
+        Some("rellis3d") => ClassMap::rellis3d(),
+        Some(other) => {
+            return Err(format!("unknown classes {other}: semantickitti or rellis3d").into());
+        }
+    };
+    let scene = match rest.get(4).map(String::as_str) {
+        // RELLIS-3D keeps its own ids in SemanticKITTI's layout.
+        Some("rellis3d") => {
+            let path = PathBuf::from(scan);
+            let mut scene = kitti::read_scan(&std::fs::read(&path)?)?;
+            let labels = kitti::label_path_for(&path).ok_or("no .label file beside the scan")?;
+            let ids = kitti::read_label_ids(&std::fs::read(labels)?, scene.len())?;
+            scene.class_ids = Some(ids);
+            scene
+        }
+        _ => read_labelled(&PathBuf::from(scan))?.scene,
+    };
+    let mut scene = scene;
+    if let Some(ids) = &scene.class_ids {
+        scene.labels = map.labels(ids, Role::Eval);
+    }
+    let returns: Vec<usize> = (0..scene.len())
+        .filter(|&i| scene.positions_m[i] != [0.0; 3])
+        .collect();
+    let scene = scene.select(&returns);
     let sector_of = |p: &[f32; 3]| {
         let a = p[1].atan2(p[0]).rem_euclid(TAU);
         ((a / TAU * sectors as f32) as usize).min(sectors - 1)
@@ -73,7 +104,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for (n, points) in train.iter().enumerate().skip(1) {
             let mut query = scene.select(points);
             let query_ids: Vec<u16> = points.iter().map(|&i| ids[i]).collect();
-            query.labels = ClassMap::default().labels(&query_ids, Role::Query);
+            query.labels = map.labels(&query_ids, Role::Query);
             scenes.push(("query", format!("query{n}"), query));
         }
     } else {

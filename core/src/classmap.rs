@@ -32,6 +32,18 @@ impl Default for ClassMap {
 }
 
 impl ClassMap {
+    /// RELLIS-3D's ids (its `rellis.yaml`): the ground a robot drives on is
+    /// traversable (dirt, grass, asphalt, concrete, puddle, mud); void is
+    /// ignored; query scans know only the paved and dirt surfaces a robot
+    /// drives along (dirt, asphalt, concrete), as SemanticKITTI's know road.
+    pub fn rellis3d() -> ClassMap {
+        ClassMap {
+            positive: vec![1, 3, 10, 23, 31, 33],
+            ignore: vec![0],
+            query_positive: Some(vec![1, 10, 23]),
+        }
+    }
+
     /// The label of class `id` in a scene of the given role.
     pub fn label(&self, id: u16, role: Role) -> Label {
         if self.ignore.contains(&id) {
@@ -123,6 +135,25 @@ pub fn semantic_kitti_name(id: u16) -> Option<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rellis3d_drives_on_ground_and_queries_know_its_tracks() {
+        let m = ClassMap::rellis3d();
+        assert_eq!(m.label(3, Role::Eval), Label::Positive, "grass");
+        assert_eq!(m.label(4, Role::Eval), Label::Negative, "tree");
+        assert_eq!(m.label(0, Role::Eval), Label::Unlabeled, "void");
+        assert_eq!(m.label(23, Role::Query), Label::Positive, "concrete");
+        assert_eq!(
+            m.label(3, Role::Query),
+            Label::Unlabeled,
+            "grass in a query scan"
+        );
+        assert_eq!(
+            m.label(19, Role::Query),
+            Label::Unlabeled,
+            "bush in a query scan"
+        );
+    }
 
     #[test]
     fn default_map_follows_the_paper() {

@@ -18,6 +18,7 @@
 //! ```
 
 pub mod baseline;
+pub mod bootstrap;
 pub mod classmap;
 pub mod describe;
 pub mod em;

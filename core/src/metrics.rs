@@ -1,7 +1,8 @@
 //! Segmentation and traversability metrics over labelled points: IoU per
 //! class, mIoU and the Traversability Precision Error (DESIGN.md, decisions
-//! 2 and 3). Pure functions over slices; points without ground truth
-//! (`Unlabeled`) are left out.
+//! 2 and 3), in the project's reading and as the paper's Eq. 6 prints it.
+//! Pure functions over slices; points without ground truth (`Unlabeled`)
+//! are left out.
 
 use serde::{Deserialize, Serialize};
 
@@ -9,7 +10,7 @@ use crate::scene::Label;
 
 /// Counts for the traversable (positive) class, plus the traversability
 /// predicted on its false positives.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Confusion {
     /// Positive predicted positive.
     pub tp: u64,
@@ -79,6 +80,26 @@ impl Confusion {
             self.tp as f64 + self.fp_traversability + self.fn_ as f64,
         )
     }
+
+    /// TPE as the paper's Eq. 6 prints it, read literally:
+    /// TN / (TN + sum over false positives of (1 - t_i) + FN), with TN the
+    /// negatives predicted negative and `t_i` the predicted traversability.
+    /// DESIGN.md (decision 2) says why the project reports [`Confusion::tpe`].
+    pub fn tpe_paper(&self) -> f64 {
+        let fp_cost = self.fp as f64 - self.fp_traversability;
+        ratio(self.tn as f64, self.tn as f64 + fp_cost + self.fn_ as f64)
+    }
+
+    /// The counts of `self` and `other` together.
+    pub fn merged(&self, other: &Confusion) -> Confusion {
+        Confusion {
+            tp: self.tp + other.tp,
+            fp: self.fp + other.fp,
+            fn_: self.fn_ + other.fn_,
+            tn: self.tn + other.tn,
+            fp_traversability: self.fp_traversability + other.fp_traversability,
+        }
+    }
 }
 
 /// 0/0 counts as a perfect score: nothing to get wrong.
@@ -94,8 +115,15 @@ pub struct Metrics {
     pub iou_negative: f64,
     /// `None` (JSON `null`) when the set carries no traversability.
     pub tpe: Option<f64>,
+    /// The paper's Eq. 6 read literally ([`Confusion::tpe_paper`]).
+    #[serde(default)]
+    pub tpe_paper: Option<f64>,
     pub points: u64,
     pub scenes: usize,
+    /// Each eval scene's counts, in the set's order (for intervals over
+    /// scenes); empty where only the totals were kept.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_scene: Vec<Confusion>,
 }
 
 impl Metrics {
@@ -105,8 +133,22 @@ impl Metrics {
             iou_positive: confusion.iou_positive(),
             iou_negative: confusion.iou_negative(),
             tpe: with_traversability.then(|| confusion.tpe()),
+            tpe_paper: with_traversability.then(|| confusion.tpe_paper()),
             points: confusion.points(),
             scenes,
+            per_scene: Vec::new(),
+        }
+    }
+
+    /// The totals of `per_scene`, which it keeps.
+    pub fn of_scenes(per_scene: Vec<Confusion>, with_traversability: bool) -> Metrics {
+        let total = per_scene
+            .iter()
+            .fold(Confusion::default(), |a, c| a.merged(c));
+        let scenes = per_scene.len();
+        Metrics {
+            per_scene,
+            ..Metrics::new(&total, scenes, with_traversability)
         }
     }
 }
@@ -133,6 +175,8 @@ mod tests {
         assert!((c.miou() - 0.55).abs() < 1e-12);
         // TPE = 3 / (3 + 0.25 + 1).
         assert!((c.tpe() - 3.0 / 4.25).abs() < 1e-12);
+        // The paper's Eq. 6: TN / (TN + FP (1 - t) + FN) = 2 / (2 + 0.75 + 1).
+        assert!((c.tpe_paper() - 2.0 / 3.75).abs() < 1e-12);
     }
 
     #[test]
@@ -157,5 +201,21 @@ mod tests {
         let m = Metrics::new(&c, 2, true);
         assert_eq!((m.miou, m.tpe, m.points, m.scenes), (1.0, Some(1.0), 5, 2));
         assert_eq!(Metrics::new(&c, 2, false).tpe, None);
+        assert_eq!(Metrics::new(&c, 2, false).tpe_paper, None);
+    }
+
+    #[test]
+    fn per_scene_counts_add_up_to_the_totals() {
+        let (mut a, mut b) = (Confusion::default(), Confusion::default());
+        a.add(&[P, N, N], &[true, true, false], &[1.0, 0.4, 0.0]);
+        b.add(&[P, P, N], &[false, true, true], &[0.0, 1.0, 0.5]);
+        let m = Metrics::of_scenes(vec![a, b], true);
+        let total = a.merged(&b);
+        assert_eq!((total.tp, total.fp, total.fn_, total.tn), (2, 2, 1, 1));
+        assert!((total.fp_traversability - 0.9).abs() < 1e-6);
+        assert_eq!((m.scenes, m.points, m.miou), (2, 6, total.miou()));
+        assert_eq!(m.tpe_paper, Some(total.tpe_paper()));
+        let json = serde_json::to_string(&m).unwrap();
+        assert_eq!(serde_json::from_str::<Metrics>(&json).unwrap(), m);
     }
 }

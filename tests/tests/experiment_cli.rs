@@ -1,6 +1,7 @@
-//! `travlab experiment --quick` end to end on tiny scenes, as the README
-//! runs it: every objective at every support ratio and the K ablation, the
-//! tables, the plots, and a resume after an interruption.
+//! `travlab experiment --protocol paper --quick` end to end on tiny scenes,
+//! as the README runs it: every objective at every support ratio, the K
+//! ablation and the budget curve, the tables with their intervals, the
+//! plots, and a resume after an interruption.
 
 use std::fs;
 use std::path::Path;
@@ -8,9 +9,10 @@ use std::path::Path;
 use serde_json::Value;
 use travlab_tests::{s, synth_small_set, travlab, travlab_err};
 
-/// Short runs on tiny patches, so that the 20 runs of the quick grid take
-/// seconds each in a debug build.
-const TINY: &str = "epochs = 1\nsteps_per_epoch = 2\npatch_points = 256\nnorm_calibration_patches = 1\nem_components = 2\nreinit_stop_epochs = 0\nreinit_support_points = 512\n[fewshot.propagation]\nneighbours = 6\n";
+/// Short runs on tiny patches, so that the 32 runs of the quick grid take
+/// seconds each in a debug build: 3 epochs of 2 episodes, the first the
+/// bank's alone (the paper protocol's warm-up, inside the epochs).
+const TINY: &str = "epochs = 3\nsteps_per_epoch = 2\npatch_points = 256\nnorm_calibration_patches = 1\nem_components = 2\nreinit_stop_epochs = 0\nreinit_support_points = 512\n[fewshot.propagation]\nneighbours = 6\n";
 
 fn rows(path: &Path) -> Vec<Value> {
     fs::read_to_string(path)
@@ -24,6 +26,8 @@ fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
     travlab(&[
         "experiment",
         "--quick",
+        "--protocol",
+        "paper",
         "--scenes",
         s(set),
         "--out",
@@ -49,9 +53,11 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     );
     let results = out.join("results.jsonl");
     let runs = rows(&results);
-    // Table 1: 6 objectives x 3 ratios, one seed; Table 2: K = 1 and 16
-    // beside Table 1's K = 128.
-    assert_eq!(runs.len(), 20);
+    // Table 1: 6 objectives x 3 ratios, one seed, and a second seed for the
+    // four verdict objectives at 4 and 1 %; Table 2: K = 1 and 16 beside
+    // Table 1's K = 128; the budget curve: 2 epochs for traverse and
+    // supervised at 1 %, both seeds, beside Table 1's 3.
+    assert_eq!(runs.len(), 18 + 8 + 2 + 4);
     for objective in [
         "protonet",
         "mpti",
@@ -72,7 +78,10 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
                 "seed",
                 "miou",
                 "tpe",
+                "tpe_paper",
                 "network_steps",
+                "epochs",
+                "train_seconds",
             ] {
                 assert!(r[key].is_number(), "{objective}: {key} in {r}");
             }
@@ -80,17 +89,25 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
             assert!((0.0..=1.0).contains(&miou), "{r}");
             // The bank's health beside every run that has a bank.
             assert_eq!(r["bank"].is_null(), objective == "supervised", "{r}");
+            // Every eval scene's counts, for the intervals.
+            assert_eq!(r["per_scene"].as_array().unwrap().len(), 1, "{r}");
+            assert_eq!(
+                (r["protocol"].as_str(), r["regime"].as_str()),
+                (Some("paper"), Some("given"))
+            );
         }
     }
-    // Equal budgets: every run trained its network the same steps.
-    let steps: Vec<u64> = runs
-        .iter()
-        .map(|r| r["network_steps"].as_u64().unwrap())
-        .collect();
-    assert!(steps.iter().all(|&n| n == steps[0] && n > 0), "{steps:?}");
+    // The paper's protocol: the warm-up is the first epoch of the three, so
+    // the bank objectives train their network 2 epochs, the others 3.
+    for r in runs.iter().filter(|r| r["epochs"] == 3) {
+        let learns_bank =
+            ["proxy", "traverse-no-reinit", "traverse"].contains(&r["objective"].as_str().unwrap());
+        let want = if learns_bank { 4 } else { 6 };
+        assert_eq!(r["network_steps"], want, "{r}");
+    }
     let ks: Vec<u64> = runs
         .iter()
-        .filter(|r| r["objective"] == "traverse" && r["support_ratio"] == 0.04)
+        .filter(|r| r["objective"] == "traverse" && r["support_ratio"] == 0.04 && r["seed"] == 0)
         .map(|r| r["proxies_per_class"].as_u64().unwrap())
         .collect();
     assert_eq!(ks.len(), 3, "{ks:?}");
@@ -102,7 +119,11 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
         "Table 2",
         "`mpti`",
         "`traverse-no-reinit`",
-        "paper",
+        "protocol `paper`",
+        "TPE Eq. 6",
+        "`traverse` against each objective",
+        "What support costs",
+        "Does the bank need time?",
     ] {
         assert!(md.contains(needle), "{needle} in results.md");
     }
@@ -111,6 +132,7 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
         "tpe_vs_support_ratio.png",
         "miou_vs_k.png",
         "tpe_vs_k.png",
+        "budget_traverse_minus_supervised.png",
     ] {
         let bytes = fs::read(out.join(plot)).unwrap();
         assert!(
@@ -120,21 +142,43 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
         );
     }
 
-    // An interruption: the last five runs lost, one half written.
+    // The verdict rows: two seeds of traverse against supervised at 1 %.
+    assert!(
+        md.lines()
+            .any(|l| l.starts_with("| 1 % | `supervised` | 2 |")),
+        "{md}"
+    );
+
+    // An interruption: the last runs lost, one half written.
     let text = fs::read_to_string(&results).unwrap();
-    let kept: Vec<&str> = text.lines().take(15).collect();
+    let kept: Vec<&str> = text.lines().take(27).collect();
     fs::write(&results, format!("{}\n{{\"run\":\"tra", kept.join("\n"))).unwrap();
     let again = experiment(&set, &out, &config);
     let stderr = String::from_utf8_lossy(&again.stderr);
     assert!(again.status.success(), "{stderr}");
     assert!(
-        stderr.contains("resuming: 15 of 20 runs finished"),
+        stderr.contains("resuming: 27 of 32 runs finished"),
         "{stderr}"
     );
     let resumed = rows(&results);
-    assert_eq!(resumed.len(), 20);
+    assert_eq!(resumed.len(), 32);
     // The finished runs were kept, not run again.
-    assert_eq!(&resumed[..15], &runs[..15]);
+    assert_eq!(&resumed[..27], &runs[..27]);
+    // A folder of another protocol's runs is not mixed in.
+    let line = travlab_err(&[
+        "experiment",
+        "--quick",
+        "--protocol",
+        "fast",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&out),
+    ]);
+    assert!(
+        line.contains("holds runs of protocol 'paper' on 'given' scenes"),
+        "{line}"
+    );
 }
 
 #[test]

@@ -97,6 +97,42 @@ fn runs_state_their_network_steps_and_the_warmup_on_top_equals_them() {
 }
 
 #[test]
+fn a_protocol_is_the_base_the_config_file_lays_its_keys_over() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = small_set(dir.path());
+    let model = dir.path().join("paper");
+    // Only the patch and the bank's size from the file; the rest the paper's.
+    let tiny = dir.path().join("tiny.toml");
+    fs::write(
+        &tiny,
+        "epochs = 2\nwarmup_epochs = 1\npatch_points = 512\n[proxy]\nper_class = 8\n",
+    )
+    .unwrap();
+    train(&set, &model, &tiny, &["--protocol", "paper"]);
+    let info: Value =
+        serde_json::from_str(&fs::read_to_string(model.join("model.json")).unwrap()).unwrap();
+    let c = &info["config"];
+    assert_eq!(c["learning_rate"], 1e-4, "{c}");
+    assert_eq!(c["proxy_learning_rate_factor"], 1.0, "{c}");
+    assert_eq!(
+        (c["steps_per_epoch"].as_u64(), c["patch_points"].as_u64()),
+        (Some(0), Some(512))
+    );
+    assert_eq!(c["warmup_on_top"], false);
+    assert_eq!(c["membership_epochs"], 0);
+    let e = travlab_err(&[
+        "train",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&model),
+        "--protocol",
+        "papers",
+    ]);
+    assert!(e.contains("--protocol 'papers' is not a protocol"), "{e}");
+}
+
+#[test]
 fn train_resume_infer_and_eval() {
     let dir = tempfile::tempdir().unwrap();
     let (set, model, config) = small(dir.path());

@@ -1,35 +1,62 @@
 #!/usr/bin/env bash
-# The real-scan validation of real-scan.md: SemanticKITTI scan 000000 (the
-# only real scan with ground truth) cut into eight sectors, the even ones
-# training and the odd ones scored (fold 0), then the other way round
-# (fold 1); every objective, seeds 0 to 2 (or those given), and the
-# heuristic. The config: sample_scenes/train.toml with 20 steps an epoch.
+# The real-scan validation of real-scan.md on the three labelled real scans
+# (SemanticKITTI 00/000000 and 07/000964, urban; RELLIS-3D 000001,
+# off-road): each cut into eight sectors, the even ones training and the
+# odd ones scored (fold 0), then the other way round (fold 1); each
+# objective and seed under each protocol, and the heuristic.
 #
 #   bash app/docs/experiments/real_scans.sh OUT [SEED...]
-#   TRAVLAB_REAL_SCANS=DIR   the folder holding semantickitti/ (default ../shared/real_scans)
-#   FOLDS="0 1"              the folds; OBJECTIVES and BUDGETS as runs.sh takes them
-#   MODE=paper               the paper's protocol instead of strokes: the training
+#   TRAVLAB_REAL_SCANS=DIR   the folder holding semantickitti/ and rellis3d/
+#                            (default ../shared/real_scans)
+#   SCANS="kitti00 kitti07 rellis"   the scans (default: all three)
+#   PROTOCOLS="paper fast"   the training protocols (default: both)
+#   FOLDS="0 1"              the folds; OBJECTIVES as runs.sh takes them
+#   MODE=paper               the paper's roles instead of strokes: the training
 #                            half's first sector the support scene with full labels,
 #                            the other three query scenes with road only positive
+#
+# A split holds one query scene, so the paper protocol's epoch (one episode
+# per query scene) is one step: its runs take the paper's epoch of 98
+# episodes (98 query scenes in the paper), 4,900 steps in all. Patches of
+# 8,192 points (a split's query scene holds about 60,000) and intensity.
+# A finished run is skipped: the script resumes after an interruption.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=${1:?usage: real_scans.sh OUT [SEED...]}
 shift
 bin=${TRAVLAB:-target/release/travlab}
 scans=${TRAVLAB_REAL_SCANS:-../shared/real_scans}
-scan="$scans/semantickitti/sequences/00/velodyne/000000.bin"
 mkdir -p "$out"
-cfg="$out/real.toml"
-{ echo "steps_per_epoch = 20"; grep -v '^steps_per_epoch' sample_scenes/train.toml; } >"$cfg"
-for fold in ${FOLDS:-0 1}; do
-  mode=${MODE:-strokes}
-  split="$out/${MODE:+$MODE-}split$fold"
-  if [ ! -f "$split/scenes.toml" ]; then
-    cargo run --quiet --release -p travlab-core --example split_scan -- "$scan" "$split" 8 0 "$fold" "$mode" >&2
-  fi
-  if [ ! -f "$out/heuristic$fold.json" ]; then
-    "$bin" eval --scenes "$split" --heuristic --json >"$out/heuristic$fold.json"
-  fi
-  TAG=${MODE:+$MODE-}fold$fold bash app/docs/experiments/runs.sh "$out" "$split" "$cfg" "split=$split" -- "$@"
+for protocol in ${PROTOCOLS:-paper fast}; do
+  cfg="$out/real-$protocol.toml"
+  {
+    [ "$protocol" = paper ] && echo "steps_per_epoch = 98"
+    echo "patch_points = 8192"
+    echo "[backbone]"
+    echo "input_channels = 4"
+  } >"$cfg"
+done
+for name in ${SCANS:-kitti00 kitti07 rellis}; do
+  case $name in
+    kitti00) scan="$scans/semantickitti/sequences/00/velodyne/000000.bin"; classes=semantickitti ;;
+    kitti07) scan="$scans/semantickitti/sequences/07/velodyne/000964.bin"; classes=semantickitti ;;
+    rellis) scan="$scans/rellis3d/velodyne/000001.bin"; classes=rellis3d ;;
+    *) echo "unknown scan $name: kitti00, kitti07 or rellis" >&2; exit 2 ;;
+  esac
+  for fold in ${FOLDS:-0 1}; do
+    mode=${MODE:-strokes}
+    split="$out/$name-${MODE:+$MODE-}split$fold"
+    if [ ! -f "$split/scenes.toml" ]; then
+      cargo run --quiet --release -p travlab-core --example split_scan -- \
+        "$scan" "$split" 8 0 "$fold" "$mode" "$classes" >&2
+    fi
+    if [ ! -f "$out/$name-heuristic$fold.json" ]; then
+      "$bin" eval --scenes "$split" --heuristic --json >"$out/$name-heuristic$fold.json"
+    fi
+    for protocol in ${PROTOCOLS:-paper fast}; do
+      PROTOCOL=$protocol TAG=$name-${MODE:+$MODE-}fold$fold bash app/docs/experiments/runs.sh \
+        "$out" "$split" "$out/real-$protocol.toml" "split=$split" -- "$@"
+    done
+  done
 done
 python3 app/docs/experiments/ablation_table.py "$out/results.jsonl"

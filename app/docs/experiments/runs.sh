@@ -9,6 +9,8 @@
 #   bash app/docs/experiments/runs.sh OUT SET CONFIG NAME=EVALSET... -- [SEED...]
 #   OBJECTIVES="traverse proxy"   the objectives (default: all four)
 #   BUDGETS="paper equal"         the budgets (default: both)
+#   PROTOCOL=paper|fast           start every run from that protocol (travlab train
+#                                 --protocol) instead; the budget is the protocol's
 #   EXTRA=FILE                    top-level keys laid over CONFIG (option trials)
 #   TAG=name                      a prefix for the runs' names
 #
@@ -26,6 +28,11 @@ if [ $# -gt 0 ]; then seeds=("$@"); else seeds=(0 1 2); fi
 bin=${TRAVLAB:-target/release/travlab}
 objectives=${OBJECTIVES:-"supervised proxy traverse-no-reinit traverse"}
 budgets=${BUDGETS:-"paper equal"}
+protocol=()
+if [ -n "${PROTOCOL:-}" ]; then
+  budgets=$PROTOCOL
+  protocol=(--protocol "$PROTOCOL")
+fi
 tag=${TAG:+$TAG-}
 mkdir -p "$out"
 # Top-level keys must come before the base file's first table.
@@ -49,8 +56,10 @@ for seed in "${seeds[@]}"; do
       grep -q "\"run\":\"$name\"" "$out/results.jsonl" 2>/dev/null && continue
       cfg=$(config "$budget")
       echo "== $name" >&2
+      started=$(date +%s)
       "$bin" train --scenes "$set_dir" --config "$cfg" --objective "$objective" \
-        --seed "$seed" --out "$dir" 2>"$dir.log" || { tail -3 "$dir.log" >&2; exit 1; }
+        --seed "$seed" --out "$dir" "${protocol[@]}" 2>"$dir.log" || { tail -3 "$dir.log" >&2; exit 1; }
+      seconds=$(( $(date +%s) - started ))
       steps=$(sed -n 's/.*(\([0-9]*\) network steps); model.*/\1/p' "$dir.log")
       scores=""
       for e in "${evals[@]}"; do
@@ -60,8 +69,8 @@ for seed in "${seeds[@]}"; do
       if [ "$objective" != supervised ]; then
         health=$("$bin" inspect --model "$dir" --scenes "$set_dir" --json)
       fi
-      printf '{"run":"%s","objective":"%s","budget":"%s","seed":%s,"network_steps":%s,"scores":{%s},"health":%s}\n' \
-        "$name" "$objective" "$budget" "$seed" "${steps:-null}" "$scores" "$health" >>"$out/results.jsonl"
+      printf '{"run":"%s","objective":"%s","budget":"%s","seed":%s,"network_steps":%s,"train_seconds":%s,"scores":{%s},"health":%s}\n' \
+        "$name" "$objective" "$budget" "$seed" "${steps:-null}" "$seconds" "$scores" "$health" >>"$out/results.jsonl"
     done
   done
 done

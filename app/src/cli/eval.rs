@@ -48,7 +48,12 @@ pub fn print_metrics(metrics: &Metrics, what: &str, set: &SceneSet) {
     println!("  IoU positive  {:.4}", metrics.iou_positive);
     println!("  IoU negative  {:.4}", metrics.iou_negative);
     match metrics.tpe {
-        Some(t) => println!("  TPE           {t:.4}"),
+        Some(t) => {
+            println!("  TPE           {t:.4}");
+            if let Some(p) = metrics.tpe_paper {
+                println!("  TPE (Eq. 6)   {p:.4}   (the paper's formula read literally)");
+            }
+        }
         None => println!("  TPE           -   (no query scene has traversability)"),
     }
 }

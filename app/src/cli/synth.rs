@@ -27,6 +27,11 @@ pub struct SynthArgs {
     /// Number of eval scenes (full ground truth).
     #[arg(long, default_value_t = 2)]
     pub eval: usize,
+    /// `broad`: support strokes on every material; `hard`: only on the
+    /// robot's track and two obstacle kinds a scene, support worlds without
+    /// tall grass (the paper's few-shot setting).
+    #[arg(long, default_value = "broad")]
+    pub regime: String,
 }
 
 pub fn run(args: &SynthArgs) -> Result<()> {
@@ -36,12 +41,14 @@ pub fn run(args: &SynthArgs) -> Result<()> {
     if args.points > travlab_core::io::ply::MAX_POINTS {
         bail!("--points {} is more than a scene may hold", args.points);
     }
+    let regime = super::experiment::regime(&args.regime)?;
     let config = SynthConfig {
         seed: args.seed,
         points: args.points,
         query: args.query,
         support: args.support,
         eval: args.eval,
+        regime,
         ..SynthConfig::default()
     };
     let start = Instant::now();
@@ -55,12 +62,13 @@ pub fn run(args: &SynthArgs) -> Result<()> {
         last = Instant::now();
     })?;
     println!(
-        "scene set {} ({} query, {} support, {} eval, {} points each) in {:.1} s",
+        "scene set {} ({} query, {} support, {} eval, {} points each, {} regime) in {:.1} s",
         args.out.display(),
         args.query,
         args.support,
         args.eval,
         args.points,
+        regime.name(),
         start.elapsed().as_secs_f32()
     );
     Ok(())

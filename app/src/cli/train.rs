@@ -39,6 +39,11 @@ pub struct TrainArgs {
     /// A TOML file overriding any field of the training configuration.
     #[arg(long)]
     pub config: Option<PathBuf>,
+    /// The schedule to start from, before --config's keys: `paper` (Adam
+    /// 1e-4 for network and proxies, 50 epochs of one episode per query
+    /// scene, 5 of them proxies only) or `fast`; without it, the defaults.
+    #[arg(long)]
+    pub protocol: Option<String>,
     /// Go on from the last checkpoint in --out (its configuration; --epochs may lengthen the run).
     #[arg(long)]
     pub resume: bool,
@@ -59,22 +64,16 @@ pub struct TrainArgs {
     pub rerun: SinkArgs,
 }
 
-/// The configuration a fresh run trains with: defaults, then the file,
-/// then the flags.
+/// The configuration a fresh run trains with: the protocol's (or the
+/// defaults), then the file, then the flags.
 fn fresh_config(args: &TrainArgs) -> Result<TrainConfig> {
-    let mut config = match &args.config {
-        Some(path) => {
-            let text = fs::read_to_string(path)
-                .with_context(|| format!("{}: cannot read", path.display()))?;
-            toml::from_str::<TrainConfig>(&text).map_err(|e| {
-                anyhow::anyhow!(
-                    "{}: {}",
-                    path.display(),
-                    travlab_core::io::one_line(&e.to_string())
-                )
-            })?
-        }
+    let base = match &args.protocol {
+        Some(name) => super::experiment::protocol(name)?.config(),
         None => TrainConfig::default(),
+    };
+    let mut config = match &args.config {
+        Some(path) => overlay_config(&base, path)?,
+        None => base,
     };
     if let Some(name) = &args.objective {
         config.objective = objective(name)?;
@@ -201,6 +200,11 @@ pub fn run(args: &TrainArgs) -> Result<()> {
             "--learning-rate is for a fine-tune (--from MODEL); a new run takes it from --config"
         );
     }
+    if args.protocol.is_some() && args.from.is_some() {
+        bail!(
+            "--protocol is for a new run; a fine-tune (--from MODEL) keeps its model's configuration"
+        );
+    }
     let mut trainer = if let Some(from) = &args.from {
         let (t, denser) = fine_tune_trainer(args, from, &set)?;
         coarsened = denser;
@@ -215,9 +219,12 @@ pub fn run(args: &TrainArgs) -> Result<()> {
                 saved.objective.name()
             );
         }
-        if args.seed.is_some_and(|s| s != saved.seed) || args.config.is_some() {
+        if args.seed.is_some_and(|s| s != saved.seed)
+            || args.config.is_some()
+            || args.protocol.is_some()
+        {
             bail!(
-                "--seed and --config cannot change a run being resumed: it keeps its configuration"
+                "--seed, --config and --protocol cannot change a run being resumed: it keeps its configuration"
             );
         }
         let mut saved = saved;

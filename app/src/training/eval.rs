@@ -22,9 +22,10 @@ pub fn evaluate_with(
     mut seen: impl FnMut(usize, &Prediction),
 ) -> Result<Metrics> {
     let limits = RobotLimits::default();
-    let mut confusion = Confusion::default();
+    let mut per_scene = Vec::with_capacity(set.eval.len());
     for (i, path) in set.eval.iter().enumerate() {
         let file = set.load(path, Role::Eval)?;
+        let mut confusion = Confusion::default();
         match model {
             Some(m) => {
                 let pred = predict(m, &file.scene.positions_m, file.scene.intensity.as_deref())
@@ -37,6 +38,7 @@ pub fn evaluate_with(
                 confusion.add(&file.scene.labels, &pred.positive, &pred.traversability);
             }
         }
+        per_scene.push(confusion);
     }
     // Segmentation-only sets (SemanticKITTI) carry no traversability: no TPE.
     let mut with_traversability = false;
@@ -52,9 +54,5 @@ pub fn evaluate_with(
             break;
         }
     }
-    Ok(Metrics::new(
-        &confusion,
-        set.eval.len(),
-        with_traversability,
-    ))
+    Ok(Metrics::of_scenes(per_scene, with_traversability))
 }

@@ -53,6 +53,24 @@ pub fn read_scan(bytes: &[u8]) -> Result<Scene, FormatError> {
 /// Reads a `.label` file for a scan of `points` points: the semantic class
 /// id of each point, each checked against SemanticKITTI's classes.
 pub fn read_labels(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError> {
+    let ids = read_label_ids(bytes, points)?;
+    let mut known = [false; 1 << 16];
+    for (i, &id) in ids.iter().enumerate() {
+        if !known[id as usize] {
+            if semantic_kitti_name(id).is_none() {
+                return Err(FormatError::new(format!(
+                    "point {i}: unknown SemanticKITTI class id {id}"
+                )));
+            }
+            known[id as usize] = true;
+        }
+    }
+    Ok(ids)
+}
+
+/// Reads a `.label` file in SemanticKITTI's layout whatever the dataset's
+/// ids (RELLIS-3D keeps its own there): the lower 16 bits of each u32.
+pub fn read_label_ids(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError> {
     if !bytes.len().is_multiple_of(4) {
         return Err(FormatError::new(format!(
             "truncated: {} bytes is not a whole number of u32 labels",
@@ -65,21 +83,10 @@ pub fn read_labels(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError>
             "label length mismatch: {n} labels for a scan of {points} points"
         )));
     }
-    let mut known = [false; 1 << 16];
-    let mut ids = Vec::with_capacity(n);
-    for (i, b) in bytes.chunks_exact(4).enumerate() {
-        let id = (u32::from_le_bytes(b.try_into().expect("4 bytes")) & 0xffff) as u16;
-        if !known[id as usize] {
-            if semantic_kitti_name(id).is_none() {
-                return Err(FormatError::new(format!(
-                    "point {i}: unknown SemanticKITTI class id {id}"
-                )));
-            }
-            known[id as usize] = true;
-        }
-        ids.push(id);
-    }
-    Ok(ids)
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|b| (u32::from_le_bytes(b.try_into().expect("4 bytes")) & 0xffff) as u16)
+        .collect())
 }
 
 /// The `.label` file of a scan: `../labels/NNNNNN.label` in the dataset's

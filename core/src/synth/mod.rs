@@ -16,6 +16,13 @@
 //!   clearance, height), `a` where the robot drove.
 //!
 //! The `class` property keeps each point's [`Material`].
+//!
+//! Two [`Regime`]s: `broad`, where support strokes fall on every material,
+//! and `hard`, the paper's few-shot setting, where support scenes brush only
+//! the robot's track and two kinds of unmistakable obstacle (a minority of
+//! each class's materials, other kinds in other scenes: [`hard_obstacles`])
+//! and show no tall grass at all, while query and eval worlds hold every
+//! material.
 
 pub mod lidar;
 pub mod noise;
@@ -57,6 +64,49 @@ pub fn class_name(id: u16) -> Option<&'static str> {
 /// Spacing of the scan poses along the robot's path.
 const SCAN_SPACING_M: f32 = 0.5;
 
+/// How much of the world the support scenes show.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Regime {
+    /// Strokes on evident regions of every material.
+    #[default]
+    Broad,
+    /// Strokes only on the robot's track (positive) and on two obstacle
+    /// kinds a scene ([`hard_obstacles`]); support worlds without tall
+    /// grass. Canopies, bushes or logs in most scenes, steep ground, tall
+    /// grass, off-track terrain and small rocks: in no support label.
+    Hard,
+}
+
+impl Regime {
+    pub const ALL: [Regime; 2] = [Regime::Broad, Regime::Hard];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Regime::Broad => "broad",
+            Regime::Hard => "hard",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Regime> {
+        Regime::ALL.into_iter().find(|r| r.name() == name)
+    }
+}
+
+/// The obstacle kinds the hard regime's support scene `index` brushes:
+/// trunks and rocks in the first, rocks and bushes in the second, and so
+/// on, so that one support scene covers two kinds, two cover three and
+/// four cover four.
+pub fn hard_obstacles(index: usize) -> [Material; 2] {
+    const KINDS: [Material; 4] = [
+        Material::Trunk,
+        Material::Rock,
+        Material::Bush,
+        Material::Log,
+    ];
+    [KINDS[index % 4], KINDS[(index + 1) % 4]]
+}
+
 /// What `travlab synth` makes.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SynthConfig {
@@ -67,6 +117,9 @@ pub struct SynthConfig {
     pub support: usize,
     pub eval: usize,
     pub robot: RobotLimits,
+    pub regime: Regime,
+    /// Points per eval scene, where they differ from `points`.
+    pub eval_points: Option<usize>,
 }
 
 impl Default for SynthConfig {
@@ -78,6 +131,8 @@ impl Default for SynthConfig {
             support: 2,
             eval: 2,
             robot: RobotLimits::default(),
+            regime: Regime::Broad,
+            eval_points: None,
         }
     }
 }
@@ -162,10 +217,27 @@ fn scan(world: &World, drive: &Drive, azimuths: usize, seed: u64) -> Vec<Hit> {
 }
 
 /// Generates one scene of `points` points (exactly, unless the world cannot
-/// return that many hits) labelled for `role`.
+/// return that many hits) labelled for `role`, in the broad regime.
 pub fn synth_scene(seed: u64, points: usize, role: Role, limits: &RobotLimits) -> Scene {
+    synth_scene_in(seed, points, role, limits, Regime::Broad, 0)
+}
+
+/// [`synth_scene`] in `regime`; `index` is the scene's place among its
+/// role's (the hard regime's support scenes brush by it).
+pub fn synth_scene_in(
+    seed: u64,
+    points: usize,
+    role: Role,
+    limits: &RobotLimits,
+    regime: Regime,
+    index: usize,
+) -> Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let world = World::generate(&mut rng);
+    let mut world = World::generate(&mut rng);
+    let hard_support = regime == Regime::Hard && role == Role::Support;
+    if hard_support {
+        world.clear_grass();
+    }
     let drive = Drive::along_trail(&world, limits, rng.random());
     let poses = drive
         .samples
@@ -234,6 +306,20 @@ pub fn synth_scene(seed: u64, points: usize, role: Role, limits: &RobotLimits) -
                 .collect();
             scene.traversability = Some(under_robot);
         }
+        Role::Support if hard_support => {
+            let kinds = hard_obstacles(index);
+            let brushable: Vec<bool> = hits
+                .iter()
+                .zip(&truth)
+                .zip(&under_robot)
+                .map(|((h, l), a)| match l {
+                    Label::Positive => !a.is_nan(),
+                    _ => kinds.contains(&h.material),
+                })
+                .collect();
+            scene.labels =
+                truth::brush_support_where(&scene.positions_m, &truth, &brushable, &mut rng);
+        }
         Role::Support => {
             scene.labels = truth::brush_support(&scene.positions_m, &truth, &mut rng);
         }
@@ -265,11 +351,17 @@ pub fn write_set(
         let dir = out.join(role.name());
         fs::create_dir_all(&dir).map_err(|e| IoError::io(&dir, e))?;
         for i in 0..count {
-            let scene = synth_scene(
+            let points = match role {
+                Role::Eval => config.eval_points.unwrap_or(config.points),
+                _ => config.points,
+            };
+            let scene = synth_scene_in(
                 scene_seed(config.seed, role, i),
-                config.points,
+                points,
                 role,
                 &config.robot,
+                config.regime,
+                i,
             );
             let path = dir.join(format!("{}_{i:03}.ply", role.name()));
             io::write_scene(&path, &scene)?;
@@ -328,6 +420,71 @@ mod tests {
         for (l, t) in s.labels.iter().zip(&truth) {
             assert!(*l == Label::Unlabeled || l == t);
         }
+    }
+
+    #[test]
+    fn the_hard_regime_brushes_only_the_track_and_its_obstacles() {
+        let limits = RobotLimits::default();
+        let mut seen = Vec::new();
+        for index in 0..3 {
+            let s = synth_scene_in(
+                21 + index as u64,
+                40_000,
+                Role::Support,
+                &limits,
+                Regime::Hard,
+                index,
+            );
+            let ids = s.class_ids.as_ref().unwrap();
+            assert!(
+                !ids.contains(&(Material::Grass as u16)),
+                "a hard support world has no tall grass"
+            );
+            let kinds = hard_obstacles(index);
+            let [_, p, n] = s.label_counts();
+            assert!(
+                p > 200 && n > 100,
+                "scene {index}: {p} positive, {n} negative"
+            );
+            for (l, &id) in s.labels.iter().zip(ids) {
+                match l {
+                    // The track is trail or the terrain beside it under the tracks.
+                    Label::Positive => assert!(
+                        [Material::Trail, Material::Terrain, Material::Pebble]
+                            .iter()
+                            .any(|m| *m as u16 == id),
+                        "a positive on {id}"
+                    ),
+                    Label::Negative => {
+                        assert!(kinds.iter().any(|m| *m as u16 == id), "a negative on {id}");
+                        seen.push(id);
+                    }
+                    Label::Unlabeled => {}
+                }
+            }
+        }
+        // Three scenes cover the four obstacle kinds; canopy never.
+        for m in [
+            Material::Trunk,
+            Material::Rock,
+            Material::Bush,
+            Material::Log,
+        ] {
+            assert!(seen.contains(&(m as u16)), "no {} stroke", m.name());
+        }
+        assert!(!seen.contains(&(Material::Canopy as u16)));
+        // The eval worlds hold what no support scene shows.
+        let e = synth_scene_in(23, 40_000, Role::Eval, &limits, Regime::Hard, 0);
+        let ids = e.class_ids.unwrap();
+        assert!(
+            ids.contains(&(Material::Grass as u16)) && ids.contains(&(Material::Canopy as u16))
+        );
+        // The broad regime's scenes are those of synth_scene.
+        assert!(
+            synth_scene_in(5, 5_000, Role::Support, &limits, Regime::Broad, 1)
+                == synth_scene(5, 5_000, Role::Support, &limits)
+        );
+        assert_eq!(Regime::from_name("hard"), Some(Regime::Hard));
     }
 
     #[test]

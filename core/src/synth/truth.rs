@@ -100,7 +100,22 @@ pub fn evident(positions: &[[f32; 3]], truth: &[Label]) -> Vec<bool> {
 /// points, alternately of each class; inside a stroke only evident points
 /// take their true label.
 pub fn brush_support(positions: &[[f32; 3]], truth: &[Label], rng: &mut ChaCha8Rng) -> Vec<Label> {
-    let evident = evident(positions, truth);
+    brush_support_where(positions, truth, &vec![true; positions.len()], rng)
+}
+
+/// [`brush_support`] where only points with `brushable` set may be brushed
+/// (and strokes are centred on them).
+pub fn brush_support_where(
+    positions: &[[f32; 3]],
+    truth: &[Label],
+    brushable: &[bool],
+    rng: &mut ChaCha8Rng,
+) -> Vec<Label> {
+    let evident: Vec<bool> = evident(positions, truth)
+        .into_iter()
+        .zip(brushable)
+        .map(|(e, &b)| e && b)
+        .collect();
     let mut by_class: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
     for (i, (&e, &l)) in evident.iter().zip(truth).enumerate() {
         match (e, l) {

@@ -180,6 +180,11 @@ pub const MAX_GRADIENT: f32 = 3.0;
 pub const PEBBLE_MAX_M: f32 = 0.15;
 
 impl World {
+    /// No tall grass anywhere (the hard regime's support worlds).
+    pub fn clear_grass(&mut self) {
+        self.grass.data.fill(0.0);
+    }
+
     pub fn generate(rng: &mut ChaCha8Rng) -> World {
         let half = [45.0f32, 30.0];
         let (min_xy, max_xy) = ([-half[0], -half[1]], half);

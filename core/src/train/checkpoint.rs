@@ -30,7 +30,14 @@ struct TrainerState {
     learning_rate: f64,
     network_steps: u64,
     bank_steps: u64,
+    /// The bank optimiser's update count at each restarted row's restart
+    /// (absent in checkpoints from before rows restarted on their own).
+    #[serde(default, skip_serializing_if = "HashMap::is_empty")]
+    bank_restarts: HashMap<String, Vec<u64>>,
     order: Vec<usize>,
+    /// The current turn's query scenes not yet taken.
+    #[serde(default)]
+    turn: Vec<usize>,
     counts: Vec<u64>,
     /// ChaCha8's seed (hex), stream and word position (decimal: u128).
     rng_seed: String,
@@ -89,7 +96,12 @@ impl Trainer {
             learning_rate: self.learning_rate,
             network_steps: self.adam_network.steps,
             bank_steps: self.adam_bank.as_ref().map_or(0, |a| a.steps),
+            bank_restarts: self
+                .adam_bank
+                .as_ref()
+                .map_or_else(HashMap::new, |a| a.restarts()),
             order: self.order.clone(),
+            turn: self.turn.clone(),
             counts: self.counts.clone(),
             rng_seed: self
                 .rng
@@ -164,12 +176,14 @@ impl Trainer {
         rng.set_word_pos(word_pos);
         if state.order.len() != model.config.epoch_steps(data.query.len())
             || state.order.iter().any(|&i| i >= data.query.len())
+            || state.turn.iter().any(|&i| i >= data.query.len())
             || state.position > state.order.len()
             || state.counts.len() != 2 * model.config.proxy.per_class
         {
             return Err(bad(&"the schedule does not fit the scenes or the bank"));
         }
-        let mut t = Trainer::assemble(model, data, rng, state.order).map_err(|e| bad(&e))?;
+        let mut t =
+            Trainer::assemble(model, data, rng, state.order, state.turn).map_err(|e| bad(&e))?;
         let optimizer = folder.join("optimizer.safetensors");
         let bytes = fs::read(&optimizer).map_err(|e| IoError::io(&optimizer, e))?;
         let tensors = candle_core::safetensors::load_buffer(&bytes, &t.device)
@@ -180,6 +194,8 @@ impl Trainer {
         if let Some(bank) = &mut t.adam_bank {
             bank.load_state(&tensors, "bank", state.bank_steps)
                 .map_err(|e| IoError::format(&optimizer, e))?;
+            bank.load_restarts(&state.bank_restarts)
+                .map_err(|e| bad(&e))?;
             bank.learning_rate = state.learning_rate * t.config.proxy_learning_rate_factor;
         }
         t.adam_network.learning_rate = state.learning_rate;

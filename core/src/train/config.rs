@@ -122,8 +122,9 @@ pub struct TrainConfig {
     /// (a seeded random share of its points) or `grid` (a coarser cell).
     pub resample_by: ResampleBy,
     /// Epochs over which proxy membership is counted: empty proxies are
-    /// re-initialised at the end of each such span (the paper: every epoch,
-    /// of 98 query scenes; an epoch of a few scenes sees few patches).
+    /// re-initialised at the end of each such span. 0: one pass over the
+    /// query scenes (the paper's Algorithm 1: its epoch is one episode per
+    /// query scene), as many epochs as take every query scene once.
     pub membership_epochs: usize,
     /// Mixture components per class for re-initialisation; 0: as many as
     /// the class has empty proxies (at least one).
@@ -162,8 +163,8 @@ pub struct TrainConfig {
     /// (SoftTriple's code gives proxies 100 times the model's).
     pub proxy_learning_rate_factor: f64,
     /// Embed the support data for EM as the loss sees it, on batch
-    /// statistics next to a query patch, instead of on the running
-    /// statistics as inference does (off by default: app/docs/TRAINING.md).
+    /// statistics next to a query patch (the space the proxies are trained
+    /// in), instead of on the running statistics as inference does.
     pub reinit_batch_stats: bool,
     /// Random patches of the training scenes whose batch statistics become
     /// every batch norm's running statistics at each epoch's end (0: keep
@@ -277,6 +278,17 @@ impl TrainConfig {
             .count()
     }
 
+    /// Epochs over which membership is counted with `query_scenes` query
+    /// scenes: `membership_epochs`, or the epochs of one pass over them.
+    pub fn membership_span(&self, query_scenes: usize) -> usize {
+        match self.membership_epochs {
+            0 => query_scenes
+                .div_ceil(self.epoch_steps(query_scenes).max(1))
+                .max(1),
+            n => n,
+        }
+    }
+
     /// Steps an epoch with `query_scenes` query scenes.
     pub fn epoch_steps(&self, query_scenes: usize) -> usize {
         match self.steps_per_epoch {
@@ -302,7 +314,7 @@ impl Default for TrainConfig {
             grid_m: 0.06,
             point_spacing_m: 0.0,
             resample_by: ResampleBy::Thin,
-            membership_epochs: 1,
+            membership_epochs: 0,
             // One component per empty proxy, each centre taken once
             // (app/docs/experiments/distinct-proxies.md).
             em_components: 0,
@@ -319,7 +331,7 @@ impl Default for TrainConfig {
             reinit_support_patches: 0,
             reinit_support_points: 16_384,
             proxy_learning_rate_factor: 100.0,
-            reinit_batch_stats: false,
+            reinit_batch_stats: true,
             norm_calibration_patches: 16,
             joint_norm: true,
             augment: AugmentConfig::default(),

@@ -12,6 +12,7 @@ pub mod error;
 mod fewshot;
 pub mod init;
 pub mod model;
+pub mod protocol;
 pub mod trainer;
 
 pub use checkpoint::find_checkpoint;
@@ -19,4 +20,5 @@ pub use config::{Objective, TrainConfig};
 pub use data::{SceneData, TrainData};
 pub use error::TrainError;
 pub use model::{FORMAT_VERSION, Model, ModelFiles, ModelInfo, Segmenter};
+pub use protocol::Protocol;
 pub use trainer::{StepReport, Trainer};

@@ -104,6 +104,10 @@ pub struct Trainer {
     pub(super) data: TrainData,
     pub(super) rng: ChaCha8Rng,
     pub(super) order: Vec<usize>,
+    /// The query scenes of the current turn not yet taken: an epoch shorter
+    /// than a turn leaves the rest to the next, so a pass over the query
+    /// scenes takes each once.
+    pub(super) turn: Vec<usize>,
     pub(super) position: usize,
     pub(super) epoch: usize,
     pub(super) step: usize,
@@ -180,12 +184,14 @@ impl Trainer {
         let model = Model::new(config.clone())?;
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         seeded_init(&model.varmap, &mut rng)?;
+        let mut turn = Vec::new();
         let order = epoch_order(
             data.query.len(),
             config.epoch_steps(data.query.len()),
+            &mut turn,
             &mut rng,
         );
-        Ok(Trainer::assemble(model, data, rng, order)?)
+        Ok(Trainer::assemble(model, data, rng, order, turn)?)
     }
 
     /// Goes on training `model` (a finished run's) on `data` for `epochs`
@@ -206,12 +212,14 @@ impl Trainer {
         model.config.warmup_epochs = 0;
         model.config.reinit_stop_epochs = epochs;
         let mut rng = ChaCha8Rng::seed_from_u64(model.config.seed ^ 0x5eed_f1e7);
+        let mut turn = Vec::new();
         let order = epoch_order(
             data.query.len(),
             model.config.epoch_steps(data.query.len()),
+            &mut turn,
             &mut rng,
         );
-        Ok(Trainer::assemble(model, data, rng, order)?)
+        Ok(Trainer::assemble(model, data, rng, order, turn)?)
     }
 
     /// A trainer at the start of an epoch around `model`; the caller
@@ -221,6 +229,7 @@ impl Trainer {
         data: TrainData,
         rng: ChaCha8Rng,
         order: Vec<usize>,
+        turn: Vec<usize>,
     ) -> Result<Trainer> {
         let config = model.config.clone();
         let device = model.device.clone();
@@ -260,6 +269,7 @@ impl Trainer {
             data,
             rng,
             order,
+            turn,
             position: 0,
             epoch: 0,
             step: 0,
@@ -437,8 +447,9 @@ impl Trainer {
         if self.position == self.order.len() {
             report.epoch_end = true;
             self.calibrate_norms()?;
-            // Membership is counted over spans of `membership_epochs`.
-            let span_end = (self.epoch + 1).is_multiple_of(self.config.membership_epochs.max(1));
+            // Membership is counted over spans of a pass (or of `membership_epochs`).
+            let span = self.config.membership_span(self.data.query.len());
+            let span_end = (self.epoch + 1).is_multiple_of(span);
             if self.model.bank().is_some() {
                 report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
                 report.bank = self.model.bank_health(Some(&self.counts))?;
@@ -464,7 +475,7 @@ impl Trainer {
             if steps == n {
                 self.order.shuffle(&mut self.rng);
             } else {
-                self.order = epoch_order(n, steps, &mut self.rng);
+                self.order = epoch_order(n, steps, &mut self.turn, &mut self.rng);
             }
             // With the warm-up on top, the network's schedule starts after it.
             if !(self.config.warmup_on_top && warmup) {
@@ -534,7 +545,7 @@ impl Trainer {
     /// class's data, distinct from every other proxy of the class.
     fn reinitialise(&mut self) -> Result<[reinit::ClassReinit; 2]> {
         let dim = self.config.backbone.embedding_dim;
-        let by_class = self.support_embeddings()?;
+        let by_class = self.support_embeddings(self.config.reinit_batch_stats)?;
         let (iters, kappa) = (self.config.em_iterations, self.config.em_concentration);
         let k = self.config.proxy.per_class;
         let mixtures: Vec<em::Mixture> = (0..2)
@@ -586,8 +597,10 @@ impl Trainer {
     /// The support set's labelled embeddings by class (positive first), as
     /// re-initialisation and the few-shot prototypes take them: as many
     /// balanced patches of each support scene as `reinit_support_patches`
-    /// says, each point once, at most `reinit_support_points` a class.
-    fn support_embeddings(&mut self) -> Result<[Vec<f32>; 2]> {
+    /// says, each point once, at most `reinit_support_points` a class;
+    /// `as_trained`: on batch statistics as the loss sees them, else on the
+    /// running ones as inference does.
+    fn support_embeddings(&mut self, as_trained: bool) -> Result<[Vec<f32>; 2]> {
         let dim = self.config.backbone.embedding_dim;
         let mut by_class: [Vec<f32>; 2] = [Vec::new(), Vec::new()];
         let n = self.config.patch_points;
@@ -602,7 +615,7 @@ impl Trainer {
                 let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
                 let prepared =
                     Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
-                let emb = if self.config.reinit_batch_stats {
+                let emb = if as_trained {
                     self.embed_as_trained(&prepared)?
                 } else {
                     self.model.backbone.forward_t(
@@ -638,7 +651,7 @@ impl Trainer {
     /// The few-shot baselines' bank: prototypes of the whole support set,
     /// embedded as inference embeds it.
     fn refresh_prototypes(&mut self) -> Result<()> {
-        let by_class = self.support_embeddings()?;
+        let by_class = self.support_embeddings(false)?;
         let var = self
             .bank_var
             .as_ref()
@@ -692,13 +705,26 @@ fn sample_rows(rows: &[f32], dim: usize, keep: usize, rng: &mut ChaCha8Rng) -> V
 }
 
 /// The query scene of each step of an epoch: shuffled turns through the
-/// `n` query scenes until `steps` are taken.
-pub(super) fn epoch_order(n: usize, steps: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+/// `n` query scenes until `steps` are taken, starting with what `turn`
+/// holds of the last epoch's; what this epoch leaves of its turn stays in
+/// `turn` for the next.
+pub(super) fn epoch_order(
+    n: usize,
+    steps: usize,
+    turn: &mut Vec<usize>,
+    rng: &mut ChaCha8Rng,
+) -> Vec<usize> {
     let mut order = Vec::with_capacity(steps);
     while order.len() < steps && n > 0 {
-        let mut turn: Vec<usize> = (0..n).collect();
-        turn.shuffle(rng);
-        order.extend(turn.into_iter().take(steps - order.len()));
+        if turn.is_empty() {
+            *turn = (0..n).collect();
+            turn.shuffle(rng);
+            // Taken from the end: the turn's first scene goes first.
+            turn.reverse();
+        }
+        let take = (steps - order.len()).min(turn.len());
+        let at = turn.len() - take;
+        order.extend(turn.drain(at..).rev());
     }
     order
 }
@@ -1066,14 +1092,25 @@ mod tests {
     #[test]
     fn an_epoch_takes_query_scenes_in_shuffled_turns() {
         let mut rng = ChaCha8Rng::seed_from_u64(3);
-        let order = epoch_order(3, 8, &mut rng);
+        let mut turn = Vec::new();
+        let order = epoch_order(3, 8, &mut turn, &mut rng);
         assert_eq!(order.len(), 8);
         for turn in order.chunks(3).take(2) {
             let mut t = turn.to_vec();
             t.sort();
             assert_eq!(t, vec![0, 1, 2], "{order:?}");
         }
-        assert!(epoch_order(0, 5, &mut rng).is_empty());
+        assert_eq!(turn.len(), 1, "the third turn's last scene waits");
+        assert!(epoch_order(0, 5, &mut Vec::new(), &mut rng).is_empty());
+        // Epochs shorter than a turn: nine epochs of 12 over 100 scenes,
+        // and the first 100 steps take every scene once.
+        let mut turn = Vec::new();
+        let steps: Vec<usize> = (0..9)
+            .flat_map(|_| epoch_order(100, 12, &mut turn, &mut rng))
+            .collect();
+        let mut pass = steps[..100].to_vec();
+        pass.sort();
+        assert_eq!(pass, (0..100).collect::<Vec<_>>());
     }
 
     #[test]
@@ -1092,6 +1129,29 @@ mod tests {
             assert_eq!(filled, second, "the span's end fills every empty proxy");
         }
         assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
+    }
+
+    #[test]
+    fn reinitialisation_comes_once_a_pass_over_the_query_scenes() {
+        // Two query scenes, one episode an epoch: a pass is two epochs.
+        let config = TrainConfig {
+            steps_per_epoch: 1,
+            proxy: crate::proxy::ProxyConfig {
+                per_class: 32,
+                ..Default::default()
+            },
+            ..tiny_config(Objective::Traverse, 6, 5)
+        };
+        assert_eq!(config.membership_epochs, 0, "a pass by default");
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        let ends = epoch_ends(&mut t);
+        assert_eq!(ends.len(), 6);
+        let events: Vec<usize> = (0..6).filter(|&e| ends[e].1 > 0).collect();
+        assert_eq!(
+            events,
+            vec![1, 3, 5],
+            "re-initialised at each pass's end: {ends:?}"
+        );
     }
 
     /// Every variable of the model but the bank, by name.

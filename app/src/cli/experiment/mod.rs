@@ -1,16 +1,19 @@
-//! `travlab experiment --out DIR [--quick]`: the paper's Table 1 (every
-//! objective at support ratios 4, 2 and 1 %) and Table 2 (`traverse` over
-//! the proxy count K), trained and scored run by run as child `travlab
-//! train` and `travlab eval` processes, each finished run kept in
-//! `DIR/results.jsonl` so that an interrupted experiment resumes; then the
-//! Markdown tables and the PNG plots.
+//! `travlab experiment --out DIR [--quick] [--protocol P] [--regime R]`:
+//! the paper's Table 1 (every objective at support ratios 4, 2 and 1 %),
+//! Table 2 (`traverse` over the proxy count K) and the budget curve, trained
+//! and scored run by run as child `travlab train` and `travlab eval`
+//! processes, each finished run kept in `DIR/results.jsonl` so that an
+//! interrupted experiment resumes; then the Markdown tables with paired
+//! bootstrap intervals, and the PNG plots.
 
+mod cells;
 mod plan;
 mod plot;
 mod report;
 mod results;
 mod run;
 mod sets;
+mod verdict;
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -22,7 +25,9 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
-use plan::Protocol;
+use plan::Plan;
+use travlab_core::synth::Regime;
+use travlab_core::train::Protocol;
 
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
@@ -45,29 +50,68 @@ pub struct ExperimentArgs {
     /// Runs at a time, one thread each.
     #[arg(long, default_value_t = 2)]
     pub jobs: usize,
+    /// The training protocol: `paper` (the paper's schedule) or `fast`.
+    #[arg(long, default_value = "paper")]
+    pub protocol: String,
+    /// The generated scenes' regime: `hard` (support brushed on the track
+    /// and a few obstacle kinds only) or `broad` (on every material).
+    #[arg(long, default_value = "hard")]
+    pub regime: String,
+}
+
+/// A protocol by name, or the one line that says which there are.
+pub fn protocol(name: &str) -> Result<Protocol> {
+    Protocol::from_name(name)
+        .with_context(|| format!("--protocol '{name}' is not a protocol: paper or fast"))
+}
+
+/// A regime by name, or the one line that says which there are.
+pub fn regime(name: &str) -> Result<Regime> {
+    Regime::from_name(name)
+        .with_context(|| format!("--regime '{name}' is not a regime: hard or broad"))
 }
 
 pub fn run(args: &ExperimentArgs) -> Result<()> {
     if args.jobs == 0 {
         bail!("--jobs must be at least 1");
     }
-    let mut protocol = if args.quick {
-        Protocol::quick()
+    let (p, r) = (protocol(&args.protocol)?, regime(&args.regime)?);
+    let mut plan = if args.quick {
+        Plan::quick(p, r)
     } else {
-        Protocol::full()
+        Plan::full(p, r)
     };
     if let Some(path) = &args.config {
-        protocol.config = crate::training::config::overlay_config(&protocol.config, path)?;
+        plan.config = crate::training::config::overlay_config(&plan.config, path)?;
     }
+    plan.fit_budgets();
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create", args.out.display()))?;
     let started = Instant::now();
-    let sets = sets::prepare(&args.out, &protocol, args.scenes.as_deref(), |m| {
+    let sets = sets::prepare(&args.out, &plan, args.scenes.as_deref(), |m| {
         eprintln!("{m}")
     })?;
     let results_path = args.out.join("results.jsonl");
     let mut done = results::load(&results_path)?;
-    let all = protocol.runs();
+    // A given set has no regime of the generator's.
+    let regime = match args.scenes {
+        Some(_) => "given",
+        None => plan.regime.name(),
+    };
+    if let Some(other) = done
+        .iter()
+        .find(|d| (d.protocol.as_str(), d.regime.as_str()) != (plan.protocol.name(), regime))
+    {
+        bail!(
+            "{}: holds runs of protocol '{}' on '{}' scenes, not '{}' on '{}': choose another --out",
+            results_path.display(),
+            other.protocol,
+            other.regime,
+            plan.protocol.name(),
+            regime
+        );
+    }
+    let all = plan.runs();
     let todo: VecDeque<plan::Run> = all
         .iter()
         .filter(|r| !done.iter().any(|d| d.run == r.name()))
@@ -92,7 +136,8 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     let runner = run::Runner {
         exe: &exe,
         out: &args.out,
-        config: &protocol.config,
+        plan: &plan,
+        regime,
         sets: &sets,
     };
     std::thread::scope(|scope| -> Result<()> {
@@ -132,10 +177,10 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         Ok(())
     })?;
     bar.finish_and_clear();
-    let table = report::markdown(&protocol, &sets, &done);
+    let table = report::markdown(&plan, &sets, &done);
     let md = args.out.join("results.md");
     std::fs::write(&md, &table).with_context(|| format!("{}: cannot write", md.display()))?;
-    let plots = plot::write_all(&args.out, &protocol, &done)?;
+    let plots = plot::write_all(&args.out, &plan, &done)?;
     println!("{table}");
     println!(
         "{} runs in {}; {} and {} plots in {} ({:.1} min this time)",

@@ -7,9 +7,11 @@ use std::sync::Once;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
-use super::plan::{Protocol, ratio_label};
-use super::report::{mean_sd, runs_of};
+use super::cells::{Metric, mean_sd, runs_of, table1_runs};
+use super::plan::{Plan, ratio_label};
 use super::results::RunResult;
+use super::verdict::{budget_cells, difference};
+use travlab_core::metrics::Confusion;
 
 const FONT: &str = "sans-serif";
 
@@ -25,16 +27,14 @@ fn register_font() {
     });
 }
 
-/// A score of a run (`None` where it has none).
-type Metric = fn(&RunResult) -> Option<f64>;
-
 /// One curve: its name and (x, mean, sd) points.
 type Series = (String, Vec<(f64, f64, f64)>);
 
 /// Writes the four plots into `out`; returns their names.
-pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Result<String> {
+pub fn write_all(out: &Path, plan: &Plan, results: &[RunResult]) -> Result<String> {
     register_font();
-    let k = protocol.config.proxy.per_class;
+    let k = plan.config.proxy.per_class;
+    let table1 = table1_runs(plan, results);
     let mut names = Vec::new();
     let metrics: [(&str, &str, Metric); 2] = [
         ("miou", "mIoU", |r| Some(r.miou)),
@@ -42,15 +42,15 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
     ];
     for (metric, label, pick) in metrics {
         // Against the ratio, one series an objective; x is the percentage.
-        let by_ratio: Vec<Series> = protocol
+        let by_ratio: Vec<Series> = plan
             .objectives
             .iter()
             .map(|o| {
-                let points = protocol
+                let points = plan
                     .ratios
                     .iter()
                     .filter_map(|&ratio| {
-                        let values: Vec<f64> = runs_of(results, o.name(), ratio, Some(k))
+                        let values: Vec<f64> = runs_of(&table1, o.name(), ratio, Some(k))
                             .iter()
                             .filter_map(|r| pick(r))
                             .collect();
@@ -72,11 +72,10 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
         names.push(name);
         let by_k: Vec<Series> = vec![(
             "traverse".into(),
-            protocol
-                .proxy_counts
+            plan.proxy_counts
                 .iter()
                 .filter_map(|&pk| {
-                    let values: Vec<f64> = runs_of(results, "traverse", protocol.k_ratio, Some(pk))
+                    let values: Vec<f64> = runs_of(&table1, "traverse", plan.k_ratio, Some(pk))
                         .iter()
                         .filter_map(|r| pick(r))
                         .collect();
@@ -87,7 +86,7 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
         let name = format!("{metric}_vs_k.png");
         let title = format!(
             "traverse: {label} against K at {} %",
-            ratio_label(protocol.k_ratio)
+            ratio_label(plan.k_ratio)
         );
         chart(
             &out.join(&name),
@@ -99,7 +98,89 @@ pub fn write_all(out: &Path, protocol: &Protocol, results: &[RunResult]) -> Resu
         )?;
         names.push(name);
     }
+    // The budget curve: traverse minus supervised, with its interval.
+    let k = plan.config.proxy.per_class;
+    let curve: Vec<(f64, f64, f64, f64)> = budget_cells(plan, results, k, plan.budget_ratio)
+        .into_iter()
+        .filter_map(|(_, t, s)| {
+            let (_, d) = difference(&t, &s, Confusion::miou)?;
+            Some((t[0].network_steps as f64, d.estimate, d.low, d.high))
+        })
+        .collect();
+    if !curve.is_empty() {
+        let name = "budget_traverse_minus_supervised.png".to_string();
+        interval_chart(
+            &out.join(&name),
+            &format!(
+                "traverse minus supervised, mIoU, at {} %, 95 % interval",
+                ratio_label(plan.budget_ratio)
+            ),
+            "network steps of traverse",
+            "mIoU difference",
+            &curve,
+        )?;
+        names.push(name);
+    }
     Ok(names.join(", "))
+}
+
+/// One curve of (x, estimate, low, high) with its intervals as bars and
+/// zero marked, on a log x axis.
+fn interval_chart(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[(f64, f64, f64, f64)],
+) -> Result<()> {
+    let fail = |e: &dyn std::fmt::Display| anyhow!("{}: {e}", path.display());
+    let (lo, hi) = points
+        .iter()
+        .fold((0.0f64, 0.0f64), |(lo, hi), p| (lo.min(p.2), hi.max(p.3)));
+    let pad = ((hi - lo) * 0.1).max(0.01);
+    let (x0, x1) = points.iter().fold((f64::INFINITY, 0.0f64), |(a, b), p| {
+        (a.min(p.0), b.max(p.0))
+    });
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(&e))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 24))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(64)
+        .build_cartesian_2d((x0 * 0.7..x1 * 1.4).log_scale(), lo - pad..hi + pad)
+        .map_err(|e| fail(&e))?;
+    mesh(&mut chart, x_label, y_label).map_err(|e| fail(&e))?;
+    chart
+        .draw_series(LineSeries::new(
+            [(x0 * 0.7, 0.0), (x1 * 1.4, 0.0)],
+            BLACK.stroke_width(1),
+        ))
+        .map_err(|e| fail(&e))?;
+    let color = Palette99::pick(0).to_rgba();
+    let color = RGBColor(color.0, color.1, color.2);
+    chart
+        .draw_series(LineSeries::new(
+            points.iter().map(|p| (p.0, p.1)),
+            color.stroke_width(2),
+        ))
+        .map_err(|e| fail(&e))?;
+    chart
+        .draw_series(
+            points
+                .iter()
+                .map(|p| Circle::new((p.0, p.1), 4, color.filled())),
+        )
+        .map_err(|e| fail(&e))?;
+    chart
+        .draw_series(
+            points
+                .iter()
+                .map(|p| PathElement::new(vec![(p.0, p.2), (p.0, p.3)], color.stroke_width(2))),
+        )
+        .map_err(|e| fail(&e))?;
+    root.present().map_err(|e| fail(&e))?;
+    Ok(())
 }
 
 fn chart(
@@ -150,13 +231,7 @@ fn chart(
         let mut chart = builder
             .build_cartesian_2d((x0 * 0.8..x1 * 1.25).log_scale(), y0..y1)
             .map_err(|e| fail(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 16))
-            .draw()
-            .map_err(|e| fail(&e))?;
+        mesh(&mut chart, x_label, y_label).map_err(|e| fail(&e))?;
         draw(&mut |s, c| plot_series(&mut chart, s, c).map_err(|e| fail(&e)))?;
         legend(&mut chart).map_err(|e| fail(&e))?;
     } else {
@@ -164,13 +239,7 @@ fn chart(
         let mut chart = builder
             .build_cartesian_2d(x0 - pad..x1 + pad, y0..y1)
             .map_err(|e| fail(&e))?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 16))
-            .draw()
-            .map_err(|e| fail(&e))?;
+        mesh(&mut chart, x_label, y_label).map_err(|e| fail(&e))?;
         draw(&mut |s, c| plot_series(&mut chart, s, c).map_err(|e| fail(&e)))?;
         legend(&mut chart).map_err(|e| fail(&e))?;
     }
@@ -205,6 +274,24 @@ where
         )
     }))?;
     Ok(())
+}
+
+/// The grid and the axes' names.
+fn mesh<'a, DB, X>(
+    chart: &mut ChartContext<'a, DB, Cartesian2d<X, plotters::coord::types::RangedCoordf64>>,
+    x_label: &str,
+    y_label: &str,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+where
+    DB: DrawingBackend + 'a,
+    X: Ranged<ValueType = f64> + plotters::coord::ranged1d::ValueFormatter<f64>,
+{
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .label_style((FONT, 16))
+        .draw()
 }
 
 fn legend<'a, DB, X>(

@@ -4,9 +4,11 @@
 
 use std::fmt::Write;
 
-use super::plan::{Protocol, ratio_label};
+use super::cells::{Metric, cell, mean_sd, runs_of, table1_runs};
+use super::plan::{Plan, ratio_label};
 use super::results::RunResult;
 use super::sets::RatioSets;
+use super::verdict;
 
 /// The paper's Dtrail figures (its Table 1): mIoU and TPE at 4, 2 and 1 %.
 pub const PAPER_TABLE_1: [(&str, [f64; 3], [f64; 3]); 6] = [
@@ -34,43 +36,6 @@ pub const PAPER_TABLE_1: [(&str, [f64; 3], [f64; 3]); 6] = [
     ),
 ];
 
-/// Mean and sample standard deviation.
-pub fn mean_sd(values: &[f64]) -> Option<(f64, f64)> {
-    if values.is_empty() {
-        return None;
-    }
-    let n = values.len() as f64;
-    let mean = values.iter().sum::<f64>() / n;
-    let sd = if values.len() > 1 {
-        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt()
-    } else {
-        0.0
-    };
-    Some((mean, sd))
-}
-
-fn cell(values: &[f64]) -> String {
-    match mean_sd(values) {
-        Some((m, sd)) if values.len() > 1 => format!("{m:.3} ± {sd:.3}"),
-        Some((m, _)) => format!("{m:.3}"),
-        None => "".into(),
-    }
-}
-
-/// The runs of one cell.
-pub fn runs_of<'a>(
-    results: &'a [RunResult],
-    objective: &str,
-    ratio: f64,
-    k: Option<usize>,
-) -> Vec<&'a RunResult> {
-    results
-        .iter()
-        .filter(|r| r.objective == objective && r.support_ratio == ratio)
-        .filter(|r| k.is_none_or(|k| r.proxies_per_class == k || r.objective == "protonet"))
-        .collect()
-}
-
 fn health(r: &RunResult) -> String {
     match &r.bank {
         Some(b) => format!(
@@ -84,22 +49,43 @@ fn health(r: &RunResult) -> String {
     }
 }
 
-pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) -> String {
-    let k = protocol.config.proxy.per_class;
+pub fn markdown(plan: &Plan, sets: &[RatioSets], results: &[RunResult]) -> String {
+    let k = plan.config.proxy.per_class;
     let mut md = String::new();
-    let seeds = protocol.seeds.len();
-    let _ = writeln!(md, "# travlab experiment ({})\n", protocol.name);
     let _ = writeln!(
         md,
-        "Support ratio `|S| / |Q|` of {} query scenes: {}. Mean ± standard deviation over {seeds} seed(s); every objective trains its network the same steps (the bank's warm-up on top).\n",
+        "# travlab experiment ({}, protocol `{}`, `{}` scenes)\n",
+        plan.name,
+        plan.protocol.name(),
+        plan.regime.name()
+    );
+    let _ = writeln!(
+        md,
+        "Protocol `{}`: {}. Support ratio `|S| / |Q|` of {} query scenes: {}. Eval: {}. Mean ± standard deviation over the seeds of each cell ({}; {} for {} at {}); the network steps of each objective are in the table.\n",
+        plan.protocol.name(),
+        plan.protocol.summary(),
         sets.first().map_or(0, |s| s.query_scenes),
         sets.iter()
             .map(|s| format!("{} % ({} support)", ratio_label(s.ratio), s.support_scenes))
             .collect::<Vec<_>>()
-            .join(", ")
+            .join(", "),
+        eval_size(results),
+        plan.seeds.len(),
+        plan.verdict_seeds.len(),
+        plan.verdict_objectives
+            .iter()
+            .map(|o| format!("`{}`", o.name()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        plan.verdict_ratios
+            .iter()
+            .map(|r| format!("{} %", ratio_label(*r)))
+            .collect::<Vec<_>>()
+            .join(" and ")
     );
-    let ratios = &protocol.ratios;
-    let header = |md: &mut String, what: &str| {
+    let table1 = table1_runs(plan, results);
+    let ratios = &plan.ratios;
+    let header = |md: &mut String, what: &str, with_paper_tpe: bool| {
         let _ = write!(md, "| {what} |");
         for r in ratios {
             let _ = write!(md, " mIoU {} % |", ratio_label(*r));
@@ -107,33 +93,41 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
         for r in ratios {
             let _ = write!(md, " TPE {} % |", ratio_label(*r));
         }
-        let _ = writeln!(md, " network steps |");
-        let _ = writeln!(md, "|---{}|", "|---:".repeat(2 * ratios.len() + 1));
+        let mut columns = 2 * ratios.len();
+        if with_paper_tpe {
+            for r in ratios {
+                let _ = write!(md, " TPE Eq. 6 {} % |", ratio_label(*r));
+            }
+            let _ = write!(md, " network steps |");
+            columns += ratios.len() + 1;
+        }
+        let _ = writeln!(md);
+        let _ = writeln!(md, "|---{}|", "|---:".repeat(columns));
     };
     let _ = writeln!(
         md,
         "## Table 1: objectives against support ratio (K = {k})\n"
     );
-    header(&mut md, "objective");
-    for o in &protocol.objectives {
+    let _ = writeln!(
+        md,
+        "TPE is the project's reading (DESIGN.md, decision 2); TPE Eq. 6 is the paper's formula read literally.\n"
+    );
+    header(&mut md, "objective", true);
+    for o in &plan.objectives {
         let _ = write!(md, "| `{}` |", o.name());
         let cells: Vec<Vec<&RunResult>> = ratios
             .iter()
-            .map(|&r| runs_of(results, o.name(), r, Some(k)))
+            .map(|&r| runs_of(&table1, o.name(), r, Some(k)))
             .collect();
-        for runs in &cells {
-            let _ = write!(
-                md,
-                " {} |",
-                cell(&runs.iter().map(|r| r.miou).collect::<Vec<_>>())
-            );
-        }
-        for runs in &cells {
-            let _ = write!(
-                md,
-                " {} |",
-                cell(&runs.iter().filter_map(|r| r.tpe).collect::<Vec<_>>())
-            );
+        let metrics: [Metric; 3] = [|r| Some(r.miou), |r| r.tpe, |r| r.tpe_paper];
+        for pick in metrics {
+            for runs in &cells {
+                let _ = write!(
+                    md,
+                    " {} |",
+                    cell(&runs.iter().filter_map(|r| pick(r)).collect::<Vec<_>>())
+                );
+            }
         }
         let steps: Vec<usize> = cells.iter().flatten().map(|r| r.network_steps).collect();
         let _ = writeln!(
@@ -143,26 +137,27 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
         );
     }
     let _ = writeln!(md, "\nThe paper (Dtrail, its Table 1):\n");
-    header(&mut md, "objective");
+    header(&mut md, "objective", false);
     for (name, miou, tpe) in PAPER_TABLE_1 {
         let _ = write!(md, "| `{name}` |");
         for v in miou.iter().chain(&tpe) {
             let _ = write!(md, " {v:.4} |");
         }
-        let _ = writeln!(md, " |");
+        let _ = writeln!(md);
     }
+    verdict::section(&mut md, plan, &table1, results);
     let _ = writeln!(
         md,
         "\n## Table 2: `traverse` against K at {} %\n",
-        ratio_label(protocol.k_ratio)
+        ratio_label(plan.k_ratio)
     );
     let _ = writeln!(
         md,
         "| K | runs | mIoU | TPE | distinct pos / neg | occupied pos / neg |"
     );
     let _ = writeln!(md, "|---:|---:|---:|---:|---:|---:|");
-    for &pk in &protocol.proxy_counts {
-        let runs = runs_of(results, "traverse", protocol.k_ratio, Some(pk));
+    for &pk in &plan.proxy_counts {
+        let runs = runs_of(&table1, "traverse", plan.k_ratio, Some(pk));
         let mean = |f: &dyn Fn(&RunResult) -> Option<f64>| {
             mean_sd(&runs.iter().filter_map(|r| f(r)).collect::<Vec<_>>())
                 .map_or(String::new(), |(m, _)| format!("{m:.0}"))
@@ -182,36 +177,48 @@ pub fn markdown(protocol: &Protocol, sets: &[RatioSets], results: &[RunResult]) 
     let _ = writeln!(md, "\n## Every run\n");
     let _ = writeln!(
         md,
-        "| run | support scenes | K | network steps | mIoU | TPE | distinct pos / neg | occupied pos / neg | seconds |"
+        "| run | support scenes | K | epochs | network steps | mIoU | TPE | TPE Eq. 6 | distinct pos / neg | occupied pos / neg | training s | all s |"
     );
-    let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
+    let _ = writeln!(
+        md,
+        "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+    );
+    let three = |v: Option<f64>| v.map_or("".into(), |t| format!("{t:.3}"));
     for r in results {
         let _ = writeln!(
             md,
-            "| `{}` | {} | {} | {} | {:.3} | {} | {} | {:.0} |",
+            "| `{}` | {} | {} | {} | {} | {:.3} | {} | {} | {} | {:.0} | {:.0} |",
             r.run,
             r.support_scenes,
             r.proxies_per_class,
+            r.epochs,
             r.network_steps,
             r.miou,
-            r.tpe.map_or("".into(), |t| format!("{t:.3}")),
+            three(r.tpe),
+            three(r.tpe_paper),
             health(r),
+            r.train_seconds,
             r.seconds
         );
     }
+    let total: f64 = results.iter().map(|r| r.seconds).sum();
+    let _ = writeln!(
+        md,
+        "\n{} runs, {:.1} hours of run time in all (one thread a run).",
+        results.len(),
+        total / 3600.0
+    );
     md
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn mean_and_spread_by_hand() {
-        let (m, sd) = mean_sd(&[0.7, 0.8, 0.9]).unwrap();
-        assert!((m - 0.8).abs() < 1e-12 && (sd - 0.1).abs() < 1e-12);
-        assert_eq!(mean_sd(&[0.5]), Some((0.5, 0.0)));
-        assert_eq!(mean_sd(&[]), None);
-        assert_eq!(cell(&[0.7, 0.8, 0.9]), "0.800 ± 0.100");
+/// "17 scenes, 1,020,000 points" from the runs' per-scene counts.
+fn eval_size(results: &[RunResult]) -> String {
+    match results.iter().find(|r| !r.per_scene.is_empty()) {
+        Some(r) => format!(
+            "{} scenes, {} points with ground truth",
+            r.per_scene.len(),
+            r.per_scene.iter().map(|c| c.points()).sum::<u64>()
+        ),
+        None => "the set's eval scenes".into(),
     }
 }

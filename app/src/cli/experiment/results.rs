@@ -8,11 +8,17 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use travlab_core::health::BankHealth;
+use travlab_core::metrics::Confusion;
 
 /// One finished run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunResult {
     pub run: String,
+    /// The training protocol and the scenes' regime the run was part of.
+    #[serde(default)]
+    pub protocol: String,
+    #[serde(default)]
+    pub regime: String,
     pub objective: String,
     /// `|S| / |Q|`.
     pub support_ratio: f64,
@@ -22,6 +28,9 @@ pub struct RunResult {
     pub seed: u64,
     pub miou: f64,
     pub tpe: Option<f64>,
+    /// TPE as the paper's Eq. 6 prints it.
+    #[serde(default)]
+    pub tpe_paper: Option<f64>,
     pub iou_positive: f64,
     pub iou_negative: f64,
     /// Steps in which the network trained (the warm-up apart).
@@ -32,7 +41,17 @@ pub struct RunResult {
     /// reports it (occupancy over the last epoch's points); `None` for
     /// `supervised`.
     pub bank: Option<BankHealth>,
+    /// Epochs of the run (the budget curve's differ from the protocol's).
+    #[serde(default)]
+    pub epochs: usize,
+    /// Seconds of the whole run (training and scoring) ...
     pub seconds: f64,
+    /// ... and of its training alone.
+    #[serde(default)]
+    pub train_seconds: f64,
+    /// Each eval scene's counts, in the set's order.
+    #[serde(default)]
+    pub per_scene: Vec<Confusion>,
 }
 
 /// The results so far; a line cut short by an interruption is skipped.
@@ -74,12 +93,14 @@ pub fn append(path: &Path, result: &RunResult) -> Result<()> {
 }
 
 #[cfg(test)]
-mod tests {
+pub mod tests {
     use super::*;
 
     pub fn result(run: &str) -> RunResult {
         RunResult {
             run: run.into(),
+            protocol: "paper".into(),
+            regime: "hard".into(),
             objective: "traverse".into(),
             support_ratio: 0.04,
             support_scenes: 4,
@@ -88,12 +109,16 @@ mod tests {
             seed: 0,
             miou: 0.8,
             tpe: Some(0.7),
+            tpe_paper: Some(0.6),
             iou_positive: 0.9,
             iou_negative: 0.7,
             network_steps: 96,
             steps: 108,
             bank: None,
+            epochs: 50,
             seconds: 1.0,
+            train_seconds: 0.8,
+            per_scene: Vec::new(),
         }
     }
 

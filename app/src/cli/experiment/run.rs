@@ -11,14 +11,16 @@ use anyhow::{Context, Result, bail};
 use travlab_core::metrics::Metrics;
 use travlab_core::train::{StepReport, TrainConfig};
 
-use super::plan::Run;
+use super::plan::{Plan, Run};
 use super::results::RunResult;
 use super::sets::RatioSets;
 
 pub struct Runner<'a> {
     pub exe: &'a Path,
     pub out: &'a Path,
-    pub config: &'a TrainConfig,
+    pub plan: &'a Plan,
+    /// The scenes' regime, or `given`.
+    pub regime: &'a str,
     pub sets: &'a [RatioSets],
 }
 
@@ -36,7 +38,8 @@ impl Runner<'_> {
         let _ = fs::remove_dir_all(&dir);
         fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
         let config_path = dir.join("config.toml");
-        fs::write(&config_path, toml::to_string(&r.config(self.config))?)
+        let config: TrainConfig = r.config(&self.plan.config);
+        fs::write(&config_path, toml::to_string(&config)?)
             .with_context(|| format!("{}: cannot write", config_path.display()))?;
         let log = runs.join(format!("{name}.log"));
         let start = Instant::now();
@@ -52,6 +55,7 @@ impl Runner<'_> {
                 dir.as_os_str(),
             ],
         )?;
+        let train_seconds = start.elapsed().as_secs_f64();
         let scores = self.child(
             &log,
             &[
@@ -70,6 +74,8 @@ impl Runner<'_> {
         let bank = reports.iter().rev().find_map(|r| r.bank);
         Ok(RunResult {
             run: name,
+            protocol: self.plan.protocol.name().to_string(),
+            regime: self.regime.to_string(),
             objective: r.objective.name().to_string(),
             support_ratio: r.ratio,
             support_scenes: sets.support_scenes,
@@ -82,12 +88,16 @@ impl Runner<'_> {
             seed: r.seed,
             miou: metrics.miou,
             tpe: metrics.tpe,
+            tpe_paper: metrics.tpe_paper,
             iou_positive: metrics.iou_positive,
             iou_negative: metrics.iou_negative,
             network_steps: last.network_steps,
             steps: last.step,
             bank: bank.filter(|_| r.objective.uses_bank()),
+            epochs: config.epochs,
             seconds: start.elapsed().as_secs_f64(),
+            train_seconds,
+            per_scene: metrics.per_scene,
         })
     }
 
