@@ -257,6 +257,20 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     let last = trainer.step()?;
     let epoch_end = start.elapsed();
     anyhow::ensure!(last.epoch_end, "the last step of the bench ends its epoch");
+    // The running statistics the epoch's last steps averaged, against those
+    // of 16 fresh patches after it, and two such draws against each other.
+    let of_steps = trainer.running_statistics()?;
+    let mut draws = Vec::new();
+    for seed in [11, 12] {
+        trainer.calibrate_norms_on(16, seed)?;
+        draws.push(trainer.running_statistics()?);
+    }
+    let relative = |a: &[f32], b: &[f32]| {
+        let (d, n) = a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, n), (&x, &y)| {
+            (d + ((x - y) as f64).powi(2), n + (y as f64).powi(2))
+        });
+        (d / n.max(1e-30)).sqrt()
+    };
 
     // The forward pass alone on one patch of the query scene.
     let t = tree(&query.positions_m);
@@ -303,8 +317,14 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         step.as_secs_f64()
     );
     println!(
-        "step that ends an epoch       {:>8.3} s   (norm calibration, membership)",
+        "step that ends an epoch       {:>8.3} s   (membership, the bank's health, re-initialisation)",
         epoch_end.as_secs_f64()
+    );
+    println!(
+        "norm statistics               {:>8.4}     relative RMS of the last {} steps' mean from 16 fresh patches' (two draws of 16 patches: {:.4})",
+        relative(&of_steps, &draws[0]),
+        config.norm_calibration_steps.min(trainer.steps_per_epoch()),
+        relative(&draws[1], &draws[0])
     );
     println!(
         "inference (candle forward)    {:>8.3} s   {:.0} points/s",

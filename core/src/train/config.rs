@@ -166,12 +166,16 @@ pub struct TrainConfig {
     /// statistics next to a query patch (the space the proxies are trained
     /// in), instead of on the running statistics as inference does.
     pub reinit_batch_stats: bool,
-    /// Random patches of the training scenes whose batch statistics become
-    /// every batch norm's running statistics at each epoch's end (0: keep
-    /// the running averages of training). Training normalises each patch by
-    /// its own statistics while the weights move; inference uses the running
-    /// ones, so without this they lag the weights and mix query and
-    /// balanced support patches.
+    /// The last this many training steps of each epoch average their batch
+    /// statistics into every batch norm's running statistics (an equal
+    /// mean, where the running average of the other steps weights the
+    /// latest a tenth): the statistics inference uses, of the weights the
+    /// epoch ends with, at no cost beyond the steps themselves.
+    pub norm_calibration_steps: usize,
+    /// Random patches of the training scenes, forwarded after the run's
+    /// last step, whose batch statistics become the running ones of the
+    /// model saved (0: it keeps the last steps' mean). Only there: the
+    /// epochs before end on the steps' mean, which costs no forward.
     pub norm_calibration_patches: usize,
     /// Each episode's query and support patches go through the backbone as
     /// one batch, so batch norm takes its statistics over both (as
@@ -332,6 +336,7 @@ impl Default for TrainConfig {
             reinit_support_points: 16_384,
             proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: true,
+            norm_calibration_steps: 16,
             norm_calibration_patches: 16,
             joint_norm: true,
             augment: AugmentConfig::default(),

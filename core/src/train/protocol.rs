@@ -90,7 +90,6 @@ impl Protocol {
                 warmup_epochs: 1,
                 warmup_on_top: true,
                 reinit_stop_epochs: 2,
-                norm_calibration_patches: 4,
                 ..base
             },
         }

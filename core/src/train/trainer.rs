@@ -324,7 +324,10 @@ impl Trainer {
         let support = Prepared::new(&support_patch, &backbone, &mut self.rng, &self.device)?;
         let (emb_q, emb_s) = if self.config.joint_norm {
             let (nh, features) = Prepared::stack(&query, &support)?;
-            let emb = self.model.backbone.forward_t(&features, &nh, Norm::TRAIN)?;
+            let emb = self
+                .model
+                .backbone
+                .forward_t(&features, &nh, self.train_norm(0, 1))?;
             let nq = query.labels.len();
             (
                 emb.narrow(0, 0, nq)?,
@@ -333,8 +336,8 @@ impl Trainer {
         } else {
             let backbone = &self.model.backbone;
             (
-                backbone.forward_t(&query.features, &query.nh, Norm::TRAIN)?,
-                backbone.forward_t(&support.features, &support.nh, Norm::TRAIN)?,
+                backbone.forward_t(&query.features, &query.nh, self.train_norm(0, 2))?,
+                backbone.forward_t(&support.features, &support.nh, self.train_norm(1, 2))?,
             )
         };
 
@@ -446,7 +449,13 @@ impl Trainer {
         self.position += 1;
         if self.position == self.order.len() {
             report.epoch_end = true;
-            self.calibrate_norms()?;
+            // The model saved is calibrated on fresh patches; the epochs
+            // before it end on their last steps' mean.
+            if self.epoch + 1 == self.config.run_epochs()
+                && self.config.norm_calibration_patches > 0
+            {
+                self.calibrate_norms()?;
+            }
             // Membership is counted over spans of a pass (or of `membership_epochs`).
             let span = self.config.membership_span(self.data.query.len());
             let span_end = (self.epoch + 1).is_multiple_of(span);
@@ -489,15 +498,57 @@ impl Trainer {
         Ok(report)
     }
 
+    /// How a training forward updates the running statistics: an equal
+    /// mean over the epoch's last `norm_calibration_steps` steps (forward
+    /// `part` of `parts` a step), else the running average.
+    fn train_norm(&self, part: usize, parts: usize) -> Norm {
+        let window = self.config.norm_calibration_steps.min(self.order.len());
+        let from = self.order.len() - window;
+        if window == 0 || self.position < from {
+            return Norm::TRAIN;
+        }
+        let seen = (self.position - from) * parts + part;
+        Norm::Batch {
+            momentum: 1.0 / (seen + 1) as f64,
+        }
+    }
+
+    /// Every batch norm's running statistics, concatenated by name.
+    pub fn running_statistics(&self) -> Result<Vec<f32>> {
+        let vars = self.model.varmap.data().lock().expect("varmap lock");
+        let mut names: Vec<&String> = vars.keys().filter(|n| n.contains("running_")).collect();
+        names.sort();
+        let mut out = Vec::new();
+        for n in names {
+            out.extend(vars[n].flatten_all()?.to_vec1::<f32>()?);
+        }
+        Ok(out)
+    }
+
+    /// Sets the running statistics from `patches` fresh patches drawn by
+    /// `seed`, as `norm_calibration_patches` does at an epoch's end (to
+    /// measure how far the steps' mean lies from it).
+    pub fn calibrate_norms_on(&mut self, patches: usize, seed: u64) -> Result<()> {
+        let kept = self.config.norm_calibration_patches;
+        self.config.norm_calibration_patches = patches;
+        let result = self.calibrate_norms_seeded(seed);
+        self.config.norm_calibration_patches = kept;
+        result
+    }
+
     /// Sets every batch norm's running statistics to the mean of the batch
     /// statistics of random patches (as inference lays them) of the query
     /// and support scenes, with the current weights. Its own generator, so
     /// training draws the same patches with or without it.
     fn calibrate_norms(&mut self) -> Result<()> {
-        let count = self.config.norm_calibration_patches;
-        let mut rng = ChaCha8Rng::seed_from_u64(
+        self.calibrate_norms_seeded(
             self.config.seed ^ (self.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
-        );
+        )
+    }
+
+    fn calibrate_norms_seeded(&mut self, seed: u64) -> Result<()> {
+        let count = self.config.norm_calibration_patches;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = self.config.patch_points;
         let backbone = &self.config.backbone;
         if self.config.joint_norm {
@@ -1129,6 +1180,35 @@ mod tests {
             assert_eq!(filled, second, "the span's end fills every empty proxy");
         }
         assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
+    }
+
+    #[test]
+    fn the_epochs_last_steps_average_the_running_statistics_equally() {
+        let mut t = tiny(Objective::Traverse, 2, 1);
+        t.order = vec![0; 6];
+        let momentum = |t: &Trainer, part, parts| match t.train_norm(part, parts) {
+            Norm::Batch { momentum } => momentum,
+            Norm::Running => f64::NAN,
+        };
+        // A window longer than the epoch: its first step restarts the mean.
+        t.config.norm_calibration_steps = 16;
+        t.position = 0;
+        assert_eq!(momentum(&t, 0, 1), 1.0);
+        t.position = 2;
+        assert_eq!(momentum(&t, 0, 1), 1.0 / 3.0);
+        // The last two steps of six; patches apart count one forward each.
+        t.config.norm_calibration_steps = 2;
+        t.position = 3;
+        assert_eq!(momentum(&t, 0, 1), 0.1, "the running average before");
+        t.position = 4;
+        assert_eq!(momentum(&t, 0, 1), 1.0);
+        t.position = 5;
+        assert_eq!(
+            (momentum(&t, 0, 2), momentum(&t, 1, 2)),
+            (1.0 / 3.0, 1.0 / 4.0)
+        );
+        t.config.norm_calibration_steps = 0;
+        assert_eq!(momentum(&t, 0, 1), 0.1);
     }
 
     #[test]

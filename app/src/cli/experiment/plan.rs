@@ -112,7 +112,6 @@ impl Plan {
         config.steps_per_epoch = 10;
         config.warmup_epochs = 1;
         config.reinit_stop_epochs = 1;
-        config.norm_calibration_patches = 2;
         // 60 episodes cannot pass over 100 query scenes: membership is
         // counted over two epochs instead.
         config.membership_epochs = 2;
