@@ -164,6 +164,32 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     assert_eq!(resumed.len(), 32);
     // The finished runs were kept, not run again.
     assert_eq!(&resumed[..27], &runs[..27]);
+    // The tables alone, from the runs so far: nothing runs again.
+    fs::remove_file(out.join("results.md")).unwrap();
+    let tables = travlab(&[
+        "experiment",
+        "--quick",
+        "--protocol",
+        "paper",
+        "--scenes",
+        s(&set),
+        "--out",
+        s(&out),
+        "--config",
+        s(&config),
+        "--tables-only",
+    ]);
+    let stderr = String::from_utf8_lossy(&tables.stderr);
+    assert!(
+        tables.status.success() && stderr.contains("tables of 32 of 32 runs"),
+        "{stderr}"
+    );
+    assert!(
+        fs::read_to_string(out.join("results.md"))
+            .unwrap()
+            .contains("Table 1")
+    );
+    assert_eq!(rows(&results).len(), 32);
     // A folder of another protocol's runs is not mixed in.
     let line = travlab_err(&[
         "experiment",

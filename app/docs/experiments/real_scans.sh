@@ -10,7 +10,8 @@
 #                            (default ../shared/real_scans)
 #   SCANS="kitti00 kitti07 rellis"   the scans (default: all three)
 #   PROTOCOLS="paper fast"   the training protocols (default: both)
-#   FOLDS="0 1"              the folds; OBJECTIVES as runs.sh takes them
+#   FOLDS="0 1"              the folds
+#   OBJECTIVES="..."         the objectives (default: supervised traverse)
 #   MODE=paper               the paper's roles instead of strokes: the training
 #                            half's first sector the support scene with full labels,
 #                            the other three query scenes with road only positive
@@ -18,8 +19,12 @@
 # A split holds one query scene, so the paper protocol's epoch (one episode
 # per query scene) is one step: its runs take the paper's epoch of 98
 # episodes (98 query scenes in the paper), 4,900 steps in all. Patches of
-# 8,192 points (a split's query scene holds about 60,000) and intensity.
-# A finished run is skipped: the script resumes after an interruption.
+# 4,096 points (a split's query scene holds 38,000 to 63,000) and
+# intensity. Cost: a paper-protocol run about 18 minutes on one thread,
+# so the 60 of 2 objectives x 5 seeds x 2 folds x 3 scans about 9 hours
+# two at a time (a second copy with other seeds may share OUT); the fast
+# protocol's about a minute each. A finished run is skipped: the script
+# resumes after an interruption.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 out=${1:?usage: real_scans.sh OUT [SEED...]}
@@ -31,7 +36,7 @@ for protocol in ${PROTOCOLS:-paper fast}; do
   cfg="$out/real-$protocol.toml"
   {
     [ "$protocol" = paper ] && echo "steps_per_epoch = 98"
-    echo "patch_points = 8192"
+    echo "patch_points = 4096"
     echo "[backbone]"
     echo "input_channels = 4"
   } >"$cfg"
@@ -54,7 +59,8 @@ for name in ${SCANS:-kitti00 kitti07 rellis}; do
       "$bin" eval --scenes "$split" --heuristic --json >"$out/$name-heuristic$fold.json"
     fi
     for protocol in ${PROTOCOLS:-paper fast}; do
-      PROTOCOL=$protocol TAG=$name-${MODE:+$MODE-}fold$fold bash app/docs/experiments/runs.sh \
+      OBJECTIVES=${OBJECTIVES:-"supervised traverse"} PROTOCOL=$protocol \
+        TAG=$name-${MODE:+$MODE-}fold$fold bash app/docs/experiments/runs.sh \
         "$out" "$split" "$out/real-$protocol.toml" "split=$split" -- "$@"
     done
   done

@@ -57,6 +57,10 @@ pub struct ExperimentArgs {
     /// and a few obstacle kinds only) or `broad` (on every material).
     #[arg(long, default_value = "hard")]
     pub regime: String,
+    /// Write results.md and the plots from the runs finished so far and
+    /// run nothing (to read a grid that runs in parts).
+    #[arg(long)]
+    pub tables_only: bool,
 }
 
 /// A protocol by name, or the one line that says which there are.
@@ -114,10 +118,17 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     let all = plan.runs();
     let todo: VecDeque<plan::Run> = all
         .iter()
-        .filter(|r| !done.iter().any(|d| d.run == r.name()))
+        .filter(|r| !done.iter().any(|d| d.run == r.name()) && !args.tables_only)
         .copied()
         .collect();
-    if todo.len() < all.len() {
+    if args.tables_only {
+        eprintln!(
+            "tables of {} of {} runs finished in {}",
+            done.len(),
+            all.len(),
+            results_path.display()
+        );
+    } else if todo.len() < all.len() {
         eprintln!(
             "resuming: {} of {} runs finished in {}",
             all.len() - todo.len(),

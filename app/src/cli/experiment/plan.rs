@@ -152,8 +152,11 @@ impl Plan {
         }
     }
 
-    /// Every run, Table 1's first, each once (Table 2's cell at the default
-    /// K and the budget curve's at the protocol's epochs are Table 1's).
+    /// Every run, each once (Table 2's cell at the default K and the
+    /// budget curve's at the protocol's epochs are Table 1's), in the order
+    /// that makes a grid run in parts tell the most first: the verdict's
+    /// cells seed by seed, then the rest of Table 1, the budget curve and
+    /// Table 2.
     pub fn runs(&self) -> Vec<Run> {
         let k = self.config.proxy.per_class;
         let mut runs = Vec::new();
@@ -162,17 +165,19 @@ impl Plan {
                 runs.push(run);
             }
         };
+        for &seed in &self.verdict_seeds {
+            for &ratio in &self.verdict_ratios {
+                for &objective in self.verdict_objectives.iter().rev() {
+                    if self.objectives.contains(&objective) && self.ratios.contains(&ratio) {
+                        add(Run::new(objective, ratio, k, seed));
+                    }
+                }
+            }
+        }
         for &ratio in &self.ratios {
             for &objective in &self.objectives {
                 for &seed in self.seeds_of(objective, ratio) {
                     add(Run::new(objective, ratio, k, seed));
-                }
-            }
-        }
-        if self.objectives.contains(&Objective::Traverse) {
-            for &per_class in &self.proxy_counts {
-                for &seed in &self.k_seeds {
-                    add(Run::new(Objective::Traverse, self.k_ratio, per_class, seed));
                 }
             }
         }
@@ -187,6 +192,13 @@ impl Plan {
                         epochs: (epochs != self.config.epochs).then_some(epochs),
                         ..run
                     });
+                }
+            }
+        }
+        if self.objectives.contains(&Objective::Traverse) {
+            for &per_class in &self.proxy_counts {
+                for &seed in &self.k_seeds {
+                    add(Run::new(Objective::Traverse, self.k_ratio, per_class, seed));
                 }
             }
         }
@@ -287,6 +299,18 @@ mod tests {
             assert!(names.contains(&name.to_string()), "{name}");
         }
         assert!(!names.contains(&"protonet-r1-k128-s4".to_string()));
+        // The verdict's cells come first, seed by seed.
+        let first: Vec<String> = runs[..4].iter().map(Run::name).collect();
+        assert_eq!(
+            first,
+            [
+                "traverse-r4-k128-s0",
+                "traverse-no-reinit-r4-k128-s0",
+                "proxy-r4-k128-s0",
+                "supervised-r4-k128-s0"
+            ]
+        );
+        assert_eq!(runs[4].name(), "traverse-r1-k128-s0");
         assert_eq!(Plan::support_scenes(100, 0.01), 1);
         assert_eq!(Plan::support_scenes(100, 0.04), 4);
         assert_eq!(ratio_label(0.005), "0.5");
