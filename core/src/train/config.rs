@@ -147,7 +147,12 @@ pub struct TrainConfig {
     /// A re-initialised proxy gets the mean norm of its class's other
     /// proxies instead of norm 1, so that Adam turns it as fast as them.
     pub reinit_bank_scale: bool,
-    /// Adam's moments of a re-initialised proxy start again from zero.
+    /// A re-initialised proxy restarts in Adam (moments zeroed, its own
+    /// bias corrections: a fresh optimiser's first steps); else it keeps
+    /// its moments, as overwriting a parameter's rows leaves an
+    /// optimiser's state (the paper says nothing of it). Restarted, proxies
+    /// step a full rate per coordinate from their first update, however
+    /// small their gradient, and merge more (app/docs/TRAINING.md).
     pub reinit_reset_moments: bool,
     /// No re-initialisation in this many last epochs, so the bank settles
     /// before the model is saved.
@@ -330,7 +335,7 @@ impl Default for TrainConfig {
             // worlds (app/docs/experiments/healthy-bank.md).
             reinit_share_centres: true,
             reinit_bank_scale: true,
-            reinit_reset_moments: true,
+            reinit_reset_moments: false,
             reinit_stop_epochs: 5,
             reinit_support_patches: 0,
             reinit_support_points: 16_384,
