@@ -46,33 +46,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if fold > 1 {
         return Err("FOLD is 0 (even sectors train) or 1 (odd sectors train)".into());
     }
-    let map = match rest.get(4).map(String::as_str) {
-        None | Some("semantickitti") => ClassMap::default(),
-        Some("rellis3d") => ClassMap::rellis3d(),
-        Some(other) => {
-            return Err(format!("unknown classes {other}: semantickitti or rellis3d").into());
-        }
-    };
-    let scene = match rest.get(4).map(String::as_str) {
+    let path = PathBuf::from(scan);
+    let (map, mut scene) = match rest.get(4).map(String::as_str) {
+        None | Some("semantickitti") => (ClassMap::default(), read_labelled(&path)?.scene),
         // RELLIS-3D keeps its own ids in SemanticKITTI's layout.
         Some("rellis3d") => {
-            let path = PathBuf::from(scan);
             let mut scene = kitti::read_scan(&std::fs::read(&path)?)?;
             let labels = kitti::label_path_for(&path).ok_or("no .label file beside the scan")?;
             let ids = kitti::read_label_ids(&std::fs::read(labels)?, scene.len())?;
             scene.class_ids = Some(ids);
-            scene
+            let map = ClassMap::rellis3d();
+            map.label_scene(&mut scene, Role::Eval);
+            (map, scene)
         }
-        _ => read_labelled(&PathBuf::from(scan))?.scene,
+        Some(other) => {
+            return Err(format!("unknown classes {other}: semantickitti or rellis3d").into());
+        }
     };
-    let mut scene = scene;
-    if let Some(ids) = &scene.class_ids {
-        scene.labels = map.labels(ids, Role::Eval);
-    }
     let returns: Vec<usize> = (0..scene.len())
         .filter(|&i| scene.positions_m[i] != [0.0; 3])
         .collect();
-    let scene = scene.select(&returns);
+    scene = scene.select(&returns);
     let sector_of = |p: &[f32; 3]| {
         let a = p[1].atan2(p[0]).rem_euclid(TAU);
         ((a / TAU * sectors as f32) as usize).min(sectors - 1)
@@ -96,15 +90,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let out = PathBuf::from(out);
     let mut scenes: Vec<(&str, String, Scene)> = Vec::new();
     if paper {
-        let ids = scene
-            .class_ids
-            .as_deref()
-            .ok_or("mode paper needs the scan's class ids (its .label file)")?;
+        if scene.class_ids.is_none() {
+            return Err("mode paper needs the scan's class ids (its .label file)".into());
+        }
         scenes.push(("support", "support".into(), scene.select(&train[0])));
         for (n, points) in train.iter().enumerate().skip(1) {
             let mut query = scene.select(points);
-            let query_ids: Vec<u16> = points.iter().map(|&i| ids[i]).collect();
-            query.labels = map.labels(&query_ids, Role::Query);
+            map.label_scene(&mut query, Role::Query);
             scenes.push(("query", format!("query{n}"), query));
         }
     } else {
@@ -132,14 +124,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         out.join("scenes.toml"),
         "query = [\"query/*.ply\"]\nsupport = [\"support/*.ply\"]\neval = [\"eval/*.ply\"]\n",
     )?;
-    let count = |s: &Scene, l: Label| s.labels.iter().filter(|&&x| x == l).count();
     println!("{}: {} points", out.display(), scene.len());
     for (_, name, s) in &scenes {
+        let [_, positive, negative] = s.label_counts();
         println!(
-            "  {name}: {} points ({} traversable, {} not)",
-            s.len(),
-            count(s, Label::Positive),
-            count(s, Label::Negative)
+            "  {name}: {} points ({positive} traversable, {negative} not)",
+            s.len()
         );
     }
     Ok(())

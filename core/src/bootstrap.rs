@@ -68,20 +68,20 @@ fn quantile(values: &[f64], q: f64) -> f64 {
     values[lo] + (values[hi] - values[lo]) * (pos - lo as f64)
 }
 
-/// The mean of `cells[seed][scene]` over a resample's pairs.
-pub fn mean_of_pairs(cells: &[Vec<f64>], seeds: &[usize], scenes: &[usize]) -> f64 {
-    let mut sum = 0.0;
-    for &s in seeds {
-        for &e in scenes {
-            sum += cells[s][e];
-        }
-    }
-    sum / (seeds.len() * scenes.len()) as f64
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The mean of `cells[seed][scene]` over a resample's pairs.
+    fn mean_of_pairs(cells: &[Vec<f64>], seeds: &[usize], scenes: &[usize]) -> f64 {
+        let mut sum = 0.0;
+        for &s in seeds {
+            for &e in scenes {
+                sum += cells[s][e];
+            }
+        }
+        sum / (seeds.len() * scenes.len()) as f64
+    }
 
     fn interval_of_mean(cells: &[Vec<f64>]) -> Interval {
         crossed_interval(cells.len(), cells[0].len(), 2000, 0.95, 1, |s, e| {

@@ -129,7 +129,10 @@ fn a_protocol_is_the_base_the_config_file_lays_its_keys_over() {
         "--protocol",
         "papers",
     ]);
-    assert!(e.contains("--protocol 'papers' is not a protocol"), "{e}");
+    assert!(
+        e.contains("unknown protocol 'papers': use one of paper, fast"),
+        "{e}"
+    );
 }
 
 #[test]

@@ -9,6 +9,7 @@ mod experiment;
 mod infer;
 mod info;
 mod inspect;
+mod names;
 mod synth;
 pub mod train;
 

@@ -41,7 +41,7 @@ pub fn run(args: &SynthArgs) -> Result<()> {
     if args.points > travlab_core::io::ply::MAX_POINTS {
         bail!("--points {} is more than a scene may hold", args.points);
     }
-    let regime = super::experiment::regime(&args.regime)?;
+    let regime = super::names::regime(&args.regime)?;
     let config = SynthConfig {
         seed: args.seed,
         points: args.points,

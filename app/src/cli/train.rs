@@ -9,9 +9,10 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use travlab_core::train::{Model, ModelInfo};
-use travlab_core::train::{Objective, StepReport, TrainConfig, Trainer, find_checkpoint};
+use travlab_core::train::{StepReport, TrainConfig, Trainer, find_checkpoint};
 use travlab_core::{Role, SceneSet};
 
+use super::names::objective;
 use crate::recording::{self, LabelsAre, Layout, SinkArgs, TrainingLog};
 use crate::training::config::overlay_config;
 use crate::training::data::load_data;
@@ -68,7 +69,7 @@ pub struct TrainArgs {
 /// defaults), then the file, then the flags.
 fn fresh_config(args: &TrainArgs) -> Result<TrainConfig> {
     let base = match &args.protocol {
-        Some(name) => super::experiment::protocol(name)?.config(),
+        Some(name) => super::names::protocol(name)?.config(),
         None => TrainConfig::default(),
     };
     let mut config = match &args.config {
@@ -86,16 +87,6 @@ fn fresh_config(args: &TrainArgs) -> Result<TrainConfig> {
     }
     config.validate()?;
     Ok(config)
-}
-
-pub fn objective(name: &str) -> Result<Objective> {
-    Objective::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = Objective::ALL.iter().map(|o| o.name()).collect();
-        anyhow::anyhow!(
-            "unknown objective '{name}': use one of {}",
-            names.join(", ")
-        )
-    })
 }
 
 /// The trainer of a fine-tune of the model in `from` on `set`.

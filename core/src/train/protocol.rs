@@ -58,7 +58,6 @@ impl Protocol {
     /// is [`TrainConfig::default`]'s.
     pub fn config(self) -> TrainConfig {
         let base = TrainConfig {
-            membership_epochs: 0,
             proxy: ProxyConfig {
                 per_class: 128,
                 margin: 0.01,

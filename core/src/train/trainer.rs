@@ -529,11 +529,7 @@ impl Trainer {
     /// `seed`, as `norm_calibration_patches` does at an epoch's end (to
     /// measure how far the steps' mean lies from it).
     pub fn calibrate_norms_on(&mut self, patches: usize, seed: u64) -> Result<()> {
-        let kept = self.config.norm_calibration_patches;
-        self.config.norm_calibration_patches = patches;
-        let result = self.calibrate_norms_seeded(seed);
-        self.config.norm_calibration_patches = kept;
-        result
+        self.calibrate_norms_seeded(patches, seed)
     }
 
     /// Sets every batch norm's running statistics to the mean of the batch
@@ -542,12 +538,12 @@ impl Trainer {
     /// training draws the same patches with or without it.
     fn calibrate_norms(&mut self) -> Result<()> {
         self.calibrate_norms_seeded(
+            self.config.norm_calibration_patches,
             self.config.seed ^ (self.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
         )
     }
 
-    fn calibrate_norms_seeded(&mut self, seed: u64) -> Result<()> {
-        let count = self.config.norm_calibration_patches;
+    fn calibrate_norms_seeded(&mut self, count: usize, seed: u64) -> Result<()> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let n = self.config.patch_points;
         let backbone = &self.config.backbone;
@@ -770,12 +766,9 @@ pub(super) fn epoch_order(
         if turn.is_empty() {
             *turn = (0..n).collect();
             turn.shuffle(rng);
-            // Taken from the end: the turn's first scene goes first.
-            turn.reverse();
         }
         let take = (steps - order.len()).min(turn.len());
-        let at = turn.len() - take;
-        order.extend(turn.drain(at..).rev());
+        order.extend(turn.drain(..take));
     }
     order
 }

@@ -9,6 +9,7 @@
 mod cells;
 mod plan;
 mod plot;
+mod pool;
 mod report;
 mod results;
 mod run;
@@ -17,8 +18,6 @@ mod verdict;
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
-use std::sync::Mutex;
-use std::sync::mpsc;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -26,8 +25,6 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use plan::Plan;
-use travlab_core::synth::Regime;
-use travlab_core::train::Protocol;
 
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
@@ -63,23 +60,14 @@ pub struct ExperimentArgs {
     pub tables_only: bool,
 }
 
-/// A protocol by name, or the one line that says which there are.
-pub fn protocol(name: &str) -> Result<Protocol> {
-    Protocol::from_name(name)
-        .with_context(|| format!("--protocol '{name}' is not a protocol: paper or fast"))
-}
-
-/// A regime by name, or the one line that says which there are.
-pub fn regime(name: &str) -> Result<Regime> {
-    Regime::from_name(name)
-        .with_context(|| format!("--regime '{name}' is not a regime: hard or broad"))
-}
-
 pub fn run(args: &ExperimentArgs) -> Result<()> {
     if args.jobs == 0 {
         bail!("--jobs must be at least 1");
     }
-    let (p, r) = (protocol(&args.protocol)?, regime(&args.regime)?);
+    let (p, r) = (
+        super::names::protocol(&args.protocol)?,
+        super::names::regime(&args.regime)?,
+    );
     let mut plan = if args.quick {
         Plan::quick(p, r)
     } else {
@@ -142,8 +130,6 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
             .expect("a valid template"),
     );
     let exe = std::env::current_exe().context("cannot find the travlab binary")?;
-    let queue = Mutex::new(todo);
-    let (send, receive) = mpsc::channel();
     let runner = run::Runner {
         exe: &exe,
         out: &args.out,
@@ -151,42 +137,26 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
         regime,
         sets: &sets,
     };
-    std::thread::scope(|scope| -> Result<()> {
-        for _ in 0..args.jobs {
-            let send = send.clone();
-            let (queue, runner) = (&queue, &runner);
-            scope.spawn(move || {
-                while let Some(r) = queue.lock().expect("queue lock").pop_front() {
-                    let result = runner.run(&r);
-                    let failed = result.is_err();
-                    if send.send((r, result)).is_err() || failed {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(send);
-        for (r, result) in receive {
-            match result {
-                Ok(result) => {
-                    results::append(&results_path, &result)?;
-                    bar.inc(1);
-                    bar.set_message(format!(
-                        "last: {} mIoU {:.3} ({:.0} s)",
-                        result.run, result.miou, result.seconds
-                    ));
-                    done.push(result);
-                }
-                Err(e) => {
-                    // The other runs stop after their current one.
-                    queue.lock().expect("queue lock").clear();
-                    bar.abandon();
-                    return Err(e.context(format!("run {}", r.name())));
-                }
-            }
-        }
-        Ok(())
-    })?;
+    let finished = pool::run_all(
+        todo,
+        args.jobs,
+        |r| runner.run(r),
+        plan::Run::name,
+        |result| {
+            results::append(&results_path, &result)?;
+            bar.inc(1);
+            bar.set_message(format!(
+                "last: {} mIoU {:.3} ({:.0} s)",
+                result.run, result.miou, result.seconds
+            ));
+            done.push(result);
+            Ok(())
+        },
+    );
+    if finished.is_err() {
+        bar.abandon();
+    }
+    finished?;
     bar.finish_and_clear();
     let table = report::markdown(&plan, &sets, &done);
     let md = args.out.join("results.md");

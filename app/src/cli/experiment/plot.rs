@@ -99,7 +99,6 @@ pub fn write_all(out: &Path, plan: &Plan, results: &[RunResult]) -> Result<Strin
         names.push(name);
     }
     // The budget curve: traverse minus supervised, with its interval.
-    let k = plan.config.proxy.per_class;
     let curve: Vec<(f64, f64, f64, f64)> = budget_cells(plan, results, k, plan.budget_ratio)
         .into_iter()
         .filter_map(|(_, t, s)| {

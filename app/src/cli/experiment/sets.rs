@@ -34,18 +34,19 @@ pub fn prepare(
         Some(path) => SceneSet::open(path)?,
         None => {
             let dir = out.join("scenes");
+            let config = SynthConfig {
+                seed: plan.synth_seed,
+                points: plan.points,
+                query: plan.query,
+                support: plan.support,
+                eval: plan.eval,
+                eval_points: Some(plan.eval_points),
+                regime: plan.regime,
+                ..SynthConfig::default()
+            };
             // What the scenes were generated as: a folder of other scenes
             // is refused rather than scored as if it were this plan's.
-            let made_as = format!(
-                "seed {} regime {} query {} support {} eval {} points {} eval_points {}\n",
-                plan.synth_seed,
-                plan.regime.name(),
-                plan.query,
-                plan.support,
-                plan.eval,
-                plan.points,
-                plan.eval_points
-            );
+            let made_as = format!("{config:?}\n");
             let marker = dir.join("generated_as.txt");
             if dir.join("scenes.toml").is_file() {
                 let found = fs::read_to_string(&marker).unwrap_or_default();
@@ -68,16 +69,6 @@ pub fn prepare(
                     plan.regime.name(),
                     dir.display()
                 ));
-                let config = SynthConfig {
-                    seed: plan.synth_seed,
-                    points: plan.points,
-                    query: plan.query,
-                    support: plan.support,
-                    eval: plan.eval,
-                    eval_points: Some(plan.eval_points),
-                    regime: plan.regime,
-                    ..SynthConfig::default()
-                };
                 // Written aside and renamed, so that an interrupted run
                 // generates again rather than trusting half a set.
                 let partial = out.join("scenes.partial");

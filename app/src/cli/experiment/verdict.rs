@@ -169,20 +169,23 @@ fn hardness(md: &mut String, plan: &Plan, table1: &[RunResult]) {
             let seeds = own[0].len();
             let loss = interval(&own, |p| score(&p[0]) - score(&p[1]));
             let relative = interval(&own, |p| relative_loss(score(&p[0]), score(&p[1])));
-            let against = aligned(&[
-                sup[0].clone(),
-                sup[1].clone(),
-                cells[0].clone(),
-                cells[1].clone(),
-            ])
-            .filter(|_| o.name() != "supervised")
-            .map_or("".into(), |c| {
-                let gap = interval(&c, |p| {
-                    relative_loss(score(&p[0]), score(&p[1]))
-                        - relative_loss(score(&p[2]), score(&p[3]))
+            let against = (o.name() != "supervised")
+                .then(|| {
+                    aligned(&[
+                        sup[0].clone(),
+                        sup[1].clone(),
+                        cells[0].clone(),
+                        cells[1].clone(),
+                    ])
+                })
+                .flatten()
+                .map_or("".into(), |c| {
+                    let gap = interval(&c, |p| {
+                        relative_loss(score(&p[0]), score(&p[1]))
+                            - relative_loss(score(&p[2]), score(&p[3]))
+                    });
+                    show(&gap)
                 });
-                show(&gap)
-            });
             let _ = writeln!(
                 md,
                 "| `{}` | {name} | {seeds} | {} | {} | {against} |",
@@ -217,8 +220,9 @@ fn budget(md: &mut String, plan: &Plan, all: &[RunResult]) {
         let Some((seeds, miou)) = difference(&t, &s, Confusion::miou) else {
             continue;
         };
-        let tpe = difference(&t, &s, Confusion::tpe)
-            .filter(|_| has_tpe(&t))
+        let tpe = has_tpe(&t)
+            .then(|| difference(&t, &s, Confusion::tpe))
+            .flatten()
             .map_or("-".into(), |d| show(&d.1));
         let _ = writeln!(
             md,
