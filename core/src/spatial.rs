@@ -8,6 +8,7 @@ use std::sync::atomic::{AtomicU32, Ordering};
 use kiddo::SquaredEuclidean;
 use rand::Rng;
 use rand::seq::SliceRandom;
+use rayon::prelude::*;
 
 /// The k-d tree travlab uses everywhere: f32 points, u32 indices.
 pub type Tree = kiddo::ImmutableKdTree<f32, 3>;
@@ -40,7 +41,13 @@ pub fn knn(tree: &Tree, queries: &[[f32; 3]], k: usize) -> Vec<u32> {
 
 /// The nearest point of `tree` to each query (nearest up-sampling).
 pub fn nearest(tree: &Tree, queries: &[[f32; 3]]) -> Vec<u32> {
-    knn(tree, queries, 1)
+    // kiddo's nearest-one search keeps no result collection: several times
+    // faster than `knn(.., 1)` for the millions of points inference maps back.
+    let out: Vec<AtomicU32> = (0..queries.len()).map(|_| AtomicU32::new(0)).collect();
+    tree.query_batch(queries)
+        .nearest_one::<SquaredEuclidean<f32>>()
+        .for_each(|i, found| out[i].store(found.item, Ordering::Relaxed));
+    out.into_iter().map(AtomicU32::into_inner).collect()
 }
 
 /// The indices of the `n` points nearest to `seed` (a training patch),
@@ -61,7 +68,7 @@ pub fn patch(tree: &Tree, seed: [f32; 3], n: usize) -> Vec<u32> {
 /// indices into `positions`, in input order.
 pub fn grid_subsample(positions: &[[f32; 3]], cell_m: f32) -> Vec<u32> {
     let mut keyed: Vec<(u64, u32)> = positions
-        .iter()
+        .par_iter()
         .enumerate()
         .map(|(i, p)| {
             let c =
@@ -69,10 +76,12 @@ pub fn grid_subsample(positions: &[[f32; 3]], cell_m: f32) -> Vec<u32> {
             (crate::morton::morton_code(c[0], c[1], c[2]), i as u32)
         })
         .collect();
-    keyed.sort_unstable();
+    // The pairs are distinct, so the order (and the first of each cell) is
+    // the same however the sort splits the work.
+    keyed.par_sort_unstable();
     keyed.dedup_by_key(|(code, _)| *code);
     let mut kept: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
-    kept.sort_unstable();
+    kept.par_sort_unstable();
     kept
 }
 
