@@ -22,6 +22,7 @@ use travlab_app::gui::panels::status_bar::StatusBar;
 use travlab_app::gui::panels::tools::ToolsPanel;
 use travlab_app::gui::panels::training::TrainPanel;
 use travlab_app::gui::shortcuts::Action;
+use travlab_app::gui::view::accept::AcceptState;
 use travlab_app::gui::view::colors::ColorMode;
 use travlab_app::gui::view::grow::GrowState;
 use travlab_app::gui::view::tools::{Tool, Tools};
@@ -37,6 +38,7 @@ struct Fixture<P> {
     model: ModelRunner,
     tools: Tools,
     grow: GrowState,
+    accept: AcceptState,
     messages: Vec<Message>,
     support_on_screen: (usize, usize),
     panel: P,
@@ -50,6 +52,7 @@ impl<P> Fixture<P> {
             model: ModelRunner::default(),
             tools: Tools::default(),
             grow: GrowState::default(),
+            accept: AcceptState::default(),
             messages: Vec::new(),
             support_on_screen: (0, 0),
             panel,
@@ -74,6 +77,7 @@ fn harness<'a, P: 'a>(
                     scene_list: None,
                     tools: &f.tools,
                     grow: &f.grow,
+                    accept: &f.accept,
                     color_mode: ColorMode::Label,
                     highlight: None,
                     messages: &f.messages,

@@ -17,6 +17,7 @@
 //! assert_eq!(back.label_counts(), [1, 0, 1]);
 //! ```
 
+pub mod accept;
 pub mod baseline;
 pub mod bootstrap;
 pub mod classmap;

@@ -34,6 +34,12 @@ pub enum Command {
     ClearHighlight,
     /// The tools as the tools panel left them.
     SetTools(Box<Tools>),
+    /// The `|margin|` accepted predictions pass, and whether they overwrite
+    /// labelled points; an open preview follows.
+    SetAccept {
+        threshold: f32,
+        overwrite: bool,
+    },
     /// The grow brush's similarity threshold; the preview grows again.
     SetGrowThreshold(f32),
     /// Train a new model (`false`) or fine-tune the current one (`true`)

@@ -17,8 +17,9 @@ pub enum Action {
     Brush,
     Lasso,
     Grow,
-    ApplyGrow,
-    CancelGrow,
+    AcceptPredictions,
+    ApplyPreview,
+    CancelPreview,
     PaintPositive,
     PaintNegative,
     Erase,
@@ -57,8 +58,11 @@ impl Action {
             Action::Grow => {
                 "tool: grow (brush seeds, similar connected points are previewed)".into()
             }
-            Action::ApplyGrow => "paint the grow preview".into(),
-            Action::CancelGrow => "drop the grow preview".into(),
+            Action::AcceptPredictions => {
+                "preview the model's confident predictions as labels".into()
+            }
+            Action::ApplyPreview => "paint the preview (grown or accepted points)".into(),
+            Action::CancelPreview => "drop the preview".into(),
             Action::PaintPositive => "paint positive (traversable)".into(),
             Action::PaintNegative => "paint negative (not traversable)".into(),
             Action::Erase => "erase labels".into(),
@@ -112,8 +116,9 @@ pub fn table() -> Vec<(KeyboardShortcut, Action)> {
         (key(Key::B), Action::Brush),
         (key(Key::L), Action::Lasso),
         (key(Key::M), Action::Grow),
-        (key(Key::Enter), Action::ApplyGrow),
-        (key(Key::Escape), Action::CancelGrow),
+        (key(Key::A), Action::AcceptPredictions),
+        (key(Key::Enter), Action::ApplyPreview),
+        (key(Key::Escape), Action::CancelPreview),
         (key(Key::Num1), Action::PaintPositive),
         (key(Key::Num2), Action::PaintNegative),
         (key(Key::Num3), Action::Erase),

@@ -4,6 +4,7 @@
 use crate::gui::jobs::predict::ModelRunner;
 use crate::gui::jobs::train_run::TrainRun;
 use crate::gui::messages::Message;
+use crate::gui::view::accept::AcceptState;
 use crate::gui::view::colors::ColorMode;
 use crate::gui::view::grow::GrowState;
 use crate::gui::view::highlight::Highlight;
@@ -21,6 +22,7 @@ pub struct PanelCtx<'a> {
     pub scene_list: Option<&'a SceneList>,
     pub tools: &'a Tools,
     pub grow: &'a GrowState,
+    pub accept: &'a AcceptState,
     pub color_mode: ColorMode,
     /// The active scene's highlight.
     pub highlight: Option<&'a Highlight>,

@@ -2,12 +2,14 @@
 //! colour modes.
 
 use eframe::egui;
+use travlab_core::accept::{default_threshold, max_abs_margin};
 
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
 use crate::gui::shortcuts::Action;
 use crate::gui::view::colors::ColorMode;
 use crate::gui::view::tools::Tool;
+use crate::gui::workspace::document::Document;
 
 #[derive(Default)]
 pub struct ToolsPanel;
@@ -26,6 +28,10 @@ impl ToolsPanel {
         }
         if cx.tools.tool == Tool::Grow {
             grow_ui(ui, cx, out);
+        }
+        if let Some(doc) = doc.filter(|d| d.prediction.is_some()) {
+            ui.separator();
+            accept_ui(ui, cx, doc, out);
         }
         ui.separator();
         ui.label("Colour by");
@@ -61,16 +67,81 @@ fn grow_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
             .add_enabled(count.is_some(), egui::Button::new("Apply (Enter)"))
             .clicked()
         {
-            out.push(Command::Action(Action::ApplyGrow));
+            out.push(Command::Action(Action::ApplyPreview));
         }
         if ui
             .add_enabled(count.is_some(), egui::Button::new("Cancel (Esc)"))
             .clicked()
         {
-            out.push(Command::Action(Action::CancelGrow));
+            out.push(Command::Action(Action::CancelPreview));
         }
     });
     if let Some(n) = count {
         ui.label(format!("{n} points in the preview"));
+    }
+}
+
+/// Accepting the model's predictions: the threshold, the preview's
+/// counts, and accept or cancel.
+fn accept_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, doc: &Document, out: &mut Commands) {
+    let Some(pred) = doc.prediction.as_ref() else {
+        return;
+    };
+    ui.strong("Accept predictions");
+    ui.label("Points the model is sure of become labels; the rest is left to brush.");
+    let top = max_abs_margin(&pred.margin).max(1e-3);
+    let mut t = cx
+        .accept
+        .threshold
+        .or_else(|| default_threshold(&pred.margin))
+        .unwrap_or(0.0)
+        .min(top);
+    let mut overwrite = cx.accept.overwrite;
+    let moved = ui
+        .add(egui::Slider::new(&mut t, 0.0..=top).text("|margin| above"))
+        .changed();
+    let ticked = ui
+        .checkbox(&mut overwrite, "Overwrite labelled points")
+        .changed();
+    if moved || ticked {
+        out.push(Command::SetAccept {
+            threshold: t,
+            overwrite,
+        });
+    }
+    let preview = cx
+        .workspace
+        .active()
+        .and_then(|id| cx.accept.preview_of(id));
+    ui.horizontal(|ui| {
+        if ui.button("Preview (A)").clicked() {
+            out.push(Command::Action(Action::AcceptPredictions));
+        }
+        if ui
+            .add_enabled(preview.is_some(), egui::Button::new("Accept (Enter)"))
+            .clicked()
+        {
+            out.push(Command::Action(Action::ApplyPreview));
+        }
+        if ui
+            .add_enabled(preview.is_some(), egui::Button::new("Cancel (Esc)"))
+            .clicked()
+        {
+            out.push(Command::Action(Action::CancelPreview));
+        }
+    });
+    if let Some(p) = preview {
+        let c = &p.confident;
+        ui.label(format!(
+            "{} points: {} traversable, {} not{}",
+            c.len(),
+            c.positive.len(),
+            c.negative.len(),
+            if cx.accept.overwrite {
+                " (overwriting labels)"
+            } else {
+                " (labelled points kept)"
+            }
+        ));
     }
 }

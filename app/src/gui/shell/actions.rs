@@ -24,6 +24,10 @@ impl TravlabApp {
             Command::OpenListed { path, role } => self.open_scene(&path, Some(role)),
             Command::AddToSet => self.add_to_set(),
             Command::SetTools(tools) => self.tools = *tools,
+            Command::SetAccept {
+                threshold,
+                overwrite,
+            } => self.set_accept(threshold, overwrite),
             Command::SetGrowThreshold(c) => {
                 self.grow.min_cosine = c;
                 self.regrow();
@@ -89,8 +93,14 @@ impl TravlabApp {
             Action::Brush => self.tools.tool = Tool::Brush,
             Action::Lasso => self.tools.tool = Tool::Lasso,
             Action::Grow => self.tools.tool = Tool::Grow,
-            Action::ApplyGrow => self.apply_grow(),
-            Action::CancelGrow => self.cancel_grow(),
+            Action::AcceptPredictions => self.preview_accept(),
+            // One preview at a time: the accepted predictions', else the grow brush's.
+            Action::ApplyPreview if self.accept.preview.is_some() => self.apply_accept(),
+            Action::ApplyPreview => self.apply_grow(),
+            Action::CancelPreview => {
+                self.cancel_accept();
+                self.cancel_grow();
+            }
             Action::PaintPositive => self.tools.paint = Paint::Positive,
             Action::PaintNegative => self.tools.paint = Paint::Negative,
             Action::Erase => self.tools.paint = Paint::Erase,

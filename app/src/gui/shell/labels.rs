@@ -2,11 +2,13 @@
 //! change.
 
 use eframe::egui;
+use travlab_core::scene::Label;
 
 use crate::colormap::label_color;
 use crate::gui::platform::now_ms;
 use crate::gui::shell::TravlabApp;
-use crate::gui::view::colors::{ColorMode, coloring, rgba};
+use crate::gui::view::accept::with_preview;
+use crate::gui::view::colors::{ColorMode, coloring, labelled_done, rgba};
 use crate::gui::view::highlight::dimmed;
 use crate::gui::view::select::ScreenRegion;
 use crate::gui::view::tools::Tool;
@@ -36,9 +38,17 @@ impl TravlabApp {
     pub(crate) fn recolor_all(&mut self) {
         let Some(doc) = self.document() else { return };
         let c = coloring(doc, self.color_mode);
+        let mut colors = c.colors.clone();
+        if let Some(p) = self
+            .workspace
+            .active()
+            .and_then(|d| self.accept.preview_of(d))
+        {
+            with_preview(&mut colors, p);
+        }
         let shown = match self.highlighted() {
-            Some(h) => dimmed(&c.colors, &h.indices),
-            None => c.colors.clone(),
+            Some(h) => dimmed(&colors, &h.indices),
+            None => colors,
         };
         self.viewport.with_gpu(|g| g.set_colors(shown));
         self.coloring = Some(c);
@@ -46,17 +56,27 @@ impl TravlabApp {
 
     /// Recolours the points a stroke, undo or redo touched.
     pub(crate) fn recolor(&mut self, touched: &[u32]) {
-        if self.color_mode != ColorMode::Label || touched.is_empty() {
+        if touched.is_empty() {
             return;
         }
+        let color = match self.color_mode {
+            ColorMode::Label => |l: Label| Some(rgba(label_color(l))),
+            // An erased point's doubt needs the whole colouring again.
+            ColorMode::LabelNext => |l: Label| (l != Label::Unlabeled).then(|| labelled_done(l)),
+            _ => return,
+        };
         let (Some(index), Some(c)) = (self.workspace.active(), self.coloring.as_mut()) else {
             return;
         };
         let labels = &self.workspace[index].scene.labels;
         let (mut lo, mut hi) = (usize::MAX, 0);
+        if touched.iter().any(|&i| color(labels[i as usize]).is_none()) {
+            self.recolor_all();
+            return;
+        }
         for &i in touched {
             let i = i as usize;
-            c.colors[i] = rgba(label_color(labels[i]));
+            c.colors[i] = color(labels[i]).expect("checked above");
             lo = lo.min(i);
             hi = hi.max(i);
         }

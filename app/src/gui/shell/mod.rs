@@ -2,6 +2,7 @@
 //! frame. It gathers the panels' commands and applies them at the frame's
 //! end; its methods sit one concern a file below (files, labels, jobs,
 //! training, messages, Rerun).
+mod accept;
 mod actions;
 mod automation;
 mod files;
@@ -74,6 +75,7 @@ pub struct TravlabApp {
     pub proxies: ProxyInspector,
     pub label_next: LabelNext,
     pub grow: crate::gui::view::grow::GrowState,
+    pub accept: crate::gui::view::accept::AcceptState,
     /// Points picked out in the viewport.
     pub(crate) highlighted: Option<crate::gui::view::highlight::Highlight>,
     /// A scene set to open once a frame gives us the context.
@@ -120,6 +122,7 @@ impl TravlabApp {
             proxies: Default::default(),
             label_next: Default::default(),
             grow: Default::default(),
+            accept: Default::default(),
             highlighted: None,
             pending_set: None,
             ctx: None,
@@ -156,6 +159,7 @@ impl TravlabApp {
         }
         self.finish_stroke();
         self.cancel_grow();
+        self.cancel_accept();
         self.workspace.set_active(id);
         let doc = &self.workspace[id];
         // The view is framed once the frame knows the viewport's size.
@@ -185,6 +189,7 @@ impl TravlabApp {
             scene_list: self.scene_list.as_ref(),
             tools: &self.tools,
             grow: &self.grow,
+            accept: &self.accept,
             color_mode: self.color_mode,
             highlight: self.highlighted(),
             messages: &self.messages,
@@ -222,6 +227,7 @@ impl TravlabApp {
         }
         self.ctx = Some(ctx.clone());
         self.grow.retain(&self.workspace);
+        self.accept.retain(&self.workspace);
         if let Some(path) = self.pending_set.take() {
             self.open_set(&path, &ctx);
         }

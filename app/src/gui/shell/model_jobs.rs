@@ -48,6 +48,7 @@ impl TravlabApp {
                     self.workspace[i].prediction = Some(prediction);
                     self.workspace[i].prediction_rev += 1;
                     self.label_next.prediction_arrived(i, &self.workspace[i]);
+                    self.prediction_arrived_for_accept(i);
                     let resampled = r
                         .how()
                         .map(|how| format!(" (denser than the model's points: {how})"))

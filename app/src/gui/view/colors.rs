@@ -175,7 +175,7 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
         (ColorMode::Traversability, Some(p)) => by_value("t = h(x)", &p.traversability, (0.0, 1.0)),
         (ColorMode::Masked, Some(p)) => by_value("T = t * s", &p.masked, (0.0, 1.0)),
         (ColorMode::Proxy, Some(p)) => proxies(&p.proxy),
-        (ColorMode::LabelNext, Some(p)) => label_next(p),
+        (ColorMode::LabelNext, Some(p)) => label_next(p, &scene.labels),
         (ColorMode::Margin, Some(p)) => {
             let (lo, hi) = robust_range(p.margin.iter().copied());
             let scale = lo.abs().max(hi.abs()).max(1e-6);
@@ -200,14 +200,29 @@ pub fn coloring(doc: &Document, mode: ColorMode) -> Coloring {
     }
 }
 
-fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, ColorLegend) {
+/// A labelled point's colour where the doubt is shown: its label's, dimmed.
+pub fn labelled_done(label: Label) -> [u8; 4] {
+    let c = label_color(label);
+    let f = |v: u8| (v as u16 * 2 / 5) as u8;
+    [f(c.r()), f(c.g()), f(c.b()), 255]
+}
+
+/// Doubt on the unlabelled points; labelled ones in their labels' colours,
+/// dimmed: what is left to brush stands out.
+fn label_next(
+    p: &travlab_core::infer::Prediction,
+    labels: &[Label],
+) -> (Vec<[u8; 4]>, ColorLegend) {
     let doubt = travlab_core::label_next::doubt(p);
     let th = travlab_core::label_next::Thresholds::of(p);
     let colors = doubt
         .iter()
         .enumerate()
         .map(|(i, &d)| {
-            if travlab_core::label_next::disagrees(p, &th, i) {
+            let label = labels.get(i).copied().unwrap_or(Label::Unlabeled);
+            if label != Label::Unlabeled {
+                labelled_done(label)
+            } else if travlab_core::label_next::disagrees(p, &th, i) {
                 rgba(DISAGREE)
             } else if d.is_finite() {
                 rgba(ramp(d))
@@ -219,7 +234,7 @@ fn label_next(p: &travlab_core::infer::Prediction) -> (Vec<[u8; 4]>, ColorLegend
     (
         colors,
         ColorLegend::Ramp {
-            title: "doubt (magenta: t/s differ)".into(),
+            title: "doubt of unlabelled points (magenta: t/s differ)".into(),
             lo: 0.0,
             hi: 1.0,
             diverging: false,

@@ -2,6 +2,7 @@
 //! colour modes and their legends, the brush's screen index, what is
 //! highlighted and grown, the tools.
 
+pub mod accept;
 pub mod camera;
 pub mod colors;
 pub mod grow;

@@ -1,0 +1,122 @@
+//! Labelling with the model's help, driven as an annotator drives it
+//! (egui_kittest): accepting the model's confident predictions.
+
+use std::path::{Path, PathBuf};
+
+use eframe::egui::{Key, Modifiers, Vec2};
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use travlab_app::gui::TravlabApp;
+use travlab_core::infer::Prediction;
+use travlab_core::scene::Label;
+
+fn harness<'a>() -> Harness<'a, TravlabApp> {
+    Harness::builder()
+        .with_size(Vec2::new(1280.0, 800.0))
+        .build_ui_state(
+            |ui, app: &mut TravlabApp| app.ui(ui),
+            TravlabApp::new(false),
+        )
+}
+
+fn labels(h: &Harness<'_, TravlabApp>) -> Vec<Label> {
+    h.state().document().unwrap().scene.labels.clone()
+}
+
+/// A 30 x 30 plane whose margins step through -0.3 .. 0.3, point 0
+/// labelled negative though its margin says traversable.
+fn predicted_plane(dir: &Path) -> (PathBuf, Prediction) {
+    let pts: Vec<[f32; 3]> = (0..900)
+        .map(|i| [(i % 30) as f32 * 0.1, (i / 30) as f32 * 0.1, 0.0])
+        .collect();
+    let n = pts.len();
+    let mut scene = travlab_core::Scene::from_positions(pts);
+    scene.labels[0] = Label::Negative;
+    let path = dir.join("plane.ply");
+    travlab_core::io::write_scene(&path, &scene).unwrap();
+    let mut margin: Vec<f32> = (0..n).map(|i| ((i % 7) as f32 - 3.0) * 0.1).collect();
+    margin[0] = 0.3;
+    margin[1] = f32::NAN;
+    let pred = Prediction {
+        positive: margin.iter().map(|&m| m > 0.0).collect(),
+        traversability: vec![0.5; n],
+        masked: vec![0.5; n],
+        margin,
+        proxy: vec![0; n],
+        ..Default::default()
+    };
+    (path, pred)
+}
+
+#[test]
+fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
+    let dir = tempfile::tempdir().unwrap();
+    let (path, pred) = predicted_plane(dir.path());
+    let margin = pred.margin.clone();
+    let mut h = harness();
+    h.state_mut().open_scene(&path, None);
+    h.run();
+    {
+        let doc = h.state_mut().document_mut().unwrap();
+        doc.prediction = Some(pred);
+        doc.prediction_rev += 1;
+    }
+    h.run();
+    let before = labels(&h);
+    assert_eq!(before[0], Label::Negative);
+    h.state_mut().set_accept(0.15, false);
+    h.key_press(Key::A);
+    h.run();
+    let sure = |i: usize| margin[i].abs() > 0.15;
+    let preview = h.state().accept.preview.clone().expect("a preview");
+    let want_pos: Vec<u32> = (1..900u32)
+        .filter(|&i| sure(i as usize) && margin[i as usize] > 0.0)
+        .collect();
+    let want_neg: Vec<u32> = (1..900u32)
+        .filter(|&i| sure(i as usize) && margin[i as usize] < 0.0)
+        .collect();
+    assert_eq!(
+        preview.confident.positive, want_pos,
+        "labelled point 0 kept"
+    );
+    assert_eq!(preview.confident.negative, want_neg);
+    assert!(labels(&h) == before, "a preview writes nothing");
+    assert_eq!(
+        h.state().highlighted().unwrap().indices.len(),
+        want_pos.len() + want_neg.len()
+    );
+    // The slider's threshold, moved, changes the preview live.
+    h.state_mut().set_accept(0.25, false);
+    h.run();
+    let fewer = h.state().accept.preview.as_ref().unwrap().confident.len();
+    assert_eq!(fewer, (1..900).filter(|&i| margin[i].abs() > 0.25).count());
+    h.state_mut().set_accept(0.15, false);
+    h.run();
+    h.get_by_label("Accept (Enter)").click();
+    h.run();
+    let after = labels(&h);
+    for i in 0..900 {
+        let expect = match () {
+            _ if i == 0 || !sure(i) => before[i],
+            _ if margin[i] > 0.0 => Label::Positive,
+            _ => Label::Negative,
+        };
+        assert_eq!(after[i], expect, "point {i} (margin {})", margin[i]);
+    }
+    assert_eq!(h.state().document().unwrap().history.depth(), 1);
+    h.key_press_modifiers(Modifiers::COMMAND, Key::Z);
+    h.run();
+    assert!(labels(&h) == before, "one undo takes it all back");
+    // With overwrite ticked, the labelled point takes the prediction too.
+    h.get_by_label("Overwrite labelled points").click();
+    h.run();
+    assert!(h.state().accept.overwrite);
+    h.key_press(Key::A);
+    h.run();
+    let preview = h.state().accept.preview.clone().unwrap();
+    assert_eq!(preview.confident.positive[0], 0);
+    h.key_press(Key::Escape);
+    h.run();
+    assert!(h.state().accept.preview.is_none());
+    assert!(labels(&h) == before, "cancel writes nothing");
+}
