@@ -187,7 +187,7 @@ pub fn markdown(plan: &Plan, sets: &[RatioSets], results: &[RunResult]) -> Strin
     for r in results {
         let _ = writeln!(
             md,
-            "| `{}` | {} | {} | {} | {} | {:.3} | {} | {} | {} | {:.0} | {:.0} |",
+            "| `{}` | {} | {} | {} | {} | {:.3} | {} | {} | {} | {} | {} |",
             r.run,
             r.support_scenes,
             r.proxies_per_class,
@@ -197,11 +197,11 @@ pub fn markdown(plan: &Plan, sets: &[RatioSets], results: &[RunResult]) -> Strin
             three(r.tpe),
             three(r.tpe_paper),
             health(r),
-            r.train_seconds,
-            r.seconds
+            seconds(r, r.train_seconds),
+            seconds(r, r.seconds)
         );
     }
-    let total: f64 = results.iter().map(|r| r.seconds).sum();
+    let total: f64 = results.iter().map(|r| r.seconds + r.missing_seconds()).sum();
     let _ = writeln!(
         md,
         "\n{} runs, {:.1} hours of run time in all (one thread a run).",
@@ -220,5 +220,14 @@ fn eval_size(results: &[RunResult]) -> String {
             r.per_scene.iter().map(|c| c.points()).sum::<u64>()
         ),
         None => "the set's eval scenes".into(),
+    }
+}
+
+/// A run's seconds; for a run resumed after an interruption, its training
+/// scaled to all its epochs, marked `~`.
+fn seconds(r: &RunResult, measured: f64) -> String {
+    match r.missing_seconds() {
+        m if m > 0.0 => format!("~{:.0}", measured + m),
+        _ => format!("{measured:.0}"),
     }
 }

@@ -46,12 +46,29 @@ pub struct RunResult {
     pub epochs: usize,
     /// Seconds of the whole run (training and scoring) ...
     pub seconds: f64,
-    /// ... and of its training alone.
+    /// ... and of its training alone. A run resumed after an interruption
+    /// counts only the epochs it trained after `resumed_at_epoch`.
     #[serde(default)]
     pub train_seconds: f64,
+    /// The epochs a checkpoint held when the run went on after an
+    /// interruption; 0 for a run trained at one go.
+    #[serde(default)]
+    pub resumed_at_epoch: usize,
     /// Each eval scene's counts, in the set's order.
     #[serde(default)]
     pub per_scene: Vec<Confusion>,
+}
+
+impl RunResult {
+    /// The training time of the epochs before a resume, estimated at the
+    /// resumed part's rate (0 for a run trained at one go).
+    pub fn missing_seconds(&self) -> f64 {
+        let after = self.epochs.saturating_sub(self.resumed_at_epoch);
+        if self.resumed_at_epoch == 0 || after == 0 {
+            return 0.0;
+        }
+        self.train_seconds * self.resumed_at_epoch as f64 / after as f64
+    }
 }
 
 /// The results so far; a line cut short by an interruption is skipped.
@@ -118,8 +135,21 @@ pub mod tests {
             epochs: 50,
             seconds: 1.0,
             train_seconds: 0.8,
+            resumed_at_epoch: 0,
             per_scene: Vec::new(),
         }
+    }
+
+    #[test]
+    fn a_resumed_run_counts_its_earlier_epochs_at_the_rate_of_its_later_ones() {
+        let mut r = result("traverse-r4-k128-s0");
+        r.epochs = 50;
+        r.train_seconds = 100.0;
+        assert_eq!(r.missing_seconds(), 0.0, "trained at one go");
+        r.resumed_at_epoch = 30;
+        assert!((r.missing_seconds() - 150.0).abs() < 1e-9);
+        r.resumed_at_epoch = 50;
+        assert_eq!(r.missing_seconds(), 0.0, "nothing trained after the resume");
     }
 
     #[test]

@@ -9,7 +9,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use travlab_core::metrics::Metrics;
-use travlab_core::train::{StepReport, TrainConfig};
+use travlab_core::train::{StepReport, TrainConfig, find_checkpoint};
 
 use super::plan::{Plan, Run};
 use super::results::RunResult;
@@ -34,27 +34,44 @@ impl Runner<'_> {
             .context("a run at a ratio with no set")?;
         let runs = self.out.join("runs");
         let dir = runs.join(&name);
-        // A run cut short starts again: its folder may hold half a model.
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).with_context(|| format!("{}: cannot create", dir.display()))?;
         let config_path = dir.join("config.toml");
         let config: TrainConfig = r.config(&self.plan.config);
-        fs::write(&config_path, toml::to_string(&config)?)
-            .with_context(|| format!("{}: cannot write", config_path.display()))?;
+        let config_text = toml::to_string(&config)?;
+        // A run cut short goes on from its last checkpoint when it was
+        // started with this configuration; otherwise it starts again.
+        let resumable = find_checkpoint(&dir).is_some()
+            && fs::read_to_string(&config_path).ok().as_deref() == Some(config_text.as_str());
+        let resumed_at_epoch = if resumable {
+            finished_epochs(&dir.join("reports.jsonl"))
+        } else {
+            let _ = fs::remove_dir_all(&dir);
+            fs::create_dir_all(&dir)
+                .with_context(|| format!("{}: cannot create", dir.display()))?;
+            fs::write(&config_path, &config_text)
+                .with_context(|| format!("{}: cannot write", config_path.display()))?;
+            0
+        };
         let log = runs.join(format!("{name}.log"));
         let start = Instant::now();
-        self.child(
-            &log,
-            &[
-                "train".as_ref(),
-                "--scenes".as_ref(),
-                sets.train.as_os_str(),
-                "--config".as_ref(),
-                config_path.as_os_str(),
-                "--out".as_ref(),
-                dir.as_os_str(),
-            ],
-        )?;
+        let mut args: Vec<&std::ffi::OsStr> = vec![
+            "train".as_ref(),
+            "--scenes".as_ref(),
+            sets.train.as_os_str(),
+            "--out".as_ref(),
+            dir.as_os_str(),
+        ];
+        if resumable {
+            args.push("--resume".as_ref());
+        } else {
+            args.extend(["--config".as_ref(), config_path.as_os_str()]);
+        }
+        // Trained to its end before the interruption: only its scoring was lost.
+        let trained = resumable
+            && resumed_at_epoch >= config.run_epochs()
+            && dir.join("model.safetensors").is_file();
+        if !trained {
+            self.child(&log, &args)?;
+        }
         let train_seconds = start.elapsed().as_secs_f64();
         let scores = self.child(
             &log,
@@ -97,6 +114,7 @@ impl Runner<'_> {
             epochs: config.epochs,
             seconds: start.elapsed().as_secs_f64(),
             train_seconds,
+            resumed_at_epoch,
             per_scene: metrics.per_scene,
         })
     }
@@ -151,4 +169,11 @@ fn read_reports(path: &Path) -> Result<Vec<StepReport>> {
                 .with_context(|| format!("{}: a report does not parse", path.display()))
         })
         .collect()
+}
+
+/// Epochs a run's reports say were finished (0 without reports).
+fn finished_epochs(path: &Path) -> usize {
+    read_reports(path)
+        .map(|r| r.iter().filter(|r| r.epoch_end).count())
+        .unwrap_or(0)
 }
