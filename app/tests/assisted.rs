@@ -2,6 +2,7 @@
 //! (egui_kittest): accepting the model's confident predictions.
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
 use eframe::egui::{Key, Modifiers, Vec2};
 use egui_kittest::Harness;
@@ -119,4 +120,124 @@ fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
     h.run();
     assert!(h.state().accept.preview.is_none());
     assert!(labels(&h) == before, "cancel writes nothing");
+}
+
+// ---- Sequences ----
+
+fn sample_model() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../sample_scenes/model")
+}
+
+/// Runs frames until `done`, or fails after `secs`.
+fn wait_for(
+    h: &mut Harness<'_, TravlabApp>,
+    secs: u64,
+    what: &str,
+    done: impl Fn(&TravlabApp) -> bool,
+) {
+    let start = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            start.elapsed() < Duration::from_secs(secs),
+            "{what}: {:?}",
+            h.state().messages
+        );
+        std::thread::sleep(Duration::from_millis(30));
+        h.step();
+    }
+    h.step();
+}
+
+/// Three unlabelled synthetic scans, named out of their order.
+fn scan_folder(dir: &Path) -> Vec<PathBuf> {
+    let limits = travlab_core::synth::RobotLimits::default();
+    ["b.ply", "a.ply", "c.ply"]
+        .iter()
+        .enumerate()
+        .map(|(i, name)| {
+            let mut scene = travlab_core::synth::synth_scene(
+                i as u64 + 3,
+                6000,
+                travlab_core::sceneset::Role::Eval,
+                &limits,
+            );
+            scene.labels.iter_mut().for_each(|l| *l = Label::Unlabeled);
+            let path = dir.join(name);
+            travlab_core::io::write_scene(&path, &scene).unwrap();
+            path
+        })
+        .collect()
+}
+
+fn open_name(h: &Harness<'_, TravlabApp>) -> String {
+    let doc = h
+        .state()
+        .document()
+        .unwrap_or_else(|| panic!("no scene open: {:?}", h.state().messages));
+    doc.source
+        .file_name()
+        .unwrap()
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn a_sequence_opens_in_order_and_its_suggestions_wait_for_acceptance() {
+    let dir = tempfile::tempdir().unwrap();
+    scan_folder(dir.path());
+    let mut h = harness();
+    h.state_mut().set_model_dir(sample_model());
+    let ctx = h.ctx.clone();
+    h.state_mut().open_path(dir.path(), &ctx);
+    h.run();
+    assert_eq!(open_name(&h), "a.ply", "{:?}", h.state().messages);
+    assert_eq!(
+        h.state()
+            .workspace
+            .sequence
+            .as_ref()
+            .unwrap()
+            .position_text(),
+        "scan 1 of 3: a.ply"
+    );
+    // A stroke on the first scan, then the next scan.
+    {
+        let doc = h.state_mut().document_mut().unwrap();
+        let mut stroke = travlab_app::gui::workspace::history::Stroke::default();
+        stroke.paint(&mut doc.scene.labels, &[0, 1, 2], Label::Positive, |_| true);
+        doc.commit(stroke);
+    }
+    h.key_press(Key::PageDown);
+    h.run();
+    assert!(
+        dir.path().join("a.support.ply").is_file(),
+        "the first scan's labels saved on moving on"
+    );
+    assert_eq!(open_name(&h), "b.ply");
+    assert_eq!(h.state().workspace.len(), 1, "one scan open at a time");
+    wait_for(&mut h, 300, "the model on the next scan", |a| {
+        !a.model_running() && a.document().is_some_and(|d| d.prediction.is_some())
+    });
+    let preview = h.state().accept.preview.clone().expect("suggestions");
+    assert!(!preview.confident.is_empty());
+    assert!(
+        labels(&h).iter().all(|&l| l == Label::Unlabeled),
+        "suggestions are not written before acceptance"
+    );
+    h.key_press(Key::Enter);
+    h.run();
+    let accepted = labels(&h);
+    assert_eq!(
+        accepted.iter().filter(|&&l| l != Label::Unlabeled).count(),
+        preview.confident.len()
+    );
+    // Back: the first scan's labels as saved; the second's saved too.
+    h.key_press(Key::PageUp);
+    h.run();
+    assert_eq!(open_name(&h), "a.ply");
+    assert_eq!(&labels(&h)[..3], &[Label::Positive; 3]);
+    assert!(dir.path().join("b.support.ply").is_file());
+    h.key_press(Key::PageUp);
+    h.run();
+    assert_eq!(open_name(&h), "a.ply", "no scan before the first");
 }

@@ -40,6 +40,7 @@ pub mod reinit;
 pub mod room;
 pub mod scene;
 pub mod sceneset;
+pub mod sequence;
 pub mod spacing;
 pub mod spatial;
 pub mod synth;

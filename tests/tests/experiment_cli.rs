@@ -168,7 +168,11 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     for again in &resumed[27..] {
         let before = runs.iter().find(|r| r["run"] == again["run"]).unwrap();
         assert_eq!(again["miou"], before["miou"], "{}", again["run"]);
-        assert_eq!(again["resumed_at_epoch"], again["epochs"], "{}", again["run"]);
+        assert_eq!(
+            again["resumed_at_epoch"], again["epochs"],
+            "{}",
+            again["run"]
+        );
     }
     // The tables alone, from the runs so far: nothing runs again.
     fs::remove_file(out.join("results.md")).unwrap();

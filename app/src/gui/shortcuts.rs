@@ -8,6 +8,7 @@ use crate::gui::view::colors::ColorMode;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
     Open,
+    OpenSequence,
     Save,
     SaveAs,
     Undo,
@@ -47,6 +48,7 @@ impl Action {
     pub fn describe(self) -> String {
         match self {
             Action::Open => "open a scene or a scene set".into(),
+            Action::OpenSequence => "open a folder of scans as a sequence".into(),
             Action::Save => "save labels to NAME.support.ply".into(),
             Action::SaveAs => "save labels as...".into(),
             Action::Undo => "undo the last stroke".into(),
@@ -82,8 +84,10 @@ impl Action {
             Action::ShowTraining => "training panel".into(),
             Action::ShowProxies => "proxy inspector".into(),
             Action::ShowLabelNext => "where to label next".into(),
-            Action::NextScene => "next open scene".into(),
-            Action::PreviousScene => "previous open scene".into(),
+            Action::NextScene => "next scan of the sequence, else next open scene".into(),
+            Action::PreviousScene => {
+                "previous scan of the sequence, else previous open scene".into()
+            }
         }
     }
 }
@@ -102,6 +106,10 @@ pub fn table() -> Vec<(KeyboardShortcut, Action)> {
     let mut t = vec![
         (KeyboardShortcut::new(shift_command, Key::Z), Action::Redo),
         (KeyboardShortcut::new(shift_command, Key::S), Action::SaveAs),
+        (
+            KeyboardShortcut::new(shift_command, Key::O),
+            Action::OpenSequence,
+        ),
         (command(Key::Z), Action::Undo),
         (command(Key::Y), Action::Redo),
         (command(Key::O), Action::Open),

@@ -201,7 +201,10 @@ pub fn markdown(plan: &Plan, sets: &[RatioSets], results: &[RunResult]) -> Strin
             seconds(r, r.seconds)
         );
     }
-    let total: f64 = results.iter().map(|r| r.seconds + r.missing_seconds()).sum();
+    let total: f64 = results
+        .iter()
+        .map(|r| r.seconds + r.missing_seconds())
+        .sum();
     let _ = writeln!(
         md,
         "\n{} runs, {:.1} hours of run time in all (one thread a run).",

@@ -7,6 +7,7 @@ use eframe::egui;
 use super::context::PanelCtx;
 use crate::gui::command::{Command, Commands};
 use crate::gui::platform::CAPS;
+use crate::gui::shortcuts::Action;
 
 #[derive(Default)]
 pub struct ScenesPanel;
@@ -51,6 +52,30 @@ impl ScenesPanel {
                 .clicked()
         {
             out.push(Command::AddToSet);
+        }
+        if let Some(seq) = &cx.workspace.sequence {
+            ui.separator();
+            ui.heading("Sequence");
+            ui.label(seq.position_text());
+            ui.horizontal(|ui| {
+                for (text, action, enabled) in [
+                    (
+                        "< Previous (PageUp)",
+                        Action::PreviousScene,
+                        seq.step(false).is_some(),
+                    ),
+                    (
+                        "Next (PageDown) >",
+                        Action::NextScene,
+                        seq.step(true).is_some(),
+                    ),
+                ] {
+                    if ui.add_enabled(enabled, egui::Button::new(text)).clicked() {
+                        out.push(Command::Action(action));
+                    }
+                }
+            });
+            ui.label("Moving on saves this scan's labels; the model's sure points wait as suggestions (Enter accepts).");
         }
         ui.separator();
         ui.heading("Scene set");

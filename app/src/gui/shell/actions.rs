@@ -124,6 +124,9 @@ impl TravlabApp {
             Action::ShowTraining => self.toggle_training(),
             Action::ShowProxies => self.proxies.open = !self.proxies.open,
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
+            Action::OpenSequence => self.open_sequence_dialog(),
+            Action::NextScene | Action::PreviousScene
+                if self.step_sequence(action == Action::NextScene) => {}
             Action::NextScene | Action::PreviousScene => {
                 if let Some(a) = self.workspace.active()
                     && let Some(next) = self.workspace.step_from(a, action == Action::NextScene)

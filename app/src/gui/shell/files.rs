@@ -228,6 +228,8 @@ impl TravlabApp {
     pub fn open_path(&mut self, path: &Path, ctx: &egui::Context) {
         if is_scene_set(path) {
             self.open_set(path, ctx);
+        } else if path.is_dir() {
+            self.open_sequence(path);
         } else {
             let role = self.scene_list.as_ref().and_then(|l| l.role_of(path));
             self.open_scene(path, role);
@@ -239,6 +241,8 @@ impl TravlabApp {
     pub fn open_later(&mut self, path: PathBuf) {
         if is_scene_set(&path) {
             self.pending_set = Some(path);
+        } else if path.is_dir() {
+            self.open_sequence(&path);
         } else {
             self.pending_set = enclosing_set(&path);
             self.open_scene(&path, None);
@@ -319,8 +323,10 @@ fn is_model_file(name: &str) -> bool {
 }
 
 /// Whether `path` names a scene set: a folder, or its `scenes.toml`.
+/// A `scenes.toml`, or a folder holding one (any other folder is a
+/// sequence of scans).
 pub(crate) fn is_scene_set(path: &Path) -> bool {
-    path.is_dir()
+    path.is_dir() && path.join(travlab_core::sceneset::SCENES_TOML).is_file()
         || path
             .file_name()
             .is_some_and(|n| n == travlab_core::sceneset::SCENES_TOML)

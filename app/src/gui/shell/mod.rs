@@ -13,6 +13,7 @@ mod message_log;
 mod model_jobs;
 mod recovery;
 mod rerun_live;
+mod sequence;
 mod training_runs;
 
 use std::path::PathBuf;

@@ -48,7 +48,6 @@ impl TravlabApp {
                     self.workspace[i].prediction = Some(prediction);
                     self.workspace[i].prediction_rev += 1;
                     self.label_next.prediction_arrived(i, &self.workspace[i]);
-                    self.prediction_arrived_for_accept(i);
                     let resampled = r
                         .how()
                         .map(|how| format!(" (denser than the model's points: {how})"))
@@ -57,6 +56,8 @@ impl TravlabApp {
                     if self.workspace.active() == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);
                     }
+                    self.prediction_arrived_for_accept(i);
+                    self.suggest_on_arrival(i);
                 }
                 Err(e) => self.error(format!("model: {e:#}")),
             }

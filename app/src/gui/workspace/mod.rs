@@ -7,6 +7,7 @@ pub mod document_io;
 pub mod history;
 pub mod label_text;
 pub mod scene_list;
+pub mod sequence;
 
 use std::ops::{Index, IndexMut};
 use std::path::Path;
@@ -25,6 +26,8 @@ pub struct OpenDocument {
 
 #[derive(Default)]
 pub struct Workspace {
+    /// The folder of scans being walked, if one was opened.
+    pub sequence: Option<sequence::Sequence>,
     docs: Vec<OpenDocument>,
     next_id: u64,
     active: Option<DocId>,

@@ -1,0 +1,50 @@
+//! A folder of scans walked in name order: which scan is on screen, and
+//! which new scan waits for the model's suggestions.
+
+use std::path::{Path, PathBuf};
+
+use crate::gui::workspace::DocId;
+
+#[derive(Clone, Debug)]
+pub struct Sequence {
+    pub dir: PathBuf,
+    pub scans: Vec<PathBuf>,
+    /// The scan on screen, an index into `scans`.
+    pub at: usize,
+    /// A scan just reached, whose prediction will be previewed as
+    /// suggestions when it arrives.
+    pub suggest_for: Option<DocId>,
+}
+
+impl Sequence {
+    pub fn new(dir: PathBuf, scans: Vec<PathBuf>) -> Sequence {
+        Sequence {
+            dir,
+            scans,
+            at: 0,
+            suggest_for: None,
+        }
+    }
+
+    pub fn current(&self) -> &Path {
+        &self.scans[self.at]
+    }
+
+    /// The scan one step on (or back), if there is one.
+    pub fn step(&self, forward: bool) -> Option<usize> {
+        match forward {
+            true => (self.at + 1 < self.scans.len()).then_some(self.at + 1),
+            false => self.at.checked_sub(1),
+        }
+    }
+
+    /// "scan 3 of 120: 000002.bin"
+    pub fn position_text(&self) -> String {
+        let name = self
+            .current()
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        format!("scan {} of {}: {name}", self.at + 1, self.scans.len())
+    }
+}
