@@ -143,6 +143,50 @@ fn synth_makes_a_scene_set_that_info_reads() {
 }
 
 #[test]
+fn synth_sequence_writes_scans_in_order_with_ground_truth() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("seq");
+    let said = travlab_ok(&[
+        "synth",
+        "--out",
+        s(&out),
+        "--sequence",
+        "3",
+        "--points",
+        "6000",
+        "--seed",
+        "2",
+    ]);
+    assert!(
+        said.contains("sequence") && said.contains("3 scans"),
+        "{said}"
+    );
+    let names: Vec<String> = travlab_core::sequence::scans_in(&out)
+        .unwrap()
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert_eq!(names, ["scan_000.ply", "scan_001.ply", "scan_002.ply"]);
+    assert!(
+        !out.join("scenes.toml").exists(),
+        "a sequence, not a scene set"
+    );
+    let info: Value = serde_json::from_str(&travlab_ok(&[
+        "info",
+        s(&out.join("scan_001.ply")),
+        "--json",
+    ]))
+    .unwrap();
+    assert_eq!(info["points"], 6000, "{info}");
+    assert_eq!(
+        info["labels"]["unlabeled"], 0,
+        "ground truth on every point: {info}"
+    );
+    let line = travlab_err(&["synth", "--out", s(&out), "--sequence", "0"]);
+    assert!(line.contains("at least 1 scan"), "{line}");
+}
+
+#[test]
 fn scene_set_with_semantickitti_scans_uses_its_class_map() {
     let dir = tempfile::tempdir().unwrap();
     let seq = kitti_sequence();

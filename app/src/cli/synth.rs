@@ -32,6 +32,11 @@ pub struct SynthArgs {
     /// tall grass (the paper's few-shot setting).
     #[arg(long, default_value = "broad")]
     pub regime: String,
+    /// Write N consecutive scans along one drive through one world
+    /// (`scan_000.ply` ..., each with ground truth) instead of a scene
+    /// set: a sequence for the app and `travlab simulate`.
+    #[arg(long, value_name = "N")]
+    pub sequence: Option<usize>,
 }
 
 pub fn run(args: &SynthArgs) -> Result<()> {
@@ -40,6 +45,9 @@ pub fn run(args: &SynthArgs) -> Result<()> {
     }
     if args.points > travlab_core::io::ply::MAX_POINTS {
         bail!("--points {} is more than a scene may hold", args.points);
+    }
+    if let Some(n) = args.sequence {
+        return sequence(args, n);
     }
     let regime = super::names::regime(&args.regime)?;
     let config = SynthConfig {
@@ -69,6 +77,30 @@ pub fn run(args: &SynthArgs) -> Result<()> {
         args.eval,
         args.points,
         regime.name(),
+        start.elapsed().as_secs_f32()
+    );
+    Ok(())
+}
+
+fn sequence(args: &SynthArgs, n: usize) -> Result<()> {
+    if n == 0 {
+        bail!("--sequence must be at least 1 scan");
+    }
+    let start = Instant::now();
+    let mut last = Instant::now();
+    let limits = travlab_core::synth::RobotLimits::default();
+    synth::write_sequence(&args.out, args.seed, args.points, n, &limits, |_, path| {
+        println!(
+            "wrote {} in {:.1} s",
+            path.display(),
+            last.elapsed().as_secs_f32()
+        );
+        last = Instant::now();
+    })?;
+    println!(
+        "sequence {} ({n} scans along one drive, {} points each, with ground truth) in {:.1} s",
+        args.out.display(),
+        args.points,
         start.elapsed().as_secs_f32()
     );
     Ok(())

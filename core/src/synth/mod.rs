@@ -33,7 +33,7 @@ pub mod truth;
 pub mod world;
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use rand::seq::index::sample;
 use rand::{Rng, SeedableRng};
@@ -160,15 +160,13 @@ fn gauss(key: u64) -> f32 {
 }
 
 /// Accumulated scans along the drive: `azimuths` rays per beam per pose.
-fn scan(world: &World, drive: &Drive, azimuths: usize, seed: u64) -> Vec<Hit> {
+fn scan(world: &World, drive: &Drive, poses: &[usize], azimuths: usize, seed: u64) -> Vec<Hit> {
     let rig = robot_rig();
     let beams: Vec<(usize, f32)> = rig
         .iter()
         .enumerate()
         .flat_map(|(s, l)| l.elevations_rad.iter().map(move |&e| (s, e)))
         .collect();
-    let step = ((SCAN_SPACING_M / Drive::STEP_M) as usize).max(1);
-    let poses: Vec<usize> = (0..drive.samples.len()).step_by(step).collect();
     let per_pose = beams.len() * azimuths;
     let mounts: Vec<_> = rig
         .iter()
@@ -232,6 +230,35 @@ pub fn synth_scene_in(
     regime: Regime,
     index: usize,
 ) -> Scene {
+    synth_scene_at(seed, points, role, limits, regime, index, None)
+}
+
+/// Scan `k` of `n` consecutive scans along the drive through the world of
+/// `seed`: the poses of the `k`-th of `n` equal stretches of the drive,
+/// with an eval scene's ground truth. `points` per scan.
+pub fn sequence_scan(seed: u64, points: usize, limits: &RobotLimits, k: usize, n: usize) -> Scene {
+    synth_scene_at(
+        seed,
+        points,
+        Role::Eval,
+        limits,
+        Regime::Broad,
+        0,
+        Some((k, n)),
+    )
+}
+
+/// [`synth_scene_in`], from every pose of the drive or (`stretch`, `(k,
+/// n)`) from the `k`-th of `n` stretches of it.
+fn synth_scene_at(
+    seed: u64,
+    points: usize,
+    role: Role,
+    limits: &RobotLimits,
+    regime: Regime,
+    index: usize,
+    stretch: Option<(usize, usize)>,
+) -> Scene {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut world = World::generate(&mut rng);
     let hard_support = regime == Regime::Hard && role == Role::Support;
@@ -239,21 +266,29 @@ pub fn synth_scene_in(
         world.clear_grass();
     }
     let drive = Drive::along_trail(&world, limits, rng.random());
-    let poses = drive
-        .samples
-        .len()
-        .div_ceil((SCAN_SPACING_M / Drive::STEP_M) as usize);
+    let step = ((SCAN_SPACING_M / Drive::STEP_M) as usize).max(1);
+    let mut poses: Vec<usize> = (0..drive.samples.len()).step_by(step).collect();
+    if let Some((k, n)) = stretch {
+        let n = n.max(1);
+        let (from, to) = (poses.len() * k / n, poses.len() * (k + 1) / n);
+        poses = poses[from..to.max(from + 1).min(poses.len())].to_vec();
+    }
+    // Each scan of a sequence starts at its own azimuths.
+    let scan_seed = match stretch {
+        Some((k, _)) => seed ^ (k as u64 + 1).wrapping_mul(0x2545_f491_4f6c_dd1d),
+        None => seed,
+    };
     // About half the rays come back; cast more if they fall short.
-    let mut azimuths = (points as f64 / (poses as f64 * 64.0 * 0.5))
+    let mut azimuths = (points as f64 / (poses.len() as f64 * 64.0 * 0.5))
         .ceil()
         .max(2.0) as usize;
-    let mut hits = scan(&world, &drive, azimuths, seed);
+    let mut hits = scan(&world, &drive, &poses, azimuths, scan_seed);
     for _ in 0..6 {
         if hits.len() >= points || hits.is_empty() {
             break;
         }
         azimuths = (azimuths as f64 * points as f64 / hits.len() as f64 * 1.05).ceil() as usize;
-        hits = scan(&world, &drive, azimuths, seed);
+        hits = scan(&world, &drive, &poses, azimuths, scan_seed);
     }
     let mut keep: Vec<usize> = if hits.len() > points {
         sample(&mut rng, hits.len(), points).into_vec()
@@ -378,9 +413,67 @@ pub fn write_set(
     Ok(set)
 }
 
+/// Writes `n` consecutive scans along one drive into `out` as
+/// `scan_000.ply` ...: a sequence for the app and for `travlab simulate`,
+/// each with an eval scene's ground truth (labels, traversability, class).
+/// `progress` hears of each scan as it is written.
+pub fn write_sequence(
+    out: &Path,
+    seed: u64,
+    points: usize,
+    n: usize,
+    limits: &RobotLimits,
+    mut progress: impl FnMut(usize, &Path),
+) -> Result<Vec<PathBuf>, IoError> {
+    fs::create_dir_all(out).map_err(|e| IoError::io(out, e))?;
+    let mut paths = Vec::new();
+    for k in 0..n {
+        let scene = sequence_scan(seed, points, limits, k, n);
+        let path = out.join(format!("scan_{k:03}.ply"));
+        io::write_scene(&path, &scene)?;
+        progress(k, &path);
+        paths.push(path);
+    }
+    Ok(paths)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_sequence_walks_the_drive_in_overlapping_scans() {
+        let limits = RobotLimits::default();
+        let scans: Vec<Scene> = (0..3)
+            .map(|k| sequence_scan(5, 8000, &limits, k, 3))
+            .collect();
+        let centre = |s: &Scene| {
+            let n = s.len() as f32;
+            let sum = s
+                .positions_m
+                .iter()
+                .fold([0.0f32; 2], |a, p| [a[0] + p[0], a[1] + p[1]]);
+            [sum[0] / n, sum[1] / n]
+        };
+        let c: Vec<[f32; 2]> = scans.iter().map(centre).collect();
+        let dist =
+            |a: [f32; 2], b: [f32; 2]| ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+        // Consecutive scans move along the drive, each a step from the last.
+        assert!(dist(c[0], c[2]) > dist(c[0], c[1]), "{c:?}");
+        assert!(dist(c[0], c[1]) > 1.0, "{c:?}");
+        for s in &scans {
+            assert_eq!(s.len(), 8000);
+            let [u, p, n] = s.label_counts();
+            assert!(
+                u == 0 && p > 0 && n > 0,
+                "ground truth: {p} positive, {n} negative"
+            );
+        }
+        assert!(
+            sequence_scan(5, 8000, &limits, 1, 3) == scans[1],
+            "deterministic"
+        );
+    }
 
     #[test]
     fn scenes_are_deterministic_and_exact_in_size() {

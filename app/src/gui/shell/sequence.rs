@@ -94,9 +94,7 @@ impl TravlabApp {
         };
         if self.model.source().is_some() {
             self.run_model();
-            if let Some(seq) = &mut self.workspace.sequence {
-                seq.suggest_for = Some(opened);
-            }
+            self.accept.suggest_for = Some(opened);
         }
         true
     }
@@ -104,13 +102,11 @@ impl TravlabApp {
     /// A prediction of `doc` arrived: a scan just reached shows it as
     /// suggestions (written only when accepted).
     pub(crate) fn suggest_on_arrival(&mut self, doc: DocId) {
-        let waiting = self
-            .workspace
-            .sequence
-            .as_mut()
-            .filter(|s| s.suggest_for == Some(doc))
-            .and_then(|s| s.suggest_for.take());
-        if waiting.is_some() && self.workspace.active() == Some(doc) {
+        if self.accept.suggest_for != Some(doc) {
+            return;
+        }
+        self.accept.suggest_for = None;
+        if self.workspace.active() == Some(doc) {
             self.set_color_mode(ColorMode::Label);
             self.preview_accept();
         }

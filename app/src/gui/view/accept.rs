@@ -16,6 +16,9 @@ pub struct AcceptState {
     /// Whether labelled points take the prediction too (the brush's own
     /// overwrite is for the annotator's strokes, not the model's).
     pub overwrite: bool,
+    /// A scan just reached in a sequence, whose prediction is previewed
+    /// as suggestions when it arrives.
+    pub suggest_for: Option<DocId>,
     pub preview: Option<AcceptPreview>,
 }
 

@@ -1,9 +1,6 @@
-//! A folder of scans walked in name order: which scan is on screen, and
-//! which new scan waits for the model's suggestions.
+//! A folder of scans walked in name order, and which scan is on screen.
 
 use std::path::{Path, PathBuf};
-
-use crate::gui::workspace::DocId;
 
 #[derive(Clone, Debug)]
 pub struct Sequence {
@@ -11,19 +8,11 @@ pub struct Sequence {
     pub scans: Vec<PathBuf>,
     /// The scan on screen, an index into `scans`.
     pub at: usize,
-    /// A scan just reached, whose prediction will be previewed as
-    /// suggestions when it arrives.
-    pub suggest_for: Option<DocId>,
 }
 
 impl Sequence {
     pub fn new(dir: PathBuf, scans: Vec<PathBuf>) -> Sequence {
-        Sequence {
-            dir,
-            scans,
-            at: 0,
-            suggest_for: None,
-        }
+        Sequence { dir, scans, at: 0 }
     }
 
     pub fn current(&self) -> &Path {
