@@ -478,6 +478,8 @@ fn attentive_pool_with(
 /// max over its `K` neighbours of `x (n, c)`; output `(m, c)`.
 struct GatherMax {
     pool: Arc<Vec<u32>>,
+    /// The forward pass's argmax, for the backward pass.
+    arg: Arc<std::sync::Mutex<Option<Vec<u32>>>>,
 }
 
 impl GatherMax {
@@ -535,12 +537,18 @@ impl CustomOp1 for GatherMax {
             .enumerate()
             .map(|(at, &src)| x[src as usize * c + at % c])
             .collect();
+        *self.arg.lock().expect("argmax lock") = Some(arg);
         Ok((CpuStorage::F32(out), (self.pool.len() / K, c).into()))
     }
 
     fn bwd(&self, x: &Tensor, _res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
         let (n, c) = x.dims2()?;
-        let arg = with_values(x, "x", |x| self.argmax(x, c))?;
+        // A second backward pass of the same graph finds it taken: recomputed.
+        let kept = self.arg.lock().expect("argmax lock").take();
+        let arg = match kept {
+            Some(arg) => arg,
+            None => with_values(x, "x", |x| self.argmax(x, c))?,
+        };
         let dx = with_values(grad, "grad", |g| {
             let mut dx = vec![0.0f32; n * c];
             for (at, (&src, &gv)) in arg.iter().zip(g).enumerate() {
@@ -555,7 +563,10 @@ impl CustomOp1 for GatherMax {
 /// `x (n, c)` max-pooled over the `K` rows `pool` names for each output
 /// point: `(pool.len() / K, c)`.
 pub fn gather_max(x: &Tensor, pool: &Arc<Vec<u32>>) -> Result<Tensor> {
-    x.contiguous()?.apply_op1(GatherMax { pool: pool.clone() })
+    x.contiguous()?.apply_op1(GatherMax {
+        pool: pool.clone(),
+        arg: Default::default(),
+    })
 }
 
 /// The proxy bank's SoftTriple similarity of each point to both classes,
@@ -568,22 +579,52 @@ struct ClassSimilarity {
 }
 
 impl ClassSimilarity {
-    /// `w` of one class's logits, into `w`; returns `S`.
+    /// `w` of one class's logits, into `w`; returns `S`. The max and the
+    /// sums run in eight lanes (then added in a fixed order): one running
+    /// sum would keep the loops from vectorising.
     #[inline(always)]
     fn weights(&self, l: &[f32], w: &mut [f32]) -> f32 {
+        const L: usize = 8;
         let inv_t = 1.0 / self.temperature;
-        let m = l.iter().fold(f32::NEG_INFINITY, |m, &v| m.max(v));
-        let mut total = 0.0;
-        for (wv, &lv) in w.iter_mut().zip(l) {
+        let (l8, l_rest) = l.as_chunks::<L>();
+        let mut m8 = [f32::NEG_INFINITY; L];
+        for c in l8 {
+            for j in 0..L {
+                m8[j] = m8[j].max(c[j]);
+            }
+        }
+        let m = l_rest
+            .iter()
+            .chain(&m8)
+            .fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+        let lanes = |v: [f32; L], rest: f32| v.iter().fold(rest, |a, &b| a + b);
+        let (w8, w_rest) = w.as_chunks_mut::<L>();
+        let mut t8 = [0.0f32; L];
+        for (wc, lc) in w8.iter_mut().zip(l8) {
+            for j in 0..L {
+                wc[j] = exp_nonpositive((lc[j] - m) * inv_t);
+                t8[j] += wc[j];
+            }
+        }
+        let mut rest = 0.0;
+        for (wv, &lv) in w_rest.iter_mut().zip(l_rest) {
             *wv = exp_nonpositive((lv - m) * inv_t);
-            total += *wv;
+            rest += *wv;
         }
-        let mut s = 0.0;
-        for (wv, &lv) in w.iter_mut().zip(l) {
-            *wv /= total;
-            s += *wv * lv;
+        let inv_total = 1.0 / lanes(t8, rest);
+        let mut s8 = [0.0f32; L];
+        for (wc, lc) in w8.iter_mut().zip(l8) {
+            for j in 0..L {
+                wc[j] *= inv_total;
+                s8[j] += wc[j] * lc[j];
+            }
         }
-        s
+        let mut rest = 0.0;
+        for (wv, &lv) in w_rest.iter_mut().zip(l_rest) {
+            *wv *= inv_total;
+            rest += *wv * lv;
+        }
+        lanes(s8, rest)
     }
 }
 
