@@ -10,6 +10,7 @@ pub mod las;
 pub mod pcd;
 pub mod ply;
 pub mod ply_write;
+mod property;
 
 use std::fmt;
 use std::fs;

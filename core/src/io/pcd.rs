@@ -25,6 +25,7 @@ use std::io::{Cursor, Write};
 use pcd_rs::{DataKind, DynReader, DynRecord, Field, FieldDef, PcdMeta, ValueKind};
 
 use super::ply::{Column, ColumnData, MAX_POINTS};
+use super::property::Known;
 use super::{FormatError, one_line};
 use crate::scene::{Label, Scene};
 
@@ -43,31 +44,7 @@ pub struct PcdInfo {
     pub dropped_nan: usize,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Known {
-    X,
-    Y,
-    Z,
-    Intensity,
-    Label,
-    Class,
-    Traversability,
-}
-
 impl Known {
-    fn from_name(name: &str) -> Option<Known> {
-        Some(match name {
-            "x" => Known::X,
-            "y" => Known::Y,
-            "z" => Known::Z,
-            "intensity" | "i" => Known::Intensity,
-            "label" => Known::Label,
-            "class" => Known::Class,
-            "traversability" => Known::Traversability,
-            _ => return None,
-        })
-    }
-
     /// Coordinates and traversability must be floats; labels and classes
     /// may be either (pypcd4 writes floats), as long as each is whole.
     fn wants_float(self) -> Option<bool> {

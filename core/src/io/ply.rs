@@ -15,6 +15,7 @@ use ply_rs_bw::ply::{
     ElementDef, Encoding, Header, Property, PropertyAccess, PropertyType, ScalarType,
 };
 
+use super::property::Known;
 use super::{FormatError, one_line};
 use crate::scene::{Label, Scene};
 
@@ -36,44 +37,7 @@ pub struct PlyInfo {
     pub fast_path: bool,
 }
 
-/// The vertex properties travlab reads; others are skipped.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Known {
-    X,
-    Y,
-    Z,
-    Intensity,
-    Label,
-    Traversability,
-    Class,
-}
-
 impl Known {
-    fn from_name(name: &str) -> Option<Known> {
-        Some(match name {
-            "x" => Known::X,
-            "y" => Known::Y,
-            "z" => Known::Z,
-            "intensity" | "scalar_intensity" | "remission" => Known::Intensity,
-            "label" => Known::Label,
-            "traversability" => Known::Traversability,
-            "class" => Known::Class,
-            _ => return None,
-        })
-    }
-
-    fn name(self) -> &'static str {
-        match self {
-            Known::X => "x",
-            Known::Y => "y",
-            Known::Z => "z",
-            Known::Intensity => "intensity",
-            Known::Label => "label",
-            Known::Traversability => "traversability",
-            Known::Class => "class",
-        }
-    }
-
     fn accepts(self, ty: &ScalarType) -> bool {
         let float = matches!(ty, ScalarType::Float | ScalarType::Double);
         match self {
