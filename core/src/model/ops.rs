@@ -579,6 +579,42 @@ struct ClassSimilarity {
 }
 
 impl ClassSimilarity {
+    /// `S` of one class's logits, `sum_k e_k l_k / sum_k e_k` with
+    /// `e = exp((l - max) / T)`: the forward pass needs no weights stored.
+    #[inline(always)]
+    fn similarity(&self, l: &[f32]) -> f32 {
+        const L: usize = 8;
+        let inv_t = 1.0 / self.temperature;
+        let (l8, l_rest) = l.as_chunks::<L>();
+        let mut m8 = [f32::NEG_INFINITY; L];
+        for c in l8 {
+            for j in 0..L {
+                m8[j] = m8[j].max(c[j]);
+            }
+        }
+        let m = l_rest
+            .iter()
+            .chain(&m8)
+            .fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+        let (mut t8, mut s8) = ([0.0f32; L], [0.0f32; L]);
+        for c in l8 {
+            for j in 0..L {
+                let e = exp_nonpositive((c[j] - m) * inv_t);
+                t8[j] += e;
+                s8[j] += e * c[j];
+            }
+        }
+        let (mut t, mut s) = (0.0f32, 0.0f32);
+        for &lv in l_rest {
+            let e = exp_nonpositive((lv - m) * inv_t);
+            t += e;
+            s += e * lv;
+        }
+        let t = t8.iter().fold(t, |a, &b| a + b);
+        let s = s8.iter().fold(s, |a, &b| a + b);
+        s / t
+    }
+
     /// `w` of one class's logits, into `w`; returns `S`. The max and the
     /// sums run in eight lanes (then added in a fixed order): one running
     /// sum would keep the loops from vectorising.
@@ -681,10 +717,9 @@ mod similarity_rows {
     #[inline(always)]
     fn rows<A: Arith>(op: &ClassSimilarity, logits: &[f32], out: &mut [f32]) {
         let k = op.per_class;
-        let mut w = vec![0.0f32; k];
         for (o, row) in out.chunks_exact_mut(2).zip(logits.chunks_exact(2 * k)) {
-            o[0] = op.weights(&row[..k], &mut w);
-            o[1] = op.weights(&row[k..], &mut w);
+            o[0] = op.similarity(&row[..k]);
+            o[1] = op.similarity(&row[k..]);
         }
     }
     with_fma!(rows, rows_avx, (op: &ClassSimilarity, logits: &[f32], out: &mut [f32]));
