@@ -1,28 +1,17 @@
 //! Labelling with the model's help, driven as an annotator drives it
 //! (egui_kittest): accepting the model's confident predictions.
 
-use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+mod common;
 
-use eframe::egui::{Key, Modifiers, Vec2};
+use std::path::{Path, PathBuf};
+
+use common::{harness, labels, wait_for};
+use eframe::egui::{Key, Modifiers};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::gui::TravlabApp;
 use travlab_core::infer::Prediction;
 use travlab_core::scene::Label;
-
-fn harness<'a>() -> Harness<'a, TravlabApp> {
-    Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .build_ui_state(
-            |ui, app: &mut TravlabApp| app.ui(ui),
-            TravlabApp::new(false),
-        )
-}
-
-fn labels(h: &Harness<'_, TravlabApp>) -> Vec<Label> {
-    h.state().document().unwrap().scene.labels.clone()
-}
 
 /// A 30 x 30 plane whose margins step through -0.3 .. 0.3, point 0
 /// labelled negative though its margin says traversable.
@@ -126,26 +115,6 @@ fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
 
 fn sample_model() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../sample_scenes/model")
-}
-
-/// Runs frames until `done`, or fails after `secs`.
-fn wait_for(
-    h: &mut Harness<'_, TravlabApp>,
-    secs: u64,
-    what: &str,
-    done: impl Fn(&TravlabApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(secs),
-            "{what}: {:?}",
-            h.state().messages
-        );
-        std::thread::sleep(Duration::from_millis(30));
-        h.step();
-    }
-    h.step();
 }
 
 /// Three unlabelled synthetic scans, named out of their order.

@@ -1,9 +1,12 @@
 //! The app driven the way an annotator drives it, through egui_kittest:
 //! pointer and key events into the real app state, no GPU.
 
+mod common;
+
 use std::fs;
 use std::path::{Path, PathBuf};
 
+use common::{harness, labels, wait_for};
 use eframe::egui::{Key, Modifiers, Pos2, Vec2};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -27,22 +30,9 @@ fn scene_copy(rel: &str) -> (tempfile::TempDir, PathBuf) {
     (dir, path)
 }
 
-fn harness<'a>() -> Harness<'a, TravlabApp> {
-    Harness::builder()
-        .with_size(Vec2::new(1280.0, 800.0))
-        .build_ui_state(
-            |ui, app: &mut TravlabApp| app.ui(ui),
-            TravlabApp::new(false),
-        )
-}
-
 fn open(h: &mut Harness<'_, TravlabApp>, path: &Path) {
     h.state_mut().open_scene(path, None);
     h.run();
-}
-
-fn labels(h: &Harness<'_, TravlabApp>) -> Vec<Label> {
-    h.state().document().unwrap().scene.labels.clone()
 }
 
 /// A press at `from`, a move to `to`, a release: one stroke.
@@ -590,26 +580,6 @@ fn small_set(points: usize, epochs: usize) -> tempfile::TempDir {
     let toml = SMALL.replace("epochs = 2\n", &format!("epochs = {epochs}\n"));
     fs::write(dir.path().join("train.toml"), toml).unwrap();
     dir
-}
-
-/// Steps frames until `done` holds, at most `secs` seconds.
-fn wait_for(
-    h: &mut Harness<'_, TravlabApp>,
-    secs: u64,
-    what: &str,
-    done: impl Fn(&TravlabApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(h.state()) {
-        assert!(
-            start.elapsed() < Duration::from_secs(secs),
-            "{what}: {:?}",
-            h.state().messages
-        );
-        std::thread::sleep(Duration::from_millis(30));
-        h.step();
-    }
-    h.step();
 }
 
 fn open_set(h: &mut Harness<'_, TravlabApp>, dir: &Path) {

@@ -60,15 +60,8 @@ pub fn run(args: &SynthArgs) -> Result<()> {
         ..SynthConfig::default()
     };
     let start = Instant::now();
-    let mut last = Instant::now();
-    synth::write_set(&args.out, &config, |_, _, path| {
-        println!(
-            "wrote {} in {:.1} s",
-            path.display(),
-            last.elapsed().as_secs_f32()
-        );
-        last = Instant::now();
-    })?;
+    let mut wrote = wrote_line();
+    synth::write_set(&args.out, &config, |_, _, path| wrote(path))?;
     println!(
         "scene set {} ({} query, {} support, {} eval, {} points each, {} regime) in {:.1} s",
         args.out.display(),
@@ -87,15 +80,10 @@ fn sequence(args: &SynthArgs, n: usize) -> Result<()> {
         bail!("--sequence must be at least 1 scan");
     }
     let start = Instant::now();
-    let mut last = Instant::now();
+    let mut wrote = wrote_line();
     let limits = travlab_core::synth::RobotLimits::default();
     synth::write_sequence(&args.out, args.seed, args.points, n, &limits, |_, path| {
-        println!(
-            "wrote {} in {:.1} s",
-            path.display(),
-            last.elapsed().as_secs_f32()
-        );
-        last = Instant::now();
+        wrote(path)
     })?;
     println!(
         "sequence {} ({n} scans along one drive, {} points each, with ground truth) in {:.1} s",
@@ -104,4 +92,17 @@ fn sequence(args: &SynthArgs, n: usize) -> Result<()> {
         start.elapsed().as_secs_f32()
     );
     Ok(())
+}
+
+/// Prints "wrote PATH in S s" for each file, timed from the last.
+fn wrote_line() -> impl FnMut(&std::path::Path) {
+    let mut last = Instant::now();
+    move |path| {
+        println!(
+            "wrote {} in {:.1} s",
+            path.display(),
+            last.elapsed().as_secs_f32()
+        );
+        last = Instant::now();
+    }
 }

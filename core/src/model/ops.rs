@@ -578,24 +578,32 @@ struct ClassSimilarity {
     temperature: f32,
 }
 
+/// Lanes of the class similarity's loops.
+const L: usize = 8;
+
+/// The max of `l8` and `l_rest`, in `L` lanes (so that the loop vectorises).
+#[inline(always)]
+fn lane_max(l8: &[[f32; L]], l_rest: &[f32]) -> f32 {
+    let mut m8 = [f32::NEG_INFINITY; L];
+    for c in l8 {
+        for j in 0..L {
+            m8[j] = m8[j].max(c[j]);
+        }
+    }
+    l_rest
+        .iter()
+        .chain(&m8)
+        .fold(f32::NEG_INFINITY, |m, &v| m.max(v))
+}
+
 impl ClassSimilarity {
     /// `S` of one class's logits, `sum_k e_k l_k / sum_k e_k` with
     /// `e = exp((l - max) / T)`: the forward pass needs no weights stored.
     #[inline(always)]
     fn similarity(&self, l: &[f32]) -> f32 {
-        const L: usize = 8;
         let inv_t = 1.0 / self.temperature;
         let (l8, l_rest) = l.as_chunks::<L>();
-        let mut m8 = [f32::NEG_INFINITY; L];
-        for c in l8 {
-            for j in 0..L {
-                m8[j] = m8[j].max(c[j]);
-            }
-        }
-        let m = l_rest
-            .iter()
-            .chain(&m8)
-            .fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+        let m = lane_max(l8, l_rest);
         let (mut t8, mut s8) = ([0.0f32; L], [0.0f32; L]);
         for c in l8 {
             for j in 0..L {
@@ -620,19 +628,9 @@ impl ClassSimilarity {
     /// sum would keep the loops from vectorising.
     #[inline(always)]
     fn weights(&self, l: &[f32], w: &mut [f32]) -> f32 {
-        const L: usize = 8;
         let inv_t = 1.0 / self.temperature;
         let (l8, l_rest) = l.as_chunks::<L>();
-        let mut m8 = [f32::NEG_INFINITY; L];
-        for c in l8 {
-            for j in 0..L {
-                m8[j] = m8[j].max(c[j]);
-            }
-        }
-        let m = l_rest
-            .iter()
-            .chain(&m8)
-            .fold(f32::NEG_INFINITY, |m, &v| m.max(v));
+        let m = lane_max(l8, l_rest);
         let lanes = |v: [f32; L], rest: f32| v.iter().fold(rest, |a, &b| a + b);
         let (w8, w_rest) = w.as_chunks_mut::<L>();
         let mut t8 = [0.0f32; L];
