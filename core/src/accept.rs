@@ -3,6 +3,7 @@
 //! its sign gives. The app previews them and paints them as one stroke;
 //! the simulated annotator accepts them before it brushes the rest.
 
+use crate::label_next::sure_margin;
 use crate::scene::Label;
 
 /// The points a prediction is sure of, by the label it gives them.
@@ -49,20 +50,11 @@ pub fn confident(margin: &[f32], labels: &[Label], threshold: f32, overwrite: bo
     out
 }
 
-/// Where a first preview starts: half the 90th percentile of `|margin|`,
-/// the point past which the doubt colouring calls a point sure
-/// (`label_next::doubt`) halved toward doubt. `None` without margins.
+/// Where a first preview starts: half the margin past which the doubt
+/// colouring calls a point sure (`label_next::sure_margin`, the 90th
+/// percentile of `|margin|`). `None` without margins.
 pub fn default_threshold(margin: &[f32]) -> Option<f32> {
-    let mut abs: Vec<f32> = margin
-        .iter()
-        .map(|m| m.abs())
-        .filter(|m| m.is_finite())
-        .collect();
-    if abs.is_empty() {
-        return None;
-    }
-    let at = (abs.len() * 9 / 10).min(abs.len() - 1);
-    Some(0.5 * *abs.select_nth_unstable_by(at, f32::total_cmp).1)
+    sure_margin(margin).map(|m| 0.5 * m)
 }
 
 /// The largest finite `|margin|`: the top of a threshold slider.

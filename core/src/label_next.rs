@@ -208,20 +208,28 @@ pub fn regions(
     (unsure, disagree)
 }
 
-/// Each point's doubt in [0, 1]: 1 at margin 0, 0 from the 90th percentile
-/// of `|margin|` up (NaN where the margin is).
-pub fn doubt(pred: &Prediction) -> Vec<f32> {
-    let mut abs: Vec<f32> = pred
-        .margin
+/// The 90th percentile of the finite `|margin|`: from there up the doubt
+/// colouring calls a point sure. `None` without margins.
+pub fn sure_margin(margin: &[f32]) -> Option<f32> {
+    let mut abs: Vec<f32> = margin
         .iter()
         .map(|m| m.abs())
         .filter(|m| m.is_finite())
         .collect();
     if abs.is_empty() {
-        return vec![f32::NAN; pred.len()];
+        return None;
     }
     let at = (abs.len() * 9 / 10).min(abs.len() - 1);
-    let scale = abs.select_nth_unstable_by(at, f32::total_cmp).1.max(1e-6);
+    Some(*abs.select_nth_unstable_by(at, f32::total_cmp).1)
+}
+
+/// Each point's doubt in [0, 1]: 1 at margin 0, 0 from the 90th percentile
+/// of `|margin|` up (NaN where the margin is).
+pub fn doubt(pred: &Prediction) -> Vec<f32> {
+    let Some(scale) = sure_margin(&pred.margin) else {
+        return vec![f32::NAN; pred.len()];
+    };
+    let scale = scale.max(1e-6);
     pred.margin
         .iter()
         .map(|m| (1.0 - m.abs() / scale).clamp(0.0, 1.0))

@@ -51,6 +51,20 @@ impl ToolsPanel {
     }
 }
 
+/// Paint the open preview (Enter) or drop it (Esc): the grow brush's and
+/// the accepted predictions' alike.
+fn preview_buttons(ui: &mut egui::Ui, apply: &str, open: bool, out: &mut Commands) {
+    if ui.add_enabled(open, egui::Button::new(apply)).clicked() {
+        out.push(Command::Action(Action::ApplyPreview));
+    }
+    if ui
+        .add_enabled(open, egui::Button::new("Cancel (Esc)"))
+        .clicked()
+    {
+        out.push(Command::Action(Action::CancelPreview));
+    }
+}
+
 /// The grow brush's settings, under the tools.
 fn grow_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
     ui.label("Grow: brush seeds; connected points with embeddings like theirs are previewed.");
@@ -62,20 +76,7 @@ fn grow_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
         out.push(Command::SetGrowThreshold(c));
     }
     let count = cx.grow.preview.as_ref().map(|p| p.indices.len());
-    ui.horizontal(|ui| {
-        if ui
-            .add_enabled(count.is_some(), egui::Button::new("Apply (Enter)"))
-            .clicked()
-        {
-            out.push(Command::Action(Action::ApplyPreview));
-        }
-        if ui
-            .add_enabled(count.is_some(), egui::Button::new("Cancel (Esc)"))
-            .clicked()
-        {
-            out.push(Command::Action(Action::CancelPreview));
-        }
-    });
+    ui.horizontal(|ui| preview_buttons(ui, "Apply (Enter)", count.is_some(), out));
     if let Some(n) = count {
         ui.label(format!("{n} points in the preview"));
     }
@@ -117,18 +118,7 @@ fn accept_ui(ui: &mut egui::Ui, cx: &PanelCtx<'_>, doc: &Document, out: &mut Com
         if ui.button("Preview (A)").clicked() {
             out.push(Command::Action(Action::AcceptPredictions));
         }
-        if ui
-            .add_enabled(preview.is_some(), egui::Button::new("Accept (Enter)"))
-            .clicked()
-        {
-            out.push(Command::Action(Action::ApplyPreview));
-        }
-        if ui
-            .add_enabled(preview.is_some(), egui::Button::new("Cancel (Esc)"))
-            .clicked()
-        {
-            out.push(Command::Action(Action::CancelPreview));
-        }
+        preview_buttons(ui, "Accept (Enter)", preview.is_some(), out);
     });
     if let Some(p) = preview {
         let c = &p.confident;
