@@ -18,13 +18,13 @@
 //!
 //! `cargo run --release -p travlab-core --example split_scan -- SCAN OUT [SECTORS] [SEED] [FOLD] [strokes|paper] [CLASSES]`
 
-use std::f32::consts::TAU;
 use std::path::PathBuf;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use travlab_core::io::{kitti, write_scene};
 use travlab_core::sceneset::read_labelled;
+use travlab_core::simulate::sector_of;
 use travlab_core::synth::truth::brush_support;
 use travlab_core::{ClassMap, Label, Role, Scene};
 
@@ -67,10 +67,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|&i| scene.positions_m[i] != [0.0; 3])
         .collect();
     scene = scene.select(&returns);
-    let sector_of = |p: &[f32; 3]| {
-        let a = p[1].atan2(p[0]).rem_euclid(TAU);
-        ((a / TAU * sectors as f32) as usize).min(sectors - 1)
-    };
+    let sector_of = |p: &[f32; 3]| sector_of(p, [0.0, 0.0], sectors);
     if sectors < 2 || (paper && sectors < 4) {
         return Err("SECTORS must be at least 2 (4 in mode paper)".into());
     }

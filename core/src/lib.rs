@@ -41,6 +41,7 @@ pub mod room;
 pub mod scene;
 pub mod sceneset;
 pub mod sequence;
+pub mod simulate;
 pub mod spacing;
 pub mod spatial;
 pub mod synth;

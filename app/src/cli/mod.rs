@@ -3,6 +3,7 @@
 mod bench;
 mod bench_brush;
 mod bench_log;
+mod chart;
 mod convert;
 pub mod eval;
 mod experiment;
@@ -10,6 +11,7 @@ mod infer;
 mod info;
 mod inspect;
 mod names;
+mod simulate;
 mod synth;
 pub mod train;
 
@@ -105,6 +107,11 @@ pub enum Command {
     /// method's ablation) at support ratios 4, 2 and 1 %, and the proxy
     /// count K; results.jsonl, results.md and PNG plots. Resumes.
     Experiment(experiment::ExperimentArgs),
+    /// A simulated annotator on scans with ground truth: strokes where a
+    /// strategy says (random, where to label next, grown, or accepting the
+    /// model's confident predictions), a fine-tune a round, the held-out
+    /// mIoU against strokes; JSONL, summary.md and a PNG plot. Resumes.
+    Simulate(simulate::SimulateArgs),
     /// Measure travlab's speed on this machine.
     Bench {
         #[command(subcommand)]
@@ -152,6 +159,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         } => inspect::run(&model, scenes.as_deref(), json),
         Command::Synth(args) => synth::run(&args),
         Command::Experiment(args) => experiment::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
         Command::Bench { what } => bench::run(what),
     }
 }

@@ -2,6 +2,7 @@
 //! each parsed to one error line that lists the names there are.
 
 use anyhow::{Result, anyhow};
+use travlab_core::simulate::Strategy;
 use travlab_core::synth::Regime;
 use travlab_core::train::{Objective, Protocol};
 
@@ -26,4 +27,8 @@ pub fn protocol(name: &str) -> Result<Protocol> {
 
 pub fn regime(name: &str) -> Result<Regime> {
     named("regime", name, &Regime::ALL, Regime::name)
+}
+
+pub fn strategy(name: &str) -> Result<Strategy> {
+    named("strategy", name, &Strategy::ALL, Strategy::name)
 }

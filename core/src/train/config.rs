@@ -187,6 +187,15 @@ pub struct TrainConfig {
     /// RandLA-Net normalises a batch of clouds); else each patch is
     /// normalised by its own.
     pub joint_norm: bool,
+    /// A fine-tune leaves every batch norm's running statistics as the
+    /// model it starts from has them (its steps still normalise by their
+    /// batches'): a fine-tune's few scenes, or one scan's strokes, give a
+    /// poorer estimate than the run that made the model. Fresh runs always
+    /// update them. Measured in app/docs/TRAINING.md (Fine-tuning).
+    pub fine_tune_keeps_norms: bool,
+    /// Set by a fine-tune (and recorded in its model.json, so a resumed
+    /// one knows it); a fresh run clears it.
+    pub fine_tune: bool,
     /// Augmentation of the training patches.
     pub augment: AugmentConfig,
     pub backbone: BackboneConfig,
@@ -344,6 +353,8 @@ impl Default for TrainConfig {
             norm_calibration_steps: 16,
             norm_calibration_patches: 16,
             joint_norm: true,
+            fine_tune_keeps_norms: true,
+            fine_tune: false,
             augment: AugmentConfig::default(),
             backbone: BackboneConfig::default(),
             proxy: ProxyConfig::default(),

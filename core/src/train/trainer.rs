@@ -179,8 +179,12 @@ impl Prepared {
 }
 
 impl Trainer {
-    pub fn new(config: TrainConfig, data: TrainData) -> std::result::Result<Trainer, TrainError> {
+    pub fn new(
+        mut config: TrainConfig,
+        data: TrainData,
+    ) -> std::result::Result<Trainer, TrainError> {
         check_data(&data)?;
+        config.fine_tune = false;
         let model = Model::new(config.clone())?;
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
         seeded_init(&model.varmap, &mut rng)?;
@@ -211,6 +215,7 @@ impl Trainer {
         model.config.learning_rate = learning_rate;
         model.config.warmup_epochs = 0;
         model.config.reinit_stop_epochs = epochs;
+        model.config.fine_tune = true;
         let mut rng = ChaCha8Rng::seed_from_u64(model.config.seed ^ 0x5eed_f1e7);
         let mut turn = Vec::new();
         let order = epoch_order(
@@ -453,6 +458,7 @@ impl Trainer {
             // before it end on their last steps' mean.
             if self.epoch + 1 == self.config.run_epochs()
                 && self.config.norm_calibration_patches > 0
+                && !self.keeps_norms()
             {
                 self.calibrate_norms()?;
             }
@@ -502,6 +508,9 @@ impl Trainer {
     /// mean over the epoch's last `norm_calibration_steps` steps (forward
     /// `part` of `parts` a step), else the running average.
     fn train_norm(&self, part: usize, parts: usize) -> Norm {
+        if self.keeps_norms() {
+            return Norm::Batch { momentum: 0.0 };
+        }
         let window = self.config.norm_calibration_steps.min(self.order.len());
         let from = self.order.len() - window;
         if window == 0 || self.position < from {
@@ -511,6 +520,12 @@ impl Trainer {
         Norm::Batch {
             momentum: 1.0 / (seen + 1) as f64,
         }
+    }
+
+    /// Whether this run leaves the running statistics alone: a fine-tune
+    /// that keeps the model's own.
+    fn keeps_norms(&self) -> bool {
+        self.config.fine_tune && self.config.fine_tune_keeps_norms
     }
 
     /// Every batch norm's running statistics, concatenated by name.
@@ -1173,6 +1188,43 @@ mod tests {
             assert_eq!(filled, second, "the span's end fills every empty proxy");
         }
         assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
+    }
+
+    #[test]
+    fn a_fine_tune_keeps_the_running_statistics_and_a_fresh_run_moves_them() {
+        let mut t = tiny(Objective::Traverse, 1, 4);
+        while !t.done() {
+            t.step().unwrap();
+        }
+        let trained = t.running_statistics().unwrap();
+        let mut tune = Trainer::fine_tune(t.model, 1, 1e-3, tiny_data()).unwrap();
+        assert!(tune.config.fine_tune);
+        let weights = |t: &Trainer| -> Vec<f32> {
+            t.network_vars()
+                .iter()
+                .flat_map(|v| v.flatten_all().unwrap().to_vec1::<f32>().unwrap())
+                .collect()
+        };
+        let before_weights = weights(&tune);
+        while !tune.done() {
+            tune.step().unwrap();
+        }
+        assert_eq!(
+            tune.running_statistics().unwrap(),
+            trained,
+            "statistics kept"
+        );
+        assert_ne!(before_weights, weights(&tune), "the weights still learn");
+        // Asked to recalibrate, it moves them; a fresh run clears the flag.
+        let mut model = tune.model;
+        model.config.fine_tune_keeps_norms = false;
+        let mut again = Trainer::fine_tune(model, 1, 1e-3, tiny_data()).unwrap();
+        while !again.done() {
+            again.step().unwrap();
+        }
+        assert_ne!(again.running_statistics().unwrap(), trained);
+        let fresh = Trainer::new(again.model.config.clone(), tiny_data()).unwrap();
+        assert!(!fresh.config.fine_tune);
     }
 
     #[test]

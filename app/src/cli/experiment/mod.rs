@@ -6,7 +6,7 @@
 //! interrupted experiment resumes; then the Markdown tables with paired
 //! bootstrap intervals, and the PNG plots.
 
-mod cells;
+pub(super) mod cells;
 mod plan;
 mod plot;
 mod pool;

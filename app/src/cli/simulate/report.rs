@@ -1,0 +1,192 @@
+//! The simulation's summary: strokes (and labelled points) each strategy
+//! needs to reach mIoU 0.85 and 0.90, or, along a sequence, strokes a scan
+//! needs to reach the target; `summary.md` and `simulate.png`.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::Result;
+use travlab_core::io::{FormatError, write_atomic};
+
+use super::super::chart::{Series, chart, register_font};
+use super::super::experiment::cells::mean_sd;
+use super::state::{Record, all_records};
+
+/// The mIoU levels the summary reports strokes to.
+pub const LEVELS: [f64; 2] = [0.85, 0.90];
+
+/// Writes `summary.md` and `simulate.png` from every run under `out`;
+/// returns the summary.
+pub fn write(out: &Path, sequence: bool, target: f64) -> Result<String> {
+    let records = all_records(out)?;
+    let (text, series, x_label, y_label, title) = if sequence {
+        let (text, series) = sequence_summary(&records, target);
+        (
+            text,
+            series,
+            "scan of the sequence",
+            "strokes to reach the target",
+            format!("strokes each scan needs to reach mIoU {target:.2}"),
+        )
+    } else {
+        let (text, series) = together_summary(&records);
+        (
+            text,
+            series,
+            "strokes",
+            "held-out mIoU",
+            "held-out mIoU against strokes (mean over seeds)".to_string(),
+        )
+    };
+    write_atomic(&out.join("summary.md"), |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|e| FormatError::new(e.to_string()))
+    })?;
+    if series.iter().any(|s| !s.1.is_empty()) {
+        register_font();
+        chart(
+            &out.join("simulate.png"),
+            &title,
+            x_label,
+            y_label,
+            &series,
+            false,
+        )?;
+    }
+    Ok(text)
+}
+
+/// A strategy's runs: each seed's records.
+type Runs<'a> = (String, BTreeMap<u64, Vec<&'a Record>>);
+
+/// Runs by strategy (in the order first seen).
+fn by_run(records: &[Record]) -> Vec<Runs<'_>> {
+    let mut out: Vec<Runs> = Vec::new();
+    for r in records {
+        let at = match out.iter().position(|(s, _)| *s == r.strategy) {
+            Some(at) => at,
+            None => {
+                out.push((r.strategy.clone(), BTreeMap::new()));
+                out.len() - 1
+            }
+        };
+        out[at].1.entry(r.seed).or_default().push(r);
+    }
+    out
+}
+
+/// The first record at `level` or above.
+fn first_at<'a>(run: &[&'a Record], level: f64) -> Option<&'a Record> {
+    run.iter().copied().find(|r| r.miou >= level)
+}
+
+fn mean_text(values: &[f64], of: usize, digits: usize) -> String {
+    match mean_sd(values) {
+        None => format!("not reached (0 of {of})"),
+        Some((m, sd)) if values.len() == of => format!("{m:.digits$} ± {sd:.digits$}"),
+        Some((m, sd)) => format!("{m:.digits$} ± {sd:.digits$} ({} of {of})", values.len()),
+    }
+}
+
+/// Every scan brushed together: strokes and labelled points to each level,
+/// the first and last mIoU; the mean curve a strategy.
+pub fn together_summary(records: &[Record]) -> (String, Vec<Series>) {
+    let mut text = String::from(
+        "# Simulated annotator: strokes to reach a held-out mIoU\n\n\
+         Mean ± sd over seeds; a run that never reaches a level is counted apart.\n\n\
+         | strategy | seeds | mIoU, no strokes | strokes to 0.85 | labelled to 0.85 | strokes to 0.90 | labelled to 0.90 | last round: strokes, mIoU | wrong labels at the end |\n\
+         | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    let mut series = Vec::new();
+    for (strategy, runs) in by_run(records) {
+        let n = runs.len();
+        let first: Vec<f64> = runs
+            .values()
+            .filter_map(|r| r.first().map(|r| r.miou))
+            .collect();
+        let mut cells = Vec::new();
+        for level in LEVELS {
+            let hit: Vec<&Record> = runs.values().filter_map(|r| first_at(r, level)).collect();
+            let strokes: Vec<f64> = hit.iter().map(|r| r.strokes as f64).collect();
+            let labelled: Vec<f64> = hit.iter().map(|r| r.labelled as f64).collect();
+            cells.push(mean_text(&strokes, n, 1));
+            cells.push(mean_text(&labelled, n, 0));
+        }
+        let last: Vec<&Record> = runs.values().filter_map(|r| r.last().copied()).collect();
+        let last_strokes: Vec<f64> = last.iter().map(|r| r.strokes as f64).collect();
+        let last_miou: Vec<f64> = last.iter().map(|r| r.miou).collect();
+        let wrong: Vec<f64> = last.iter().map(|r| r.wrong as f64).collect();
+        let _ = writeln!(
+            text,
+            "| `{strategy}` | {n} | {} | {} | {}, {} | {} |",
+            mean_text(&first, n, 3),
+            cells.join(" | "),
+            mean_text(&last_strokes, n, 1),
+            mean_text(&last_miou, n, 3),
+            mean_text(&wrong, n, 0),
+        );
+        // The curve: at each round, the mean strokes and mean mIoU.
+        let rounds = runs.values().map(Vec::len).max().unwrap_or(0);
+        let points = (0..rounds)
+            .filter_map(|k| {
+                let at: Vec<&Record> = runs.values().filter_map(|r| r.get(k).copied()).collect();
+                let x = mean_sd(&at.iter().map(|r| r.strokes as f64).collect::<Vec<_>>())?.0;
+                let (m, sd) = mean_sd(&at.iter().map(|r| r.miou).collect::<Vec<_>>())?;
+                Some((x, m, sd))
+            })
+            .collect();
+        series.push((strategy, points));
+    }
+    (text, series)
+}
+
+/// Along a sequence: the strokes each scan needs to reach the target, and
+/// the mIoU the carried model gives it before any stroke.
+pub fn sequence_summary(records: &[Record], target: f64) -> (String, Vec<Series>) {
+    let runs = by_run(records);
+    let scans = records
+        .iter()
+        .filter_map(|r| r.scan)
+        .max()
+        .map_or(0, |m| m + 1);
+    let mut text = format!(
+        "# Simulated annotator along a sequence: strokes each scan needs to reach mIoU {target:.2}\n\n\
+         Each cell: strokes (mean ± sd over seeds; runs that never reached it counted apart), \
+         then the held-out mIoU of the model carried from the scans before, before any stroke.\n\n| scan |"
+    );
+    for (s, _) in &runs {
+        let _ = write!(text, " `{s}` |");
+    }
+    text.push_str("\n| ---: |");
+    text.push_str(&" ---: |".repeat(runs.len()));
+    text.push('\n');
+    let mut series: Vec<Series> = runs.iter().map(|(s, _)| (s.clone(), Vec::new())).collect();
+    for j in 0..scans {
+        let _ = write!(text, "| {} |", j + 1);
+        for (k, (_, by_seed)) in runs.iter().enumerate() {
+            let of_scan: Vec<Vec<&Record>> = by_seed
+                .values()
+                .map(|r| {
+                    r.iter()
+                        .copied()
+                        .filter(|r| r.scan == Some(j))
+                        .collect::<Vec<_>>()
+                })
+                .filter(|r: &Vec<&Record>| !r.is_empty())
+                .collect();
+            let strokes: Vec<f64> = of_scan
+                .iter()
+                .filter_map(|r| first_at(r, target).map(|r| r.strokes as f64))
+                .collect();
+            let start: Vec<f64> = of_scan.iter().map(|r| r[0].miou).collect();
+            let start = mean_sd(&start).map_or("".into(), |(m, _)| format!(", from {m:.3}"));
+            let _ = write!(text, " {}{start} |", mean_text(&strokes, of_scan.len(), 1));
+            if let Some((m, sd)) = mean_sd(&strokes) {
+                series[k].1.push(((j + 1) as f64, m, sd));
+            }
+        }
+        text.push('\n');
+    }
+    (text, series)
+}

@@ -1,0 +1,346 @@
+//! One simulated run (a strategy and a seed): rounds of strokes, each
+//! followed by a fine-tune and the held-out scores, kept round by round.
+
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::{Context, Result, anyhow};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+use travlab_core::infer::{Prediction, Watch, predict_with};
+use travlab_core::metrics::Confusion;
+use travlab_core::simulate::{Brushed, Scan, Strategy};
+use travlab_core::train::Model;
+use travlab_core::{Label, Scene};
+
+use super::scans::{Replay, TruthScan};
+use super::state::{Progress, Record, RunDir};
+use crate::training::data::data_from_scenes;
+use crate::training::start::fine_tune_from;
+
+/// What makes two runs comparable; a run found with other settings is not
+/// resumed (more `--rounds` go on where it stopped).
+#[derive(Debug, Serialize)]
+pub struct Settings {
+    pub scenes: String,
+    pub scans: Vec<String>,
+    pub model: String,
+    #[serde(skip)]
+    pub rounds: usize,
+    pub strokes: usize,
+    pub tune_steps: usize,
+    pub sequence: bool,
+    pub target: f64,
+    pub sectors: usize,
+    pub with: Option<String>,
+}
+
+/// The run's moving parts: the scans being brushed and the model.
+struct Sim<'a> {
+    scans: &'a [TruthScan],
+    with: &'a Replay,
+    sims: Vec<Scan>,
+    model: Model,
+    strategy: Strategy,
+    seed: u64,
+    settings: &'a Settings,
+    /// The fine-tunes' starting rate: where the model's own run ended.
+    learning_rate: f64,
+}
+
+/// Runs (or goes on with) `strategy` at `seed` into `out/STRATEGY-sSEED`.
+pub fn simulate(
+    out: &Path,
+    settings: &Settings,
+    scans: &[TruthScan],
+    with: &Replay,
+    start: &Model,
+    strategy: Strategy,
+    seed: u64,
+) -> Result<()> {
+    let name = format!("{}-s{seed}", strategy.name());
+    let dir = RunDir {
+        dir: out.join(&name),
+    };
+    std::fs::create_dir_all(&dir.dir)?;
+    let text = serde_json::to_string(settings)?;
+    let mut sims: Vec<Scan> = scans
+        .iter()
+        .map(|s| {
+            Scan::new(
+                s.scene.positions_m.clone(),
+                s.scene.labels.clone(),
+                settings.sectors,
+                0,
+            )
+        })
+        .collect();
+    let (progress, model) = match dir.load(&text)? {
+        Some((progress, model, labels)) => {
+            for ((scan, labels), &strokes) in sims.iter_mut().zip(labels).zip(&progress.strokes) {
+                scan.restore(labels, strokes);
+            }
+            (progress, model)
+        }
+        None => {
+            let progress = Progress {
+                settings: text,
+                records: Vec::new(),
+                strokes: vec![0; scans.len()],
+                lengths: scans.iter().map(|s| s.scene.len()).collect(),
+                scan: 0,
+            };
+            (progress, deep_copy(start)?)
+        }
+    };
+    let last = progress.records.last().map(|r| r.round);
+    match last {
+        Some(r) if !settings.sequence && r >= settings.rounds => {
+            eprintln!("{name}: all {r} rounds are here; kept");
+        }
+        Some(r) => eprintln!("{name}: going on after round {r}"),
+        None => {}
+    }
+    let mut sim = Sim {
+        scans,
+        with,
+        sims,
+        model,
+        strategy,
+        seed,
+        settings,
+        learning_rate: start.config.fine_tune_defaults().1,
+    };
+    if settings.sequence {
+        sim.sequence(&dir, progress, &name)
+    } else {
+        sim.together(&dir, progress, &name)
+    }
+}
+
+/// A model of its own (a clone shares its variables).
+fn deep_copy(model: &Model) -> Result<Model> {
+    let files = model.to_bytes()?;
+    Ok(Model::from_bytes(&files, Path::new("."))?)
+}
+
+impl Sim<'_> {
+    /// Every scan brushed together: the round's strokes shared among them,
+    /// the held-out halves scored as one.
+    fn together(&mut self, dir: &RunDir, mut progress: Progress, name: &str) -> Result<()> {
+        let all: Vec<usize> = (0..self.scans.len()).collect();
+        let mut preds: Option<Vec<Prediction>> = None;
+        for round in progress.records.len()..=self.settings.rounds {
+            let t = Instant::now();
+            let mut brushed = Brushed::default();
+            if round > 0 {
+                let before = match preds.take() {
+                    Some(p) => p,
+                    None => self.predict(&all)?,
+                };
+                let n = self.scans.len();
+                for (j, pred) in before.iter().enumerate() {
+                    // The round's strokes go round the scans.
+                    let k = (0..self.settings.strokes)
+                        .filter(|s| (round * self.settings.strokes + s) % n == j)
+                        .count();
+                    let mut rng = self.rng(j, round);
+                    brushed.add(&self.sims[j].round(self.strategy, Some(pred), k, &mut rng));
+                }
+                self.tune(&all)?;
+            }
+            let after = self.predict(&all)?;
+            let mut c = Confusion::default();
+            for (j, p) in after.iter().enumerate() {
+                c = c.merged(&self.sims[j].score(p));
+            }
+            let record = self.record(None, round, brushed, &all, &c, t.elapsed().as_secs_f64());
+            self.keep(dir, &mut progress, record, name)?;
+            preds = Some(after);
+        }
+        Ok(())
+    }
+
+    /// The scans one after another: each brushed until its held-out mIoU
+    /// reaches the target (or the rounds run out), the model and every
+    /// label carried to the next, and fine-tunes on all labelled so far.
+    fn sequence(&mut self, dir: &RunDir, mut progress: Progress, name: &str) -> Result<()> {
+        while progress.scan < self.scans.len() {
+            let j = progress.scan;
+            let done: Vec<&Record> = progress
+                .records
+                .iter()
+                .filter(|r| r.scan == Some(j))
+                .collect();
+            let mut round = done.len();
+            let mut reached = done.last().is_some_and(|r| r.miou >= self.settings.target);
+            let mut pred: Option<Prediction> = None;
+            let seen: Vec<usize> = (0..=j).collect();
+            while !reached && round <= self.settings.rounds {
+                let t = Instant::now();
+                let mut brushed = Brushed::default();
+                if round > 0 {
+                    let before = match pred.take() {
+                        Some(p) => p,
+                        None => self.predict(&[j])?.remove(0),
+                    };
+                    let mut rng = self.rng(j, round);
+                    brushed = self.sims[j].round(
+                        self.strategy,
+                        Some(&before),
+                        self.settings.strokes,
+                        &mut rng,
+                    );
+                    self.tune(&seen)?;
+                }
+                let after = self.predict(&[j])?.remove(0);
+                let c = self.sims[j].score(&after);
+                let record =
+                    self.record(Some(j), round, brushed, &[j], &c, t.elapsed().as_secs_f64());
+                reached = record.miou >= self.settings.target;
+                self.keep(dir, &mut progress, record, name)?;
+                pred = Some(after);
+                round += 1;
+            }
+            progress.scan += 1;
+            self.save(dir, &progress)?;
+        }
+        Ok(())
+    }
+
+    fn rng(&self, scan: usize, round: usize) -> ChaCha8Rng {
+        let key = self
+            .seed
+            .wrapping_mul(0x9e37_79b9_7f4a_7c15)
+            .wrapping_add(((scan as u64) << 32) | round as u64);
+        ChaCha8Rng::seed_from_u64(key)
+    }
+
+    /// The model's predictions of the scans `which` (with embeddings when
+    /// the strategy grows strokes).
+    fn predict(&self, which: &[usize]) -> Result<Vec<Prediction>> {
+        which
+            .iter()
+            .map(|&j| {
+                let scene = &self.scans[j].scene;
+                let mut go_on = |_: usize, _: usize| true;
+                let watch = Watch {
+                    embeddings: self.strategy.needs_embeddings(),
+                    progress: &mut go_on,
+                };
+                predict_with(
+                    &self.model,
+                    &scene.positions_m,
+                    scene.intensity.as_deref(),
+                    watch,
+                )
+                .with_context(|| format!("{}: inference failed", self.scans[j].name))?
+                .ok_or_else(|| anyhow!("inference was cancelled"))
+            })
+            .collect()
+    }
+
+    /// Fine-tunes the model on the labelled points of the scans `which`
+    /// (their brushed halves the support scenes, the same halves
+    /// unlabelled the query scenes), with the `--with` set's scenes.
+    fn tune(&mut self, which: &[usize]) -> Result<()> {
+        let (mut query, mut support) = (Vec::new(), Vec::new());
+        for &j in which {
+            let sim = &self.sims[j];
+            let part: Vec<usize> = (0..sim.len()).filter(|&i| sim.work[i]).collect();
+            let mut s: Scene = self.scans[j].scene.select(&part);
+            s.labels = part.iter().map(|&i| sim.labels[i]).collect();
+            s.traversability = None;
+            s.class_ids = None;
+            if s.labels.iter().all(|&l| l == Label::Unlabeled) {
+                continue;
+            }
+            let mut q = s.clone();
+            q.labels = vec![Label::Unlabeled; q.len()];
+            let name = self.scans[j].name.clone();
+            query.push((name.clone(), q));
+            support.push((name, s));
+        }
+        if support.is_empty() {
+            return Ok(());
+        }
+        query.extend(self.with.query.iter().cloned());
+        support.extend(self.with.support.iter().cloned());
+        let mut model = deep_copy(&self.model)?;
+        model.config.steps_per_epoch = self.settings.tune_steps;
+        let (mut trainer, _) = fine_tune_from(model, 1, self.learning_rate, &|config| {
+            data_from_scenes(
+                query.clone(),
+                support.clone(),
+                config,
+                "the simulation's scans",
+            )
+        })?;
+        while !trainer.done() {
+            trainer
+                .step()
+                .map_err(|e| anyhow!("fine-tune failed: {e}"))?;
+        }
+        self.model = trainer.model;
+        Ok(())
+    }
+
+    fn record(
+        &self,
+        scan: Option<usize>,
+        round: usize,
+        brushed: Brushed,
+        which: &[usize],
+        c: &Confusion,
+        seconds: f64,
+    ) -> Record {
+        Record {
+            strategy: self.strategy.name().to_string(),
+            seed: self.seed,
+            scan,
+            round,
+            strokes: which.iter().map(|&j| self.sims[j].strokes()).sum(),
+            labelled: which.iter().map(|&j| self.sims[j].labelled()).sum(),
+            brushed,
+            wrong: which.iter().map(|&j| self.sims[j].wrong()).sum(),
+            miou: c.miou(),
+            iou_positive: c.iou_positive(),
+            iou_negative: c.iou_negative(),
+            points: c.points(),
+            seconds,
+        }
+    }
+
+    /// Records a finished round, saves the state and says so.
+    fn keep(
+        &self,
+        dir: &RunDir,
+        progress: &mut Progress,
+        record: Record,
+        name: &str,
+    ) -> Result<()> {
+        let scan = record
+            .scan
+            .map(|j| format!(" scan {}/{}", j + 1, self.scans.len()))
+            .unwrap_or_default();
+        eprintln!(
+            "{name}{scan} round {}: {} strokes, {} labelled ({} wrong), held-out mIoU {:.3} ({:.1} s)",
+            record.round,
+            record.strokes,
+            record.labelled,
+            record.wrong,
+            record.miou,
+            record.seconds
+        );
+        progress.records.push(record);
+        self.save(dir, progress)
+    }
+
+    fn save(&self, dir: &RunDir, progress: &Progress) -> Result<()> {
+        let mut p = progress.clone();
+        p.strokes = self.sims.iter().map(Scan::strokes).collect();
+        let labels: Vec<&[Label]> = self.sims.iter().map(|s| s.labels.as_slice()).collect();
+        dir.save(&p, &self.model, &labels)
+    }
+}
