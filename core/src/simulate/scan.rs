@@ -191,15 +191,26 @@ impl Scan {
                 radius,
             );
             let class = self.truth[centre];
+            // Grown from the stroke's points while they are unlabelled, as
+            // the grow brush grows from the points under it.
+            let grown = match (strategy, pred) {
+                (Strategy::LabelNextGrow, Some(p)) => self.grow(p, &painted),
+                _ => Vec::new(),
+            };
             for &i in &painted {
+                self.labels[i as usize] = class;
+            }
+            let grown: Vec<u32> = grown
+                .into_iter()
+                .filter(|&i| self.labels[i as usize] == Label::Unlabeled)
+                .collect();
+            for &i in &grown {
                 self.labels[i as usize] = class;
             }
             out.strokes += 1;
             self.strokes += 1;
             out.stroked += painted.len();
-            if let (Strategy::LabelNextGrow, Some(p)) = (strategy, pred) {
-                out.grown += self.grow(p, &painted, class);
-            }
+            out.grown += grown.len();
         }
         out
     }
@@ -277,11 +288,12 @@ impl Scan {
         pool.choose(rng).copied()
     }
 
-    /// Grows `seeds` as the grow brush does at its default similarity, in
-    /// the annotator's unlabelled part; the grown points take `class`.
-    fn grow(&mut self, pred: &Prediction, seeds: &[u32], class: Label) -> usize {
+    /// The points `seeds` grow to as the grow brush grows them at its
+    /// default similarity, in the annotator's unlabelled part (the seeds
+    /// among them).
+    fn grow(&self, pred: &Prediction, seeds: &[u32]) -> Vec<u32> {
         if seeds.is_empty() || pred.embedding_dim == 0 {
-            return 0;
+            return Vec::new();
         }
         let grow = Grow {
             positions: &self.positions,
@@ -290,14 +302,9 @@ impl Scan {
             dim: pred.embedding_dim,
             step_m: self.step_m,
         };
-        let (work, labels) = (&self.work, &self.labels);
-        let grown = grow.select(seeds, GROW_MIN_COSINE, |i| {
-            work[i] && labels[i] == Label::Unlabeled
-        });
-        for &i in &grown {
-            self.labels[i as usize] = class;
-        }
-        grown.len()
+        grow.select(seeds, GROW_MIN_COSINE, |i| {
+            self.work[i] && self.labels[i] == Label::Unlabeled
+        })
     }
 }
 
@@ -417,6 +424,37 @@ mod tests {
         }
         // The predictions' errors are counted as such.
         assert!(scan.wrong() > 0);
+    }
+
+    #[test]
+    fn a_grown_stroke_takes_the_connected_points_its_embedding_matches() {
+        let mut scan = square();
+        let n = scan.len();
+        // One embedding for x < 5 m, an orthogonal one beyond: the grow
+        // crosses the class boundary at x = 0 and stops at x = 5.
+        let mut pred = prediction(vec![0.1; n]);
+        pred.embedding_dim = 2;
+        pred.embedding = scan
+            .positions
+            .iter()
+            .flat_map(|p| if p[0] < 5.0 { [127i8, 0] } else { [0, 127] })
+            .collect();
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let b = scan.round(Strategy::LabelNextGrow, Some(&pred), 1, &mut rng);
+        assert_eq!(b.strokes, 1);
+        assert!(b.grown > b.stroked, "{b:?}");
+        assert_eq!(scan.labelled(), b.stroked + b.grown);
+        let xs: Vec<f32> = (0..n)
+            .filter(|&i| scan.labels[i] != Label::Unlabeled)
+            .inspect(|&i| assert!(scan.work[i], "never the held-out half"))
+            .map(|i| scan.positions[i][0])
+            .collect();
+        // One side of x = 5 m: the grow does not pass the embedding's edge.
+        assert!(xs.iter().all(|&x| x < 5.0) || xs.iter().all(|&x| x >= 5.0));
+        // Grown across the class boundary at x = 0: wrong labels, counted.
+        if xs.iter().any(|&x| x < 0.0) && xs.iter().any(|&x| (0.0..5.0).contains(&x)) {
+            assert!(scan.wrong() > 0);
+        }
     }
 
     #[test]

@@ -189,9 +189,10 @@ pub struct TrainConfig {
     pub joint_norm: bool,
     /// A fine-tune leaves every batch norm's running statistics as the
     /// model it starts from has them (its steps still normalise by their
-    /// batches'): a fine-tune's few scenes, or one scan's strokes, give a
-    /// poorer estimate than the run that made the model. Fresh runs always
-    /// update them. Measured in app/docs/TRAINING.md (Fine-tuning).
+    /// batches'), instead of re-estimating them on its own scenes. Off: on
+    /// a real scan the re-estimate is worth 0.15 mIoU, on synthetic scenes
+    /// keeping them 0.01 (app/docs/TRAINING.md, Fine-tuning). Fresh runs
+    /// always update them.
     pub fine_tune_keeps_norms: bool,
     /// Set by a fine-tune (and recorded in its model.json, so a resumed
     /// one knows it); a fresh run clears it.
@@ -353,7 +354,7 @@ impl Default for TrainConfig {
             norm_calibration_steps: 16,
             norm_calibration_patches: 16,
             joint_norm: true,
-            fine_tune_keeps_norms: true,
+            fine_tune_keeps_norms: false,
             fine_tune: false,
             augment: AugmentConfig::default(),
             backbone: BackboneConfig::default(),

@@ -1197,6 +1197,7 @@ mod tests {
             t.step().unwrap();
         }
         let trained = t.running_statistics().unwrap();
+        t.model.config.fine_tune_keeps_norms = true;
         let mut tune = Trainer::fine_tune(t.model, 1, 1e-3, tiny_data()).unwrap();
         assert!(tune.config.fine_tune);
         let weights = |t: &Trainer| -> Vec<f32> {
@@ -1215,7 +1216,7 @@ mod tests {
             "statistics kept"
         );
         assert_ne!(before_weights, weights(&tune), "the weights still learn");
-        // Asked to recalibrate, it moves them; a fresh run clears the flag.
+        // By default it recalibrates them; a fresh run clears the flag.
         let mut model = tune.model;
         model.config.fine_tune_keeps_norms = false;
         let mut again = Trainer::fine_tune(model, 1, 1e-3, tiny_data()).unwrap();

@@ -65,6 +65,10 @@ pub struct SimulateArgs {
     /// without it, a fine-tune sees only the strokes of the scans.
     #[arg(long, value_name = "SET")]
     pub with: Option<PathBuf>,
+    /// A training configuration (TOML, any field of TrainConfig) laid over
+    /// the model's for its fine-tunes.
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     /// Azimuth sectors a scan is cut into: the even ones are brushed, the
     /// odd ones scored.
     #[arg(long, default_value_t = 8)]
@@ -98,8 +102,11 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         .model
         .clone()
         .unwrap_or_else(|| PathBuf::from("sample_scenes/model"));
-    let model = Model::load(&model_dir)
+    let mut model = Model::load(&model_dir)
         .with_context(|| format!("{}: cannot load the model", model_dir.display()))?;
+    if let Some(path) = &args.config {
+        model.config = crate::training::config::overlay_config(&model.config, path)?;
+    }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
     let settings = Settings {
@@ -113,6 +120,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         target: args.target,
         sectors: args.sectors,
         with: args.with.as_ref().map(|p| p.display().to_string()),
+        config: match &args.config {
+            Some(p) => Some(std::fs::read_to_string(p)?),
+            None => None,
+        },
     };
     let points: usize = scans.iter().map(|s| s.scene.len()).sum();
     println!(

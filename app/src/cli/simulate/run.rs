@@ -34,6 +34,8 @@ pub struct Settings {
     pub target: f64,
     pub sectors: usize,
     pub with: Option<String>,
+    /// The text of the configuration laid over the model's.
+    pub config: Option<String>,
 }
 
 /// The run's moving parts: the scans being brushed and the model.
