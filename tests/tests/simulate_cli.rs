@@ -16,9 +16,11 @@ fn records(run: &Path) -> Vec<Value> {
         .collect()
 }
 
-fn simulate(scenes: &Path, out: &Path, extra: &[&str]) -> String {
+/// `simulate --scenes SCENES --out OUT` on the bundled model, 2 strokes
+/// and 2 fine-tune steps a round, then `extra`.
+fn args(scenes: &Path, out: &Path, extra: &[&str]) -> Vec<String> {
     let model = repo_root().join("sample_scenes/model");
-    let mut args = vec![
+    let mut args: Vec<String> = [
         "simulate",
         "--scenes",
         s(scenes),
@@ -30,9 +32,19 @@ fn simulate(scenes: &Path, out: &Path, extra: &[&str]) -> String {
         "2",
         "--tune-steps",
         "2",
-    ];
-    args.extend(extra);
-    travlab_ok(&args)
+    ]
+    .map(String::from)
+    .to_vec();
+    args.extend(extra.iter().map(|a| a.to_string()));
+    args
+}
+
+fn refs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}
+
+fn simulate(scenes: &Path, out: &Path, extra: &[&str]) -> String {
+    travlab_ok(&refs(&args(scenes, out, extra)))
 }
 
 #[test]
@@ -70,24 +82,8 @@ fn two_rounds_record_strokes_and_scores_and_resume_where_they_stopped() {
     let parts = dir.path().join("parts");
     simulate(&set, &parts, &["--strategy", "random", "--rounds", "1"]);
     assert_eq!(records(&parts.join("random-s0")).len(), 2);
-    let model = repo_root().join("sample_scenes/model");
-    let out = travlab_tests::travlab(&[
-        "simulate",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&parts),
-        "--model",
-        s(&model),
-        "--strokes",
-        "2",
-        "--tune-steps",
-        "2",
-        "--strategy",
-        "random",
-        "--rounds",
-        "2",
-    ]);
+    let again = args(&set, &parts, &["--strategy", "random", "--rounds", "2"]);
+    let out = travlab_tests::travlab(&refs(&again));
     assert!(out.status.success());
     let said = String::from_utf8_lossy(&out.stderr);
     assert!(said.contains("going on after round 1"), "{said}");
@@ -103,19 +99,8 @@ fn two_rounds_record_strokes_and_scores_and_resume_where_they_stopped() {
         assert!((x - y).abs() < 1e-3, "mIoU {x} resumed, {y} uninterrupted");
     }
     // Other settings in the same folder are refused, not mixed in.
-    let line = travlab_err(&[
-        "simulate",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&parts),
-        "--model",
-        s(&model),
-        "--strokes",
-        "3",
-        "--strategy",
-        "random",
-    ]);
+    let other = args(&set, &parts, &["--sectors", "4", "--strategy", "random"]);
+    let line = travlab_err(&refs(&other));
     assert!(line.contains("other settings"), "{line}");
 }
 
@@ -166,28 +151,13 @@ fn bad_arguments_are_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let set = repo_root().join("sample_scenes");
     let out = dir.path().join("out");
-    let line = travlab_err(&[
-        "simulate",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--strategy",
-        "best",
-    ]);
+    let fails = |extra: &[&str]| travlab_err(&refs(&args(&set, &out, extra)));
+    let line = fails(&["--strategy", "best"]);
     assert!(
         line.contains("unknown strategy") && line.contains("label-next+grow"),
         "{line}"
     );
-    let line = travlab_err(&[
-        "simulate",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--rounds",
-        "0",
-    ]);
+    let line = fails(&["--rounds", "0"]);
     assert!(line.contains("--rounds"), "{line}");
     // A scan without ground truth of both classes.
     let query = repo_root().join("sample_scenes/query/query_000.ply");
