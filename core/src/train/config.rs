@@ -231,8 +231,10 @@ impl Default for FewShotConfig {
 pub struct InvalidConfig(pub &'static str);
 
 impl TrainConfig {
-    /// Checks what the trainer needs of the settings, before a run starts;
-    /// the command line and the app's training panel both ask.
+    /// Checks what the trainer needs of the settings: `Trainer::new` and
+    /// `Trainer::fine_tune` refuse a configuration that fails it, and the
+    /// command line and the app's training panel ask first, before they
+    /// load the scenes.
     pub fn validate(&self) -> Result<(), InvalidConfig> {
         let fails = [
             (self.epochs == 0, "epochs must be at least 1"),

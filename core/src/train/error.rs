@@ -9,6 +9,9 @@ pub enum TrainError {
     /// The data cannot train (no query or no support scenes, ...).
     #[error("{0}")]
     Data(String),
+    /// The configuration cannot train, with what to change.
+    #[error(transparent)]
+    Config(#[from] crate::train::config::InvalidConfig),
     /// `step` after the last epoch.
     #[error("training is done: {epochs} epochs")]
     Done { epochs: usize },

@@ -184,6 +184,7 @@ impl Trainer {
         data: TrainData,
     ) -> std::result::Result<Trainer, TrainError> {
         check_data(&data)?;
+        config.validate()?;
         config.fine_tune = false;
         let model = Model::new(config.clone())?;
         let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
@@ -216,6 +217,7 @@ impl Trainer {
         model.config.warmup_epochs = 0;
         model.config.reinit_stop_epochs = epochs;
         model.config.fine_tune = true;
+        model.config.validate()?;
         let mut rng = ChaCha8Rng::seed_from_u64(model.config.seed ^ 0x5eed_f1e7);
         let mut turn = Vec::new();
         let order = epoch_order(
@@ -1188,6 +1190,21 @@ mod tests {
             assert_eq!(filled, second, "the span's end fills every empty proxy");
         }
         assert!(ends.iter().any(|e| e.1 > 0), "some proxies were empty");
+    }
+
+    #[test]
+    fn the_trainer_refuses_a_configuration_that_cannot_train() {
+        let mut config = tiny_config(Objective::Traverse, 1, 0);
+        config.patch_points = 63;
+        let e = Trainer::new(config, tiny_data()).err().expect("refused");
+        assert!(matches!(e, TrainError::Config(_)), "{e}");
+        assert!(e.to_string().starts_with("patch_points"), "{e}");
+        let mut model = tiny(Objective::Traverse, 1, 0).model;
+        model.config.grid_m = f32::NAN;
+        let e = Trainer::fine_tune(model, 1, 1e-3, tiny_data())
+            .err()
+            .expect("refused");
+        assert!(e.to_string().starts_with("grid_m"), "{e}");
     }
 
     #[test]
