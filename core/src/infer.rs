@@ -383,7 +383,7 @@ mod tests {
         let config = TrainConfig {
             grid_m,
             patch_points,
-            proxy: crate::proxy::ProxyConfig {
+            proxy: crate::bank::proxy::ProxyConfig {
                 per_class: 4,
                 ..Default::default()
             },

@@ -18,15 +18,14 @@
 //! ```
 
 pub mod accept;
+pub mod bank;
 pub mod baseline;
 pub mod bootstrap;
 pub mod classmap;
 pub mod describe;
-pub mod em;
 pub mod fewshot;
 pub mod gauss;
 pub mod grow;
-pub mod health;
 pub mod infer;
 pub mod io;
 pub mod label_next;
@@ -35,9 +34,6 @@ pub mod metrics;
 pub mod model;
 pub mod morton;
 pub mod projection;
-pub mod proxy;
-pub mod reinit;
-pub mod room;
 pub mod scene;
 pub mod sceneset;
 pub mod sequence;

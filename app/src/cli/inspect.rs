@@ -9,9 +9,9 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
-use travlab_core::health::{BankHealth, ClassHealth};
+use travlab_core::bank::health::{BankHealth, ClassHealth};
+use travlab_core::bank::room::{Room, room};
 use travlab_core::infer::{Watch, predict_with};
-use travlab_core::room::{Room, room};
 use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
 

@@ -145,7 +145,7 @@ impl EpochSums {
 
     fn line(&self, r: &StepReport, epochs: usize, seconds: f64) -> String {
         let n = self.steps.max(1) as f64;
-        let distinct = |h: &travlab_core::health::BankHealth| {
+        let distinct = |h: &travlab_core::bank::health::BankHealth| {
             format!("{}/{}", h.positive.distinct, h.negative.distinct)
         };
         let bank = match (&r.bank, &r.bank_after_reinit) {

@@ -3,7 +3,7 @@
 
 use anyhow::Result;
 use rerun::{BarChart, Points3D, Radius, RecordingStream, Scalars};
-use travlab_core::health::{BankHealth, bank_health};
+use travlab_core::bank::health::{BankHealth, bank_health};
 use travlab_core::projection::pca_3d;
 
 use super::palette::{color, proxy_context};

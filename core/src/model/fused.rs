@@ -517,8 +517,8 @@ mod pool_points {
 }
 
 /// The proxy bank at inference: each point's `S_pos - S_neg` and its most
-/// similar proxy, the maths of [`crate::proxy::ProxyBank::similarity`] and
-/// [`crate::proxy::nearest_proxy`] on its logits.
+/// similar proxy, the maths of [`crate::bank::proxy::ProxyBank::similarity`] and
+/// [`crate::bank::proxy::nearest_proxy`] on its logits.
 #[derive(Clone, Debug)]
 pub struct FusedBank {
     kernels: Kernels,
@@ -529,7 +529,7 @@ pub struct FusedBank {
 }
 
 impl FusedBank {
-    /// `unit_proxies (2K, d)` row-major, as [`crate::proxy::ProxyBank::normalized`] gives them.
+    /// `unit_proxies (2K, d)` row-major, as [`crate::bank::proxy::ProxyBank::normalized`] gives them.
     pub fn new(unit_proxies: Vec<f32>, per_class: usize, temperature: f32) -> Result<FusedBank> {
         Ok(FusedBank {
             kernels: Kernels {
@@ -672,8 +672,8 @@ mod tests {
 
     #[test]
     fn the_bank_matches_candle() {
+        use crate::bank::proxy::{ProxyBank, ProxyConfig, nearest_proxy};
         use crate::model::l2_normalize;
-        use crate::proxy::{ProxyBank, ProxyConfig, nearest_proxy};
         use candle_core::{DType, Device};
         use candle_nn::{VarBuilder, VarMap};
         let config = ProxyConfig {

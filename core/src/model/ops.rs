@@ -1026,7 +1026,7 @@ pub(super) mod tests {
         let (n, k, t) = (300, 8, 0.05);
         let l = random(&mut rng, &[n, 2 * k]);
         let fused = class_similarity(l.as_tensor(), k, t).unwrap();
-        let reference = crate::proxy::ProxyBank::similarity_of(l.as_tensor(), k, t).unwrap();
+        let reference = crate::bank::proxy::ProxyBank::similarity_of(l.as_tensor(), k, t).unwrap();
         close(&fused, &reference, 1e-5, "similarity");
         same_gradients(&fused, &reference, &[(&l, "dlogits")], 1e-4);
     }

@@ -6,10 +6,10 @@ use serde::{Deserialize, Serialize};
 use crate::spacing::ResampleBy;
 
 use super::augment::AugmentConfig;
+use crate::bank::proxy::ProxyConfig;
+pub use crate::bank::reinit::ReinitFrom;
 use crate::fewshot::PropagationConfig;
 use crate::model::BackboneConfig;
-use crate::proxy::ProxyConfig;
-pub use crate::reinit::ReinitFrom;
 
 /// The objectives of the paper's tables, by name: its method and ablation,
 /// and the few-shot baselines it compares against.

@@ -9,10 +9,10 @@ use candle_nn::{VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
 
 use super::TrainConfig;
-use crate::health::{BankHealth, bank_health};
+use crate::bank::health::{BankHealth, bank_health};
+use crate::bank::proxy::{ProxyBank, ProxyConfig};
 use crate::io::IoError;
 use crate::model::{FusedBank, FusedNet, Head, RandLaNet};
-use crate::proxy::{ProxyBank, ProxyConfig};
 
 /// Version of the model folder's layout and weight names.
 pub const FORMAT_VERSION: u32 = 1;

@@ -19,7 +19,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::config::TrainConfig;
-use crate::proxy::ProxyConfig;
+use crate::bank::proxy::ProxyConfig;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

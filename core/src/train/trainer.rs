@@ -17,14 +17,14 @@ use super::fewshot;
 type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
 use super::model::{Model, Segmenter};
-use crate::em;
-use crate::health::BankHealth;
+use crate::bank::em;
+use crate::bank::health::BankHealth;
 #[cfg(test)]
-use crate::health::bank_health;
+use crate::bank::health::bank_health;
+use crate::bank::proxy::{membership, nearest_proxy};
+use crate::bank::reinit;
 use crate::loss::{bce_with_logits, mean_at, regression, soft_triple_loss, unlabeled_loss};
 use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
-use crate::proxy::{membership, nearest_proxy};
-use crate::reinit;
 use crate::scene::Label;
 use crate::spatial::Pyramid;
 
@@ -864,7 +864,7 @@ mod tests {
             em_components: 4,
             // Runs of a few epochs: re-initialisation to the last one.
             reinit_stop_epochs: 0,
-            proxy: crate::proxy::ProxyConfig {
+            proxy: crate::bank::proxy::ProxyConfig {
                 per_class: 8,
                 ..Default::default()
             },
@@ -1279,7 +1279,7 @@ mod tests {
         // Two query scenes, one episode an epoch: a pass is two epochs.
         let config = TrainConfig {
             steps_per_epoch: 1,
-            proxy: crate::proxy::ProxyConfig {
+            proxy: crate::bank::proxy::ProxyConfig {
                 per_class: 32,
                 ..Default::default()
             },

@@ -6,11 +6,11 @@ use std::path::Path;
 use anyhow::{Result, anyhow};
 use plotters::prelude::*;
 
-use super::super::chart::{FONT, Series, chart, mesh, register_font};
 use super::cells::{Metric, mean_sd, runs_of, table1_runs};
 use super::plan::{Plan, ratio_label};
 use super::results::RunResult;
 use super::verdict::{budget_cells, difference};
+use crate::cli::chart::{FONT, Series, chart, mesh, register_font};
 use travlab_core::metrics::Confusion;
 
 /// Writes the four plots into `out`; returns their names.

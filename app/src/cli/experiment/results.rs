@@ -7,7 +7,7 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
-use travlab_core::health::BankHealth;
+use travlab_core::bank::health::BankHealth;
 use travlab_core::metrics::Confusion;
 
 /// One finished run.

@@ -9,9 +9,9 @@ use std::path::Path;
 use anyhow::Result;
 use travlab_core::io::{FormatError, write_atomic};
 
-use super::super::chart::{Series, chart, register_font};
-use super::super::experiment::cells::mean_sd;
 use super::state::{Record, all_records};
+use crate::cli::chart::{Series, chart, register_font};
+use crate::cli::experiment::cells::mean_sd;
 
 /// The mIoU levels the summary reports strokes to.
 pub const LEVELS: [f64; 2] = [0.85, 0.90];

@@ -4,7 +4,7 @@
 //! frames its points. Above the table, the bank's health.
 
 use eframe::egui;
-use travlab_core::health::{BankHealth, NEAR_COSINE, bank_health};
+use travlab_core::bank::health::{BankHealth, NEAR_COSINE, bank_health};
 use travlab_core::infer::Prediction;
 
 use super::context::PanelCtx;
@@ -207,7 +207,7 @@ impl ProxyInspector {
                     ui.label("Run a model with a proxy bank on the open scene (Ctrl+R) to inspect its proxies.");
                     return;
                 };
-                let class = |name: &str, c: &travlab_core::health::ClassHealth| {
+                let class = |name: &str, c: &travlab_core::bank::health::ClassHealth| {
                     format!(
                         "{name}: {} of {} occupied, {} distinct",
                         c.occupied.unwrap_or(0),

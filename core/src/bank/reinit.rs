@@ -13,9 +13,9 @@ use rand::Rng;
 use rand::seq::SliceRandom;
 use serde::{Deserialize, Serialize};
 
-use crate::em::{Mixture, dot, normalize, responsibilities};
+use super::em::{Mixture, dot, normalize, responsibilities};
+use super::health::NEAR_COSINE;
 use crate::gauss::gaussian;
-use crate::health::NEAR_COSINE;
 
 /// What an empty proxy is drawn from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -283,8 +283,8 @@ fn pick(weights: &[f32], u: f32) -> usize {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::em::fit;
-    use crate::health::bank_health;
+    use crate::bank::em::fit;
+    use crate::bank::health::bank_health;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 

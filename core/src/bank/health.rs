@@ -6,7 +6,7 @@
 //! of the other (DESIGN decision 6).
 //!
 //! ```
-//! use travlab_core::health::bank_health;
+//! use travlab_core::bank::health::bank_health;
 //! // K = 2 in 2-d: positives along x and y, negatives along -x and x.
 //! let unit = [1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 1.0, 0.0];
 //! let h = bank_health(&unit, 2, 2, Some(&[5, 0, 1, 1]));

@@ -1,6 +1,6 @@
 //! EM for a mixture of von Mises-Fisher components on the unit sphere
 //! (shared concentration): the cluster centres that re-initialisation
-//! ([`crate::reinit`]) draws empty proxies from. Plain slices: the trainer
+//! ([`crate::bank::reinit`]) draws empty proxies from. Plain slices: the trainer
 //! copies embeddings out of candle.
 
 use rand::Rng;

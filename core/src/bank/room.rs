@@ -13,7 +13,7 @@
 //!   share a cap, so the packing number is at most this).
 //!
 //! ```
-//! use travlab_core::room::room;
+//! use travlab_core::bank::room::room;
 //! // Four points at right angles in the plane, and one 5 degrees from the first.
 //! let d = 5f32.to_radians();
 //! let rows = [1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, -1.0, d.cos(), d.sin()];
@@ -23,7 +23,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::health::NEAR_COSINE;
+use super::health::NEAR_COSINE;
 
 /// Bounds on the number of proxies a class's points have room for.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
