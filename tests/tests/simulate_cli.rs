@@ -6,6 +6,7 @@ use std::fs;
 use std::path::Path;
 
 use serde_json::Value;
+use travlab_core::{Label, Scene, io};
 use travlab_tests::{repo_root, s, synth_small_set, travlab_err, travlab_ok};
 
 fn records(run: &Path) -> Vec<Value> {
@@ -159,6 +160,28 @@ fn bad_arguments_are_one_line() {
     );
     let line = fails(&["--rounds", "0"]);
     assert!(line.contains("--rounds"), "{line}");
+    // Negatives only in the brushed half: the scored half has one class.
+    let mut positions = Vec::new();
+    let mut labels = Vec::new();
+    for i in 0..2000 {
+        let a = i as f32 / 2000.0 * std::f32::consts::TAU;
+        positions.push([a.cos() * 10.0, a.sin() * 10.0, 0.0]);
+        // The first 45-degree sector (brushed) holds the negatives.
+        labels.push(if a < 0.7 {
+            Label::Negative
+        } else {
+            Label::Positive
+        });
+    }
+    let mut scene = Scene::from_positions(positions);
+    scene.labels = labels;
+    let ring = dir.path().join("ring.ply");
+    io::write_scene(&ring, &scene).unwrap();
+    let line = travlab_err(&refs(&args(&ring, &out, &[])));
+    assert!(
+        line.contains("scored half") && line.contains("one class"),
+        "{line}"
+    );
     // A scan without ground truth of both classes.
     let query = repo_root().join("sample_scenes/query/query_000.ply");
     let line = travlab_err(&["simulate", "--scenes", s(&query), "--out", s(&out)]);

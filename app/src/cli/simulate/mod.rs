@@ -114,6 +114,7 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
         scans: scans.iter().map(|s| s.name.clone()).collect(),
         model: model_dir.display().to_string(),
         rounds: args.rounds,
+        sequence_rounds: args.sequence.then_some(args.rounds),
         strokes: args.strokes,
         tune_steps: args.tune_steps,
         sequence: args.sequence,

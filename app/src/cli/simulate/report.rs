@@ -19,7 +19,11 @@ pub const LEVELS: [f64; 2] = [0.85, 0.90];
 /// Writes `summary.md` and `simulate.png` from every run under `out`;
 /// returns the summary.
 pub fn write(out: &Path, sequence: bool, target: f64) -> Result<String> {
-    let records = all_records(out)?;
+    // Runs of the other mode left in the folder are not averaged in.
+    let records: Vec<Record> = all_records(out)?
+        .into_iter()
+        .filter(|r| r.scan.is_some() == sequence)
+        .collect();
     let (text, series, x_label, y_label, title) = if sequence {
         let (text, series) = sequence_summary(&records, target);
         (

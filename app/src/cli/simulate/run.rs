@@ -4,7 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Context, Result, anyhow, bail};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -20,7 +20,9 @@ use crate::training::data::data_from_scenes;
 use crate::training::start::fine_tune_from;
 
 /// What makes two runs comparable; a run found with other settings is not
-/// resumed (more `--rounds` go on where it stopped).
+/// resumed. More `--rounds` go on where a run of every scan together
+/// stopped; a sequence's scans behind it are not brushed again, so there
+/// the rounds are part of the settings.
 #[derive(Debug, Serialize)]
 pub struct Settings {
     pub scenes: String,
@@ -28,6 +30,8 @@ pub struct Settings {
     pub model: String,
     #[serde(skip)]
     pub rounds: usize,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sequence_rounds: Option<usize>,
     pub strokes: usize,
     pub tune_steps: usize,
     pub sequence: bool,
@@ -78,8 +82,32 @@ pub fn simulate(
             )
         })
         .collect();
+    for (scan, truth) in sims.iter().zip(scans) {
+        let count = |work: bool, class: Label| {
+            (0..scan.len())
+                .filter(|&i| scan.work[i] == work && scan.truth[i] == class)
+                .count()
+        };
+        for (work, part) in [(true, "brushed"), (false, "scored")] {
+            if count(work, Label::Positive) == 0 || count(work, Label::Negative) == 0 {
+                bail!(
+                    "{}: its {part} half ({} of {} sectors) lacks ground truth of one class; the simulation needs both classes in both halves",
+                    truth.name,
+                    settings.sectors.div_ceil(2),
+                    settings.sectors
+                );
+            }
+        }
+    }
     let (progress, model) = match dir.load(&text)? {
         Some((progress, model, labels)) => {
+            let lengths: Vec<usize> = scans.iter().map(|s| s.scene.len()).collect();
+            if progress.lengths != lengths {
+                bail!(
+                    "{}: its scans had other point counts; use another --out or remove it",
+                    dir.dir.display()
+                );
+            }
             for ((scan, labels), &strokes) in sims.iter_mut().zip(labels).zip(&progress.strokes) {
                 scan.restore(labels, strokes);
             }

@@ -105,6 +105,8 @@ impl RunDir {
             );
             at += n;
         }
+        // A crash after the swap but before the records were written.
+        write_records(&self.dir.join("rounds.jsonl"), &progress.records)?;
         Ok(Some((progress, model, labels)))
     }
 
