@@ -22,20 +22,28 @@ pub fn load_data_with(
     config: &mut TrainConfig,
     on_screen: &dyn Fn(&Path) -> Option<Scene>,
 ) -> Result<(TrainData, usize)> {
-    let load = |role: Role| -> Result<Vec<(String, Scene)>> {
-        set.scenes(role)
-            .iter()
-            .map(|p| {
-                let scene = match on_screen(p).filter(|_| role == Role::Support) {
-                    Some(scene) => scene,
-                    None => set.load(p, role)?.scene,
-                };
-                Ok((p.display().to_string(), scene))
-            })
-            .collect()
-    };
+    let load = |role: Role| named_scenes(set, role, on_screen);
     let name = set.path.display().to_string();
     data_from_scenes(load(Role::Query)?, load(Role::Support)?, config, &name)
+}
+
+/// The scenes of `role` in `set`, each named by its path; a support path
+/// that `on_screen` knows is taken as the app holds it.
+pub fn named_scenes(
+    set: &SceneSet,
+    role: Role,
+    on_screen: &dyn Fn(&Path) -> Option<Scene>,
+) -> Result<Vec<(String, Scene)>> {
+    set.scenes(role)
+        .iter()
+        .map(|p| {
+            let scene = match on_screen(p).filter(|_| role == Role::Support) {
+                Some(scene) => scene,
+                None => set.load(p, role)?.scene,
+            };
+            Ok((p.display().to_string(), scene))
+        })
+        .collect()
 }
 
 /// Named query and support scenes, grid sub-sampled as `config` says and

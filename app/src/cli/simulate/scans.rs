@@ -8,6 +8,8 @@ use travlab_core::sceneset::read_labelled;
 use travlab_core::sequence::scans_in;
 use travlab_core::{Role, Scene, SceneSet};
 
+use crate::training::data::named_scenes;
+
 /// A scan and the name it is recorded by.
 pub struct TruthScan {
     pub name: String,
@@ -80,12 +82,7 @@ pub struct Replay {
 
 pub fn training_scenes(path: &Path) -> Result<Replay> {
     let set = SceneSet::open(path)?;
-    let load = |role: Role| -> Result<Vec<(String, Scene)>> {
-        set.scenes(role)
-            .iter()
-            .map(|p| Ok((p.display().to_string(), set.load(p, role)?.scene)))
-            .collect()
-    };
+    let load = |role: Role| named_scenes(&set, role, &|_| None);
     Ok(Replay {
         query: load(Role::Query)?,
         support: load(Role::Support)?,
