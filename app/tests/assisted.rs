@@ -210,3 +210,80 @@ fn a_sequence_opens_in_order_and_its_suggestions_wait_for_acceptance() {
     h.run();
     assert_eq!(open_name(&h), "a.ply", "no scan before the first");
 }
+
+// ---- Folders known by their files (a browser's) ----
+
+/// Every file under `dir`, as a browser's folder lists them.
+fn listing(dir: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                out.push(p);
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn a_listed_scene_set_is_counted_and_trains_on_its_scenes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../sample_scenes");
+    let files = listing(&root);
+    let texts: Vec<(PathBuf, String)> = ["scenes.toml", "train.toml"]
+        .iter()
+        .map(|n| (root.join(n), std::fs::read_to_string(root.join(n)).unwrap()))
+        .collect();
+    let mut h = harness();
+    h.state_mut().open_folder(&root, &files, &texts);
+    wait_for(&mut h, 100, "the set's scenes read", |a| {
+        a.scene_list.as_ref().is_some_and(|l| l.counted() == 10)
+    });
+    let app = h.state();
+    assert!(app.messages.iter().all(|m| !m.error), "{:?}", app.messages);
+    assert_eq!(app.training.page_query.len(), 6);
+    assert_eq!(app.training.page_support.len(), 2);
+    assert!(
+        app.training
+            .page_query
+            .iter()
+            .all(|(_, s)| !s.labels.contains(&Label::Negative)),
+        "query scenes are labelled as query scenes: positives or nothing"
+    );
+    assert!(
+        app.training.base_from.ends_with("train.toml"),
+        "{}",
+        app.training.base_from
+    );
+    assert_eq!(
+        app.workspace.len(),
+        0,
+        "listing a set opens none of its scenes"
+    );
+}
+
+#[test]
+fn a_listed_folder_of_scans_is_a_sequence_and_a_bad_one_says_why() {
+    let dir = tempfile::tempdir().unwrap();
+    scan_folder(dir.path());
+    let mut h = harness();
+    let files = listing(dir.path());
+    h.state_mut().open_folder(dir.path(), &files, &[]);
+    h.run();
+    assert_eq!(open_name(&h), "a.ply", "{:?}", h.state().messages);
+    let empty = tempfile::tempdir().unwrap();
+    let notes = empty.path().join("notes.txt");
+    std::fs::write(&notes, "x").unwrap();
+    h.state_mut().open_folder(empty.path(), &[notes], &[]);
+    h.run();
+    let said = &h.state().messages.last().unwrap();
+    assert!(
+        said.error && said.text.contains("no scans in this folder"),
+        "{}",
+        said.text
+    );
+}

@@ -63,7 +63,43 @@ impl SceneSet {
             path.to_path_buf()
         };
         let text = fs::read_to_string(&toml_path).map_err(|e| IoError::io(&toml_path, e))?;
-        let file: SceneSetFile = toml::from_str(&text)
+        SceneSet::resolve(toml_path, &text, expand)
+    }
+
+    /// A scene set from its `scenes.toml` text, its patterns matched
+    /// against `files` (a browser's folder, read as a list of paths, not
+    /// through a filesystem).
+    pub fn from_listing(
+        toml_path: &Path,
+        text: &str,
+        files: &[PathBuf],
+    ) -> Result<SceneSet, IoError> {
+        SceneSet::resolve(toml_path.to_path_buf(), text, |base, pattern| {
+            let full = base.join(pattern);
+            let pattern = glob::Pattern::new(&full.to_string_lossy())
+                .map_err(|e| format!("bad pattern '{pattern}': {e}"))?;
+            let options = glob::MatchOptions {
+                require_literal_separator: true,
+                ..glob::MatchOptions::new()
+            };
+            let mut out: Vec<PathBuf> = files
+                .iter()
+                .filter(|p| io::is_scene_path(p) && pattern.matches_path_with(p, options))
+                .cloned()
+                .collect();
+            out.sort();
+            Ok(out)
+        })
+    }
+
+    /// The set `text` describes, each pattern expanded (relative to the
+    /// folder of `toml_path`) by `expand`.
+    fn resolve(
+        toml_path: PathBuf,
+        text: &str,
+        expand: impl Fn(&Path, &str) -> Result<Vec<PathBuf>, String>,
+    ) -> Result<SceneSet, IoError> {
+        let file: SceneSetFile = toml::from_str(text)
             .map_err(|e| IoError::format(&toml_path, one_line(&e.to_string())))?;
         let base = toml_path.parent().unwrap_or(Path::new("")).to_path_buf();
         let resolve = |patterns: &[String], role: Role| -> Result<Vec<PathBuf>, IoError> {
@@ -234,6 +270,36 @@ mod tests {
         );
         fs::write(dir.path().join("scenes.toml"), "eval = [\"none/*.ply\"]").unwrap();
         let err = SceneSet::open(dir.path()).unwrap_err().to_string();
+        assert!(err.contains("matches no scene file"), "{err}");
+    }
+
+    #[test]
+    fn a_listing_resolves_as_the_folder_does() {
+        let dir = tempfile::tempdir().unwrap();
+        let names = [
+            "q/a.ply",
+            "q/b.ply",
+            "q/deep/c.ply",
+            "q/notes.txt",
+            "s/a.ply",
+            "s/a.support.ply",
+            "e/000001.bin",
+        ];
+        for name in names {
+            fs::create_dir_all(dir.path().join(name).parent().unwrap()).unwrap();
+            fs::write(dir.path().join(name), "x").unwrap();
+        }
+        let text = "query = [\"q/*\"]\nsupport = [\"s/*.ply\"]\neval = [\"e/*.bin\"]";
+        fs::write(dir.path().join("scenes.toml"), text).unwrap();
+        let on_disk = SceneSet::open(dir.path()).unwrap();
+        let listing: Vec<PathBuf> = names.iter().map(|n| dir.path().join(n)).collect();
+        let listed =
+            SceneSet::from_listing(&dir.path().join("scenes.toml"), text, &listing).unwrap();
+        assert_eq!(listed, on_disk);
+        assert_eq!(listed.query.len(), 2, "a * stays in its folder");
+        let err = SceneSet::from_listing(Path::new("web/scenes.toml"), "eval = [\"x/*\"]", &[])
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("matches no scene file"), "{err}");
     }
 

@@ -2,8 +2,9 @@
 # The web build's test: builds web/dist (bash web/build.sh, which installs
 # its tools and Chromium), serves it on 127.0.0.1, drives headless Chromium
 # through it (tests/web/drive.cjs: load, strokes, reload and recover,
-# download, inference, fine-tune, download the model) and checks the
-# screenshot is not blank. Figures and the screenshot go to OUT_DIR
+# download, inference, fine-tune, download the model; tests/web/folders.cjs:
+# a scene set picked as a folder, a folder of scans dropped and walked) and
+# checks the screenshot is not blank. Figures and the screenshot go to OUT_DIR
 # (target/web-test).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -21,6 +22,7 @@ for _ in $(seq 50); do
   sleep 0.1
 done
 node tests/web/drive.cjs "http://127.0.0.1:$port/?automation" "$OUT"
+node tests/web/folders.cjs "http://127.0.0.1:$port/?automation" "$OUT" sample_scenes
 # Not blank: a drawn scene has many colours and some contrast.
 colours=$(convert "$OUT/web.png" -format %k info:)
 spread=$(convert "$OUT/web.png" -colorspace gray -format '%[fx:standard_deviation]' info:)

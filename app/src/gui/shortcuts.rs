@@ -8,7 +8,7 @@ use crate::gui::view::colors::ColorMode;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
     Open,
-    OpenSequence,
+    OpenFolder,
     Save,
     SaveAs,
     Undo,
@@ -48,7 +48,7 @@ impl Action {
     pub fn describe(self) -> String {
         match self {
             Action::Open => "open a scene or a scene set".into(),
-            Action::OpenSequence => "open a folder of scans as a sequence".into(),
+            Action::OpenFolder => "open a folder: a sequence of scans, or a scene set".into(),
             Action::Save => "save labels to NAME.support.ply".into(),
             Action::SaveAs => "save labels as...".into(),
             Action::Undo => "undo the last stroke".into(),
@@ -108,7 +108,7 @@ pub fn table() -> Vec<(KeyboardShortcut, Action)> {
         (KeyboardShortcut::new(shift_command, Key::S), Action::SaveAs),
         (
             KeyboardShortcut::new(shift_command, Key::O),
-            Action::OpenSequence,
+            Action::OpenFolder,
         ),
         (command(Key::Z), Action::Undo),
         (command(Key::Y), Action::Redo),

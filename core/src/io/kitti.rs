@@ -92,7 +92,15 @@ pub fn read_label_ids(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatErr
 /// The `.label` file of a scan: `../labels/NNNNNN.label` in the dataset's
 /// layout, else `NNNNNN.label` beside the scan; `None` when neither exists.
 pub fn label_path_for(scan: &Path) -> Option<PathBuf> {
-    let stem = scan.file_stem()?;
+    label_paths_for(scan).into_iter().find(|p| p.is_file())
+}
+
+/// Where a scan's `.label` file may be, first choice first (for a folder
+/// known by its listing, as a browser's is).
+pub fn label_paths_for(scan: &Path) -> Vec<PathBuf> {
+    let Some(stem) = scan.file_stem() else {
+        return Vec::new();
+    };
     let file = format!("{}.label", stem.to_string_lossy());
     let dir = scan.parent().unwrap_or(Path::new(""));
     let mut candidates = Vec::new();
@@ -105,7 +113,7 @@ pub fn label_path_for(scan: &Path) -> Option<PathBuf> {
         );
     }
     candidates.push(dir.join(&file));
-    candidates.into_iter().find(|p| p.is_file())
+    candidates
 }
 
 /// Where to write the `.label` file of an output scan: the dataset layout

@@ -33,11 +33,7 @@ impl MenuBar {
             let can_redo = doc.is_some_and(|d| d.history.can_redo());
             for (enabled, text, a) in [
                 (true, "Open… (Ctrl+O)", Action::Open),
-                (
-                    CAPS.file_paths,
-                    "Open sequence… (Ctrl+Shift+O)",
-                    Action::OpenSequence,
-                ),
+                (true, "Open folder… (Ctrl+Shift+O)", Action::OpenFolder),
                 (has_doc, "Save (Ctrl+S)", Action::Save),
                 (has_doc, "Save as…", Action::SaveAs),
                 (can_undo, "Undo", Action::Undo),

@@ -75,7 +75,11 @@ impl ScenesPanel {
                     }
                 }
             });
-            ui.label("Moving on saves this scan's labels; the model's sure points wait as suggestions (Enter accepts).");
+            ui.label(if CAPS.file_paths {
+                "Moving on saves this scan's labels; the model's sure points wait as suggestions (Enter accepts)."
+            } else {
+                "Moving on keeps this scan's labels in the page (Save downloads them); the model's sure points wait as suggestions (Enter accepts)."
+            });
         }
         ui.separator();
         ui.heading("Scene set");

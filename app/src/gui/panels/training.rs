@@ -44,8 +44,11 @@ pub struct TrainPanel {
     /// while the field still holds it).
     pub(crate) auto_out: String,
     pub run: Option<TrainRun>,
-    /// A browser's query scenes (the bundled sample's), by name.
+    /// A browser's query scenes (the bundled sample's, or an opened scene
+    /// set's), by name.
     pub page_query: Vec<(String, travlab_core::Scene)>,
+    /// An opened scene set's support scenes, in a browser.
+    pub page_support: Vec<(String, travlab_core::Scene)>,
 }
 
 impl Default for TrainPanel {
@@ -69,6 +72,7 @@ impl Default for TrainPanel {
             auto_out: String::new(),
             run: None,
             page_query: Vec::new(),
+            page_support: Vec::new(),
         }
     }
 }
@@ -101,11 +105,26 @@ pub fn set_of(path: &Path) -> Option<SceneSet> {
 impl TrainPanel {
     /// Takes `set` and the configuration it brings.
     pub fn take_set(&mut self, set: SceneSet) {
+        let toml = set.dir().join(TRAIN_TOML);
+        let text = toml
+            .is_file()
+            .then(|| fs::read_to_string(&toml).map_err(|e| e.to_string()));
+        self.take_set_with(set, text);
+    }
+
+    /// A browser's scene set (its `train.toml` text, if it has one): its
+    /// query and support scenes replace the page's as they are read.
+    pub fn take_page_set(&mut self, set: SceneSet, train_toml: Option<&str>) {
+        self.page_query.clear();
+        self.page_support.clear();
+        self.take_set_with(set, train_toml.map(|t| Ok(t.to_string())));
+    }
+
+    fn take_set_with(&mut self, set: SceneSet, train_toml: Option<Result<String, String>>) {
         self.problem = None;
         let toml = set.dir().join(TRAIN_TOML);
-        (self.base, self.base_from) = if toml.is_file() {
-            match fs::read_to_string(&toml)
-                .map_err(|e| e.to_string())
+        (self.base, self.base_from) = match train_toml {
+            Some(text) => match text
                 .and_then(|t| toml::from_str::<TrainConfig>(&t).map_err(|e| e.to_string()))
             {
                 Ok(c) => (c, toml.display().to_string()),
@@ -117,9 +136,8 @@ impl TrainPanel {
                     ));
                     (TrainConfig::default(), "travlab's defaults".into())
                 }
-            }
-        } else {
-            (TrainConfig::default(), "travlab's defaults".into())
+            },
+            None => (TrainConfig::default(), "travlab's defaults".into()),
         };
         self.objective = self.base.objective;
         self.epochs = self.base.epochs;
@@ -135,6 +153,10 @@ impl TrainPanel {
     /// A browser's query scenes and the configuration they came with (the
     /// bundled sample's `train.toml`).
     pub fn take_page_scenes(&mut self, query: Vec<(String, travlab_core::Scene)>, toml: &str) {
+        if self.set.is_some() {
+            // A scene set opened before the sample came trains on its own.
+            return;
+        }
         if let Ok(c) = toml::from_str::<TrainConfig>(toml) {
             self.base = c;
             self.base_from = "the sample's train.toml".into();

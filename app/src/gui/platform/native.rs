@@ -1,6 +1,6 @@
 //! The desktop: threads, files by path, rfd's dialogs, the native window.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
@@ -151,6 +151,11 @@ pub fn save_labels(doc: &mut Document) -> Result<Option<String>, String> {
         .map_err(|e| format!("not saved (labels kept): {e}"))
 }
 
+/// A sequence's scan is left: its labels are saved beside it.
+pub fn keep_scan_labels(doc: &mut Document) -> Result<Option<String>, String> {
+    save_labels(doc)
+}
+
 /// Saves `doc`'s labels where the user picks (never over the scan).
 pub fn save_labels_as(doc: &mut Document) -> Result<Option<String>, String> {
     let suggested = doc.support_path();
@@ -199,6 +204,30 @@ pub fn discard_autosave(recovery: &Recovery) -> Result<(), String> {
 /// A folder the user picks.
 pub fn pick_folder(title: &str) -> Option<PathBuf> {
     rfd::FileDialog::new().set_title(title).pick_folder()
+}
+
+/// A folder the user picks (a sequence of scans, or a scene set), opened
+/// at the next frame.
+pub fn pick_folder_to(inbox: &Inbox, _ctx: &egui::Context, title: &str) {
+    if let Some(dir) = pick_folder(title) {
+        inbox.push(Incoming::Path(dir));
+    }
+}
+
+/// Reads a file of a folder known by its listing (on the desktop, where
+/// folders are opened by path, only for symmetry with the browser's).
+pub fn read_listed(path: &Path, inbox: &Inbox, ctx: &egui::Context) {
+    let bytes = std::fs::read(path).map_err(|e| e.to_string());
+    let labels = travlab_core::io::is_kitti_path(path)
+        .then(|| travlab_core::io::kitti::label_path_for(path))
+        .flatten()
+        .and_then(|p| std::fs::read(p).ok());
+    inbox.push(Incoming::Listed {
+        path: path.to_path_buf(),
+        bytes,
+        labels,
+    });
+    ctx.request_repaint();
 }
 
 /// A scene set's `scenes.toml` the user picks.

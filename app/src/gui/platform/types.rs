@@ -23,6 +23,22 @@ pub enum Incoming {
         name: String,
         bytes: Result<Vec<u8>, String>,
     },
+    /// A folder a browser was given (picked or dropped): its top, the path
+    /// of every file in it (`top/...`), and the text of its top's `.toml`
+    /// files (`scenes.toml`, `train.toml`). Its files are read when asked
+    /// for ([`read_listed`](super::read_listed)).
+    Folder {
+        root: PathBuf,
+        files: Vec<PathBuf>,
+        texts: Vec<(PathBuf, String)>,
+    },
+    /// A file of such a folder, read; a SemanticKITTI scan comes with its
+    /// `.label` when the folder has one.
+    Listed {
+        path: PathBuf,
+        bytes: Result<Vec<u8>, String>,
+        labels: Option<Vec<u8>>,
+    },
     /// The bundled sample's query scenes and `train.toml`, which a
     /// browser trains on.
     SampleQuery {

@@ -227,9 +227,14 @@ fn pick_into(inbox: &Inbox, ctx: &egui::Context, what: &str, extensions: &[&str]
     });
 }
 
-/// Files dropped on the page, read asynchronously into `inbox`.
+/// Files dropped on the page, read asynchronously into `inbox` (folders
+/// dropped are walked apart: [`super::listen_for_folder_drops`]).
 pub fn take_dropped(inbox: &Inbox, ctx: &egui::Context) {
+    super::listen_for_folder_drops(inbox, ctx);
     for file in ctx.input(|i| i.raw.dropped_files.clone()) {
+        if super::is_dropped_folder(&file.path().to_string_lossy()) {
+            continue;
+        }
         let inbox = inbox.clone();
         let ctx = ctx.clone();
         wasm_bindgen_futures::spawn_local(async move {
@@ -277,6 +282,17 @@ pub fn save_labels(doc: &mut Document) -> Result<Option<String>, String> {
     download(&name, &bytes).map_err(|e| format!("not saved: {e}"))?;
     doc.mark_saved();
     Ok(Some(format!("downloaded {name}")))
+}
+
+/// A sequence's scan is left: its labels stay in the page's storage (a
+/// download a scan would flood the downloads), recovered when it is
+/// opened again; Save downloads them.
+pub fn keep_scan_labels(doc: &mut Document) -> Result<Option<String>, String> {
+    autosave(doc).map_err(|e| format!("not moved on, the labels could not be kept: {e}"))?;
+    Ok(Some(format!(
+        "labels of {} kept in the page (Save downloads them)",
+        doc.name()
+    )))
 }
 
 /// The same download: the browser asks where, if it is set to.

@@ -124,7 +124,7 @@ impl TravlabApp {
             Action::ShowTraining => self.toggle_training(),
             Action::ShowProxies => self.proxies.open = !self.proxies.open,
             Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
-            Action::OpenSequence => self.open_sequence_dialog(),
+            Action::OpenFolder => self.open_folder_dialog(),
             Action::NextScene | Action::PreviousScene
                 if self.step_sequence(action == Action::NextScene) => {}
             Action::NextScene | Action::PreviousScene => {

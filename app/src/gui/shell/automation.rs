@@ -47,6 +47,14 @@ impl TravlabApp {
             "model_running": self.model.running(),
             "recovery_offered": self.recovery.pending.is_some(),
             "query_scenes": self.training.page_query.len(),
+            "support_scenes": self.training.page_support.len(),
+            "scene_set": self.scene_list.as_ref().map(|l| json!({
+                "path": l.set.path.display().to_string(),
+                "scenes": [l.set.query.len(), l.set.support.len(), l.set.eval.len()],
+                "counted": l.counted(),
+            })),
+            "sequence": self.workspace.sequence.as_ref().map(|s| s.position_text()),
+            "suggested": self.accept.preview.as_ref().map(|p| p.confident.len()),
             "training": run.map(|r| json!({
                 "running": r.running(),
                 "status": r.status,

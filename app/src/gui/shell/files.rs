@@ -6,12 +6,11 @@
 use std::path::{Path, PathBuf};
 
 use eframe::egui;
-use travlab_core::io::FormatError;
 use travlab_core::sceneset::Role;
 
-use crate::gui::platform::AUTOSAVE_SECS;
-use crate::gui::platform::{self, Incoming};
+use crate::gui::platform::{self, AUTOSAVE_SECS, CAPS, Incoming};
 use crate::gui::shell::TravlabApp;
+use crate::gui::shell::folders::decode;
 use crate::gui::workspace::DocId;
 use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::PendingRecovery;
@@ -36,27 +35,9 @@ impl TravlabApp {
 
     /// [`Self::open_bytes`], with a SemanticKITTI scan's `.label` bytes.
     fn open_bytes_with(&mut self, name: &str, bytes: &[u8], kitti_labels: Option<&[u8]>) {
-        let scene = travlab_core::io::scene_from_bytes(Path::new(name), bytes.to_vec()).and_then(
-            |mut f| {
-                if let Some(labels) = kitti_labels {
-                    let ids = travlab_core::io::kitti::read_labels(labels, f.scene.len())?;
-                    f.scene.class_ids = Some(ids);
-                }
-                // Class ids (LAS classification, a .label) become labels as a
-                // lone scene's do on the desktop.
-                if !f.labels_from_file {
-                    f.default_class_map().label_scene(&mut f.scene, Role::Eval);
-                }
-                Ok(f.scene)
-            },
-        );
-        match scene.and_then(|s| {
-            if s.is_empty() {
-                Err(FormatError::new("the scene has no points"))
-            } else {
-                Ok(s)
-            }
-        }) {
+        // Class ids (LAS classification, a .label) become labels as a lone
+        // scene's do on the desktop.
+        match decode(Path::new(name), bytes.to_vec(), kitti_labels, None, None) {
             Ok(scene) => {
                 let id = self.add_document(Document::new(PathBuf::from(name), scene, None));
                 self.info(format!("opened {name}"));
@@ -102,6 +83,12 @@ impl TravlabApp {
                     self.take_model_file(&name, b)
                 }
                 Incoming::Bytes { name, bytes: Ok(b) } => self.open_bytes(&name, &b),
+                Incoming::Folder { root, files, texts } => self.open_folder(&root, &files, &texts),
+                Incoming::Listed {
+                    path,
+                    bytes,
+                    labels,
+                } => self.take_listed(&path, bytes, labels),
                 Incoming::SampleQuery { scenes, train_toml } => {
                     let mut query = Vec::new();
                     for (name, bytes) in scenes {
@@ -267,6 +254,10 @@ impl TravlabApp {
         if let Some(id) = self.workspace.find_source(path) {
             self.activate(id, false);
             return;
+        }
+        if !CAPS.file_paths {
+            // A browser's scenes are files of a folder it was given.
+            return self.read_to_open(path, role, false);
         }
         let set = self.scene_list.as_ref().map(|l| &l.set);
         match crate::gui::workspace::document_io::open(path, set, role) {

@@ -6,6 +6,7 @@ mod accept;
 mod actions;
 mod automation;
 mod files;
+mod folders;
 mod grow_brush;
 mod highlighting;
 mod labels;

@@ -15,28 +15,49 @@ use crate::gui::workspace::sequence::Sequence;
 impl TravlabApp {
     /// Opens the scans of folder `dir` as a sequence, at its first scan.
     pub fn open_sequence(&mut self, dir: &Path) {
-        let scans = match scans_in(dir) {
-            Ok(s) => s,
-            Err(e) => return self.error(e.to_string()),
-        };
-        let sequence = Sequence::new(dir.to_path_buf(), scans);
-        let first = sequence.current().to_path_buf();
+        match scans_in(dir) {
+            Ok(scans) => self.start_sequence(Sequence::new(dir.to_path_buf(), scans)),
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    /// Walks `sequence` from its first scan.
+    pub(crate) fn start_sequence(&mut self, sequence: Sequence) {
         self.info(format!(
             "sequence {}: {} scans (PageDown and PageUp step through them)",
-            dir.display(),
+            sequence.dir.display(),
             sequence.scans.len()
         ));
         self.workspace.sequence = Some(sequence);
-        self.open_scene(&first, None);
+        self.open_sequence_scan(false);
     }
 
-    pub(crate) fn open_sequence_dialog(&mut self) {
+    /// Opens the sequence's current scan; `suggest`: runs the model on it
+    /// and shows its sure points as suggestions. A browser's scan opens
+    /// when its bytes arrive.
+    fn open_sequence_scan(&mut self, suggest: bool) {
+        let Some(path) = self
+            .workspace
+            .sequence
+            .as_ref()
+            .map(|s| s.current().to_path_buf())
+        else {
+            return;
+        };
         if !CAPS.file_paths {
-            return self.info("a sequence opens from a folder: drop its scans instead");
+            return self.read_to_open(&path, None, suggest);
         }
-        if let Some(dir) = platform::pick_folder("Folder of scans") {
-            self.open_sequence(&dir);
+        self.open_scene(&path, None);
+        if suggest && let Some(opened) = self.workspace.find_source(&path) {
+            self.suggest_for(opened);
         }
+    }
+
+    /// A folder (a sequence of scans, or a scene set) from the platform's
+    /// picker; it opens when the folder arrives.
+    pub(crate) fn open_folder_dialog(&mut self) {
+        let ctx = self.ctx.clone().unwrap_or_default();
+        platform::pick_folder_to(&self.inbox, &ctx, "Folder of scans, or a scene set");
     }
 
     /// The open scan of the sequence, when it is the active scene.
@@ -69,7 +90,7 @@ impl TravlabApp {
         };
         self.finish_stroke();
         if self.workspace[id].is_dirty() {
-            match platform::save_labels(&mut self.workspace[id]) {
+            match platform::keep_scan_labels(&mut self.workspace[id]) {
                 Ok(Some(said)) => self.info(said),
                 Ok(None) => {}
                 // Staying put keeps the labels on screen.
@@ -83,20 +104,20 @@ impl TravlabApp {
         if self.workspace.contains(id) {
             return true;
         }
-        let path = {
-            let seq = self.workspace.sequence.as_mut().expect("checked above");
+        if let Some(seq) = self.workspace.sequence.as_mut() {
             seq.at = next;
-            seq.current().to_path_buf()
-        };
-        self.open_scene(&path, None);
-        let Some(opened) = self.workspace.find_source(&path) else {
-            return true;
-        };
+        }
+        self.open_sequence_scan(true);
+        true
+    }
+
+    /// Runs the model on just-reached scan `doc`, whose prediction then
+    /// shows as suggestions.
+    pub(crate) fn suggest_for(&mut self, doc: crate::gui::workspace::DocId) {
         if self.model.source().is_some() {
             self.run_model();
-            self.accept.suggest_for = Some(opened);
+            self.accept.suggest_for = Some(doc);
         }
-        true
     }
 
     /// A prediction of `doc` arrived: a scan just reached shows it as

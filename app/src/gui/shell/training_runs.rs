@@ -193,20 +193,37 @@ impl TravlabApp {
         ))
     }
 
-    /// In a browser: the bundled query scenes, and every open scene with
-    /// labels as a support scene; the model comes back to the page.
+    /// In a browser: the query scenes (the bundled sample's, or the opened
+    /// scene set's), the set's support scenes, and every open scene with
+    /// labels as a support scene (in place of its file's, as on the
+    /// desktop); the model comes back to the page.
     fn page_scenes(&self) -> Result<(TrainScenes, Option<PathBuf>, usize), String> {
         let query = self.training.page_query.clone();
         if query.is_empty() {
-            return Err(
-                "the sample's query scenes have not arrived yet: try again in a moment".into(),
-            );
+            return Err(if self.training.set.is_some() {
+                "the scene set's query scenes have not been read yet: try again in a moment".into()
+            } else {
+                "the sample's query scenes have not arrived yet: try again in a moment".into()
+            });
         }
-        let support: Vec<(String, Scene)> = self
+        let on_screen: Vec<(String, Scene)> = self
             .workspace
             .iter()
             .filter(|(_, d)| d.scene.labels.iter().any(|l| *l != Label::Unlabeled))
             .map(|(_, d)| (d.name(), d.scene.clone()))
+            .collect();
+        let open: Vec<String> = self
+            .workspace
+            .iter()
+            .map(|(_, d)| d.source.display().to_string())
+            .collect();
+        let support: Vec<(String, Scene)> = self
+            .training
+            .page_support
+            .iter()
+            .filter(|(name, _)| !open.contains(name))
+            .cloned()
+            .chain(on_screen)
             .collect();
         if support.is_empty() {
             return Err(

@@ -4,6 +4,7 @@
 
 pub mod document;
 pub mod document_io;
+pub mod folder;
 pub mod history;
 pub mod label_text;
 pub mod scene_list;
@@ -28,6 +29,8 @@ pub struct OpenDocument {
 pub struct Workspace {
     /// The folder of scans being walked, if one was opened.
     pub sequence: Option<sequence::Sequence>,
+    /// The files of a browser's folder being read, and what for.
+    pub reads: folder::Reads,
     docs: Vec<OpenDocument>,
     next_id: u64,
     active: Option<DocId>,

@@ -19,7 +19,8 @@ pub struct SceneList {
     /// Count messages expected from the background job, and received.
     expected: usize,
     received: usize,
-    incoming: Job<(PathBuf, Counts)>,
+    /// The counting job; a browser's set is counted as its files arrive.
+    incoming: Option<Job<(PathBuf, Counts)>>,
 }
 
 impl SceneList {
@@ -39,6 +40,15 @@ impl SceneList {
                 }
             })
         };
+        SceneList {
+            incoming: Some(incoming),
+            ..SceneList::without_counts(set)
+        }
+    }
+
+    /// Lists `set` without counting its scenes: their counts come by
+    /// [`Self::set_counts`] (a browser's set, whose files the page reads).
+    pub fn without_counts(set: SceneSet) -> SceneList {
         let canonical = Role::ALL
             .iter()
             .flat_map(|&r| set.scenes(r))
@@ -51,8 +61,13 @@ impl SceneList {
             counts: HashMap::new(),
             expected,
             received: 0,
-            incoming,
+            incoming: None,
         }
+    }
+
+    /// How many of the set's scenes have their counts (or their error).
+    pub fn counted(&self) -> usize {
+        self.counts.len()
     }
 
     /// Whether label counts are still coming in.
@@ -75,14 +90,29 @@ impl SceneList {
 
     /// Counts of a scene whose labels changed in the app.
     pub fn set_counts(&mut self, path: &Path, counts: [usize; 3]) {
-        if let Some(listed) = self.canonical.get(&canonical(path)) {
-            self.counts.insert(listed.clone(), Ok(counts));
+        self.set_listed(path, Ok(counts));
+    }
+
+    /// A listed scene that cannot be read, and why.
+    pub fn set_unreadable(&mut self, path: &Path, why: String) {
+        self.set_listed(path, Err(travlab_core::IoError::format(path, why)));
+    }
+
+    fn set_listed(&mut self, path: &Path, counts: Counts) {
+        if let Some(listed) = self.canonical.get(&canonical(path)).cloned() {
+            let first = self.counts.insert(listed, counts).is_none();
+            if first && self.incoming.is_none() {
+                self.received += 1;
+            }
         }
     }
 
     /// Takes the label counts counted since the last frame.
     pub fn poll(&mut self) {
-        for (path, counts) in self.incoming.poll() {
+        let Some(incoming) = &mut self.incoming else {
+            return;
+        };
+        for (path, counts) in incoming.poll() {
             self.counts.insert(path, counts);
             self.received += 1;
         }

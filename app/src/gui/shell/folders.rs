@@ -1,0 +1,150 @@
+//! Folders a browser hands over, known by their files' paths: a folder with
+//! `scenes.toml` opens as a scene set, any other as a sequence of scans;
+//! their files are read one at a time as the app needs them, and arrive
+//! here to be opened, counted or learnt from.
+
+use std::path::{Path, PathBuf};
+
+use travlab_core::io::FormatError;
+use travlab_core::sceneset::{Role, SCENES_TOML};
+use travlab_core::{Scene, SceneSet};
+
+use crate::gui::panels::training::TRAIN_TOML;
+use crate::gui::platform;
+use crate::gui::shell::TravlabApp;
+use crate::gui::workspace::document::Document;
+use crate::gui::workspace::document_io::PendingRecovery;
+use crate::gui::workspace::folder::{Purpose, text_of};
+use crate::gui::workspace::scene_list::SceneList;
+use crate::gui::workspace::sequence::Sequence;
+
+impl TravlabApp {
+    /// A folder the browser read: a scene set when its top has
+    /// `scenes.toml`, else a sequence of its scans.
+    pub fn open_folder(&mut self, root: &Path, files: &[PathBuf], texts: &[(PathBuf, String)]) {
+        match text_of(texts, root, SCENES_TOML) {
+            Some(text) => self.open_listed_set(root, text, files, text_of(texts, root, TRAIN_TOML)),
+            None => match travlab_core::sequence::scans_among(root, files) {
+                Ok(scans) => self.start_sequence(Sequence::new(root.to_path_buf(), scans)),
+                Err(e) => self.error(e.to_string()),
+            },
+        }
+    }
+
+    /// Opens a browser's scene set: it lists its scenes, reads each for its
+    /// label counts, and trains on its query and support scenes (with its
+    /// `train.toml`) in place of the sample's.
+    fn open_listed_set(&mut self, root: &Path, text: &str, files: &[PathBuf], train: Option<&str>) {
+        let set = match SceneSet::from_listing(&root.join(SCENES_TOML), text, files) {
+            Ok(s) => s,
+            Err(e) => return self.error(e.to_string()),
+        };
+        let n: usize = Role::ALL.iter().map(|&r| set.scenes(r).len()).sum();
+        self.info(format!("scene set {}: {n} scenes", set.path.display()));
+        for doc in self.workspace.iter_mut() {
+            doc.role = doc.role.or_else(|| role_in(&set, &doc.source));
+        }
+        self.training.take_page_set(set.clone(), train);
+        let ctx = self.ctx.clone().unwrap_or_default();
+        for role in Role::ALL {
+            for path in set.scenes(role) {
+                self.workspace.reads.ask(path, Purpose::SetScene(role));
+                platform::read_listed(path, &self.inbox, &ctx);
+            }
+        }
+        self.scene_list = Some(SceneList::without_counts(set));
+    }
+
+    /// Asks for file `path` of a browser's folder, to open as a document.
+    pub(crate) fn read_to_open(&mut self, path: &Path, role: Option<Role>, suggest: bool) {
+        if self.workspace.reads.is_asked(path) {
+            return;
+        }
+        self.workspace
+            .reads
+            .ask(path, Purpose::Open { role, suggest });
+        let ctx = self.ctx.clone().unwrap_or_default();
+        platform::read_listed(path, &self.inbox, &ctx);
+    }
+
+    /// A file of a browser's folder arrived: it is opened, or counted and
+    /// learnt from, as it was asked for.
+    pub(crate) fn take_listed(
+        &mut self,
+        path: &Path,
+        bytes: Result<Vec<u8>, String>,
+        labels: Option<Vec<u8>>,
+    ) {
+        let Some(purpose) = self.workspace.reads.arrived(path) else {
+            return;
+        };
+        let role = match purpose {
+            Purpose::Open { role, .. } => role,
+            Purpose::SetScene(role) => Some(role),
+        };
+        let set = self.scene_list.as_ref().map(|l| &l.set);
+        let scene = bytes
+            .map_err(FormatError::new)
+            .and_then(|b| decode(path, b, labels.as_deref(), set, role));
+        let name = path.display().to_string();
+        let scene = match scene {
+            Ok(s) => s,
+            Err(e) => {
+                if let Some(list) = &mut self.scene_list {
+                    list.set_unreadable(path, e.to_string());
+                }
+                return self.error(format!("{name}: {e}"));
+            }
+        };
+        if let Some(list) = &mut self.scene_list {
+            list.set_counts(path, scene.label_counts());
+        }
+        match purpose {
+            Purpose::SetScene(Role::Query) => self.training.page_query.push((name, scene)),
+            Purpose::SetScene(Role::Support) => self.training.page_support.push((name, scene)),
+            Purpose::SetScene(Role::Eval) => {}
+            Purpose::Open { role, suggest } => {
+                let id = self.add_document(Document::new(path.to_path_buf(), scene, role));
+                self.info(format!("opened {name}"));
+                if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
+                    self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
+                }
+                if suggest {
+                    self.suggest_for(id);
+                }
+            }
+        }
+    }
+}
+
+/// The role `path` has in `set`, if it is one of its scenes.
+fn role_in(set: &SceneSet, path: &Path) -> Option<Role> {
+    Role::ALL
+        .into_iter()
+        .find(|&r| set.scenes(r).iter().any(|p| p == path))
+}
+
+/// A scene from a file's bytes, labelled from its class ids by the set's
+/// map for its role (a lone scan's by its format's, as an eval scene).
+pub(crate) fn decode(
+    path: &Path,
+    bytes: Vec<u8>,
+    kitti_labels: Option<&[u8]>,
+    set: Option<&SceneSet>,
+    role: Option<Role>,
+) -> Result<Scene, FormatError> {
+    let mut f = travlab_core::io::scene_from_bytes(path, bytes)?;
+    if let Some(labels) = kitti_labels {
+        f.scene.class_ids = Some(travlab_core::io::kitti::read_labels(labels, f.scene.len())?);
+    }
+    if !f.labels_from_file {
+        let map = set
+            .and_then(|s| s.class_map.clone())
+            .unwrap_or_else(|| f.default_class_map());
+        map.label_scene(&mut f.scene, role.unwrap_or(Role::Eval));
+    }
+    if f.scene.is_empty() {
+        return Err(FormatError::new("the scene has no points"));
+    }
+    Ok(f.scene)
+}
