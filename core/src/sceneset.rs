@@ -167,6 +167,15 @@ pub fn read_labelled(path: &Path) -> Result<SceneFile, IoError> {
 /// unless the file has labels of its own.
 fn read_mapped(path: &Path, map: Option<&ClassMap>, role: Role) -> Result<SceneFile, IoError> {
     let mut file = io::read_scene(path)?;
+    // A scan's ids are SemanticKITTI's unless a map says what they are.
+    if map.is_none()
+        && let io::Format::SemanticKitti {
+            label_path: Some(lp),
+        } = &file.format
+        && let Some(ids) = &file.scene.class_ids
+    {
+        io::kitti::check_semantic_kitti(ids).map_err(|e| IoError::format(lp, e))?;
+    }
     if !file.labels_from_file {
         let map = map.cloned().unwrap_or_else(|| file.default_class_map());
         map.label_scene(&mut file.scene, role);
@@ -232,6 +241,7 @@ fn expand(base: &Path, pattern: &str) -> Result<Vec<PathBuf>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Label;
 
     #[test]
     fn parses_the_documented_schema() {
@@ -301,6 +311,35 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("matches no scene file"), "{err}");
+    }
+
+    #[test]
+    fn a_set_s_class_map_reads_a_scan_of_another_dataset_s_ids() {
+        let dir = tempfile::tempdir().unwrap();
+        fs::create_dir_all(dir.path().join("velodyne")).unwrap();
+        fs::create_dir_all(dir.path().join("labels")).unwrap();
+        let scene = crate::Scene::from_positions(vec![[1.0, 0.0, 0.0], [2.0, 0.0, 0.0]]);
+        let scan = dir.path().join("velodyne/000001.bin");
+        let mut bytes = Vec::new();
+        io::kitti::write_scan(&scene, &mut bytes).unwrap();
+        fs::write(&scan, bytes).unwrap();
+        // RELLIS-3D's concrete (23) and tree (4): 23 is no SemanticKITTI id.
+        let mut labels = Vec::new();
+        io::kitti::write_labels(&[23, 4], &mut labels).unwrap();
+        fs::write(dir.path().join("labels/000001.label"), labels).unwrap();
+        let e = read_labelled(&scan).unwrap_err().to_string();
+        assert!(
+            e.contains("unknown SemanticKITTI class id 23") && e.contains("000001.label"),
+            "{e}"
+        );
+        fs::write(
+            dir.path().join("scenes.toml"),
+            "eval = [\"velodyne/*.bin\"]\n[class_map]\npositive = [23]\nignore = [0]\n",
+        )
+        .unwrap();
+        let set = SceneSet::open(dir.path()).unwrap();
+        let read = set.load(&set.eval[0], Role::Eval).unwrap();
+        assert_eq!(read.scene.labels, vec![Label::Positive, Label::Negative]);
     }
 
     #[test]

@@ -54,6 +54,13 @@ pub fn read_scan(bytes: &[u8]) -> Result<Scene, FormatError> {
 /// id of each point, each checked against SemanticKITTI's classes.
 pub fn read_labels(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError> {
     let ids = read_label_ids(bytes, points)?;
+    check_semantic_kitti(&ids)?;
+    Ok(ids)
+}
+
+/// Whether every id is one of SemanticKITTI's classes (a scan read without
+/// a class map of its own is labelled by SemanticKITTI's).
+pub fn check_semantic_kitti(ids: &[u16]) -> Result<(), FormatError> {
     let mut known = [false; 1 << 16];
     for (i, &id) in ids.iter().enumerate() {
         if !known[id as usize] {
@@ -65,7 +72,7 @@ pub fn read_labels(bytes: &[u8], points: usize) -> Result<Vec<u16>, FormatError>
             known[id as usize] = true;
         }
     }
-    Ok(ids)
+    Ok(())
 }
 
 /// Reads a `.label` file in SemanticKITTI's layout whatever the dataset's

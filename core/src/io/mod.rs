@@ -166,9 +166,10 @@ pub fn is_scene_path(path: &Path) -> bool {
     Kind::of(path).is_some()
 }
 
-/// Reads a scene as stored: a scan's class ids are kept, not turned into
-/// labels (a scene set does that, by its class map;
-/// [`crate::sceneset::read_labelled`] for a scene on its own).
+/// Reads a scene as stored: a scan's class ids are kept, whatever their
+/// dataset, not turned into labels (a scene set does that, by its class
+/// map; [`crate::sceneset::read_labelled`] for a scene on its own, which
+/// takes them as SemanticKITTI's).
 pub fn read_scene(path: &Path) -> Result<SceneFile, IoError> {
     if Kind::of(path).is_none() {
         return Err(IoError::format(path, UNKNOWN_FORMAT));
@@ -179,7 +180,7 @@ pub fn read_scene(path: &Path) -> Result<SceneFile, IoError> {
         *label_path = kitti::label_path_for(path);
         if let Some(lp) = label_path {
             let label_bytes = fs::read(&lp).map_err(|e| IoError::io(lp, e))?;
-            let ids = kitti::read_labels(&label_bytes, file.scene.len())
+            let ids = kitti::read_label_ids(&label_bytes, file.scene.len())
                 .map_err(|e| IoError::format(lp, e))?;
             file.scene.class_ids = Some(ids);
             file.properties

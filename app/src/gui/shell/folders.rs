@@ -133,14 +133,18 @@ pub(crate) fn decode(
     set: Option<&SceneSet>,
     role: Option<Role>,
 ) -> Result<Scene, FormatError> {
+    use travlab_core::io::kitti;
     let mut f = travlab_core::io::scene_from_bytes(path, bytes)?;
+    let set_map = set.and_then(|s| s.class_map.clone());
     if let Some(labels) = kitti_labels {
-        f.scene.class_ids = Some(travlab_core::io::kitti::read_labels(labels, f.scene.len())?);
+        // A scan's ids are SemanticKITTI's unless the set's map says what they are.
+        f.scene.class_ids = Some(match set_map {
+            Some(_) => kitti::read_label_ids(labels, f.scene.len())?,
+            None => kitti::read_labels(labels, f.scene.len())?,
+        });
     }
     if !f.labels_from_file {
-        let map = set
-            .and_then(|s| s.class_map.clone())
-            .unwrap_or_else(|| f.default_class_map());
+        let map = set_map.unwrap_or_else(|| f.default_class_map());
         map.label_scene(&mut f.scene, role.unwrap_or(Role::Eval));
     }
     if f.scene.is_empty() {
