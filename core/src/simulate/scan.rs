@@ -122,6 +122,16 @@ impl Scan {
             .count()
     }
 
+    /// The labels so far with the held-out part unlabelled: what a
+    /// fine-tune may learn from.
+    pub fn learnable_labels(&self) -> Vec<Label> {
+        self.labels
+            .iter()
+            .zip(&self.work)
+            .map(|(&l, &w)| if w { l } else { Label::Unlabeled })
+            .collect()
+    }
+
     /// The held-out part's confusion under `pred` (of the whole scan).
     pub fn score(&self, pred: &Prediction) -> Confusion {
         let held: Vec<usize> = (0..self.len()).filter(|&i| !self.work[i]).collect();
@@ -377,6 +387,17 @@ mod tests {
         // Random strokes take the classes in turn.
         let has = |l| scan.labels.contains(&l);
         assert!(has(Label::Positive) && has(Label::Negative));
+        // What a fine-tune learns: the labels, none of the held-out half.
+        scan.labels[scan.work.iter().position(|w| !w).unwrap()] = Label::Positive;
+        let learnt = scan.learnable_labels();
+        for i in 0..scan.len() {
+            let want = if scan.work[i] {
+                scan.labels[i]
+            } else {
+                Label::Unlabeled
+            };
+            assert_eq!(learnt[i], want);
+        }
     }
 
     #[test]

@@ -575,12 +575,15 @@ impl Trainer {
                     &mut rng,
                     &self.device,
                 )?;
-                let support = Prepared::new(
-                    &s.balanced_patch(n, &mut rng),
-                    backbone,
-                    &mut rng,
-                    &self.device,
-                )?;
+                // A fine-tune's support is a few strokes, and its balanced
+                // patches would all sit on them: statistics for inference
+                // come from patches anywhere, as inference lays them.
+                let support_patch = if self.config.fine_tune {
+                    s.random_patch(n, &mut rng)
+                } else {
+                    s.balanced_patch(n, &mut rng)
+                };
+                let support = Prepared::new(&support_patch, backbone, &mut rng, &self.device)?;
                 let (nh, features) = Prepared::stack(&query, &support)?;
                 let momentum = 1.0 / (i + 1) as f64;
                 self.model
@@ -1243,6 +1246,45 @@ mod tests {
         assert_ne!(again.running_statistics().unwrap(), trained);
         let fresh = Trainer::new(again.model.config.clone(), tiny_data()).unwrap();
         assert!(!fresh.config.fine_tune);
+    }
+
+    #[test]
+    fn a_fine_tune_calibrates_on_patches_wherever_its_few_strokes_lie() {
+        // One support scene, two strokes' worth of labels at one end or the other.
+        let stroked = |at: usize| {
+            let mut s = scene(3, false);
+            s.labels.iter_mut().for_each(|l| *l = Label::Unlabeled);
+            let n = s.len();
+            for i in [at, (at + 1) % n] {
+                s.labels[i] = if i == at {
+                    Label::Positive
+                } else {
+                    Label::Negative
+                };
+            }
+            TrainData {
+                query: tiny_data().query,
+                support: vec![SceneData::new(&s)],
+            }
+        };
+        let statistics = |at: usize, fine_tune: bool| {
+            let m = tiny(Objective::Traverse, 1, 4).model;
+            let mut t = Trainer::fine_tune(m, 1, 1e-3, stroked(at)).unwrap();
+            t.config.fine_tune = fine_tune;
+            t.calibrate_norms_on(4, 9).unwrap();
+            t.running_statistics().unwrap()
+        };
+        let n = scene(3, false).len();
+        assert_eq!(
+            statistics(0, true),
+            statistics(n / 2, true),
+            "a fine-tune's statistics do not follow its strokes"
+        );
+        assert_ne!(
+            statistics(0, false),
+            statistics(n / 2, false),
+            "a training run's support patches are balanced on its labels"
+        );
     }
 
     #[test]

@@ -271,16 +271,20 @@ impl Sim<'_> {
             .collect()
     }
 
-    /// Fine-tunes the model on the labelled points of the scans `which`
-    /// (their brushed halves the support scenes, the same halves
-    /// unlabelled the query scenes), with the `--with` set's scenes.
+    /// Fine-tunes the model on the labelled points of the scans `which`:
+    /// each whole scan is a support scene with the brushed half's labels
+    /// (the held-out half unlabelled, as the unbrushed rest of a scan is in
+    /// the app) and, unlabelled, a query scene; with the `--with` set's
+    /// scenes. A half cut out of a scan would not do: its patches reach
+    /// across the missing sectors, and the batch-norm statistics taken from
+    /// them broke the model on the whole scan (0.817 to 0.48 on the
+    /// sequence's first scan with no step at all).
     fn tune(&mut self, which: &[usize]) -> Result<()> {
         let (mut query, mut support) = (Vec::new(), Vec::new());
         for &j in which {
             let sim = &self.sims[j];
-            let part: Vec<usize> = (0..sim.len()).filter(|&i| sim.work[i]).collect();
-            let mut s: Scene = self.scans[j].scene.select(&part);
-            s.labels = part.iter().map(|&i| sim.labels[i]).collect();
+            let mut s: Scene = self.scans[j].scene.clone();
+            s.labels = sim.learnable_labels();
             s.traversability = None;
             s.class_ids = None;
             if s.labels.iter().all(|&l| l == Label::Unlabeled) {

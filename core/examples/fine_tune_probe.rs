@@ -1,0 +1,111 @@
+//! The simulated annotator's one round, taken apart: on a scan with ground
+//! truth, `STROKES` random evident strokes on the brushed half (the even
+//! azimuth sectors) for each of five seeds, then one 20-step fine-tune of
+//! MODEL learning from the whole scan (the rest unlabelled, as in the app)
+//! and one learning from the brushed half cut out alone; each scored on
+//! the held-out half (app/docs/experiments/simulated-annotator.md). The
+//! query scene is the scan's training part unlabelled, as `travlab
+//! simulate` makes it, or QUERY_SET's query scenes, as the app's are.
+//!
+//! `cargo run --release -p travlab-core --example fine_tune_probe -- MODEL SCAN STROKES [QUERY_SET]`
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use travlab_core::Scene;
+use travlab_core::infer::{Watch, predict_with};
+use travlab_core::scene::Label;
+use travlab_core::sceneset::read_labelled;
+use travlab_core::simulate::{Scan, Strategy};
+use travlab_core::train::{Model, TrainData, Trainer};
+
+type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
+
+fn score(model: &Model, scene: &Scene, scan: &Scan) -> Result<f64> {
+    let mut go = |_: usize, _: usize| true;
+    let watch = Watch {
+        embeddings: false,
+        progress: &mut go,
+    };
+    let p = predict_with(model, &scene.positions_m, scene.intensity.as_deref(), watch)?
+        .ok_or("cancelled")?;
+    Ok(scan.score(&p).miou())
+}
+
+/// The held-out mIoU after 20 steps learning from `support` with
+/// `queries` (else `support` unlabelled) as the query scenes.
+fn tuned(
+    model_dir: &Path,
+    support: Scene,
+    queries: Option<&[Scene]>,
+    scene: &Scene,
+    scan: &Scan,
+) -> Result<f64> {
+    let mut query = support.clone();
+    query.labels = vec![Label::Unlabeled; support.len()];
+    let mut m = Model::load(model_dir)?;
+    let queries = match queries {
+        Some(q) => q.to_vec(),
+        None => vec![query],
+    };
+    m.config.steps_per_epoch = 20;
+    let rate = m.config.fine_tune_defaults().1;
+    let grid = |s: Scene| travlab_core::train::data::grid_scene(&s, m.config.grid_m);
+    let (data, _) = TrainData::at_one_spacing(
+        queries.into_iter().map(grid).collect(),
+        vec![grid(support)],
+        m.config.point_spacing_m,
+        m.config.resample_by,
+    );
+    let mut t = Trainer::fine_tune(m, 1, rate, data)?;
+    while !t.done() {
+        t.step()?;
+    }
+    score(&t.model, scene, scan)
+}
+
+fn main() -> Result<()> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let (model_dir, scan_path, strokes, query_set) = match args.as_slice() {
+        [m, s, k] => (m, s, k, None),
+        [m, s, k, q] => (m, s, k, Some(q)),
+        _ => return Err("usage: fine_tune_probe MODEL SCAN STROKES [QUERY_SET]".into()),
+    };
+    let queries: Option<Vec<Scene>> = match query_set {
+        Some(q) => {
+            let set = travlab_core::SceneSet::open(Path::new(q))?;
+            let scenes = set
+                .query
+                .iter()
+                .map(|p| set.load(p, travlab_core::Role::Query));
+            Some(
+                scenes
+                    .map(|f| f.map(|f| f.scene))
+                    .collect::<std::result::Result<_, _>>()?,
+            )
+        }
+        None => None,
+    };
+    let model_dir = Path::new(model_dir);
+    let scene = read_labelled(Path::new(scan_path))?.scene;
+    let strokes: usize = strokes.parse()?;
+    let model = Model::load(model_dir)?;
+    for seed in 0..5u64 {
+        let mut scan = Scan::new(scene.positions_m.clone(), scene.labels.clone(), 8, 0);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        scan.round(Strategy::Random, None, strokes, &mut rng);
+        let start = score(&model, &scene, &scan)?;
+        let mut whole = scene.clone();
+        whole.labels = scan.learnable_labels();
+        let part: Vec<usize> = (0..scene.len()).filter(|&i| scan.work[i]).collect();
+        let mut cut = scene.select(&part);
+        cut.labels = part.iter().map(|&i| scan.labels[i]).collect();
+        println!(
+            "seed {seed} ({} labelled): start {start:.3}, whole scan {:.3}, brushed half cut out {:.3}",
+            scan.labelled(),
+            tuned(model_dir, whole, queries.as_deref(), &scene, &scan)?,
+            tuned(model_dir, cut, queries.as_deref(), &scene, &scan)?,
+        );
+    }
+    Ok(())
+}
