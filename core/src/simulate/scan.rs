@@ -390,13 +390,8 @@ mod tests {
         // What a fine-tune learns: the labels, none of the held-out half.
         scan.labels[scan.work.iter().position(|w| !w).unwrap()] = Label::Positive;
         let learnt = scan.learnable_labels();
-        for i in 0..scan.len() {
-            let want = if scan.work[i] {
-                scan.labels[i]
-            } else {
-                Label::Unlabeled
-            };
-            assert_eq!(learnt[i], want);
+        for ((&got, &label), &work) in learnt.iter().zip(&scan.labels).zip(&scan.work) {
+            assert_eq!(got, if work { label } else { Label::Unlabeled });
         }
     }
 
