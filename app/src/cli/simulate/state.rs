@@ -125,10 +125,11 @@ impl RunDir {
             .iter()
             .flat_map(|l| l.iter().map(|&v| v as u8))
             .collect();
-        fs::write(fresh.join("labels.bin"), bytes)?;
-        fs::write(
-            fresh.join("progress.json"),
-            serde_json::to_string(progress)?,
+        // Synced before the swap: a crash after it finds them whole.
+        write_bytes(&fresh.join("labels.bin"), &bytes)?;
+        write_bytes(
+            &fresh.join("progress.json"),
+            serde_json::to_string(progress)?.as_bytes(),
         )?;
         let _ = fs::remove_dir_all(&old);
         if state.exists() {
@@ -138,6 +139,14 @@ impl RunDir {
         let _ = fs::remove_dir_all(&old);
         write_records(&self.dir.join("rounds.jsonl"), &progress.records)
     }
+}
+
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<()> {
+    write_atomic(path, |w| {
+        w.write_all(bytes)
+            .map_err(|e| FormatError::new(e.to_string()))
+    })?;
+    Ok(())
 }
 
 fn write_records(path: &Path, records: &[Record]) -> Result<()> {
