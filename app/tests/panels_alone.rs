@@ -10,7 +10,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use travlab_app::bank::BankView;
 use travlab_app::gui::command::{Command, Commands};
-use travlab_app::gui::jobs::predict::ModelRunner;
+use travlab_app::gui::jobs::predict_runner::ModelRunner;
 use travlab_app::gui::messages::Message;
 use travlab_app::gui::panels::context::PanelCtx;
 use travlab_app::gui::panels::label_next::LabelNext;

@@ -4,12 +4,12 @@
 //! and can be paused and cancelled; the frame polls it.
 
 mod job;
-pub mod predict;
+pub mod predict_runner;
 pub mod predict_work;
 pub mod reporter;
 pub mod serve;
-pub mod train_job;
 pub mod train_run;
+pub mod train_work;
 pub mod work;
 
 pub use job::Job;

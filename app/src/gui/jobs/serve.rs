@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use super::predict_work::PredictWork;
-use super::train_job::TrainWork;
+use super::train_work::TrainWork;
 use super::work::{Work, run};
 use crate::gui::platform::{Control, FromWorker, Post};
 
@@ -22,7 +22,7 @@ pub fn serve(kind: &str, request: &[u8], post: Post, control: Arc<Control>) {
 mod tests {
     use super::*;
     use crate::gui::jobs::predict_work::{PredictEvent, Predicted};
-    use crate::gui::jobs::train_job::TrainEvent;
+    use crate::gui::jobs::train_work::TrainEvent;
     use crate::gui::platform::{decode, encode};
     use travlab_core::infer::Prediction;
     use travlab_core::train::StepReport;

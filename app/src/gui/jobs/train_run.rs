@@ -9,7 +9,7 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::StepReport;
 
 use crate::gui::jobs::Job;
-use crate::gui::jobs::train_job::TrainEvent;
+use crate::gui::jobs::train_work::TrainEvent;
 
 /// A run started from the panel: in flight, or the last one.
 pub struct TrainRun {

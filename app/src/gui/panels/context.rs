@@ -1,7 +1,7 @@
 //! What a panel may read: the open documents, the model and its jobs, the
 //! tools, the messages.
 
-use crate::gui::jobs::predict::ModelRunner;
+use crate::gui::jobs::predict_runner::ModelRunner;
 use crate::gui::jobs::train_run::TrainRun;
 use crate::gui::messages::Message;
 use crate::gui::view::accept::AcceptState;

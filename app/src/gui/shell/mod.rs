@@ -11,7 +11,7 @@ mod grow_brush;
 mod highlighting;
 mod labels;
 mod message_log;
-mod model_jobs;
+mod predictions;
 mod recovery;
 mod rerun_live;
 mod sequence;
@@ -70,7 +70,7 @@ pub struct TravlabApp {
     pub(crate) first_draw_ms: Option<f64>,
     /// The active document's positive and negative labels, at a label revision.
     pub(crate) automation_counts: Option<((DocId, u64), [usize; 2])>,
-    pub(crate) model: crate::gui::jobs::predict::ModelRunner,
+    pub(crate) model: crate::gui::jobs::predict_runner::ModelRunner,
     /// The live link to a Rerun viewer.
     pub(crate) rerun: Option<platform::RerunLink>,
     pub training: TrainPanel,

@@ -9,8 +9,8 @@ use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::Job;
 use crate::gui::jobs::predict_work::ModelSource;
-use crate::gui::jobs::train_job::{TrainEvent, TrainScenes, TrainWork};
 use crate::gui::jobs::train_run::duration_text;
+use crate::gui::jobs::train_work::{TrainEvent, TrainScenes, TrainWork};
 use crate::gui::panels::context::PanelCtx;
 use crate::gui::panels::training::{TrainRun, free_model_dir, set_of};
 use crate::gui::platform::{self, CAPS};

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
-use crate::gui::jobs::predict::Finished;
+use crate::gui::jobs::predict_runner::Finished;
 use crate::gui::jobs::predict_work::Predicted;
 use crate::gui::shell::TravlabApp;
 use crate::gui::view::colors::ColorMode;
