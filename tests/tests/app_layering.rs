@@ -1,7 +1,8 @@
 //! travlab-app's files and modules import one another one way only: read
 //! from the sources (paths through `crate::`, `super::` and `self::`, one
 //! level of braces expanded, and a `mod.rs` naming its own children;
-//! comments and test modules left out).
+//! comments and test modules left out). Inside the GUI, its rooms
+//! (`gui/workspace`, `gui/view`, ...) import in one order.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -238,6 +239,75 @@ fn no_panel_names_the_shell() {
         .filter(|m| files[**m].contains("TravlabApp") || files[**m].contains("gui::app"))
         .collect();
     assert!(naming.is_empty(), "panels that name the shell: {naming:?}");
+}
+
+/// The GUI's rooms, lowest first: a room imports only rooms below it.
+const GUI_ROOMS: [&str; 10] = [
+    "workspace",
+    "view",
+    "platform",
+    "jobs",
+    "messages",
+    "shortcuts",
+    "command",
+    "panels",
+    "shell",
+    "",
+];
+
+/// Each import from one GUI room into another that is not below it.
+fn upward_imports(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
+    let room = |m: &str| -> Option<usize> {
+        let rest = m.strip_prefix("gui")?;
+        let name = rest
+            .strip_prefix("::")
+            .map_or("", |r| r.split("::").next().unwrap_or(""));
+        GUI_ROOMS.iter().position(|r| *r == name)
+    };
+    let mut out = Vec::new();
+    for (m, deps) in graph {
+        let Some(from) = room(m) else { continue };
+        for d in deps {
+            if let Some(to) = room(d)
+                && to > from
+            {
+                out.push(format!("{m} -> {d}"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_gui_rooms_import_one_way() {
+    let graph = file_graph(&sources(&repo_root().join("app/src")));
+    let rooms: BTreeSet<&str> = graph
+        .keys()
+        .filter_map(|m| m.strip_prefix("gui::"))
+        .map(|m| m.split("::").next().unwrap_or(""))
+        .collect();
+    let named: BTreeSet<&str> = GUI_ROOMS
+        .iter()
+        .copied()
+        .filter(|r| !r.is_empty())
+        .collect();
+    assert_eq!(rooms, named, "every GUI room has its place in GUI_ROOMS");
+    assert_eq!(
+        upward_imports(&graph),
+        Vec::<String>::new(),
+        "imports from a GUI room into one above it ({GUI_ROOMS:?}, lowest first)"
+    );
+    let planted: BTreeMap<String, BTreeSet<String>> = [(
+        "gui::workspace::document".to_string(),
+        BTreeSet::from(["gui::view::select".to_string()]),
+    )]
+    .into_iter()
+    .collect();
+    assert_eq!(
+        upward_imports(&planted).len(),
+        1,
+        "the check sees a planted one"
+    );
 }
 
 #[test]

@@ -4,6 +4,7 @@
 //! and can be paused and cancelled; the frame polls it.
 
 mod job;
+pub mod label_counts;
 pub mod predict_runner;
 pub mod predict_work;
 pub mod reporter;

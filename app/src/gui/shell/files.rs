@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::Role;
 
+use crate::gui::jobs::label_counts;
 use crate::gui::platform::{self, AUTOSAVE_SECS, CAPS, Incoming};
 use crate::gui::shell::TravlabApp;
 use crate::gui::shell::folders::decode;
@@ -240,7 +241,8 @@ impl TravlabApp {
         match travlab_core::sceneset::SceneSet::open(path) {
             Ok(set) => {
                 self.info(format!("scene set {}", set.path.display()));
-                let list = SceneList::new(set, ctx);
+                self.counting = Some(label_counts::count(&set, ctx));
+                let list = SceneList::new(set);
                 for doc in self.workspace.iter_mut() {
                     doc.role = doc.role.or_else(|| list.role_of(&doc.source));
                 }
@@ -301,7 +303,8 @@ impl TravlabApp {
                     support.display(),
                     set.path.display()
                 ));
-                self.scene_list = Some(SceneList::new(set, &ctx));
+                self.counting = Some(label_counts::count(&set, &ctx));
+                self.scene_list = Some(SceneList::new(set));
             }
             Err(e) => self.error(format!("scene set not changed: {e}")),
         }

@@ -52,7 +52,8 @@ impl TravlabApp {
                 platform::read_listed(path, &self.inbox, &ctx);
             }
         }
-        self.scene_list = Some(SceneList::without_counts(set));
+        self.counting = None;
+        self.scene_list = Some(SceneList::new(set));
     }
 
     /// Asks for file `path` of a browser's folder, to open as a document.
@@ -91,7 +92,8 @@ impl TravlabApp {
             Ok(s) => s,
             Err(e) => {
                 if let Some(list) = &mut self.scene_list {
-                    list.set_unreadable(path, e.to_string());
+                    let why = travlab_core::IoError::format(path, e.to_string());
+                    list.take_counts(path, Err(why));
                 }
                 return self.error(format!("{name}: {e}"));
             }

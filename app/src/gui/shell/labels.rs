@@ -102,8 +102,11 @@ impl TravlabApp {
         let filter = self.tools.filter(self.viewport.point_size_px);
         let projector = self.viewport.projector();
         let start = now_ms();
-        let picked = self.workspace[index]
-            .screen_index(&projector, &filter)
+        let positions = &self.workspace[index].scene.positions_m;
+        let picked = self
+            .viewport
+            .screen
+            .index(index, positions, &projector, &filter)
             .select_unsorted(region, filter.visible_only);
         self.last_select_ms = (now_ms() - start) as f32;
         picked
@@ -148,7 +151,10 @@ impl TravlabApp {
         }
         let filter = self.tools.filter(self.viewport.point_size_px);
         let projector = self.viewport.projector();
-        self.workspace[index].screen_index(&projector, &filter);
+        let positions = &self.workspace[index].scene.positions_m;
+        self.viewport
+            .screen
+            .index(index, positions, &projector, &filter);
     }
 
     /// Commits the stroke in progress as one undo step.

@@ -49,6 +49,9 @@ pub struct TravlabApp {
     /// The open documents and the active one.
     pub workspace: Workspace,
     pub scene_list: Option<SceneList>,
+    /// Counting the scene list's labels from its files.
+    pub(crate) counting:
+        Option<crate::gui::jobs::Job<(PathBuf, crate::gui::workspace::scene_list::Counts)>>,
     pub tools: Tools,
     pub viewport: Viewport,
     pub color_mode: ColorMode,
@@ -103,6 +106,7 @@ impl TravlabApp {
         TravlabApp {
             workspace: Workspace::default(),
             scene_list: None,
+            counting: None,
             tools: Tools::default(),
             viewport: Viewport::new(has_gl),
             color_mode: ColorMode::Label,

@@ -32,8 +32,10 @@ impl TravlabApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         self.poll_training();
-        if let Some(list) = &mut self.scene_list {
-            list.poll();
+        if let (Some(list), Some(job)) = (&mut self.scene_list, &mut self.counting) {
+            for (path, counts) in job.poll() {
+                list.take_counts(&path, counts);
+            }
         }
         if let Some(Finished { source, outcome }) = self.model.poll() {
             match outcome {

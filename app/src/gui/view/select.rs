@@ -13,6 +13,31 @@ use rayon::prelude::*;
 use crate::gui::view::camera::{Mat4, Projector};
 use crate::gui::view::region::Cover;
 pub use crate::gui::view::region::ScreenRegion;
+use crate::gui::workspace::DocId;
+
+/// The brush's screen index of the scene on screen, rebuilt when the
+/// document, the view, the height band or the point size changed.
+#[derive(Default)]
+pub struct ScreenCache(Option<(DocId, ScreenIndex)>);
+
+impl ScreenCache {
+    pub fn index(
+        &mut self,
+        doc: DocId,
+        positions: &[[f32; 3]],
+        projector: &Projector,
+        filter: &Filter,
+    ) -> &ScreenIndex {
+        let fresh = self
+            .0
+            .take()
+            .filter(|(d, s)| *d == doc && s.is_for(projector, filter));
+        let (_, index) = self
+            .0
+            .insert(fresh.unwrap_or_else(|| (doc, ScreenIndex::new(positions, projector, filter))));
+        index
+    }
+}
 
 /// The scene as seen from one view: its points binned by screen tile and
 /// sorted by depth within each. Valid for the view, band and point size it

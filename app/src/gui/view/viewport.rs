@@ -17,6 +17,8 @@ pub struct Viewport {
     pub rect: Rect,
     /// `None` without a GL context (tests, or a backend we do not draw on).
     pub gpu: Option<Arc<Mutex<GpuScene>>>,
+    /// The brush's index of what is on screen.
+    pub screen: crate::gui::view::select::ScreenCache,
     lasso: Vec<Pos2>,
     last_brush_pos: Option<Pos2>,
     brushing: bool,
@@ -38,6 +40,7 @@ impl Viewport {
             point_size_px: 3.0,
             rect: Rect::from_min_size(Pos2::ZERO, Vec2::splat(1.0)),
             gpu: has_gl.then(|| Arc::new(Mutex::new(GpuScene::default()))),
+            screen: Default::default(),
             lasso: Vec::new(),
             last_brush_pos: None,
             brushing: false,

@@ -14,8 +14,6 @@ use travlab_core::io::FormatError;
 use travlab_core::scene::{Label, Scene};
 use travlab_core::sceneset::Role;
 
-use crate::gui::view::camera::Projector;
-use crate::gui::view::select::{Filter, ScreenIndex};
 use crate::gui::workspace::history::{History, Stroke};
 
 /// Where the labels brushed on `source` are saved.
@@ -42,8 +40,6 @@ pub struct Document {
     /// Its role in the open scene set, if it belongs to one.
     pub role: Option<Role>,
     pub history: History,
-    /// The points as the brush sees them from the current view.
-    screen: Option<ScreenIndex>,
     pub prediction: Option<Prediction>,
     /// Bumped by every new prediction (what a viewer was sent is compared with it).
     pub prediction_rev: u64,
@@ -60,7 +56,6 @@ impl Document {
             scene,
             role,
             history: History::default(),
-            screen: None,
             prediction: None,
             prediction_rev: 0,
             label_rev: 0,
@@ -75,15 +70,6 @@ impl Document {
 
     pub fn support_path(&self) -> PathBuf {
         support_path(&self.source)
-    }
-
-    /// The brush's index for this view, rebuilt when the view, the height
-    /// band or the point size changed.
-    pub fn screen_index(&mut self, projector: &Projector, filter: &Filter) -> &ScreenIndex {
-        let fresh = self.screen.take().filter(|s| s.is_for(projector, filter));
-        self.screen.insert(
-            fresh.unwrap_or_else(|| ScreenIndex::new(&self.scene.positions_m, projector, filter)),
-        )
     }
 
     /// Changes of labels so far (any stroke, undo, redo).

@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::{Role, SceneSet};
 
-use crate::gui::jobs::{Job, Reporter};
-
-type Counts = Result<[usize; 3], travlab_core::IoError>;
+/// A scene's label counts (unlabelled, positive, negative), or why it
+/// cannot be read.
+pub type Counts = Result<[usize; 3], travlab_core::IoError>;
 
 pub struct SceneList {
     pub set: SceneSet,
@@ -16,39 +16,14 @@ pub struct SceneList {
     /// without a syscall per scene per frame.
     canonical: HashMap<PathBuf, PathBuf>,
     counts: HashMap<PathBuf, Counts>,
-    /// Count messages expected from the background job, and received.
+    /// Scenes in the set, whose counts are awaited.
     expected: usize,
-    received: usize,
-    /// The counting job; a browser's set is counted as its files arrive.
-    incoming: Option<Job<(PathBuf, Counts)>>,
 }
 
 impl SceneList {
-    /// Lists `set`; label counts arrive from a background job.
-    pub fn new(set: SceneSet, ctx: &egui::Context) -> SceneList {
-        let incoming = {
-            let set = set.clone();
-            Job::spawn(ctx, move |r: Reporter<(PathBuf, Counts)>| {
-                for role in Role::ALL {
-                    for path in set.scenes(role) {
-                        if r.control().is_cancelled() {
-                            return;
-                        }
-                        let counts = set.load(path, role).map(|f| f.scene.label_counts());
-                        r.send((path.clone(), counts));
-                    }
-                }
-            })
-        };
-        SceneList {
-            incoming: Some(incoming),
-            ..SceneList::without_counts(set)
-        }
-    }
-
-    /// Lists `set` without counting its scenes: their counts come by
-    /// [`Self::set_counts`] (a browser's set, whose files the page reads).
-    pub fn without_counts(set: SceneSet) -> SceneList {
+    /// Lists `set`; its scenes' counts come by [`Self::take_counts`] (from
+    /// the shell's counting job, or as a browser's page reads the files).
+    pub fn new(set: SceneSet) -> SceneList {
         let canonical = Role::ALL
             .iter()
             .flat_map(|&r| set.scenes(r))
@@ -60,8 +35,6 @@ impl SceneList {
             canonical,
             counts: HashMap::new(),
             expected,
-            received: 0,
-            incoming: None,
         }
     }
 
@@ -72,7 +45,7 @@ impl SceneList {
 
     /// Whether label counts are still coming in.
     pub fn is_loading(&self) -> bool {
-        self.received < self.expected
+        self.counts.len() < self.expected
     }
 
     /// The role of `path` in the set, if it is one of its scenes.
@@ -90,31 +63,14 @@ impl SceneList {
 
     /// Counts of a scene whose labels changed in the app.
     pub fn set_counts(&mut self, path: &Path, counts: [usize; 3]) {
-        self.set_listed(path, Ok(counts));
+        self.take_counts(path, Ok(counts));
     }
 
-    /// A listed scene that cannot be read, and why.
-    pub fn set_unreadable(&mut self, path: &Path, why: String) {
-        self.set_listed(path, Err(travlab_core::IoError::format(path, why)));
-    }
-
-    fn set_listed(&mut self, path: &Path, counts: Counts) {
+    /// The counts of listed scene `path` as read from its file, or why it
+    /// cannot be read.
+    pub fn take_counts(&mut self, path: &Path, counts: Counts) {
         if let Some(listed) = self.canonical.get(&canonical(path)).cloned() {
-            let first = self.counts.insert(listed, counts).is_none();
-            if first && self.incoming.is_none() {
-                self.received += 1;
-            }
-        }
-    }
-
-    /// Takes the label counts counted since the last frame.
-    pub fn poll(&mut self) {
-        let Some(incoming) = &mut self.incoming else {
-            return;
-        };
-        for (path, counts) in incoming.poll() {
-            self.counts.insert(path, counts);
-            self.received += 1;
+            self.counts.insert(listed, counts);
         }
     }
 
