@@ -5,9 +5,11 @@
 //! and one learning from the brushed half cut out alone; each scored on
 //! the held-out half (app/docs/experiments/simulated-annotator.md). The
 //! query scene is the scan's training part unlabelled, as `travlab
-//! simulate` makes it, or QUERY_SET's query scenes, as the app's are.
+//! simulate` makes it, or QUERY_SET's query scenes, as the app's are; the
+//! fine-tune on OBJECTIVE in place of the model's (`proxy`: without the
+//! unlabelled loss).
 //!
-//! `cargo run --release -p travlab-core --example fine_tune_probe -- MODEL SCAN STROKES [QUERY_SET]`
+//! `cargo run --release -p travlab-core --example fine_tune_probe -- MODEL SCAN STROKES [QUERY_SET|-] [OBJECTIVE]`
 use std::path::Path;
 
 use rand::SeedableRng;
@@ -17,7 +19,7 @@ use travlab_core::infer::{Watch, predict_with};
 use travlab_core::scene::Label;
 use travlab_core::sceneset::read_labelled;
 use travlab_core::simulate::{Scan, Strategy};
-use travlab_core::train::{Model, TrainData, Trainer};
+use travlab_core::train::{Model, Objective, TrainData, Trainer};
 
 type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
 
@@ -38,6 +40,7 @@ fn tuned(
     model_dir: &Path,
     support: Scene,
     queries: Option<&[Scene]>,
+    objective: Option<Objective>,
     scene: &Scene,
     scan: &Scan,
 ) -> Result<f64> {
@@ -49,6 +52,9 @@ fn tuned(
         None => vec![query],
     };
     m.config.steps_per_epoch = 20;
+    if let Some(o) = objective {
+        m.config.objective = o;
+    }
     let rate = m.config.fine_tune_defaults().1;
     let grid = |s: Scene| travlab_core::train::data::grid_scene(&s, m.config.grid_m);
     let (data, _) = TrainData::at_one_spacing(
@@ -66,10 +72,17 @@ fn tuned(
 
 fn main() -> Result<()> {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let (model_dir, scan_path, strokes, query_set) = match args.as_slice() {
-        [m, s, k] => (m, s, k, None),
-        [m, s, k, q] => (m, s, k, Some(q)),
-        _ => return Err("usage: fine_tune_probe MODEL SCAN STROKES [QUERY_SET]".into()),
+    let usage = "usage: fine_tune_probe MODEL SCAN STROKES [QUERY_SET|-] [OBJECTIVE]";
+    let (model_dir, scan_path, strokes, rest) = match args.as_slice() {
+        [m, s, k, rest @ ..] if rest.len() <= 2 => (m, s, k, rest),
+        _ => return Err(usage.into()),
+    };
+    let query_set = rest.first().filter(|q| *q != "-");
+    let objective: Option<Objective> = match rest.get(1) {
+        Some(o) => {
+            Some(Objective::from_name(o).ok_or_else(|| format!("{usage}: no objective {o}"))?)
+        }
+        None => None,
     };
     let queries: Option<Vec<Scene>> = match query_set {
         Some(q) => {
@@ -103,8 +116,15 @@ fn main() -> Result<()> {
         println!(
             "seed {seed} ({} labelled): start {start:.3}, whole scan {:.3}, brushed half cut out {:.3}",
             scan.labelled(),
-            tuned(model_dir, whole, queries.as_deref(), &scene, &scan)?,
-            tuned(model_dir, cut, queries.as_deref(), &scene, &scan)?,
+            tuned(
+                model_dir,
+                whole,
+                queries.as_deref(),
+                objective,
+                &scene,
+                &scan
+            )?,
+            tuned(model_dir, cut, queries.as_deref(), objective, &scene, &scan)?,
         );
     }
     Ok(())
