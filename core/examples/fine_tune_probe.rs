@@ -35,7 +35,8 @@ fn score(model: &Model, scene: &Scene, scan: &Scan) -> Result<f64> {
 }
 
 /// The held-out mIoU after 20 steps learning from `support` with
-/// `queries` (else `support` unlabelled) as the query scenes.
+/// `queries` (else `support` unlabelled) as the query scenes, and how far
+/// the support scene's patches reach.
 fn tuned(
     model_dir: &Path,
     support: Scene,
@@ -43,7 +44,7 @@ fn tuned(
     objective: Option<Objective>,
     scene: &Scene,
     scan: &Scan,
-) -> Result<f64> {
+) -> Result<String> {
     let mut query = support.clone();
     query.labels = vec![Label::Unlabeled; support.len()];
     let mut m = Model::load(model_dir)?;
@@ -63,11 +64,35 @@ fn tuned(
         m.config.point_spacing_m,
         m.config.resample_by,
     );
+    let extent = patch_extent_m(&data.support[0], m.config.patch_points);
     let mut t = Trainer::fine_tune(m, 1, rate, data)?;
     while !t.done() {
         t.step()?;
     }
-    score(&t.model, scene, scan)
+    Ok(format!(
+        "{:.3} (patches {extent:.1} m)",
+        score(&t.model, scene, scan)?
+    ))
+}
+
+/// The median over 32 random patches of the horizontal distance within
+/// which 90 % of a patch's points lie from its centre, in metres.
+fn patch_extent_m(scene: &travlab_core::train::SceneData, n: usize) -> f32 {
+    let mut rng = ChaCha8Rng::seed_from_u64(1);
+    let mut r: Vec<f32> = (0..32)
+        .map(|_| {
+            let p = scene.random_patch(n, &mut rng);
+            let mut d: Vec<f32> = p
+                .points
+                .iter()
+                .map(|q| (q[0] * q[0] + q[1] * q[1]).sqrt())
+                .collect();
+            let k = (d.len() * 9 / 10).min(d.len() - 1);
+            *d.select_nth_unstable_by(k, f32::total_cmp).1
+        })
+        .collect();
+    let mid = r.len() / 2;
+    *r.select_nth_unstable_by(mid, f32::total_cmp).1
 }
 
 fn main() -> Result<()> {
@@ -114,7 +139,7 @@ fn main() -> Result<()> {
         let mut cut = scene.select(&part);
         cut.labels = part.iter().map(|&i| scan.labels[i]).collect();
         println!(
-            "seed {seed} ({} labelled): start {start:.3}, whole scan {:.3}, brushed half cut out {:.3}",
+            "seed {seed} ({} labelled): start {start:.3}, whole scan {}, brushed half cut out {}",
             scan.labelled(),
             tuned(
                 model_dir,
