@@ -40,14 +40,27 @@ impl TravlabApp {
         // scene's do on the desktop.
         match decode(Path::new(name), bytes.to_vec(), kitti_labels, None, None) {
             Ok(scene) => {
-                let id = self.add_document(Document::new(PathBuf::from(name), scene, None));
-                self.info(format!("opened {name}"));
-                if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
-                    self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
-                }
+                self.add_opened(PathBuf::from(name), scene, None);
             }
             Err(e) => self.error(format!("{name}: {e}")),
         }
+    }
+
+    /// Opens a scene that came as bytes, offering its autosave back if the
+    /// page kept one.
+    pub(crate) fn add_opened(
+        &mut self,
+        source: PathBuf,
+        scene: travlab_core::Scene,
+        role: Option<Role>,
+    ) -> DocId {
+        let name = source.display().to_string();
+        let id = self.add_document(Document::new(source, scene, role));
+        self.info(format!("opened {name}"));
+        if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
+            self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
+        }
+        id
     }
 
     /// Opens what was picked or dropped since the last frame; a

@@ -12,8 +12,6 @@ use travlab_core::{Scene, SceneSet};
 use crate::gui::panels::training::TRAIN_TOML;
 use crate::gui::platform;
 use crate::gui::shell::TravlabApp;
-use crate::gui::workspace::document::Document;
-use crate::gui::workspace::document_io::PendingRecovery;
 use crate::gui::workspace::folder::{Purpose, text_of};
 use crate::gui::workspace::scene_list::SceneList;
 use crate::gui::workspace::sequence::Sequence;
@@ -41,8 +39,9 @@ impl TravlabApp {
         };
         let n: usize = Role::ALL.iter().map(|&r| set.scenes(r).len()).sum();
         self.info(format!("scene set {}: {n} scenes", set.path.display()));
+        let list = SceneList::new(set.clone());
         for doc in self.workspace.iter_mut() {
-            doc.role = doc.role.or_else(|| role_in(&set, &doc.source));
+            doc.role = doc.role.or_else(|| list.role_of(&doc.source));
         }
         self.training.take_page_set(set.clone(), train);
         let ctx = self.ctx.clone().unwrap_or_default();
@@ -53,7 +52,7 @@ impl TravlabApp {
             }
         }
         self.counting = None;
-        self.scene_list = Some(SceneList::new(set));
+        self.scene_list = Some(list);
     }
 
     /// Asks for file `path` of a browser's folder, to open as a document.
@@ -106,24 +105,13 @@ impl TravlabApp {
             Purpose::SetScene(Role::Support) => self.training.page_support.push((name, scene)),
             Purpose::SetScene(Role::Eval) => {}
             Purpose::Open { role, suggest } => {
-                let id = self.add_document(Document::new(path.to_path_buf(), scene, role));
-                self.info(format!("opened {name}"));
-                if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
-                    self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
-                }
+                let id = self.add_opened(path.to_path_buf(), scene, role);
                 if suggest {
                     self.suggest_for(id);
                 }
             }
         }
     }
-}
-
-/// The role `path` has in `set`, if it is one of its scenes.
-fn role_in(set: &SceneSet, path: &Path) -> Option<Role> {
-    Role::ALL
-        .into_iter()
-        .find(|&r| set.scenes(r).iter().any(|p| p == path))
 }
 
 /// A scene from a file's bytes, labelled from its class ids by the set's
