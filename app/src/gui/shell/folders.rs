@@ -57,12 +57,15 @@ impl TravlabApp {
 
     /// Asks for file `path` of a browser's folder, to open as a document.
     pub(crate) fn read_to_open(&mut self, path: &Path, role: Option<Role>, suggest: bool) {
-        if self.workspace.reads.is_asked(path) {
-            return;
-        }
+        // A file already being read (for the scene set's counts) opens when
+        // it arrives.
+        let reading = self.workspace.reads.is_asked(path);
         self.workspace
             .reads
             .ask(path, Purpose::Open { role, suggest });
+        if reading {
+            return;
+        }
         let ctx = self.ctx.clone().unwrap_or_default();
         platform::read_listed(path, &self.inbox, &ctx);
     }
@@ -100,11 +103,24 @@ impl TravlabApp {
         if let Some(list) = &mut self.scene_list {
             list.set_counts(path, scene.label_counts());
         }
+        // A set's query or support scene trains in the page, however it
+        // was read (an open asked before the set's own read supersedes it).
+        let learnt = match role {
+            Some(Role::Query) => Some(&mut self.training.page_query),
+            Some(Role::Support) => Some(&mut self.training.page_support),
+            _ => None,
+        };
+        let learnt = learnt.filter(|scenes| !scenes.iter().any(|(n, _)| *n == name));
         match purpose {
-            Purpose::SetScene(Role::Query) => self.training.page_query.push((name, scene)),
-            Purpose::SetScene(Role::Support) => self.training.page_support.push((name, scene)),
-            Purpose::SetScene(Role::Eval) => {}
+            Purpose::SetScene(_) => {
+                if let Some(scenes) = learnt {
+                    scenes.push((name, scene));
+                }
+            }
             Purpose::Open { role, suggest } => {
+                if let Some(scenes) = learnt {
+                    scenes.push((name, scene.clone()));
+                }
                 let id = self.add_opened(path.to_path_buf(), scene, role);
                 if suggest {
                     self.suggest_for(id);

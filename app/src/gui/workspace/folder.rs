@@ -73,6 +73,19 @@ mod tests {
     }
 
     #[test]
+    fn a_set_s_read_in_flight_becomes_an_open() {
+        let mut reads = Reads::default();
+        let p = Path::new("set/query/a.ply");
+        reads.ask(p, Purpose::SetScene(Role::Query));
+        let open = Purpose::Open {
+            role: Some(Role::Query),
+            suggest: false,
+        };
+        reads.ask(p, open);
+        assert_eq!(reads.arrived(p), Some(open));
+    }
+
+    #[test]
     fn texts_are_found_at_the_folder_s_top() {
         let texts = vec![
             (PathBuf::from("set/scenes.toml"), "eval = []".to_string()),
