@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Builds the static web folder web/dist/: index.html and worker.js, the
 # page's wasm (the GUI) and the worker's (the network, fetched when the
-# first job starts), each with its JS glue (wasm-bindgen) and shrunk by
+# first job starts) in two builds, one threaded (atomics and shared
+# memory: nightly with -Z build-std, for a page served cross-origin
+# isolated) and one not, each with its JS glue (wasm-bindgen) and shrunk by
 # Binaryen's wasm-opt, and the bundled sample (one support scene drawn at
 # load, the model, the query scenes a browser trains on). Installs the
 # tools it needs first (web/install_tools.sh). `bash web/serve.sh` serves it.
@@ -19,13 +21,23 @@ for module in page worker; do
   "$TOOLS/bin/wasm-bindgen" --target web --no-typescript --out-dir "$TMP" --out-name "travlab_$module" \
     "$CARGO_TARGET_DIR/wasm32-unknown-unknown/web/travlab_web.wasm"
 done
+# The threaded worker: std rebuilt with atomics, in a target dir of its own
+# (other flags, another compiler); memory may grow to wasm32's 4 GiB.
+echo "== travlab-web, the worker's threaded module (nightly)" >&2
+MT_TARGET="$CARGO_TARGET_DIR/threads"
+LINK="--shared-memory --import-memory --max-memory=4294967296 --export=__wasm_init_tls --export=__tls_size --export=__tls_align --export=__tls_base"
+RUSTFLAGS="--cfg getrandom_backend=\"wasm_js\" -C target-feature=+simd128,+atomics,+bulk-memory,+mutable-globals $(printf -- ' -C link-arg=%s' $LINK)" \
+  CARGO_TARGET_DIR="$MT_TARGET" cargo +nightly build -Z build-std=panic_abort,std --profile web \
+  --target wasm32-unknown-unknown -p travlab-web --lib --no-default-features --features threads >&2
+"$TOOLS/bin/wasm-bindgen" --target web --no-typescript --out-dir "$TMP" --out-name travlab_worker_mt \
+  "$MT_TARGET/wasm32-unknown-unknown/web/travlab_web.wasm"
 # The page for size; the worker for speed (-Oz takes it over 10 min).
-echo "== wasm-opt, both modules at once" >&2
+echo "== wasm-opt, the three modules at once" >&2
 pids=()
-for module in page worker; do
-  level=-Oz
-  [ "$module" = worker ] && level=-O2
-  "$TOOLS/node_modules/.bin/wasm-opt" "$level" --enable-simd --enable-bulk-memory \
+for module in page worker worker_mt; do
+  level=-O2
+  [ "$module" = page ] && level=-Oz
+  "$TOOLS/node_modules/.bin/wasm-opt" "$level" --enable-simd --enable-bulk-memory --enable-threads \
     --enable-nontrapping-float-to-int --enable-sign-ext --enable-mutable-globals \
     --enable-reference-types --enable-multivalue \
     "$TMP/travlab_${module}_bg.wasm" -o "$TMP/travlab_${module}_bg.wasm" &
@@ -46,7 +58,7 @@ cat >"$TMP/sample/index.json" <<JSON
 {"open": ["support/support_000.ply"], "model": ["sample-model/model.json", "sample-model/model.safetensors"], "query": [$query], "train_toml": "train.toml"}
 JSON
 rm -rf "$DIST" && mv "$TMP" "$DIST"
-for module in page worker; do
+for module in page worker worker_mt; do
   wasm="$DIST/travlab_${module}_bg.wasm"
   echo "web/dist: the $module's wasm is $(stat -c %s "$wasm") bytes, $(gzip -9 -c "$wasm" | wc -c) gzipped" >&2
 done

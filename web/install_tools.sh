@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs what building and testing the web folder needs, each only when
-# missing: the wasm32 target, wasm-bindgen-cli at the version Cargo.lock
+# missing: the wasm32 target (and, for the threaded worker, the nightly
+# toolchain with its wasm32 target and rust-src), wasm-bindgen-cli at the version Cargo.lock
 # pins, Binaryen's wasm-opt and playwright-core (npm, under ~/.cache), and
 # Debian's chromium for the headless test (`--test`).
 set -euo pipefail
@@ -8,6 +9,14 @@ cd "$(dirname "$0")/.."
 TOOLS="${TRAVLAB_WEB_TOOLS:-$HOME/.cache/travlab-tools}"
 mkdir -p "$TOOLS"
 rustup target add wasm32-unknown-unknown >/dev/null 2>&1 || rustup target add wasm32-unknown-unknown
+if ! rustup toolchain list | grep -q '^nightly'; then
+  echo "installing the nightly toolchain (the threaded worker's build)" >&2
+  rustup toolchain install nightly --profile minimal >&2
+fi
+rustup +nightly component list --installed 2>/dev/null | grep -q '^rust-src' \
+  || rustup +nightly component add rust-src >&2
+rustup +nightly target list --installed 2>/dev/null | grep -q '^wasm32-unknown-unknown' \
+  || rustup +nightly target add wasm32-unknown-unknown >&2
 want=$(awk '/^name = "wasm-bindgen"$/ {getline; gsub(/version = |"/, ""); print; exit}' Cargo.lock)
 have=$("$TOOLS/bin/wasm-bindgen" --version 2>/dev/null | awk '{print $2}' || true)
 if [ "$have" != "$want" ]; then

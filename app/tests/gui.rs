@@ -84,6 +84,20 @@ fn settle(h: &mut Harness<'_, TravlabApp>) {
     panic!("the app kept repainting");
 }
 
+/// Runs frames until every file handed over as bytes is read (a worker
+/// reads each).
+fn read_files(h: &mut Harness<'_, TravlabApp>) {
+    for _ in 0..1000 {
+        if !h.state().decoding.is_busy() {
+            h.run();
+            return;
+        }
+        h.step();
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    panic!("the files were never read");
+}
+
 /// The stroke is one undo step, and Ctrl+Z brings back every label of `before`.
 fn one_step_then_undo(h: &mut Harness<'_, TravlabApp>, before: &[Label]) {
     assert_eq!(
@@ -206,7 +220,7 @@ fn a_pcd_and_a_laz_scan_are_brushed_and_their_labels_saved() {
         let mut h = harness();
         h.state_mut()
             .open_bytes(&format!("scan.{ext}"), &fs::read(&path).unwrap());
-        h.run();
+        read_files(&mut h);
         assert_eq!(labels(&h), source.scene.labels, "{ext} from bytes");
     }
 }
@@ -232,6 +246,7 @@ fn a_semantickitti_scan_dropped_with_its_label_file_opens_labelled() {
         ("000007.bin".into(), scan.clone()),
     ]);
     h.run();
+    read_files(&mut h);
     assert_eq!(h.state().workspace.len(), 1, "{:?}", h.state().messages);
     let got = labels(&h);
     let want: Vec<Label> = ids
@@ -259,6 +274,42 @@ fn a_semantickitti_scan_dropped_with_its_label_file_opens_labelled() {
         "{:?}",
         h.state().messages
     );
+}
+
+#[test]
+fn a_corrupt_file_dropped_on_labelled_work_is_one_error_line_and_the_work_stays() {
+    let (_dir, path) = scene_copy("support/support_000.ply");
+    let mut h = harness();
+    open(&mut h, &path);
+    h.state_mut().document_mut().unwrap().scene.labels[0] = Label::Negative;
+    let kept = labels(&h);
+    let laz = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../core/src/io/testdata/laz_chunk_table_corrupt.laz");
+    let noise: Vec<u8> = (0..5000u32)
+        .map(|i| (i.wrapping_mul(2654435761) >> 24) as u8)
+        .collect();
+    h.state_mut().open_dropped(vec![
+        ("corrupt.laz".into(), fs::read(laz).unwrap()),
+        ("noise.ply".into(), noise),
+        (
+            "short.ply".into(),
+            b"ply\nformat binary_little_endian 1.0\nelement vertex 9\n".to_vec(),
+        ),
+    ]);
+    h.run();
+    read_files(&mut h);
+    let app = h.state();
+    assert_eq!(app.workspace.len(), 1, "{:?}", app.messages);
+    assert_eq!(labels(&h), kept);
+    for name in ["corrupt.laz", "noise.ply", "short.ply"] {
+        let said: Vec<_> = app
+            .messages
+            .iter()
+            .filter(|m| m.error && m.text.contains(name))
+            .collect();
+        assert_eq!(said.len(), 1, "{name}: {:?}", app.messages);
+        assert_eq!(said[0].text.lines().count(), 1, "{}", said[0].text);
+    }
 }
 
 #[test]

@@ -93,21 +93,7 @@ async function main() {
   figures.cancel_s = (Date.now() - cancelAt) / 1000;
 
   // Fine-tuning in a worker on the strokes, one epoch, with live losses.
-  await click("Model");
-  await click("Train / fine-tune");
-  // The fine-tune's epochs (the second "epochs": a new model's is first).
-  const tuneEpochs = await widget("epochs", 1);
-  // Dragged far left it stops at its least, 1 epoch.
-  await page.mouse.move(tuneEpochs.x, tuneEpochs.y);
-  await page.mouse.down();
-  for (let i = 1; i <= 10; i++) {
-    await page.mouse.move(tuneEpochs.x - 40 * i, tuneEpochs.y);
-    await page.waitForTimeout(30);
-  }
-  await page.mouse.up();
-  await page.waitForTimeout(300);
-  const set = await widget("epochs", 1);
-  if (set.value !== 1) fail(`the fine-tune's epochs are ${set.value}, not 1`);
+  await app.oneEpochFineTune();
   const trainStart = Date.now();
   await click("Fine-tune");
   s = await until("the fine-tune's first step", (s) => s.training && s.training.steps >= 1, 300);

@@ -94,6 +94,26 @@ class App {
     await mouse.up();
   }
 
+  // Opens the training panel and sets the fine-tune to its least, one
+  // epoch (its epochs are the second "epochs": a new model's is first),
+  // by dragging the value far left.
+  async oneEpochFineTune() {
+    await this.click("Model");
+    await this.click("Train / fine-tune");
+    const epochs = await this.widget("epochs", 1);
+    const mouse = this.page.mouse;
+    await mouse.move(epochs.x, epochs.y);
+    await mouse.down();
+    for (let i = 1; i <= 10; i++) {
+      await mouse.move(epochs.x - 40 * i, epochs.y);
+      await this.page.waitForTimeout(30);
+    }
+    await mouse.up();
+    await this.page.waitForTimeout(300);
+    const set = await this.widget("epochs", 1);
+    if (set.value !== 1) fail(`the fine-tune's epochs are ${set.value}, not 1`);
+  }
+
   // The frames the page drew in `ms` and the longest wait between two
   // (while `during` runs, if given).
   async frames(ms = 3000, during = null) {

@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The web build's test: builds web/dist (bash web/build.sh, which installs
-# its tools and Chromium), serves it on 127.0.0.1, drives headless Chromium
-# through it (tests/web/drive.cjs: load, strokes, reload and recover,
-# download, inference, fine-tune, download the model; tests/web/folders.cjs:
-# a scene set picked as a folder, a folder of scans dropped and walked) and
+# its tools and Chromium), serves it on 127.0.0.1 cross-origin isolated
+# (web/serve.py) and once more without the headers, drives headless
+# Chromium through it (tests/web/drive.cjs: load, strokes, reload and
+# recover, download, inference, fine-tune, download the model;
+# tests/web/folders.cjs: a scene set picked as a folder, a folder of scans
+# dropped and walked; tests/web/threads.cjs: the worker on every core where
+# isolated and on one where not, a corrupt LAZ dropped on labelled work) and
 # checks the screenshot is not blank. Figures and the screenshot go to OUT_DIR
 # (target/web-test).
 set -euo pipefail
@@ -13,16 +16,24 @@ mkdir -p "$OUT"
 export TRAVLAB_TOOLS
 TRAVLAB_TOOLS=$(bash web/install_tools.sh --test)
 bash web/build.sh
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-python3 -m http.server "$port" --bind 127.0.0.1 --directory web/dist >"$OUT/server.log" 2>&1 &
+free_port() { python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])'; }
+port=$(free_port)
+plain=$(free_port)
+python3 web/serve.py --dir web/dist "$port" >"$OUT/server.log" 2>&1 &
 server=$!
-trap 'kill $server 2>/dev/null || true' EXIT
-for _ in $(seq 50); do
-  curl -sf "http://127.0.0.1:$port/index.html" >/dev/null && break
-  sleep 0.1
+python3 web/serve.py --plain --dir web/dist "$plain" >"$OUT/server-plain.log" 2>&1 &
+server_plain=$!
+trap 'kill $server $server_plain 2>/dev/null || true' EXIT
+for p in "$port" "$plain"; do
+  for _ in $(seq 50); do
+    curl -sf "http://127.0.0.1:$p/index.html" >/dev/null && break
+    sleep 0.1
+  done
 done
 node tests/web/drive.cjs "http://127.0.0.1:$port/?automation" "$OUT"
 node tests/web/folders.cjs "http://127.0.0.1:$port/?automation" "$OUT" sample_scenes
+node tests/web/threads.cjs "http://127.0.0.1:$port/?automation" "http://127.0.0.1:$plain/?automation" "$OUT" \
+  core/src/io/testdata/laz_chunk_table_corrupt.laz
 # Not blank: a drawn scene has many colours and some contrast.
 colours=$(convert "$OUT/web.png" -format %k info:)
 spread=$(convert "$OUT/web.png" -colorspace gray -format '%[fx:standard_deviation]' info:)

@@ -8,6 +8,11 @@
 //! Only the wasm32 build does anything; natively this crate is empty so the
 //! workspace builds and tests on any machine.
 
+/// The worker's pool of threads (`worker.js` starts it where the page is
+/// cross-origin isolated).
+#[cfg(all(target_arch = "wasm32", feature = "threads"))]
+pub use wasm_bindgen_rayon::init_thread_pool;
+
 #[cfg(target_arch = "wasm32")]
 mod web {
     use eframe::wasm_bindgen::{self, prelude::*};

@@ -58,7 +58,12 @@ fn product(
         bail!("product of ({m}, {k}) by ({k}, {n}): an operand is too short");
     }
     let mut dst = vec![0.0f32; m * n];
+    // A browser's worker has no core count candle can read (it says 1);
+    // its rayon pool has the page's cores.
+    #[cfg(not(target_arch = "wasm32"))]
     let threads = candle_core::utils::get_num_threads();
+    #[cfg(target_arch = "wasm32")]
+    let threads = rayon::current_num_threads();
     let parallelism = if threads > 1 {
         Parallelism::Rayon(threads)
     } else {

@@ -18,6 +18,8 @@ pub struct Job<E> {
     /// The worker it runs in, for a job started with [`Job::start`].
     worker: Option<platform::Worker>,
     finished: bool,
+    /// What the job panicked with, where its worker said.
+    panicked: Arc<Mutex<Option<String>>>,
 }
 
 impl<E: Send + 'static> Job<E> {
@@ -45,6 +47,7 @@ impl<E: Send + 'static> Job<E> {
             control,
             worker: None,
             finished: false,
+            panicked: Arc::default(),
         }
     }
 }
@@ -59,6 +62,8 @@ impl<E: DeserializeOwned + Send + 'static> Job<E> {
         let tx: Mutex<Option<Sender<E>>> = Mutex::new(Some(tx));
         let wake = wake.clone();
         let shown = control.clone();
+        let panicked: Arc<Mutex<Option<String>>> = Arc::default();
+        let said = panicked.clone();
         let on = move |m: FromWorker| {
             match m {
                 FromWorker::Event(bytes) => {
@@ -69,6 +74,13 @@ impl<E: DeserializeOwned + Send + 'static> Job<E> {
                     }
                 }
                 FromWorker::Progress(d, t) => shown.set_progress(d as usize, t as usize),
+                // The platform's (a browser's worker says it; the status bar shows it).
+                FromWorker::Threads(_) => {}
+                FromWorker::Panicked(why) => {
+                    if let Ok(mut p) = said.lock() {
+                        *p = Some(why);
+                    }
+                }
                 // Dropping the sender tells `poll` the job has ended.
                 FromWorker::End => {
                     if let Ok(mut tx) = tx.lock() {
@@ -79,12 +91,13 @@ impl<E: DeserializeOwned + Send + 'static> Job<E> {
             wake.request_repaint();
         };
         let request = platform::encode(work);
-        let worker = platform::Worker::start(W::KIND, request, Arc::new(on), serve);
+        let worker = platform::Worker::start(W::KIND, W::THREADED, request, Arc::new(on), serve);
         Job {
             rx,
             control,
             worker: Some(worker),
             finished: false,
+            panicked,
         }
     }
 }
@@ -109,6 +122,11 @@ impl<E> Job<E> {
     /// Whether the job has ended and every event was polled.
     pub fn is_finished(&self) -> bool {
         self.finished
+    }
+
+    /// What the job panicked with, if its worker said so before it stopped.
+    pub fn panicked(&self) -> Option<String> {
+        self.panicked.lock().ok().and_then(|p| p.clone())
     }
 
     /// Done and total, as the job last said.

@@ -3,6 +3,8 @@
 //! request of plain data ([`work::Work`]), reports events and progress,
 //! and can be paused and cancelled; the frame polls it.
 
+pub mod decode_queue;
+pub mod decode_work;
 mod job;
 pub mod label_counts;
 pub mod predict_runner;
@@ -11,6 +13,7 @@ pub mod reporter;
 pub mod serve;
 pub mod train_run;
 pub mod train_work;
+pub mod wire_scene;
 pub mod work;
 
 pub use job::Job;

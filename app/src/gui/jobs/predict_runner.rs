@@ -34,6 +34,9 @@ pub struct ModelRunner {
     job: Option<InFlight>,
     /// The proxy bank of the model that made the last prediction.
     pub bank: Option<BankView>,
+    /// Seconds the last run took in its worker, from loading the model to
+    /// the prediction.
+    pub last_run_s: Option<f64>,
 }
 
 const BUNDLED: &str = "sample_scenes/model";

@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use super::decode_work::DecodeWork;
 use super::predict_work::PredictWork;
 use super::train_work::TrainWork;
 use super::work::{Work, run};
@@ -14,6 +15,7 @@ pub fn serve(kind: &str, request: &[u8], post: Post, control: Arc<Control>) {
     match kind {
         PredictWork::KIND => run::<PredictWork>(request, post, control),
         TrainWork::KIND => run::<TrainWork>(request, post, control),
+        DecodeWork::KIND => run::<DecodeWork>(request, post, control),
         _ => post(FromWorker::End),
     }
 }

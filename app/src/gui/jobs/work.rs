@@ -27,6 +27,9 @@ pub trait Work: Serialize + DeserializeOwned + 'static {
     type Event: Serialize + DeserializeOwned + Send + 'static;
     /// The job's name in the worker's table.
     const KIND: &'static str;
+    /// Whether it computes on the worker's threads (a browser then starts
+    /// a pool of them); a job that does not starts sooner.
+    const THREADED: bool = true;
     /// Begins the job; the stepper does the rest.
     fn begin(self, r: &Reporter<Self::Event>) -> Stepper<Self::Event>;
 }

@@ -63,6 +63,10 @@ impl StatusBar {
             }
             ui.separator();
             jobs_ui(ui, cx, out);
+            if let Some(note) = crate::gui::platform::threads_note() {
+                ui.label(note);
+                ui.separator();
+            }
             ui.label(format!("frame {dt_ms:.1} ms"));
             if cx.last_select_ms > 0.0 {
                 ui.label(format!("brush {:.2} ms", cx.last_select_ms));

@@ -43,6 +43,16 @@ pub fn spawn(work: impl FnOnce() + Send + 'static) {
     std::thread::spawn(work);
 }
 
+/// The threads jobs compute on: rayon's pool, every core.
+pub fn worker_threads() -> Option<u32> {
+    u32::try_from(rayon::current_num_threads()).ok()
+}
+
+/// Nothing to say of the desktop's threads.
+pub fn threads_note() -> Option<String> {
+    None
+}
+
 /// A job's worker: a thread of its own.
 pub struct Worker {
     control: Arc<Control>,
@@ -50,9 +60,10 @@ pub struct Worker {
 
 impl Worker {
     /// Runs the job `kind` on `request` in a new thread, where `serve`
-    /// begins and drives it.
+    /// begins and drives it (on rayon's pool, threaded or not).
     pub fn start(
         kind: &str,
+        _threaded: bool,
         request: Vec<u8>,
         post: Post,
         serve: impl FnOnce(&str, &[u8], Post, Arc<Control>) + Send + 'static,

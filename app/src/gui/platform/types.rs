@@ -124,6 +124,11 @@ pub enum FromWorker {
     /// One of the job's events, encoded.
     Event(#[serde(with = "serde_bytes")] Vec<u8>),
     Progress(u32, u32),
+    /// The threads the worker computes on, said as it starts a job.
+    Threads(u32),
+    /// The job panicked with this message (a browser's worker then stops:
+    /// wasm32 cannot unwind).
+    Panicked(String),
     /// The job has ended: no more events.
     End,
 }

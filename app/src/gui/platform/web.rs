@@ -2,7 +2,7 @@
 //! paths (files come as bytes, labels and models leave as downloads),
 //! autosave to the page's storage, no Rerun SDK.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::path::PathBuf;
 use std::sync::Arc;
 
@@ -56,16 +56,24 @@ pub struct Worker {
 impl Worker {
     /// Starts a worker on the job `kind` of `request`; what it says reaches
     /// `post`. The worker's own module serves it (`_serve` is the desktop's,
-    /// and is never compiled into the page's module).
+    /// and is never compiled into the page's module). A job that is not
+    /// `threaded` gets the single-threaded module, which starts sooner.
     pub fn start(
         kind: &str,
+        threaded: bool,
         request: Vec<u8>,
         post: Post,
         _serve: impl FnOnce(&str, &[u8], Post, Arc<Control>) + Send + 'static,
     ) -> Worker {
         let opts = web_sys::WorkerOptions::new();
         opts.set_type(web_sys::WorkerType::Module);
-        let Ok(worker) = web_sys::Worker::new_with_options("./worker.js", &opts) else {
+        // `?threads=N` in the page's address caps the pool (web/bench.sh).
+        let url = match (threaded, query_param("threads")) {
+            (false, _) => "./worker.js?one".to_string(),
+            (true, Some(n)) => format!("./worker.js?threads={}", n.trim()),
+            (true, None) => "./worker.js".to_string(),
+        };
+        let Ok(worker) = web_sys::Worker::new_with_options(&url, &opts) else {
             web_sys::console::warn_1(&"travlab: cannot start a web worker".into());
             post(FromWorker::End);
             return Worker {
@@ -79,8 +87,10 @@ impl Worker {
         let on_message =
             Closure::<dyn FnMut(web_sys::MessageEvent)>::new(move |e: web_sys::MessageEvent| {
                 let bytes = js_sys::Uint8Array::new(&e.data()).to_vec();
-                if let Some(m) = decode::<FromWorker>(&bytes) {
-                    heard(m);
+                match decode::<FromWorker>(&bytes) {
+                    Some(FromWorker::Threads(n)) => WORKER_THREADS.set(n),
+                    Some(m) => heard(m),
+                    None => {}
                 }
             });
         worker.set_onmessage(Some(on_message.as_ref().unchecked_ref()));
@@ -145,6 +155,41 @@ const CANCEL_GRACE_MS: i32 = 3000;
 thread_local! {
     /// The control of the job this worker runs.
     static CONTROL: RefCell<Option<Arc<Control>>> = const { RefCell::new(None) };
+    /// The threads the last job's worker said it computes on (0: none said yet).
+    static WORKER_THREADS: Cell<u32> = const { Cell::new(0) };
+}
+
+/// Whether the page is cross-origin isolated (served with COOP and COEP),
+/// which a worker's threads need (shared memory).
+pub fn cross_origin_isolated() -> bool {
+    js_sys::Reflect::get(&js_sys::global(), &"crossOriginIsolated".into())
+        .ok()
+        .and_then(|v| v.as_bool())
+        .unwrap_or(false)
+}
+
+/// The threads jobs compute on, once a worker has said (`worker.js`
+/// starts a pool on every core where the page is isolated).
+pub fn worker_threads() -> Option<u32> {
+    Some(WORKER_THREADS.get()).filter(|n| *n > 0)
+}
+
+/// The status bar's word on the jobs' threads: why there is one, or how
+/// many there are.
+pub fn threads_note() -> Option<String> {
+    if !cross_origin_isolated() {
+        return Some("jobs on 1 thread: the page is not cross-origin isolated (WEB.md)".into());
+    }
+    worker_threads().map(|n| match n {
+        1 => "jobs on 1 thread".to_string(),
+        n => format!("jobs on {n} threads"),
+    })
+}
+
+/// Tells the page `m`, from a worker.
+fn post_to_page(m: &FromWorker) {
+    let scope = js_sys::global().unchecked_into::<web_sys::DedicatedWorkerGlobalScope>();
+    let _ = scope.post_message(&js_sys::Uint8Array::from(encode(m).as_slice()));
 }
 
 /// In a worker: a message from the page (its first starts the job).
@@ -152,14 +197,27 @@ pub fn worker_message(bytes: &[u8], serve: Serve) {
     let Some(m) = decode::<ToWorker>(bytes) else {
         return;
     };
+    // A panic aborts the module (no unwinding in wasm32): the page hears
+    // why before the worker stops.
+    static HOOK: std::sync::Once = std::sync::Once::new();
+    HOOK.call_once(|| {
+        std::panic::set_hook(Box::new(|info| {
+            let at = info.location().map_or(String::new(), |l| {
+                let file = l.file().rsplit("/src/").next().unwrap_or(l.file());
+                format!(", at {file}:{}", l.line())
+            });
+            let said = info.payload_as_str().unwrap_or("no message");
+            let why = format!("{said}{at}").replace('\n', " ");
+            web_sys::console::error_1(&format!("travlab worker: {why}").into());
+            post_to_page(&FromWorker::Panicked(why));
+        }))
+    });
     let control = CONTROL.with(|c| c.borrow_mut().get_or_insert_with(Arc::default).clone());
     match m {
         ToWorker::Start { kind, request } => {
-            let post: Post = Arc::new(|m: FromWorker| {
-                let scope =
-                    js_sys::global().unchecked_into::<web_sys::DedicatedWorkerGlobalScope>();
-                let _ = scope.post_message(&js_sys::Uint8Array::from(encode(&m).as_slice()));
-            });
+            let post: Post = Arc::new(|m: FromWorker| post_to_page(&m));
+            let threads = u32::try_from(rayon::current_num_threads()).unwrap_or(u32::MAX);
+            post(FromWorker::Threads(threads));
             serve(&kind, &request, post, control);
         }
         ToWorker::Pause(p) => control.set_paused(p),

@@ -45,6 +45,7 @@ impl TravlabApp {
             "color_mode": format!("{:?}", self.color_mode),
             "model": self.model.source_name(),
             "model_running": self.model.running(),
+            "model_run_s": self.model.last_run_s,
             "recovery_offered": self.recovery.pending.is_some(),
             "query_scenes": self.training.page_query.len(),
             "support_scenes": self.training.page_support.len(),
@@ -66,6 +67,8 @@ impl TravlabApp {
             })),
             "errors": self.messages.iter().filter(|m| m.error).map(|m| m.text.clone()).collect::<Vec<_>>(),
             "first_draw_ms": self.first_draw_ms,
+            "worker_threads": platform::worker_threads(),
+            "threads_note": platform::threads_note(),
         });
         platform::publish_state(&state.to_string());
     }

@@ -8,10 +8,11 @@ use std::path::{Path, PathBuf};
 use eframe::egui;
 use travlab_core::sceneset::Role;
 
+use crate::gui::jobs::decode_queue::Then;
+use crate::gui::jobs::decode_work::DecodeWork;
 use crate::gui::jobs::label_counts;
 use crate::gui::platform::{self, AUTOSAVE_SECS, CAPS, Incoming};
 use crate::gui::shell::TravlabApp;
-use crate::gui::shell::folders::decode;
 use crate::gui::workspace::DocId;
 use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::PendingRecovery;
@@ -34,16 +35,19 @@ impl TravlabApp {
         }
     }
 
-    /// [`Self::open_bytes`], with a SemanticKITTI scan's `.label` bytes.
+    /// [`Self::open_bytes`], with a SemanticKITTI scan's `.label` bytes:
+    /// a worker reads them, and the scene opens when it is read.
     fn open_bytes_with(&mut self, name: &str, bytes: &[u8], kitti_labels: Option<&[u8]>) {
         // Class ids (LAS classification, a .label) become labels as a lone
         // scene's do on the desktop.
-        match decode(Path::new(name), bytes.to_vec(), kitti_labels, None, None) {
-            Ok(scene) => {
-                self.add_opened(PathBuf::from(name), scene, None);
-            }
-            Err(e) => self.error(format!("{name}: {e}")),
-        }
+        let work = DecodeWork {
+            path: PathBuf::from(name),
+            bytes: bytes.to_vec(),
+            kitti_labels: kitti_labels.map(serde_bytes::ByteBuf::from),
+            class_map: None,
+            role: None,
+        };
+        self.decode_then(work, Then::Open);
     }
 
     /// Opens a scene that came as bytes, offering its autosave back if the

@@ -5,9 +5,11 @@
 
 use std::path::{Path, PathBuf};
 
-use travlab_core::io::FormatError;
 use travlab_core::sceneset::{Role, SCENES_TOML};
 use travlab_core::{Scene, SceneSet};
+
+use crate::gui::jobs::decode_queue::Then;
+use crate::gui::jobs::decode_work::DecodeWork;
 
 use crate::gui::panels::training::TRAIN_TOML;
 use crate::gui::platform;
@@ -70,14 +72,41 @@ impl TravlabApp {
         platform::read_listed(path, &self.inbox, &ctx);
     }
 
-    /// A file of a browser's folder arrived: it is opened, or counted and
-    /// learnt from, as it was asked for.
+    /// A file of a browser's folder arrived: a worker reads it (it stays
+    /// asked for until then, so a click meanwhile still opens it).
     pub(crate) fn take_listed(
         &mut self,
         path: &Path,
         bytes: Result<Vec<u8>, String>,
         labels: Option<Vec<u8>>,
     ) {
+        let Some(purpose) = self.workspace.reads.purpose_of(path) else {
+            return;
+        };
+        let bytes = match bytes {
+            Ok(b) => b,
+            Err(e) => return self.take_listed_scene(path, Err(e)),
+        };
+        let role = match purpose {
+            Purpose::Open { role, .. } => role,
+            Purpose::SetScene(role) => Some(role),
+        };
+        let work = DecodeWork {
+            path: path.to_path_buf(),
+            bytes,
+            kitti_labels: labels.map(serde_bytes::ByteBuf::from),
+            class_map: self
+                .scene_list
+                .as_ref()
+                .and_then(|l| l.set.class_map.clone()),
+            role,
+        };
+        self.decode_then(work, Then::Listed);
+    }
+
+    /// A folder's file, read: opened, or counted and learnt from, as it
+    /// was asked for.
+    pub(crate) fn take_listed_scene(&mut self, path: &Path, scene: Result<Scene, String>) {
         let Some(purpose) = self.workspace.reads.arrived(path) else {
             return;
         };
@@ -85,10 +114,6 @@ impl TravlabApp {
             Purpose::Open { role, .. } => role,
             Purpose::SetScene(role) => Some(role),
         };
-        let set = self.scene_list.as_ref().map(|l| &l.set);
-        let scene = bytes
-            .map_err(FormatError::new)
-            .and_then(|b| decode(path, b, labels.as_deref(), set, role));
         let name = path.display().to_string();
         let scene = match scene {
             Ok(s) => s,
@@ -128,33 +153,4 @@ impl TravlabApp {
             }
         }
     }
-}
-
-/// A scene from a file's bytes, labelled from its class ids by the set's
-/// map for its role (a lone scan's by its format's, as an eval scene).
-pub(crate) fn decode(
-    path: &Path,
-    bytes: Vec<u8>,
-    kitti_labels: Option<&[u8]>,
-    set: Option<&SceneSet>,
-    role: Option<Role>,
-) -> Result<Scene, FormatError> {
-    use travlab_core::io::kitti;
-    let mut f = travlab_core::io::scene_from_bytes(path, bytes)?;
-    let set_map = set.and_then(|s| s.class_map.clone());
-    if let Some(labels) = kitti_labels {
-        // A scan's ids are SemanticKITTI's unless the set's map says what they are.
-        f.scene.class_ids = Some(match set_map {
-            Some(_) => kitti::read_label_ids(labels, f.scene.len())?,
-            None => kitti::read_labels(labels, f.scene.len())?,
-        });
-    }
-    if !f.labels_from_file {
-        let map = set_map.unwrap_or_else(|| f.default_class_map());
-        map.label_scene(&mut f.scene, role.unwrap_or(Role::Eval));
-    }
-    if f.scene.is_empty() {
-        return Err(FormatError::new("the scene has no points"));
-    }
-    Ok(f.scene)
 }

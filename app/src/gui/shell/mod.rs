@@ -5,6 +5,7 @@
 mod accept;
 mod actions;
 mod automation;
+mod decoding;
 mod files;
 mod folders;
 mod grow_brush;
@@ -49,6 +50,8 @@ pub struct TravlabApp {
     /// The open documents and the active one.
     pub workspace: Workspace,
     pub scene_list: Option<SceneList>,
+    /// Files being read into scenes, in workers.
+    pub decoding: crate::gui::jobs::decode_queue::Decoding,
     /// Counting the scene list's labels from its files.
     pub(crate) counting:
         Option<crate::gui::jobs::Job<(PathBuf, crate::gui::workspace::scene_list::Counts)>>,
@@ -107,6 +110,7 @@ impl TravlabApp {
             workspace: Workspace::default(),
             scene_list: None,
             counting: None,
+            decoding: Default::default(),
             tools: Tools::default(),
             viewport: Viewport::new(has_gl),
             color_mode: ColorMode::Label,
@@ -239,6 +243,7 @@ impl TravlabApp {
         }
         platform::take_dropped(&self.inbox, &ctx);
         self.take_inbox(&ctx);
+        self.poll_decodes();
         self.poll_jobs(&ctx);
         for action in shortcuts::pressed(&ctx) {
             self.act(&ctx, action);

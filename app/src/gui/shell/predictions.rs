@@ -55,6 +55,7 @@ impl TravlabApp {
                         .map(|how| format!(" (denser than the model's points: {how})"))
                         .unwrap_or_default();
                     self.info(format!("model ran in {secs:.1} s{resampled}"));
+                    self.model.last_run_s = Some(secs);
                     if self.workspace.active() == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);
                     }

@@ -112,6 +112,17 @@ struct PointRenderer {
     u_band: Option<glow::UniformLocation>,
 }
 
+// SAFETY: a wasm built with atomics (only wasm32 has the feature: the
+// worker's threaded module) marks WebGL's handles, JS objects, as not
+// Send; that module never draws, and the page's module, where a renderer
+// lives on the page's one thread, is built without atomics.
+#[cfg(target_feature = "atomics")]
+#[allow(unsafe_code)]
+unsafe impl Send for PointRenderer {}
+#[cfg(target_feature = "atomics")]
+#[allow(unsafe_code)]
+unsafe impl Sync for PointRenderer {}
+
 const VERTEX: &str = r#"
 uniform mat4 u_clip_from_local;
 uniform float u_point_size;

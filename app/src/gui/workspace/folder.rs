@@ -37,6 +37,11 @@ impl Reads {
         self.0.contains_key(path)
     }
 
+    /// What `path` is being read for.
+    pub fn purpose_of(&self, path: &Path) -> Option<Purpose> {
+        self.0.get(path).copied()
+    }
+
     /// What `path` was read for, once it has arrived.
     pub fn arrived(&mut self, path: &Path) -> Option<Purpose> {
         self.0.remove(path)

@@ -1,0 +1,31 @@
+//! Files read into scenes off the page (`jobs::decode_queue`): the scene that comes
+//! back is opened, or counted and learnt from, as its file was asked for.
+//! A reader that dies on a file takes only its worker with it.
+
+use crate::gui::jobs::decode_queue::Then;
+use crate::gui::jobs::decode_work::DecodeWork;
+use crate::gui::shell::TravlabApp;
+
+impl TravlabApp {
+    /// Reads `work`'s file in a worker; its scene is then opened as `then` says.
+    pub(crate) fn decode_then(&mut self, work: DecodeWork, then: Then) {
+        let ctx = self.ctx.clone().unwrap_or_default();
+        self.decoding.push(work, then, &ctx);
+    }
+
+    /// Takes the scenes read since the last frame.
+    pub(crate) fn poll_decodes(&mut self) {
+        let ctx = self.ctx.clone().unwrap_or_default();
+        for (path, then, scene) in self.decoding.poll(&ctx) {
+            match then {
+                Then::Open => match scene {
+                    Ok(scene) => {
+                        self.add_opened(path, scene, None);
+                    }
+                    Err(e) => self.error(format!("{}: {e}", path.display())),
+                },
+                Then::Listed => self.take_listed_scene(&path, scene),
+            }
+        }
+    }
+}
