@@ -21,7 +21,7 @@ use crate::gui::workspace::scene_list::SceneList;
 impl TravlabApp {
     /// Opens a scene from bytes (the web's file picker, dropped files).
     pub fn open_bytes(&mut self, name: &str, bytes: &[u8]) {
-        self.open_bytes_with(name, bytes, None);
+        self.open_bytes_with(name, bytes.to_vec(), None);
     }
 
     /// Files that came as bytes together (dropped, or picked in a
@@ -37,12 +37,12 @@ impl TravlabApp {
 
     /// [`Self::open_bytes`], with a SemanticKITTI scan's `.label` bytes:
     /// a worker reads them, and the scene opens when it is read.
-    fn open_bytes_with(&mut self, name: &str, bytes: &[u8], kitti_labels: Option<&[u8]>) {
+    fn open_bytes_with(&mut self, name: &str, bytes: Vec<u8>, kitti_labels: Option<Vec<u8>>) {
         // Class ids (LAS classification, a .label) become labels as a lone
         // scene's do on the desktop.
         let work = DecodeWork {
             path: PathBuf::from(name),
-            bytes: bytes.to_vec(),
+            bytes,
             kitti_labels: kitti_labels.map(serde_bytes::ByteBuf::from),
             class_map: None,
             role: None,
@@ -88,7 +88,7 @@ impl TravlabApp {
                         .iter()
                         .position(|(l, _)| l.trim_end_matches(".label") == stem)
                         .map(|i| labels.swap_remove(i).1);
-                    self.open_bytes_with(&name, &b, label.as_deref());
+                    self.open_bytes_with(&name, b, label);
                 }
                 Incoming::Path(path) if is_model_file(&path.to_string_lossy()) => {
                     if let Some(dir) = path.parent() {
@@ -100,7 +100,7 @@ impl TravlabApp {
                 Incoming::Bytes { name, bytes: Ok(b) } if is_model_file(&name) => {
                     self.take_model_file(&name, b)
                 }
-                Incoming::Bytes { name, bytes: Ok(b) } => self.open_bytes(&name, &b),
+                Incoming::Bytes { name, bytes: Ok(b) } => self.open_bytes_with(&name, b, None),
                 Incoming::Folder { root, files, texts } => self.open_folder(&root, &files, &texts),
                 Incoming::Listed {
                     path,
