@@ -57,8 +57,8 @@ async function main() {
 
   // The autosave is written a moment after the stroke; a reload offers it back.
   await page.waitForTimeout(2500);
-  const keys = await page.evaluate(() => Object.keys(localStorage));
-  if (!keys.some((k) => k.startsWith("travlab.autosave/"))) fail(`no autosave in localStorage: ${keys}`);
+  const keys = await app.autosaveKeys();
+  if (!keys.some((k) => k.startsWith("travlab.autosave/"))) fail(`no autosave in IndexedDB: ${keys}`);
   await page.reload();
   s = await until("the recovery offer after a reload", (s) => s.recovery_offered, 60);
   if (s.positive !== before.positive) fail(`a reload should start from the scan's own labels: ${s.positive} positive, not ${before.positive}`);

@@ -90,7 +90,7 @@ async function main() {
   s = await until("the next scan, with the model's suggestions", (s) => s.sequence.startsWith("scan 2 of 3") && s.suggested > 0, 300);
   figures.step_to_suggestions_s = (Date.now() - stepStart) / 1000;
   figures.suggested = s.suggested;
-  const keys = await page.evaluate(() => Object.keys(localStorage));
+  const keys = await app.autosaveKeys();
   if (!keys.includes("travlab.autosave/drive/query_000.ply")) fail(`the scan left kept no labels: ${keys}`);
   await page.keyboard.press("PageUp");
   s = await until("back on the first scan, its labels offered", (s) => s.sequence.startsWith("scan 1 of 3") && s.recovery_offered, 30);

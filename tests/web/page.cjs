@@ -53,8 +53,8 @@ class App {
   }
 
   // The `nth` widget labelled `label` (else whose label starts so), top to bottom.
-  async widget(label, nth = 0) {
-    for (let i = 0; i < 50; i++) {
+  async widget(label, nth = 0, seconds = 5) {
+    for (let i = 0; i < seconds * 10; i++) {
       const all = (await this.widgets()).sort((a, b) => a.y - b.y || a.x - b.x);
       const exact = all.filter((w) => w.label === label);
       const found = exact.length ? exact : all.filter((w) => w.label.startsWith(label));
@@ -64,8 +64,8 @@ class App {
     fail(`no widget "${label}" among ${JSON.stringify((await this.widgets()).map((w) => w.label))}`);
   }
 
-  async click(label, nth = 0) {
-    const w = await this.widget(label, nth);
+  async click(label, nth = 0, seconds = 5) {
+    const w = await this.widget(label, nth, seconds);
     await this.page.mouse.click(w.x, w.y);
     await this.page.waitForTimeout(150);
   }
@@ -92,6 +92,25 @@ class App {
       await this.page.waitForTimeout(30);
     }
     await mouse.up();
+  }
+
+  // The keys of the autosaves the page keeps (IndexedDB "travlab", its
+  // "meta" store).
+  autosaveKeys() {
+    return this.page.evaluate(
+      () =>
+        new Promise((resolve, reject) => {
+          const open = indexedDB.open("travlab");
+          open.onerror = () => reject(open.error);
+          open.onsuccess = () => {
+            const db = open.result;
+            if (!db.objectStoreNames.contains("meta")) return resolve([]);
+            const req = db.transaction("meta").objectStore("meta").getAllKeys();
+            req.onsuccess = () => resolve(req.result);
+            req.onerror = () => reject(req.error);
+          };
+        }),
+    );
   }
 
   // Opens the training panel and sets the fine-tune to its least, one

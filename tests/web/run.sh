@@ -5,8 +5,10 @@
 # Chromium through it (tests/web/drive.cjs: load, strokes, reload and
 # recover, download, inference, fine-tune, download the model;
 # tests/web/folders.cjs: a scene set picked as a folder, a folder of scans
-# dropped and walked; tests/web/threads.cjs: the worker on every core where
-# isolated and on one where not, a corrupt LAZ dropped on labelled work) and
+# dropped and walked; tests/web/store.cjs: a 4M-point scene's labels
+# autosaved to IndexedDB and recovered, a full store refusing one;
+# tests/web/threads.cjs: the worker on every core where isolated and on one
+# where not, a corrupt LAZ dropped on labelled work) and
 # checks the screenshot is not blank. Figures and the screenshot go to OUT_DIR
 # (target/web-test).
 set -euo pipefail
@@ -32,6 +34,9 @@ for p in "$port" "$plain"; do
 done
 node tests/web/drive.cjs "http://127.0.0.1:$port/?automation" "$OUT"
 node tests/web/folders.cjs "http://127.0.0.1:$port/?automation" "$OUT" sample_scenes
+mkdir -p web/dist/test
+python3 tests/web/big_scene.py web/dist/test/big_4m.ply 4000000
+node tests/web/store.cjs "http://127.0.0.1:$port/?automation" "$OUT" test/big_4m.ply
 node tests/web/threads.cjs "http://127.0.0.1:$port/?automation" "http://127.0.0.1:$plain/?automation" "$OUT" \
   core/src/io/testdata/laz_chunk_table_corrupt.laz
 # Not blank: a drawn scene has many colours and some contrast.

@@ -25,4 +25,6 @@ pub use web::*;
 #[cfg(target_arch = "wasm32")]
 mod web_folder;
 #[cfg(target_arch = "wasm32")]
+mod web_store;
+#[cfg(target_arch = "wasm32")]
 pub use web_folder::{is_dropped_folder, listen_for_folder_drops, pick_folder_to, read_listed};

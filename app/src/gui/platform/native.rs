@@ -203,6 +203,16 @@ pub fn find_autosave(doc: &Document) -> Option<Recovery> {
 }
 
 /// The labels of `recovery`, for `doc`.
+/// The desktop finds autosaves as it opens a scene (`find_autosave`).
+pub fn take_found_autosaves() -> Vec<(PathBuf, Recovery)> {
+    Vec::new()
+}
+
+/// The desktop's autosave fails or not at once (`autosave`).
+pub fn take_refused_autosaves() -> Vec<(PathBuf, Option<String>)> {
+    Vec::new()
+}
+
 pub fn read_autosave(doc: &Document, recovery: &Recovery) -> Result<Vec<Label>, String> {
     document_io::read_recovery(doc, recovery).map_err(|e| e.to_string())
 }

@@ -1,6 +1,6 @@
 //! The browser: one thread for the page and a web worker for each job, no
 //! paths (files come as bytes, labels and models leave as downloads),
-//! autosave to the page's storage, no Rerun SDK.
+//! autosave to the page's storage (IndexedDB: `web_store`), no Rerun SDK.
 
 use std::cell::{Cell, RefCell};
 use std::path::PathBuf;
@@ -16,7 +16,6 @@ use super::types::{
 };
 use crate::gui::workspace::document::Document;
 use crate::gui::workspace::document_io::Recovery;
-use crate::gui::workspace::label_text;
 
 pub const CAPS: Caps = Caps {
     file_paths: false,
@@ -358,54 +357,54 @@ pub fn save_labels_as(doc: &mut Document) -> Result<Option<String>, String> {
     save_labels(doc)
 }
 
-fn storage() -> Result<web_sys::Storage, String> {
-    web_sys::window()
-        .and_then(|w| w.local_storage().ok().flatten())
-        .ok_or_else(|| "this browser keeps no local storage".to_string())
-}
-
 /// Where `doc`'s autosave lives in the page's storage.
 fn autosave_key(doc: &Document) -> String {
-    format!("travlab.autosave/{}", doc.source.display())
+    format!("{}{}", super::web_store::PREFIX, doc.source.display())
 }
 
-/// Writes `doc`'s unsaved labels to the page's storage.
+/// Keeps `doc`'s unsaved labels: in memory at once, in the page's
+/// storage (IndexedDB) off the frame; a refusal comes back through
+/// [`take_refused_autosaves`].
 pub fn autosave(doc: &mut Document) -> Result<(), String> {
     if !doc.needs_autosave() {
         return Ok(());
     }
-    let text = label_text::to_text(&doc.scene.labels, unix_now_s());
-    storage()?
-        .set_item(&autosave_key(doc), &text)
-        .map_err(|_| "the page's storage is full".to_string())?;
+    super::web_store::put(
+        &autosave_key(doc),
+        doc.source.clone(),
+        unix_now_s(),
+        &doc.scene.labels,
+    )?;
     doc.mark_autosaved();
     Ok(())
 }
 
-/// The labels an earlier visit left for `doc`.
+/// Looks for labels an earlier visit (or an earlier scan of a sequence)
+/// left for `doc`; what is found comes through [`take_found_autosaves`].
 pub fn find_autosave(doc: &Document) -> Option<Recovery> {
-    let key = autosave_key(doc);
-    let text = storage().ok()?.get_item(&key).ok().flatten()?;
-    Some(Recovery {
-        path: PathBuf::from(key),
-        modified_s: label_text::modified_s(&text)?,
-    })
+    super::web_store::look_for(autosave_key(doc), doc.source.clone());
+    None
+}
+
+/// Autosaves found since the last frame, by their documents' sources.
+pub fn take_found_autosaves() -> Vec<(PathBuf, Recovery)> {
+    super::web_store::take_found()
+}
+
+/// Autosaves the browser refused since the last frame, by their
+/// documents' sources, with the line to show (the first in a row).
+pub fn take_refused_autosaves() -> Vec<(PathBuf, Option<String>)> {
+    super::web_store::take_refused()
 }
 
 pub fn read_autosave(doc: &Document, recovery: &Recovery) -> Result<Vec<Label>, String> {
-    let key = recovery.path.to_string_lossy();
-    let text = storage()?
-        .get_item(&key)
-        .ok()
-        .flatten()
-        .ok_or_else(|| format!("{key}: gone from the page's storage"))?;
-    label_text::from_text(&text, doc.scene.len()).map_err(|e| format!("{key}: {e}"))
+    super::web_store::labels(recovery, doc.scene.len())
+        .map_err(|e| format!("{}: {e}", recovery.path.display()))
 }
 
 pub fn discard_autosave(recovery: &Recovery) -> Result<(), String> {
-    storage()?
-        .remove_item(&recovery.path.to_string_lossy())
-        .map_err(|e| format!("{e:?}"))
+    super::web_store::discard(recovery);
+    Ok(())
 }
 
 async fn fetch_bytes(url: &str) -> Result<Vec<u8>, String> {
@@ -452,6 +451,8 @@ pub fn open_bundled(inbox: &Inbox, ctx: &egui::Context) {
     let ctx = ctx.clone();
     let asked = query_param("scene");
     wasm_bindgen_futures::spawn_local(async move {
+        // The autosaves' index first, so that the first scene finds its own.
+        super::web_store::load().await;
         if let Some(url) = &asked {
             let bytes = fetch_bytes(url).await;
             inbox.push(Incoming::Bytes {

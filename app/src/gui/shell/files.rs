@@ -191,6 +191,30 @@ impl TravlabApp {
         }
     }
 
+    /// What the page's storage said since the last frame: autosaves found
+    /// for open scenes are offered back; a refused one leaves its scene
+    /// needing one, and says so once, with what keeps the labels.
+    pub(crate) fn take_storage_news(&mut self) {
+        for (source, recovery) in platform::take_found_autosaves() {
+            if let Some(doc) = self.workspace.find_source(&source)
+                && self.recovery.pending.is_none()
+            {
+                self.recovery.pending = Some(PendingRecovery { doc, recovery });
+            }
+        }
+        for (source, said) in platform::take_refused_autosaves() {
+            if let Some(id) = self.workspace.find_source(&source) {
+                self.workspace[id].mark_autosave_refused();
+            }
+            if let Some(e) = said {
+                self.error(format!(
+                    "{}: labels not kept in the browser ({e}); they stay on screen: Save (Ctrl+S) downloads them",
+                    source.display()
+                ));
+            }
+        }
+    }
+
     pub(crate) fn autosave_tick(&mut self, ctx: &egui::Context) {
         let now = ctx.input(|i| i.time);
         let last = *self.last_autosave_s.get_or_insert(now);

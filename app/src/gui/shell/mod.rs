@@ -244,6 +244,7 @@ impl TravlabApp {
         platform::take_dropped(&self.inbox, &ctx);
         self.take_inbox(&ctx);
         self.poll_decodes();
+        self.take_storage_news();
         self.poll_jobs(&ctx);
         for action in shortcuts::pressed(&ctx) {
             self.act(&ctx, action);

@@ -144,6 +144,12 @@ impl Document {
         self.autosaved_label_rev = self.label_rev;
     }
 
+    /// The last autosave was refused (a browser's storage, full): the
+    /// labels need one again.
+    pub fn mark_autosave_refused(&mut self) {
+        self.autosaved_label_rev = self.label_rev.wrapping_sub(1);
+    }
+
     /// Whether there is unsaved work the last autosave does not hold.
     pub fn needs_autosave(&self) -> bool {
         self.is_dirty() && self.label_rev != self.autosaved_label_rev
