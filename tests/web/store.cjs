@@ -2,7 +2,8 @@
 // brushed, reloaded and its labels recovered; then, on a fresh page whose
 // storage quota is made small (Chrome DevTools Protocol), a stroke whose
 // autosave the browser refuses: one line says so, the labels stay on
-// screen, and Save downloads them. Figures go to OUT/store-figures.json.
+// screen, and Save downloads them; last, an older page's autosave in
+// localStorage moved over and recovered. Figures go to OUT/store-figures.json.
 //
 // node tests/web/store.cjs URL OUT_DIR BIG_SCENE   (BIG_SCENE: a path under the served folder)
 const path = require("path");
@@ -46,7 +47,7 @@ async function main() {
   // A 4M-point scene: brushed, autosaved, reloaded, recovered.
   const bigUrl = `${url}&scene=${encodeURIComponent(big)}`;
   const loadStart = Date.now();
-  await page.goto(bigUrl);
+  await page.goto(bigUrl, { timeout: 300000 });
   let s = await app.until("the 4M-point scene", (s) => s.scenes >= 1 && s.first_draw_ms != null, 300);
   figures.big_points = s.points;
   figures.big_load_s = (Date.now() - loadStart) / 1000;
@@ -64,7 +65,8 @@ async function main() {
   }
   figures.big_autosave_s = (Date.now() - savedAt) / 1000;
   await page.waitForTimeout(500);
-  await page.reload();
+  // A page drawing millions of points on SwiftShader unloads slowly.
+  await page.reload({ timeout: 300000 });
   s = await app.until("the recovery offer after a reload", (s) => s.recovery_offered, 300);
   if (s.positive === painted.positive) fail("a reload should start from the scan's own labels");
   // A frame of 4M points takes seconds on SwiftShader: the offer's
@@ -98,6 +100,28 @@ async function main() {
   figures.refused_download = { name: d.suggestedFilename(), bytes: fs.statSync(saved).size };
   s = await app.state();
   if (s.positive !== small.positive) fail("the labels changed after Save");
+
+  await browser.close();
+
+  // An older page's autosave in localStorage (hex text: every point
+  // positive) moves to IndexedDB at load and is offered back.
+  ({ browser, page, app } = await open(errors));
+  current = page;
+  await page.goto(url);
+  s = await app.until("the sample scene", (s) => s.scenes >= 1 && s.first_draw_ms != null, 60);
+  const key = "travlab.autosave/support/support_000.ply";
+  await page.evaluate(
+    ({ key, n }) => localStorage.setItem(key, `travlab-labels 1 ${n} ${Math.round(Date.now() / 1000)} ${"5".repeat(Math.ceil(n / 2))}`),
+    { key, n: s.points },
+  );
+  await page.reload();
+  s = await app.until("the migrated autosave offered", (s) => s.recovery_offered, 60);
+  await app.click("Recover");
+  s = await app.until("every point positive", (s) => s.positive === s.points, 30);
+  const left = await page.evaluate((key) => localStorage.getItem(key), key);
+  if (left !== null) fail("the migrated autosave is still in localStorage");
+  if (!(await app.autosaveKeys()).includes(key)) fail("the migrated autosave is not in IndexedDB");
+  figures.migrated = `${key}: ${s.positive} of ${s.points} positive, recovered from IndexedDB`;
 
   figures.console_errors = errors;
   fs.writeFileSync(path.join(out, "store-figures.json"), JSON.stringify(figures, null, 2));
