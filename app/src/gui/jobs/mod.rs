@@ -13,6 +13,7 @@ pub mod reporter;
 pub mod serve;
 pub mod train_run;
 pub mod train_work;
+mod wire_prediction;
 pub mod wire_scene;
 pub mod work;
 

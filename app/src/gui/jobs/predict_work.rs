@@ -15,6 +15,7 @@ use crate::gui::platform;
 /// A prediction and its seconds; `None` when cancelled.
 #[derive(Debug, Serialize, Deserialize)]
 pub struct Predicted {
+    #[serde(with = "super::wire_prediction")]
     pub prediction: Prediction,
     pub secs: f64,
     /// The proxy bank of the model that predicted (none for `supervised`).
@@ -59,6 +60,7 @@ impl ModelSource {
 #[derive(Serialize, Deserialize)]
 pub struct PredictWork {
     pub model: ModelSource,
+    #[serde(with = "super::wire_scene::positions")]
     pub positions: Vec<[f32; 3]>,
     pub intensity: Option<Vec<f32>>,
 }

@@ -20,12 +20,16 @@ pub struct WireScene {
     class_ids: Option<serde_bytes::ByteBuf>,
 }
 
-fn bytes_of<T: bytemuck::NoUninit>(v: &[T]) -> Vec<u8> {
+pub(super) fn bytes_of<T: bytemuck::NoUninit>(v: &[T]) -> Vec<u8> {
     bytemuck::cast_slice(v).to_vec()
 }
 
 /// The values of `bytes` (read unaligned), `n` of them, or why not.
-fn values_of<T: bytemuck::Pod>(bytes: &[u8], n: usize, what: &str) -> Result<Vec<T>, String> {
+pub(super) fn values_of<T: bytemuck::Pod>(
+    bytes: &[u8],
+    n: usize,
+    what: &str,
+) -> Result<Vec<T>, String> {
     let size = std::mem::size_of::<T>();
     if bytes.len() != n * size {
         return Err(format!(
@@ -34,6 +38,23 @@ fn values_of<T: bytemuck::Pod>(bytes: &[u8], n: usize, what: &str) -> Result<Vec
         ));
     }
     Ok(bytemuck::pod_collect_to_vec(bytes))
+}
+
+/// Positions as one run of bytes, for `#[serde(with)]` (a model run's).
+pub mod positions {
+    use serde::de::Error as _;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(p: &[[f32; 3]], s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_bytes(bytemuck::cast_slice(p))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f32; 3]>, D::Error> {
+        let bytes = serde_bytes::ByteBuf::deserialize(d)?;
+        let flat = super::values_of::<f32>(&bytes, bytes.len() / 12 * 3, "positions")
+            .map_err(D::Error::custom)?;
+        Ok(flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
+    }
 }
 
 impl From<&Scene> for WireScene {
@@ -102,6 +123,16 @@ mod tests {
         let plain = Scene::from_positions(vec![[0.0; 3]; 1000]);
         let sent = encode(&WireScene::from(&plain)).len();
         assert!(sent < 13 * 1000 + 200, "{sent} bytes for 1000 points");
+    }
+
+    #[test]
+    fn positions_cross_as_their_bytes() {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        struct P(#[serde(with = "positions")] Vec<[f32; 3]>);
+        let p = P((0..100).map(|i| [i as f32, -0.5, f32::MAX]).collect());
+        let wire = encode(&p);
+        assert!(wire.len() < 1200 + 16, "{} bytes", wire.len());
+        assert_eq!(decode::<P>(&wire).unwrap().0, p.0);
     }
 
     #[test]
