@@ -51,8 +51,12 @@ pub mod positions {
 
     pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<[f32; 3]>, D::Error> {
         let bytes = serde_bytes::ByteBuf::deserialize(d)?;
-        let flat = super::values_of::<f32>(&bytes, bytes.len() / 12 * 3, "positions")
-            .map_err(D::Error::custom)?;
+        let flat = crate::gui::jobs::wire_scene::values_of::<f32>(
+            &bytes,
+            bytes.len() / 12 * 3,
+            "positions",
+        )
+        .map_err(D::Error::custom)?;
         Ok(flat.chunks_exact(3).map(|p| [p[0], p[1], p[2]]).collect())
     }
 }
