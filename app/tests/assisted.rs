@@ -201,13 +201,19 @@ fn a_sequence_opens_in_order_and_its_suggestions_wait_for_acceptance() {
         preview.confident.len()
     );
     // Back: the first scan's labels as saved; the second's saved too.
+    // Each scan opened runs the model for its suggestions: the frames go
+    // on until it is done.
     h.key_press(Key::PageUp);
-    h.run();
+    h.step();
+    wait_for(&mut h, 300, "the first scan again", |a| !a.model_running());
     assert_eq!(open_name(&h), "a.ply");
     assert_eq!(&labels(&h)[..3], &[Label::Positive; 3]);
     assert!(dir.path().join("b.support.ply").is_file());
     h.key_press(Key::PageUp);
-    h.run();
+    h.step();
+    wait_for(&mut h, 300, "no scan before the first", |a| {
+        !a.model_running()
+    });
     assert_eq!(open_name(&h), "a.ply", "no scan before the first");
 }
 
