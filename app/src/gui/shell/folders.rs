@@ -10,7 +10,6 @@ use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::decode_queue::Then;
 use crate::gui::jobs::decode_work::DecodeWork;
-
 use crate::gui::panels::training::TRAIN_TOML;
 use crate::gui::platform;
 use crate::gui::shell::TravlabApp;
@@ -87,10 +86,6 @@ impl TravlabApp {
             Ok(b) => b,
             Err(e) => return self.take_listed_scene(path, Err(e)),
         };
-        let role = match purpose {
-            Purpose::Open { role, .. } => role,
-            Purpose::SetScene(role) => Some(role),
-        };
         let work = DecodeWork {
             path: path.to_path_buf(),
             bytes,
@@ -99,7 +94,7 @@ impl TravlabApp {
                 .scene_list
                 .as_ref()
                 .and_then(|l| l.set.class_map.clone()),
-            role,
+            role: purpose.role(),
         };
         self.decode_then(work, Then::Listed);
     }
@@ -110,10 +105,7 @@ impl TravlabApp {
         let Some(purpose) = self.workspace.reads.arrived(path) else {
             return;
         };
-        let role = match purpose {
-            Purpose::Open { role, .. } => role,
-            Purpose::SetScene(role) => Some(role),
-        };
+        let role = purpose.role();
         let name = path.display().to_string();
         let scene = match scene {
             Ok(s) => s,

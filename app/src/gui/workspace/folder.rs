@@ -18,6 +18,16 @@ pub enum Purpose {
     SetScene(Role),
 }
 
+impl Purpose {
+    /// The role the file's scene plays, where it has one.
+    pub fn role(self) -> Option<Role> {
+        match self {
+            Purpose::Open { role, .. } => role,
+            Purpose::SetScene(role) => Some(role),
+        }
+    }
+}
+
 /// The folder's files being read, each for what it was asked for.
 #[derive(Default)]
 pub struct Reads(HashMap<PathBuf, Purpose>);
