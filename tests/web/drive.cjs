@@ -7,7 +7,7 @@
 // node tests/web/drive.cjs URL OUT_DIR   (TRAVLAB_TOOLS: where playwright-core is)
 const path = require("path");
 const fs = require("fs");
-const { open, fail } = require("./page.cjs");
+const { open, fail, run } = require("./page.cjs");
 
 const [url, out] = process.argv.slice(2);
 const figures = {};
@@ -131,13 +131,4 @@ async function main() {
   if (errors.length) fail(`console errors: ${errors.join("\n")}`);
 }
 
-main().then(
-  () => console.log(JSON.stringify(figures)),
-  async (e) => {
-    console.error(`web test failed: ${e.message}`);
-    if (current) await current.screenshot({ path: path.join(out, "failure.png") }).catch(() => {});
-    console.error(`console: ${errors.join("\n")}`);
-    fs.writeFileSync(path.join(out, "web-figures.json"), JSON.stringify({ ...figures, failed: e.message, errors }, null, 2));
-    process.exit(1);
-  },
-);
+run(main, { what: "web test", out, figures, errors, page: () => current, shot: "failure.png", figuresFile: "web-figures.json" });

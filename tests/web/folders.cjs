@@ -9,7 +9,7 @@
 // node tests/web/folders.cjs URL OUT_DIR SCENE_SET_DIR
 const path = require("path");
 const fs = require("fs");
-const { open, fail } = require("./page.cjs");
+const { open, fail, run } = require("./page.cjs");
 
 const [url, out, setDir] = process.argv.slice(2);
 const figures = {};
@@ -106,12 +106,4 @@ async function main() {
   if (errors.length) fail(`console errors: ${errors.join("\n")}`);
 }
 
-main().then(
-  () => console.log(`web folders test passed: ${JSON.stringify(figures)}`),
-  async (e) => {
-    console.error(`web folders test failed: ${e.message}`);
-    if (current) await current.screenshot({ path: path.join(out, "folders-failure.png") }).catch(() => {});
-    console.error(`console: ${errors.join("\n")}`);
-    process.exit(1);
-  },
-);
+run(main, { what: "web folders test", out, figures, errors, page: () => current, shot: "folders-failure.png", passed: (f) => `web folders test passed: ${JSON.stringify(f)}` });

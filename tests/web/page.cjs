@@ -1,6 +1,7 @@
 // Headless Chromium on the web build, driven as a user would: the app's
 // state and widgets come from `window.travlab` (the page opened with
 // `?automation`), input from synthetic mouse and keyboard events.
+const fs = require("fs");
 const path = require("path");
 const tools = process.env.TRAVLAB_TOOLS || path.join(process.env.HOME, ".cache/travlab-tools");
 const { chromium } = require(path.join(tools, "node_modules/playwright-core"));
@@ -159,4 +160,26 @@ class App {
   }
 }
 
-module.exports = { open, fail };
+// Runs a test's `main`. Passing, it prints `passed(figures)`; failing, it
+// says why with the console's errors, screenshots the page it was on
+// (`page()`) as OUT/SHOT, writes the figures so far with the failure to
+// OUT/FIGURES when given, and exits 1.
+function run(main, { what, out, figures, errors, page, shot, figuresFile, passed = (f) => JSON.stringify(f) }) {
+  main().then(
+    () => console.log(passed(figures)),
+    async (e) => {
+      console.error(`${what} failed: ${e.message}`);
+      const current = page();
+      if (current) await current.screenshot({ path: path.join(out, shot) }).catch(() => {});
+      console.error(`console: ${errors.join("\n")}`);
+      if (figuresFile)
+        fs.writeFileSync(
+          path.join(out, figuresFile),
+          JSON.stringify({ ...figures, failed: e.message, errors }, null, 2),
+        );
+      process.exit(1);
+    },
+  );
+}
+
+module.exports = { open, fail, run };

@@ -8,7 +8,7 @@
 // node tests/web/store.cjs URL OUT_DIR BIG_SCENE   (BIG_SCENE: a path under the served folder)
 const path = require("path");
 const fs = require("fs");
-const { open, fail } = require("./page.cjs");
+const { open, fail, run } = require("./page.cjs");
 
 const [url, out, big] = process.argv.slice(2);
 const figures = {};
@@ -129,13 +129,4 @@ async function main() {
   if (errors.length) fail(`console errors: ${errors.join("\n")}`);
 }
 
-main().then(
-  () => console.log(JSON.stringify(figures)),
-  async (e) => {
-    console.error(`web store test failed: ${e.message}`);
-    if (current) await current.screenshot({ path: path.join(out, "store-failure.png") }).catch(() => {});
-    console.error(`console: ${errors.join("\n")}`);
-    fs.writeFileSync(path.join(out, "store-figures.json"), JSON.stringify({ ...figures, failed: e.message, errors }, null, 2));
-    process.exit(1);
-  },
-);
+run(main, { what: "web store test", out, figures, errors, page: () => current, shot: "store-failure.png", figuresFile: "store-figures.json" });

@@ -8,7 +8,7 @@
 // node tests/web/threads.cjs ISOLATED_URL PLAIN_URL OUT_DIR CORRUPT_LAZ
 const path = require("path");
 const fs = require("fs");
-const { open, fail } = require("./page.cjs");
+const { open, fail, run } = require("./page.cjs");
 
 const [isolatedUrl, plainUrl, out, corruptLaz] = process.argv.slice(2);
 const figures = {};
@@ -108,13 +108,4 @@ async function main() {
   if (errors.length) fail(`console errors: ${errors.join("\n")}`);
 }
 
-main().then(
-  () => console.log(JSON.stringify(figures)),
-  async (e) => {
-    console.error(`web threads test failed: ${e.message}`);
-    if (current) await current.screenshot({ path: path.join(out, "threads-failure.png") }).catch(() => {});
-    console.error(`console: ${errors.join("\n")}`);
-    fs.writeFileSync(path.join(out, "threads-figures.json"), JSON.stringify({ ...figures, failed: e.message, errors }, null, 2));
-    process.exit(1);
-  },
-);
+run(main, { what: "web threads test", out, figures, errors, page: () => current, shot: "threads-failure.png", figuresFile: "threads-figures.json" });
