@@ -157,6 +157,11 @@ impl Scan {
             .collect()
     }
 
+    /// Whether an evident point is left to brush.
+    pub fn can_brush(&self) -> bool {
+        (0..self.len()).any(|i| self.brushable(i))
+    }
+
     fn brushable(&self, i: usize) -> bool {
         self.evident[i] && self.labels[i] == Label::Unlabeled
     }

@@ -44,6 +44,15 @@ impl Strategy {
         self != Strategy::Random
     }
 
+    /// The strategy's strokes without its acceptance: for strokes added to
+    /// a round after its predictions were accepted.
+    pub fn strokes_only(self) -> Strategy {
+        match self {
+            Strategy::Accept => Strategy::LabelNext,
+            s => s,
+        }
+    }
+
     /// Whether it grows strokes, and so needs the model's embeddings.
     pub fn needs_embeddings(self) -> bool {
         self == Strategy::LabelNextGrow

@@ -141,10 +141,10 @@ pub fn run(args: &SimulateArgs) -> Result<()> {
     for &seed in &args.seeds {
         for &strategy in &strategies {
             simulate(&args.out, &settings, &scans, &with, &model, strategy, seed)?;
-            report::write(&args.out, args.sequence, args.target)?;
+            report::write(&args.out, args.sequence, args.target, args.rounds)?;
         }
     }
-    let summary = report::write(&args.out, args.sequence, args.target)?;
+    let summary = report::write(&args.out, args.sequence, args.target, args.rounds)?;
     println!("{summary}");
     println!(
         "wrote {} and {}",

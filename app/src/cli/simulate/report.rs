@@ -18,14 +18,14 @@ pub const LEVELS: [f64; 2] = [0.85, 0.90];
 
 /// Writes `summary.md` and `simulate.png` from every run under `out`;
 /// returns the summary.
-pub fn write(out: &Path, sequence: bool, target: f64) -> Result<String> {
+pub fn write(out: &Path, sequence: bool, target: f64, rounds: usize) -> Result<String> {
     // Runs of the other mode left in the folder are not averaged in.
     let records: Vec<Record> = all_records(out)?
         .into_iter()
         .filter(|r| r.scan.is_some() == sequence)
         .collect();
     let (text, series, x_label, y_label, title) = if sequence {
-        let (text, series) = sequence_summary(&records, target);
+        let (text, series) = sequence_summary(&records, target, rounds);
         (
             text,
             series,
@@ -146,8 +146,9 @@ pub fn together_summary(records: &[Record]) -> (String, Vec<Series>) {
 }
 
 /// Along a sequence: the strokes each scan needs to reach the target, and
-/// the mIoU the carried model gives it before any stroke.
-pub fn sequence_summary(records: &[Record], target: f64) -> (String, Vec<Series>) {
+/// the mIoU the carried model gives it before any stroke. A scan a run is
+/// still brushing (below the target, with rounds to go) is not counted.
+pub fn sequence_summary(records: &[Record], target: f64, rounds: usize) -> (String, Vec<Series>) {
     let runs = by_run(records);
     let scans = records
         .iter()
@@ -171,13 +172,13 @@ pub fn sequence_summary(records: &[Record], target: f64) -> (String, Vec<Series>
         for (k, (_, by_seed)) in runs.iter().enumerate() {
             let of_scan: Vec<Vec<&Record>> = by_seed
                 .values()
-                .map(|r| {
-                    r.iter()
-                        .copied()
-                        .filter(|r| r.scan == Some(j))
-                        .collect::<Vec<_>>()
+                .filter_map(|r| {
+                    let later = r.iter().any(|r| r.scan > Some(j));
+                    let of: Vec<&Record> =
+                        r.iter().copied().filter(|r| r.scan == Some(j)).collect();
+                    let done = later || of.len() > rounds || of.iter().any(|r| r.miou >= target);
+                    (done && !of.is_empty()).then_some(of)
                 })
-                .filter(|r: &Vec<&Record>| !r.is_empty())
                 .collect();
             let strokes: Vec<f64> = of_scan
                 .iter()
@@ -185,6 +186,10 @@ pub fn sequence_summary(records: &[Record], target: f64) -> (String, Vec<Series>
                 .collect();
             let start: Vec<f64> = of_scan.iter().map(|r| r[0].miou).collect();
             let start = mean_sd(&start).map_or("".into(), |(m, _)| format!(", from {m:.3}"));
+            if of_scan.is_empty() {
+                text.push_str(" in progress |");
+                continue;
+            }
             let _ = write!(text, " {}{start} |", mean_text(&strokes, of_scan.len(), 1));
             if let Some((m, sd)) = mean_sd(&strokes) {
                 series[k].1.push(((j + 1) as f64, m, sd));
@@ -193,4 +198,53 @@ pub fn sequence_summary(records: &[Record], target: f64) -> (String, Vec<Series>
         text.push('\n');
     }
     (text, series)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(seed: u64, scan: usize, round: usize, strokes: usize, miou: f64) -> Record {
+        Record {
+            strategy: "random".into(),
+            seed,
+            scan: Some(scan),
+            round,
+            strokes,
+            labelled: 0,
+            brushed: Default::default(),
+            wrong: 0,
+            miou,
+            iou_positive: miou,
+            iou_negative: miou,
+            points: 10,
+            seconds: 1.0,
+        }
+    }
+
+    #[test]
+    fn a_scan_still_being_brushed_is_not_counted() {
+        let records = vec![
+            // Seed 0: scan 0 reaches 0.9 after 2 strokes; scan 1 is at
+            // round 1 of 3, still going.
+            record(0, 0, 0, 0, 0.8),
+            record(0, 0, 1, 2, 0.91),
+            record(0, 1, 0, 0, 0.7),
+            record(0, 1, 1, 2, 0.75),
+            // Seed 1: scan 0 runs out of rounds below the target.
+            record(1, 0, 0, 0, 0.8),
+            record(1, 0, 1, 2, 0.82),
+            record(1, 0, 2, 4, 0.84),
+            record(1, 0, 3, 6, 0.85),
+        ];
+        let (text, _) = sequence_summary(&records, 0.9, 3);
+        let rows: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("| 1 ") || l.starts_with("| 2 "))
+            .collect();
+        assert_eq!(rows.len(), 2, "{text}");
+        assert!(rows[0].contains("(1 of 2)"), "{}", rows[0]);
+        // Scan 2's only run is unfinished: nothing to count yet.
+        assert!(rows[1].contains("in progress"), "{}", rows[1]);
+    }
 }

@@ -42,6 +42,42 @@ pub struct Settings {
     pub config: Option<String>,
 }
 
+impl Settings {
+    /// Whether settings kept as text are these: paths compared as the
+    /// files they name (`./sample_scenes/` is `sample_scenes`), the rest
+    /// as written.
+    pub fn same_as(&self, stored: &str) -> bool {
+        let (Ok(now), Ok(then)) = (
+            serde_json::to_value(self),
+            serde_json::from_str::<serde_json::Value>(stored),
+        ) else {
+            return false;
+        };
+        let (Some(now), Some(then)) = (now.as_object(), then.as_object()) else {
+            return false;
+        };
+        let keys = |m: &serde_json::Map<String, serde_json::Value>| -> Vec<String> {
+            m.keys().cloned().collect()
+        };
+        keys(now) == keys(then)
+            && now.iter().all(|(k, a)| {
+                let b = &then[k];
+                match (k.as_str(), a.as_str(), b.as_str()) {
+                    ("scenes" | "model" | "with", Some(a), Some(b)) => same_path(a, b),
+                    _ => a == b,
+                }
+            })
+    }
+}
+
+/// Two paths naming one file or folder (as text where either is missing).
+fn same_path(a: &str, b: &str) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => Path::new(a).components().eq(Path::new(b).components()),
+    }
+}
+
 /// The run's moving parts: the scans being brushed and the model.
 struct Sim<'a> {
     scans: &'a [TruthScan],
@@ -99,7 +135,7 @@ pub fn simulate(
             }
         }
     }
-    let (progress, model) = match dir.load(&text)? {
+    let (progress, model) = match dir.load(|stored| settings.same_as(stored))? {
         Some((progress, model, labels)) => {
             let lengths: Vec<usize> = scans.iter().map(|s| s.scene.len()).collect();
             if progress.lengths != lengths {
@@ -149,6 +185,21 @@ pub fn simulate(
     }
 }
 
+/// Each scan's share of a round's `strokes`: they go round the scans that
+/// still have evident points to brush, so a scan brushed out gives its
+/// share to the rest.
+fn stroke_shares(open: &[bool], round: usize, strokes: usize) -> Vec<usize> {
+    let at: Vec<usize> = (0..open.len()).filter(|&j| open[j]).collect();
+    let mut shares = vec![0; open.len()];
+    if at.is_empty() {
+        return shares;
+    }
+    for s in 0..strokes {
+        shares[at[(round * strokes + s) % at.len()]] += 1;
+    }
+    shares
+}
+
 /// A model of its own (a clone shares its variables).
 fn deep_copy(model: &Model) -> Result<Model> {
     let files = model.to_bytes()?;
@@ -169,14 +220,37 @@ impl Sim<'_> {
                     Some(p) => p,
                     None => self.predict(&all)?,
                 };
-                let n = self.scans.len();
+                let shares = stroke_shares(
+                    &self.sims.iter().map(Scan::can_brush).collect::<Vec<_>>(),
+                    round,
+                    self.settings.strokes,
+                );
+                // What a scan could not brush (it ran out of evident
+                // points mid-round) goes to the next scan, once round.
+                let mut left = 0;
                 for (j, pred) in before.iter().enumerate() {
-                    // The round's strokes go round the scans.
-                    let k = (0..self.settings.strokes)
-                        .filter(|s| (round * self.settings.strokes + s) % n == j)
-                        .count();
+                    let k = shares[j] + left;
                     let mut rng = self.rng(j, round);
-                    brushed.add(&self.sims[j].round(self.strategy, Some(pred), k, &mut rng));
+                    let b = self.sims[j].round(self.strategy, Some(pred), k, &mut rng);
+                    left = k - b.strokes;
+                    brushed.add(&b);
+                }
+                for (j, pred) in before.iter().enumerate() {
+                    if left == 0 {
+                        break;
+                    }
+                    if !self.sims[j].can_brush() {
+                        continue;
+                    }
+                    let mut rng = self.rng(j, round + self.settings.rounds + 1);
+                    let b = self.sims[j].round(
+                        self.strategy.strokes_only(),
+                        Some(pred),
+                        left,
+                        &mut rng,
+                    );
+                    left -= b.strokes;
+                    brushed.add(&b);
                 }
                 self.tune(&all)?;
             }
@@ -376,5 +450,54 @@ impl Sim<'_> {
         p.strokes = self.sims.iter().map(Scan::strokes).collect();
         let labels: Vec<&[Label]> = self.sims.iter().map(|s| s.labels.as_slice()).collect();
         dir.save(&p, &self.model, &labels)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Settings, stroke_shares};
+
+    #[test]
+    fn settings_compare_paths_as_files() {
+        let settings = |scenes: &str, strokes| Settings {
+            scenes: scenes.into(),
+            scans: vec!["a.ply".into()],
+            model: "sample_scenes/model".into(),
+            rounds: 3,
+            sequence_rounds: None,
+            strokes,
+            tune_steps: 20,
+            sequence: false,
+            target: 0.9,
+            sectors: 8,
+            with: None,
+            config: None,
+        };
+        let dir = std::env::temp_dir().join(format!("travlab-settings-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("set")).unwrap();
+        let plain = dir.join("set").display().to_string();
+        let stored = serde_json::to_string(&settings(&plain, 4)).unwrap();
+        let dotted = format!("{}/./set/", dir.display());
+        assert!(settings(&dotted, 4).same_as(&stored));
+        assert!(!settings(&dotted, 5).same_as(&stored));
+        let other = dir.join("other").display().to_string();
+        assert!(!settings(&other, 4).same_as(&stored));
+        assert!(!settings(&plain, 4).same_as("{not json"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn strokes_go_round_the_scans_left_to_brush() {
+        // Every scan open: round 1 of 3 strokes on 2 scans starts at scan 1.
+        assert_eq!(stroke_shares(&[true, true], 1, 3), vec![1, 2]);
+        // A scan brushed out gives its share to the others.
+        assert_eq!(stroke_shares(&[true, false, true], 0, 4), vec![2, 0, 2]);
+        assert_eq!(stroke_shares(&[false, false], 2, 4), vec![0, 0]);
+        assert_eq!(
+            stroke_shares(&[true, false, true], 5, 3)
+                .iter()
+                .sum::<usize>(),
+            3
+        );
     }
 }

@@ -68,8 +68,8 @@ impl RunDir {
     }
 
     /// The state of the last finished round, with its model and labels, if
-    /// there is one; an error where it was made with other settings.
-    pub fn load(&self, settings: &str) -> Result<Option<Saved>> {
+    /// there is one; an error where its settings (as text) are not `same`.
+    pub fn load(&self, same: impl Fn(&str) -> bool) -> Result<Option<Saved>> {
         let (state, fresh) = (self.state(), self.dir.join("state.new"));
         // A crash between the two renames leaves only the new folder.
         if !state.join("progress.json").is_file() && fresh.join("progress.json").is_file() {
@@ -82,7 +82,7 @@ impl RunDir {
         let text = fs::read_to_string(&path)?;
         let progress: Progress = serde_json::from_str(&text)
             .with_context(|| format!("{}: not a simulation's progress", path.display()))?;
-        if progress.settings != settings {
+        if !same(&progress.settings) {
             bail!(
                 "{}: a run made with other settings is here; use another --out or remove it",
                 self.dir.display()
