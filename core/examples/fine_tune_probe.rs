@@ -47,30 +47,47 @@ fn tuned(
 ) -> Result<String> {
     let mut query = support.clone();
     query.labels = vec![Label::Unlabeled; support.len()];
-    let mut m = Model::load(model_dir)?;
     let queries = match queries {
         Some(q) => q.to_vec(),
         None => vec![query],
     };
-    m.config.steps_per_epoch = 20;
-    if let Some(o) = objective {
-        m.config.objective = o;
-    }
+    let load = || -> Result<Model> {
+        let mut m = Model::load(model_dir)?;
+        m.config.steps_per_epoch = 20;
+        if let Some(o) = objective {
+            m.config.objective = o;
+        }
+        Ok(m)
+    };
+    let m = load()?;
     let rate = m.config.fine_tune_defaults().1;
-    let grid = |s: Scene| travlab_core::train::data::grid_scene(&s, m.config.grid_m);
-    let (data, _) = TrainData::at_one_spacing(
-        queries.into_iter().map(grid).collect(),
-        vec![grid(support)],
+    let (grid_m, spacing_m, by) = (
+        m.config.grid_m,
         m.config.point_spacing_m,
         m.config.resample_by,
     );
-    let extent = patch_extent_m(&data.support[0], m.config.patch_points);
-    let mut t = Trainer::fine_tune(m, 1, rate, data)?;
+    let grid = |s: &Scene| travlab_core::train::data::grid_scene(s, grid_m);
+    let data = || {
+        TrainData::at_one_spacing(
+            queries.iter().map(grid).collect(),
+            vec![grid(&support)],
+            spacing_m,
+            by,
+        )
+        .0
+    };
+    let first = data();
+    let extent = patch_extent_m(&first.support[0], m.config.patch_points);
+    // The statistics alone: re-estimated as the run's end does, no step.
+    let mut t = Trainer::fine_tune(load()?, 1, rate, first)?;
+    t.calibrate_norms_on(16, 7)?;
+    let norms_only = score(&t.model, scene, scan)?;
+    let mut t = Trainer::fine_tune(m, 1, rate, data())?;
     while !t.done() {
         t.step()?;
     }
     Ok(format!(
-        "{:.3} (patches {extent:.1} m)",
+        "{:.3} (statistics alone {norms_only:.3}; patches {extent:.1} m)",
         score(&t.model, scene, scan)?
     ))
 }

@@ -14,7 +14,7 @@ use crate::fewshot::mpti_margin;
 use crate::model::{FusedBank, FusedNet, input_rows};
 use crate::spacing::{Resampling, subsample_for};
 use crate::spatial::{Pyramid, local_order, nearest, patch, shuffled, tree};
-use crate::train::{Model, Objective, Segmenter};
+use crate::train::{Model, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
 /// app and Rerun).
@@ -245,7 +245,7 @@ pub fn predict_with(
     // Patches run in parallel, so each op runs as one task.
     let (net, fused_bank) = (net.unsplit(), fused_bank.map(FusedBank::unsplit));
     let prototypes = match model.bank() {
-        Some(bank) if model.config.objective == Objective::Mpti => {
+        Some(bank) if model.config.objective.family().propagates_from_bank() => {
             Some(bank.normalized()?.flatten_all()?.to_vec1::<f32>()?)
         }
         _ => None,

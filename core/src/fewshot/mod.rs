@@ -12,7 +12,28 @@ pub mod propagate;
 pub mod prototypes;
 
 pub use propagate::{Graph, PropagationConfig, propagate};
+
 pub use prototypes::{class_mean, cluster_prototypes, farthest_point_seeds, nearest_seed};
+use serde::{Deserialize, Serialize};
+
+/// The few-shot baselines' constants.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FewShotConfig {
+    /// ProtoNet's logit scale: `scale * cos(x, p_c)`.
+    pub scale: f64,
+    /// MPTI's graph and solve.
+    pub propagation: PropagationConfig,
+}
+
+impl Default for FewShotConfig {
+    fn default() -> FewShotConfig {
+        FewShotConfig {
+            scale: 10.0,
+            propagation: PropagationConfig::default(),
+        }
+    }
+}
 
 /// MPTI's prediction for a patch: labels propagated from the model's
 /// prototypes (`2 K` unit rows) to the patch's embeddings (`dim` values a

@@ -8,82 +8,10 @@ use crate::spacing::ResampleBy;
 use super::augment::AugmentConfig;
 use crate::bank::proxy::ProxyConfig;
 pub use crate::bank::reinit::ReinitFrom;
-use crate::fewshot::PropagationConfig;
+pub use crate::fewshot::FewShotConfig;
 use crate::model::BackboneConfig;
 
-/// The objectives of the paper's tables, by name: its method and ablation,
-/// and the few-shot baselines it compares against.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Objective {
-    /// Regression + BCE on query positives, BCE on support.
-    Supervised,
-    /// Regression + SoftTriple on query positives, SoftTriple on support.
-    Proxy,
-    /// `proxy` plus the unlabeled query loss, no re-initialisation.
-    TraverseNoReinit,
-    /// The method: `proxy` plus the unlabeled query loss, with re-initialisation.
-    Traverse,
-    /// Regression + ProtoNet: one prototype a class, the mean of the
-    /// episode's support embeddings; scaled cosine and cross-entropy over
-    /// query positives and support.
-    Protonet,
-    /// Regression + MPTI: prototypes by farthest-point sampling of the
-    /// episode's support embeddings, labels propagated over a kNN graph of
-    /// prototypes and points; cross-entropy over query positives and support.
-    Mpti,
-}
-
-impl Objective {
-    pub const ALL: [Objective; 6] = [
-        Objective::Supervised,
-        Objective::Proxy,
-        Objective::TraverseNoReinit,
-        Objective::Traverse,
-        Objective::Protonet,
-        Objective::Mpti,
-    ];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Objective::Supervised => "supervised",
-            Objective::Proxy => "proxy",
-            Objective::TraverseNoReinit => "traverse-no-reinit",
-            Objective::Traverse => "traverse",
-            Objective::Protonet => "protonet",
-            Objective::Mpti => "mpti",
-        }
-    }
-
-    pub fn from_name(name: &str) -> Option<Objective> {
-        Objective::ALL.into_iter().find(|o| o.name() == name)
-    }
-
-    /// Whether segmentation goes through the proxy bank (else the BCE head
-    /// `g`). The few-shot baselines keep their support prototypes there.
-    pub fn uses_bank(self) -> bool {
-        self != Objective::Supervised
-    }
-
-    /// Whether Adam trains the bank (the SoftTriple objectives, with their
-    /// warm-up); the few-shot baselines compute prototypes from support.
-    pub fn learns_bank(self) -> bool {
-        self.uses_bank() && !self.is_fewshot()
-    }
-
-    /// ProtoNet or MPTI.
-    pub fn is_fewshot(self) -> bool {
-        matches!(self, Objective::Protonet | Objective::Mpti)
-    }
-
-    pub fn uses_unlabeled(self) -> bool {
-        matches!(self, Objective::TraverseNoReinit | Objective::Traverse)
-    }
-
-    pub fn reinitialises(self) -> bool {
-        self == Objective::Traverse
-    }
-}
+pub use super::objective::Objective;
 
 /// Everything a training run depends on.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -204,25 +132,6 @@ pub struct TrainConfig {
     /// ProtoNet's and MPTI's constants (their prototypes per class are
     /// `proxy.per_class` for MPTI, one for ProtoNet).
     pub fewshot: FewShotConfig,
-}
-
-/// The few-shot baselines' constants.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct FewShotConfig {
-    /// ProtoNet's logit scale: `scale * cos(x, p_c)`.
-    pub scale: f64,
-    /// MPTI's graph and solve.
-    pub propagation: PropagationConfig,
-}
-
-impl Default for FewShotConfig {
-    fn default() -> FewShotConfig {
-        FewShotConfig {
-            scale: 10.0,
-            propagation: PropagationConfig::default(),
-        }
-    }
 }
 
 /// A configuration that cannot train, with what to change.

@@ -9,9 +9,9 @@ pub mod checkpoint;
 pub mod config;
 pub mod data;
 pub mod error;
-mod fewshot;
 pub mod init;
 pub mod model;
+pub mod objective;
 pub mod protocol;
 pub mod trainer;
 

@@ -9,6 +9,8 @@ use candle_nn::{VarBuilder, VarMap};
 use serde::{Deserialize, Serialize};
 
 use super::TrainConfig;
+use super::objective::HeadKind;
+pub use super::objective::Segmenter;
 use crate::bank::health::{BankHealth, bank_health};
 use crate::bank::proxy::{ProxyBank, ProxyConfig};
 use crate::io::IoError;
@@ -50,19 +52,12 @@ pub struct Model {
     pub segmenter: Segmenter,
 }
 
-/// The segmentation head `g`: a proxy bank for the metric objectives, a
-/// binary classifier for `supervised`.
-pub enum Segmenter {
-    Bank(ProxyBank),
-    Classifier(Head),
-}
-
 impl Model {
     /// Fresh networks for `config` (weights as candle initialises them).
     pub fn new(mut config: TrainConfig) -> candle_core::Result<Model> {
-        // ProtoNet keeps one prototype a class.
-        if config.objective == super::Objective::Protonet {
-            config.proxy.per_class = 1;
+        let head = config.objective.family().head(config.proxy.per_class);
+        if let HeadKind::Bank { per_class } = head {
+            config.proxy.per_class = per_class;
         }
         let device = Device::Cpu;
         let varmap = VarMap::new();
@@ -70,14 +65,15 @@ impl Model {
         let dim = config.backbone.embedding_dim;
         let backbone = RandLaNet::new(&config.backbone, vb.pp("backbone"))?;
         let regression = Head::new(dim, vb.pp("regression"))?;
-        let segmenter = if config.objective.uses_bank() {
-            let proxy = ProxyConfig {
-                dim,
-                ..config.proxy.clone()
-            };
-            Segmenter::Bank(ProxyBank::new(proxy, vb.pp("bank"))?)
-        } else {
-            Segmenter::Classifier(Head::new(dim, vb.pp("classifier"))?)
+        let segmenter = match head {
+            HeadKind::Bank { .. } => {
+                let proxy = ProxyConfig {
+                    dim,
+                    ..config.proxy.clone()
+                };
+                Segmenter::Bank(ProxyBank::new(proxy, vb.pp("bank"))?)
+            }
+            HeadKind::Classifier => Segmenter::Classifier(Head::new(dim, vb.pp("classifier"))?),
         };
         Ok(Model {
             config,

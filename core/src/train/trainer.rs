@@ -2,7 +2,7 @@
 //! objective, Adam with exponential decay, the proxies-only warm-up, and
 //! re-initialisation of empty proxies at the end of each epoch.
 
-use candle_core::{DType, Device, Tensor, Var};
+use candle_core::{Device, Tensor, Var};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
@@ -12,18 +12,17 @@ use super::adam::Adam;
 use super::config::TrainConfig;
 use super::data::{Patch, SceneData, TrainData};
 use super::error::TrainError;
-use super::fewshot;
+use super::objective::{Episode, EpochEnd, Terms};
 
 type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
-use super::model::{Model, Segmenter};
+use super::model::Model;
 use crate::bank::em;
 use crate::bank::health::BankHealth;
 #[cfg(test)]
 use crate::bank::health::bank_health;
-use crate::bank::proxy::{membership, nearest_proxy};
 use crate::bank::reinit;
-use crate::loss::{bce_with_logits, mean_at, regression, soft_triple_loss, unlabeled_loss};
+use crate::loss::regression;
 use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
 use crate::scene::Label;
 use crate::spatial::Pyramid;
@@ -356,67 +355,28 @@ impl Trainer {
             .collect();
         let q_unl = query.indices(|i| query.labels[i] == Label::Unlabeled);
         let s_lab = support.indices(|i| support.labels[i] != Label::Unlabeled);
-        let y_s: Vec<f32> = support
-            .labels
-            .iter()
-            .map(|&l| (l == Label::Positive) as u8 as f32)
-            .collect();
-        let y_s = Tensor::from_vec(y_s, support.labels.len(), &self.device)?;
-        let ones_q = Tensor::ones(query.labels.len(), DType::F32, &self.device)?;
 
         // DESIGN.md's objective table: Lreg over the query positives with a
         // known `a`, then the segmentation terms of the objective's head.
         let a = Tensor::from_slice(&query.traversability, query.labels.len(), &self.device)?;
         let t = self.model.regression.forward(&emb_q)?;
         let regression = regression(&t, &a, &q_pos_known)?;
-        let zero = Tensor::zeros((), DType::F32, &self.device)?;
-        let (segmentation, unlabeled, regulariser) = match &self.model.segmenter {
-            Segmenter::Bank(bank) => {
-                let (lq, ls) = (bank.logits(&emb_q)?, bank.logits(&emb_s)?);
-                let terms = if objective.is_fewshot() {
-                    // Prototypes of this episode's support patch.
-                    let seg = fewshot::episode_loss(
-                        &self.config,
-                        &emb_q,
-                        &emb_s,
-                        &q_pos,
-                        &s_lab,
-                        &support.labels,
-                    )?;
-                    (seg, zero.clone(), zero.clone())
-                } else {
-                    let (sim_q, sim_s) = (bank.similarity(&lq)?, bank.similarity(&ls)?);
-                    let (margin, scale) = (bank.config.margin, bank.config.scale);
-                    // `proxy`: Lseg over the query positives and the support.
-                    let seg_q =
-                        mean_at(&soft_triple_loss(&sim_q, &ones_q, margin, scale)?, &q_pos)?;
-                    let seg_s = mean_at(&soft_triple_loss(&sim_s, &y_s, margin, scale)?, &s_lab)?;
-                    // `traverse`: plus Lu over the unlabelled query points.
-                    let unlabeled = if objective.uses_unlabeled() {
-                        mean_at(&unlabeled_loss(&sim_q, margin, scale)?, &q_unl)?
-                    } else {
-                        zero.clone()
-                    };
-                    ((seg_q + seg_s)?, unlabeled, bank.regulariser()?)
-                };
-                // Membership: every point with a label or a pseudo-label.
-                let counts_q = membership(&nearest_proxy(&lq)?, self.counts.len());
-                let nearest_s = nearest_proxy(&ls)?;
-                for (c, q) in self.counts.iter_mut().zip(counts_q) {
-                    *c += q;
-                }
-                for &i in &s_lab {
-                    self.counts[nearest_s[i as usize] as usize] += 1;
-                }
-                terms
-            }
-            // `supervised`: BCE over the query positives and the support.
-            Segmenter::Classifier(g) => {
-                let bce_q = mean_at(&bce_with_logits(&g.logit(&emb_q)?, &ones_q)?, &q_pos)?;
-                let bce_s = mean_at(&bce_with_logits(&g.logit(&emb_s)?, &y_s)?, &s_lab)?;
-                ((bce_q + bce_s)?, zero.clone(), zero.clone())
-            }
+        let episode = Episode {
+            segmenter: &self.model.segmenter,
+            emb_q: &emb_q,
+            emb_s: &emb_s,
+            q_pos: &q_pos,
+            q_unl: &q_unl,
+            s_lab: &s_lab,
+            s_labels: &support.labels,
+            fewshot: &self.config.fewshot,
+            per_class: self.config.proxy.per_class,
         };
+        let Terms {
+            segmentation,
+            unlabeled,
+            regulariser,
+        } = objective.family().episode(&episode, &mut self.counts)?;
         let loss = (((&regression + &segmentation)? + &unlabeled)? + &regulariser)?;
         let value = loss.to_scalar::<f32>()? as f64;
         if !value.is_finite() {
@@ -468,19 +428,16 @@ impl Trainer {
             let span = self.config.membership_span(self.data.query.len());
             let span_end = (self.epoch + 1).is_multiple_of(span);
             if self.model.bank().is_some() {
-                report.empty_proxies = self.counts.iter().filter(|&&c| c == 0).count();
+                report.empty_proxies = self.empty_proxies();
                 report.bank = self.model.bank_health(Some(&self.counts))?;
-                let settling =
-                    self.epoch + self.config.reinit_stop_epochs >= self.config.run_epochs();
-                if span_end && objective.reinitialises() && report.empty_proxies > 0 && !settling {
-                    let moved = self.reinitialise()?;
-                    report.reinitialised = moved.iter().map(|c| c.moved.len()).sum();
-                    report.reinit_redrawn = moved.iter().map(|c| c.redrawn).sum();
-                    report.bank_after_reinit = self.model.bank_health(Some(&self.counts))?;
-                }
             }
-            if objective.is_fewshot() {
-                self.refresh_prototypes()?;
+            if let Some(moved) = objective.family().epoch_end(&mut EpochEndRun {
+                trainer: self,
+                span_end,
+            })? {
+                report.reinitialised = moved.iter().map(|c| c.moved.len()).sum();
+                report.reinit_redrawn = moved.iter().map(|c| c.redrawn).sum();
+                report.bank_after_reinit = self.model.bank_health(Some(&self.counts))?;
             }
             if span_end {
                 self.counts.iter_mut().for_each(|c| *c = 0);
@@ -715,25 +672,6 @@ impl Trainer {
         Ok(by_class)
     }
 
-    /// The few-shot baselines' bank: prototypes of the whole support set,
-    /// embedded as inference embeds it.
-    fn refresh_prototypes(&mut self) -> Result<()> {
-        let by_class = self.support_embeddings(false)?;
-        let var = self
-            .bank_var
-            .as_ref()
-            .expect("few-shot objectives keep a bank");
-        let current = var.as_tensor().flatten_all()?.to_vec1::<f32>()?;
-        let bank = fewshot::support_prototypes(
-            self.config.objective,
-            &by_class,
-            self.config.backbone.embedding_dim,
-            self.config.proxy.per_class,
-            &current,
-        );
-        var.set(&Tensor::from_vec(bank, var.shape(), &self.device)?)
-    }
-
     /// A support patch's embeddings as the loss sees them: normalised on
     /// batch statistics, next to a query patch where training pairs them;
     /// the running statistics stay as they are.
@@ -753,9 +691,69 @@ impl Trainer {
         emb.narrow(0, query.labels.len(), support.labels.len())
     }
 
+    /// Proxies no point took this span.
+    fn empty_proxies(&self) -> usize {
+        self.counts.iter().filter(|&&c| c == 0).count()
+    }
+
     /// Trainable variables other than the bank (for tests and inspection).
     pub fn network_vars(&self) -> Vec<Var> {
         self.adam_network.vars().map(|(_, v)| v.clone()).collect()
+    }
+}
+
+/// The trainer at an epoch's end, as its objective sees it.
+struct EpochEndRun<'a> {
+    trainer: &'a mut Trainer,
+    span_end: bool,
+}
+
+impl EpochEnd for EpochEndRun<'_> {
+    fn span_end(&self) -> bool {
+        self.span_end
+    }
+
+    fn settling(&self) -> bool {
+        let t = &self.trainer;
+        t.epoch + t.config.reinit_stop_epochs >= t.config.run_epochs()
+    }
+
+    fn empty_proxies(&self) -> usize {
+        self.trainer.empty_proxies()
+    }
+
+    fn reinitialise_empty(&mut self) -> Result<[reinit::ClassReinit; 2]> {
+        self.trainer.reinitialise()
+    }
+
+    fn support_embeddings(&mut self) -> Result<[Vec<f32>; 2]> {
+        self.trainer.support_embeddings(false)
+    }
+
+    fn bank_rows(&self) -> Result<Vec<f32>> {
+        self.bank_var()?.as_tensor().flatten_all()?.to_vec1::<f32>()
+    }
+
+    fn set_bank_rows(&mut self, rows: Vec<f32>) -> Result<()> {
+        let var = self.bank_var()?;
+        var.set(&Tensor::from_vec(rows, var.shape(), &self.trainer.device)?)
+    }
+
+    fn embedding_dim(&self) -> usize {
+        self.trainer.config.backbone.embedding_dim
+    }
+
+    fn per_class(&self) -> usize {
+        self.trainer.config.proxy.per_class
+    }
+}
+
+impl EpochEndRun<'_> {
+    fn bank_var(&self) -> Result<&Var> {
+        match &self.trainer.bank_var {
+            Some(v) => Ok(v),
+            None => candle_core::bail!("this objective has no bank"),
+        }
     }
 }
 
@@ -1010,7 +1008,7 @@ mod tests {
             );
             assert_eq!(
                 reports.iter().any(|r| r.unlabeled > 0.0),
-                objective.uses_unlabeled(),
+                matches!(objective, Objective::TraverseNoReinit | Objective::Traverse),
                 "{objective:?}"
             );
             assert_eq!(

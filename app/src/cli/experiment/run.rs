@@ -97,11 +97,7 @@ impl Runner<'_> {
             support_ratio: r.ratio,
             support_scenes: sets.support_scenes,
             query_scenes: sets.query_scenes,
-            proxies_per_class: if r.objective == travlab_core::train::Objective::Protonet {
-                1
-            } else {
-                r.per_class
-            },
+            proxies_per_class: r.objective.proxies_per_class(r.per_class),
             seed: r.seed,
             miou: metrics.miou,
             tpe: metrics.tpe,
@@ -110,7 +106,8 @@ impl Runner<'_> {
             iou_negative: metrics.iou_negative,
             network_steps: last.network_steps,
             steps: last.step,
-            bank: bank.filter(|_| r.objective.uses_bank()),
+            // Only an objective with a bank reports one.
+            bank,
             epochs: config.epochs,
             seconds: start.elapsed().as_secs_f64(),
             train_seconds,
