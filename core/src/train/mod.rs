@@ -12,7 +12,10 @@ pub mod error;
 pub mod init;
 pub mod model;
 pub mod objective;
+mod phases;
+mod prepared;
 pub mod protocol;
+pub mod run_state;
 pub mod trainer;
 
 pub use checkpoint::find_checkpoint;

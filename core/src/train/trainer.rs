@@ -10,9 +10,11 @@ use serde::{Deserialize, Serialize};
 
 use super::adam::Adam;
 use super::config::TrainConfig;
-use super::data::{Patch, SceneData, TrainData};
+use super::data::{SceneData, TrainData};
 use super::error::TrainError;
-use super::objective::{Episode, EpochEnd, Terms};
+use super::objective::EpochEnd;
+use super::prepared::Prepared;
+use super::run_state::RunState;
 
 type Result<T> = candle_core::Result<T>;
 use super::init::seeded_init;
@@ -22,10 +24,8 @@ use crate::bank::health::BankHealth;
 #[cfg(test)]
 use crate::bank::health::bank_health;
 use crate::bank::reinit;
-use crate::loss::regression;
-use crate::model::{BackboneConfig, Neighbourhoods, Norm, input_features};
+use crate::model::Norm;
 use crate::scene::Label;
-use crate::spatial::Pyramid;
 
 /// What one step did: every loss term, the schedule, the bank's occupancy.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -98,84 +98,13 @@ pub struct Trainer {
     pub model: Model,
     pub(super) device: Device,
     pub(super) bank_var: Option<Var>,
-    pub(super) adam_network: Adam,
-    pub(super) adam_bank: Option<Adam>,
     pub(super) data: TrainData,
-    pub(super) rng: ChaCha8Rng,
-    pub(super) order: Vec<usize>,
-    /// The query scenes of the current turn not yet taken: an epoch shorter
-    /// than a turn leaves the rest to the next, so a pass over the query
-    /// scenes takes each once.
-    pub(super) turn: Vec<usize>,
-    pub(super) position: usize,
-    pub(super) epoch: usize,
-    pub(super) step: usize,
-    pub(super) learning_rate: f64,
-    pub(super) counts: Vec<u64>,
+    /// Where the run stands: what a checkpoint keeps besides the model.
+    pub(super) run: RunState,
 }
 
 /// Batch statistics that leave the running ones as they are.
 const FROZEN_BATCH: Norm = Norm::Batch { momentum: 0.0 };
-
-/// A patch as the network sees it: neighbourhoods, and the labels in the
-/// pyramid's shuffled order.
-struct Prepared {
-    nh: Neighbourhoods,
-    features: Tensor,
-    labels: Vec<Label>,
-    traversability: Vec<f32>,
-    /// The patch index of each row.
-    order: Vec<u32>,
-}
-
-impl Prepared {
-    fn new(
-        patch: &Patch,
-        backbone: &BackboneConfig,
-        rng: &mut ChaCha8Rng,
-        device: &Device,
-    ) -> Result<Prepared> {
-        let pyramid = Pyramid::new(&patch.points, &backbone.ratios, rng);
-        let labels = pyramid
-            .order
-            .iter()
-            .map(|&i| patch.labels[i as usize])
-            .collect();
-        let traversability = pyramid
-            .order
-            .iter()
-            .map(|&i| patch.traversability[i as usize])
-            .collect();
-        let nh = Neighbourhoods::new(&pyramid, device)?;
-        let features = input_features(
-            &nh,
-            &pyramid.order,
-            patch.intensity.as_deref(),
-            backbone.input_channels,
-        )?;
-        Ok(Prepared {
-            nh,
-            features,
-            labels,
-            traversability,
-            order: pyramid.order,
-        })
-    }
-
-    /// Two patches as one batch (query rows first) for the backbone.
-    fn stack(a: &Prepared, b: &Prepared) -> Result<(Neighbourhoods, Tensor)> {
-        Ok((
-            Neighbourhoods::stack(&[&a.nh, &b.nh])?,
-            Tensor::cat(&[&a.features, &b.features], 0)?,
-        ))
-    }
-
-    fn indices(&self, keep: impl Fn(usize) -> bool) -> Vec<u32> {
-        (0..self.labels.len() as u32)
-            .filter(|&i| keep(i as usize))
-            .collect()
-    }
-}
 
 impl Trainer {
     pub fn new(
@@ -265,200 +194,78 @@ impl Trainer {
             .transpose()?;
         let proxies = 2 * config.proxy.per_class;
         Ok(Trainer {
-            learning_rate: config.learning_rate,
+            run: RunState {
+                rng,
+                order,
+                turn,
+                position: 0,
+                epoch: 0,
+                step: 0,
+                learning_rate: config.learning_rate,
+                counts: vec![0; proxies],
+                adam_network,
+                adam_bank,
+            },
             config,
             model,
             device,
             bank_var,
-            adam_network,
-            adam_bank,
             data,
-            rng,
-            order,
-            turn,
-            position: 0,
-            epoch: 0,
-            step: 0,
-            counts: vec![0; proxies],
         })
     }
 
     pub fn epoch(&self) -> usize {
-        self.epoch
+        self.run.epoch
     }
 
     pub fn steps_per_epoch(&self) -> usize {
-        self.order.len()
+        self.run.order.len()
     }
 
     /// Steps done so far.
     pub fn steps_done(&self) -> usize {
-        self.step
+        self.run.step
     }
 
     /// Steps of the whole run (the warm-up's included).
     pub fn total_steps(&self) -> usize {
-        self.config.run_epochs() * self.order.len()
+        self.config.run_epochs() * self.run.order.len()
     }
 
     /// Steps so far in which the network was trained.
     pub fn network_steps(&self) -> usize {
-        self.adam_network.steps as usize
+        self.run.adam_network.steps as usize
     }
 
     pub fn done(&self) -> bool {
-        self.epoch >= self.config.run_epochs()
+        self.run.epoch >= self.config.run_epochs()
     }
 
-    /// One episode: a query patch and a support patch, forward, loss, Adam.
+    /// One episode: a query patch and a support patch, forward, loss, Adam;
+    /// at the epoch's last step, the epoch's end.
     pub fn step(&mut self) -> std::result::Result<StepReport, TrainError> {
         if self.done() {
             return Err(TrainError::Done {
                 epochs: self.config.run_epochs(),
             });
         }
-        let objective = self.config.objective;
-        let n = self.config.patch_points;
-        let backbone = self.config.backbone.clone();
-        let mut query_patch =
-            self.data.query[self.order[self.position]].random_patch(n, &mut self.rng);
-        let support_index = rand::Rng::random_range(&mut self.rng, 0..self.data.support.len());
-        let mut support_patch = self.data.support[support_index].balanced_patch(n, &mut self.rng);
-        self.config.augment.apply(&mut query_patch, &mut self.rng);
-        self.config.augment.apply(&mut support_patch, &mut self.rng);
-        let query = Prepared::new(&query_patch, &backbone, &mut self.rng, &self.device)?;
-        let support = Prepared::new(&support_patch, &backbone, &mut self.rng, &self.device)?;
-        let (emb_q, emb_s) = if self.config.joint_norm {
-            let (nh, features) = Prepared::stack(&query, &support)?;
-            let emb = self
-                .model
-                .backbone
-                .forward_t(&features, &nh, self.train_norm(0, 1))?;
-            let nq = query.labels.len();
-            (
-                emb.narrow(0, 0, nq)?,
-                emb.narrow(0, nq, support.labels.len())?,
-            )
-        } else {
-            let backbone = &self.model.backbone;
-            (
-                backbone.forward_t(&query.features, &query.nh, self.train_norm(0, 2))?,
-                backbone.forward_t(&support.features, &support.nh, self.train_norm(1, 2))?,
-            )
-        };
-
-        let q_pos = query.indices(|i| query.labels[i] == Label::Positive);
-        let q_pos_known: Vec<u32> = q_pos
-            .iter()
-            .copied()
-            .filter(|&i| !query.traversability[i as usize].is_nan())
-            .collect();
-        let q_unl = query.indices(|i| query.labels[i] == Label::Unlabeled);
-        let s_lab = support.indices(|i| support.labels[i] != Label::Unlabeled);
-
-        // DESIGN.md's objective table: Lreg over the query positives with a
-        // known `a`, then the segmentation terms of the objective's head.
-        let a = Tensor::from_slice(&query.traversability, query.labels.len(), &self.device)?;
-        let t = self.model.regression.forward(&emb_q)?;
-        let regression = regression(&t, &a, &q_pos_known)?;
-        let episode = Episode {
-            segmenter: &self.model.segmenter,
-            emb_q: &emb_q,
-            emb_s: &emb_s,
-            q_pos: &q_pos,
-            q_unl: &q_unl,
-            s_lab: &s_lab,
-            s_labels: &support.labels,
-            fewshot: &self.config.fewshot,
-            per_class: self.config.proxy.per_class,
-        };
-        let Terms {
-            segmentation,
-            unlabeled,
-            regulariser,
-        } = objective.family().episode(&episode, &mut self.counts)?;
-        let loss = (((&regression + &segmentation)? + &unlabeled)? + &regulariser)?;
-        let value = loss.to_scalar::<f32>()? as f64;
+        let episode = self.sample()?;
+        let (emb_q, emb_s) = self.forward(&episode)?;
+        let losses = self.losses(&episode, &emb_q, &emb_s)?;
+        let value = losses.total.to_scalar::<f32>()? as f64;
         if !value.is_finite() {
             return Err(TrainError::Diverged {
                 value,
-                step: self.step + 1,
-                epoch: self.epoch,
+                step: self.run.step + 1,
+                epoch: self.run.epoch,
             });
         }
-        let grads = loss.backward()?;
-        let warmup = self.config.warmup_at(self.epoch);
-        if let Some(adam) = &mut self.adam_bank {
-            adam.step(&grads)?;
-        }
-        if !warmup {
-            self.adam_network.step(&grads)?;
-        }
-        let mut report = StepReport {
-            step: self.step + 1,
-            epoch: self.epoch,
-            epoch_end: false,
-            learning_rate: self.learning_rate,
-            loss: value,
-            regression: regression.to_scalar::<f32>()? as f64,
-            segmentation: segmentation.to_scalar::<f32>()? as f64,
-            unlabeled: unlabeled.to_scalar::<f32>()? as f64,
-            regulariser: regulariser.to_scalar::<f32>()? as f64,
-            warmup,
-            empty_proxies: 0,
-            reinitialised: 0,
-            reinit_redrawn: 0,
-            network_steps: self.network_steps(),
-            bank: None,
-            bank_after_reinit: None,
-        };
-        self.step += 1;
-        self.position += 1;
-        if self.position == self.order.len() {
-            report.epoch_end = true;
-            // The model saved is calibrated on fresh patches; the epochs
-            // before it end on their last steps' mean.
-            if self.epoch + 1 == self.config.run_epochs()
-                && self.config.norm_calibration_patches > 0
-                && !self.keeps_norms()
-            {
-                self.calibrate_norms()?;
-            }
-            // Membership is counted over spans of a pass (or of `membership_epochs`).
-            let span = self.config.membership_span(self.data.query.len());
-            let span_end = (self.epoch + 1).is_multiple_of(span);
-            if self.model.bank().is_some() {
-                report.empty_proxies = self.empty_proxies();
-                report.bank = self.model.bank_health(Some(&self.counts))?;
-            }
-            if let Some(moved) = objective.family().epoch_end(&mut EpochEndRun {
-                trainer: self,
-                span_end,
-            })? {
-                report.reinitialised = moved.iter().map(|c| c.moved.len()).sum();
-                report.reinit_redrawn = moved.iter().map(|c| c.redrawn).sum();
-                report.bank_after_reinit = self.model.bank_health(Some(&self.counts))?;
-            }
-            if span_end {
-                self.counts.iter_mut().for_each(|c| *c = 0);
-            }
-            self.position = 0;
-            self.epoch += 1;
-            let n = self.data.query.len();
-            let steps = self.config.epoch_steps(n);
-            if steps == n {
-                self.order.shuffle(&mut self.rng);
-            } else {
-                self.order = epoch_order(n, steps, &mut self.turn, &mut self.rng);
-            }
-            // With the warm-up on top, the network's schedule starts after it.
-            if !(self.config.warmup_on_top && warmup) {
-                self.learning_rate *= self.config.learning_rate_decay;
-            }
-            self.adam_network.learning_rate = self.learning_rate;
-            if let Some(adam) = &mut self.adam_bank {
-                adam.learning_rate = self.learning_rate * self.config.proxy_learning_rate_factor;
-            }
+        let warmup = self.optimise(&losses.total)?;
+        let mut report = self.report(&losses, value, warmup)?;
+        self.run.step += 1;
+        self.run.position += 1;
+        if self.run.position == self.run.order.len() {
+            self.end_epoch(&mut report)?;
         }
         Ok(report)
     }
@@ -466,16 +273,16 @@ impl Trainer {
     /// How a training forward updates the running statistics: an equal
     /// mean over the epoch's last `norm_calibration_steps` steps (forward
     /// `part` of `parts` a step), else the running average.
-    fn train_norm(&self, part: usize, parts: usize) -> Norm {
+    pub(super) fn train_norm(&self, part: usize, parts: usize) -> Norm {
         if self.keeps_norms() {
             return Norm::Batch { momentum: 0.0 };
         }
-        let window = self.config.norm_calibration_steps.min(self.order.len());
-        let from = self.order.len() - window;
-        if window == 0 || self.position < from {
+        let window = self.config.norm_calibration_steps.min(self.run.order.len());
+        let from = self.run.order.len() - window;
+        if window == 0 || self.run.position < from {
             return Norm::TRAIN;
         }
-        let seen = (self.position - from) * parts + part;
+        let seen = (self.run.position - from) * parts + part;
         Norm::Batch {
             momentum: 1.0 / (seen + 1) as f64,
         }
@@ -483,7 +290,7 @@ impl Trainer {
 
     /// Whether this run leaves the running statistics alone: a fine-tune
     /// that keeps the model's own.
-    fn keeps_norms(&self) -> bool {
+    pub(super) fn keeps_norms(&self) -> bool {
         self.config.fine_tune && self.config.fine_tune_keeps_norms
     }
 
@@ -510,10 +317,10 @@ impl Trainer {
     /// statistics of random patches (as inference lays them) of the query
     /// and support scenes, with the current weights. Its own generator, so
     /// training draws the same patches with or without it.
-    fn calibrate_norms(&mut self) -> Result<()> {
+    pub(super) fn calibrate_norms(&mut self) -> Result<()> {
         self.calibrate_norms_seeded(
             self.config.norm_calibration_patches,
-            self.config.seed ^ (self.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
+            self.config.seed ^ (self.run.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
         )
     }
 
@@ -574,7 +381,7 @@ impl Trainer {
         let k = self.config.proxy.per_class;
         let mixtures: Vec<em::Mixture> = (0..2)
             .map(|c| {
-                let empty = self.counts[c * k..(c + 1) * k]
+                let empty = self.run.counts[c * k..(c + 1) * k]
                     .iter()
                     .filter(|&&n| n == 0)
                     .count();
@@ -582,7 +389,7 @@ impl Trainer {
                     0 => empty.max(1),
                     m => m,
                 };
-                em::fit(&by_class[c], dim, m, iters, kappa, &mut self.rng)
+                em::fit(&by_class[c], dim, m, iters, kappa, &mut self.run.rng)
             })
             .collect();
         let var = self
@@ -603,14 +410,14 @@ impl Trainer {
         };
         let moved = reinit::reinit_empty(
             &mut proxies,
-            &self.counts,
+            &self.run.counts,
             [support(0), support(1)],
             &options,
-            &mut self.rng,
+            &mut self.run.rng,
         );
         var.set(&Tensor::from_vec(proxies, var.shape(), &self.device)?)?;
         if self.config.reinit_reset_moments
-            && let Some(adam) = &mut self.adam_bank
+            && let Some(adam) = &mut self.run.adam_bank
         {
             let changed: Vec<usize> = moved.iter().flat_map(|c| c.moved.iter().copied()).collect();
             adam.reset_rows("bank.proxies", &changed)?;
@@ -636,9 +443,13 @@ impl Trainer {
             };
             let mut seen = vec![false; scene.len()];
             for _ in 0..patches {
-                let patch = self.data.support[s].balanced_patch(n, &mut self.rng);
-                let prepared =
-                    Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
+                let patch = self.data.support[s].balanced_patch(n, &mut self.run.rng);
+                let prepared = Prepared::new(
+                    &patch,
+                    &self.config.backbone,
+                    &mut self.run.rng,
+                    &self.device,
+                )?;
                 let emb = if as_trained {
                     self.embed_as_trained(&prepared)?
                 } else {
@@ -666,7 +477,7 @@ impl Trainer {
         let cap = self.config.reinit_support_points;
         for rows in &mut by_class {
             if cap > 0 && rows.len() / dim > cap {
-                *rows = sample_rows(rows, dim, cap, &mut self.rng);
+                *rows = sample_rows(rows, dim, cap, &mut self.run.rng);
             }
         }
         Ok(by_class)
@@ -680,9 +491,14 @@ impl Trainer {
         if !self.config.joint_norm {
             return backbone.forward_t(&support.features, &support.nh, FROZEN_BATCH);
         }
-        let q = rand::Rng::random_range(&mut self.rng, 0..self.data.query.len());
-        let patch = self.data.query[q].random_patch(self.config.patch_points, &mut self.rng);
-        let query = Prepared::new(&patch, &self.config.backbone, &mut self.rng, &self.device)?;
+        let q = rand::Rng::random_range(&mut self.run.rng, 0..self.data.query.len());
+        let patch = self.data.query[q].random_patch(self.config.patch_points, &mut self.run.rng);
+        let query = Prepared::new(
+            &patch,
+            &self.config.backbone,
+            &mut self.run.rng,
+            &self.device,
+        )?;
         let (nh, features) = Prepared::stack(&query, support)?;
         let emb = self
             .model
@@ -692,20 +508,24 @@ impl Trainer {
     }
 
     /// Proxies no point took this span.
-    fn empty_proxies(&self) -> usize {
-        self.counts.iter().filter(|&&c| c == 0).count()
+    pub(super) fn empty_proxies(&self) -> usize {
+        self.run.counts.iter().filter(|&&c| c == 0).count()
     }
 
     /// Trainable variables other than the bank (for tests and inspection).
     pub fn network_vars(&self) -> Vec<Var> {
-        self.adam_network.vars().map(|(_, v)| v.clone()).collect()
+        self.run
+            .adam_network
+            .vars()
+            .map(|(_, v)| v.clone())
+            .collect()
     }
 }
 
 /// The trainer at an epoch's end, as its objective sees it.
-struct EpochEndRun<'a> {
-    trainer: &'a mut Trainer,
-    span_end: bool,
+pub(super) struct EpochEndRun<'a> {
+    pub trainer: &'a mut Trainer,
+    pub span_end: bool,
 }
 
 impl EpochEnd for EpochEndRun<'_> {
@@ -715,7 +535,7 @@ impl EpochEnd for EpochEndRun<'_> {
 
     fn settling(&self) -> bool {
         let t = &self.trainer;
-        t.epoch + t.config.reinit_stop_epochs >= t.config.run_epochs()
+        t.run.epoch + t.config.reinit_stop_epochs >= t.config.run_epochs()
     }
 
     fn empty_proxies(&self) -> usize {
@@ -803,7 +623,7 @@ pub(super) fn check_data(data: &TrainData) -> std::result::Result<(), TrainError
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::scene::Scene;
     use crate::train::Objective;
@@ -853,7 +673,7 @@ mod tests {
         s
     }
 
-    fn tiny_config(objective: Objective, epochs: usize, seed: u64) -> TrainConfig {
+    pub(crate) fn tiny_config(objective: Objective, epochs: usize, seed: u64) -> TrainConfig {
         TrainConfig {
             objective,
             epochs,
@@ -873,7 +693,7 @@ mod tests {
         }
     }
 
-    fn tiny_data() -> TrainData {
+    pub(crate) fn tiny_data() -> TrainData {
         TrainData {
             query: vec![
                 SceneData::new(&scene(1, true)),
@@ -883,7 +703,7 @@ mod tests {
         }
     }
 
-    fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
+    pub(crate) fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
         Trainer::new(tiny_config(objective, epochs, seed), tiny_data()).unwrap()
     }
 
@@ -1038,7 +858,7 @@ mod tests {
             let mut t = tiny(objective, 2, 3);
             assert_eq!(t.model.config.proxy.per_class, per_class, "{objective:?}");
             assert!(
-                t.adam_bank.is_none(),
+                t.run.adam_bank.is_none(),
                 "{objective:?}: no Adam on prototypes"
             );
             let before = network_values(&t);
@@ -1288,24 +1108,24 @@ mod tests {
     #[test]
     fn the_epochs_last_steps_average_the_running_statistics_equally() {
         let mut t = tiny(Objective::Traverse, 2, 1);
-        t.order = vec![0; 6];
+        t.run.order = vec![0; 6];
         let momentum = |t: &Trainer, part, parts| match t.train_norm(part, parts) {
             Norm::Batch { momentum } => momentum,
             Norm::Running => f64::NAN,
         };
         // A window longer than the epoch: its first step restarts the mean.
         t.config.norm_calibration_steps = 16;
-        t.position = 0;
+        t.run.position = 0;
         assert_eq!(momentum(&t, 0, 1), 1.0);
-        t.position = 2;
+        t.run.position = 2;
         assert_eq!(momentum(&t, 0, 1), 1.0 / 3.0);
         // The last two steps of six; patches apart count one forward each.
         t.config.norm_calibration_steps = 2;
-        t.position = 3;
+        t.run.position = 3;
         assert_eq!(momentum(&t, 0, 1), 0.1, "the running average before");
-        t.position = 4;
+        t.run.position = 4;
         assert_eq!(momentum(&t, 0, 1), 1.0);
-        t.position = 5;
+        t.run.position = 5;
         assert_eq!(
             (momentum(&t, 0, 2), momentum(&t, 1, 2)),
             (1.0 / 3.0, 1.0 / 4.0)
@@ -1367,8 +1187,8 @@ mod tests {
             }
             let (before, weights) = (bank_values(&t), weights_but_the_bank(&t));
             // Half the proxies marked empty, the other half kept.
-            let n = t.counts.len();
-            t.counts = (0..n).map(|i| (i % 2) as u64).collect();
+            let n = t.run.counts.len();
+            t.run.counts = (0..n).map(|i| (i % 2) as u64).collect();
             assert_eq!(moved(t.reinitialise().unwrap()), n / 2);
             let after = bank_values(&t);
             let dim = before.len() / n;
@@ -1410,15 +1230,15 @@ mod tests {
         let before = bank_values(&t);
         let weights = weights_but_the_bank(&t);
         let moments = |t: &Trainer| -> Vec<Vec<f32>> {
-            let state = t.adam_bank.as_ref().unwrap().state("bank");
+            let state = t.run.adam_bank.as_ref().unwrap().state("bank");
             ["bank.m.bank.proxies", "bank.v.bank.proxies"]
                 .iter()
                 .map(|k| state[*k].flatten_all().unwrap().to_vec1().unwrap())
                 .collect()
         };
         let moments_before = moments(&t);
-        let n = t.counts.len();
-        t.counts = (0..n).map(|i| (i % 2) as u64).collect();
+        let n = t.run.counts.len();
+        t.run.counts = (0..n).map(|i| (i % 2) as u64).collect();
         assert_eq!(moved(t.reinitialise().unwrap()), n / 2);
         let (after, moments_after) = (bank_values(&t), moments(&t));
         let dim = before.len() / n;
@@ -1465,8 +1285,8 @@ mod tests {
         };
         let mut t = Trainer::new(config, tiny_data()).unwrap();
         assert_eq!(
-            t.adam_bank.as_ref().unwrap().learning_rate,
-            10.0 * t.adam_network.learning_rate
+            t.run.adam_bank.as_ref().unwrap().learning_rate,
+            10.0 * t.run.adam_network.learning_rate
         );
         let reinit_by_epoch = epoch_ends(&mut t);
         assert_eq!(reinit_by_epoch.len(), 4);
@@ -1480,7 +1300,8 @@ mod tests {
             );
         }
         assert!(
-            (t.adam_bank.as_ref().unwrap().learning_rate - 10.0 * t.adam_network.learning_rate)
+            (t.run.adam_bank.as_ref().unwrap().learning_rate
+                - 10.0 * t.run.adam_network.learning_rate)
                 .abs()
                 < 1e-15,
             "the factor holds through the decay"
