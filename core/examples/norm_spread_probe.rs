@@ -5,7 +5,10 @@
 //! sectors) for five draws each; scored on the held-out half
 //! (app/docs/experiments/simulated-annotator.md).
 //!
-//! FOLD 1 brushes the odd sectors and scores the even ones.
+//! FOLD 1 brushes the odd sectors and scores the even ones. With
+//! `CONTROL=SET` the statistics are also re-estimated from that scene
+//! set's query and support scenes (the model's own training scenes: the
+//! procedure alone, no adaptation to the scan).
 //!
 //! `cargo run --release -p travlab-core --example norm_spread_probe -- MODEL SCAN FOLD COUNT...`
 use std::path::Path;
@@ -63,8 +66,47 @@ fn main() -> Result<()> {
         )
         .0
     };
+    let control: Option<(Vec<Scene>, Vec<Scene>)> = match std::env::var("CONTROL") {
+        Ok(set) => {
+            let set = travlab_core::SceneSet::open(Path::new(&set))?;
+            let load = |paths: &[std::path::PathBuf], role| -> Result<Vec<Scene>> {
+                paths
+                    .iter()
+                    .map(|p| Ok(set.load(p, role)?.scene))
+                    .map(|s: Result<Scene>| {
+                        s.map(|s| travlab_core::train::data::grid_scene(&s, c.grid_m))
+                    })
+                    .collect()
+            };
+            let query = load(&set.query, travlab_core::Role::Query)?;
+            let support = load(&set.support, travlab_core::Role::Support)?;
+            Some((query, support))
+        }
+        Err(_) => None,
+    };
     for count in counts {
         let count: usize = count.parse()?;
+        if let Some((query, support)) = &control {
+            let mut scores = Vec::new();
+            for draw in 0..5u64 {
+                let data = TrainData::at_one_spacing(
+                    query.clone(),
+                    support.clone(),
+                    c.point_spacing_m,
+                    c.resample_by,
+                )
+                .0;
+                let mut t = Trainer::fine_tune(Model::load(model_dir)?, 1, 1e-9, data)?;
+                t.calibrate_norms_on(count, 100 + draw)?;
+                scores.push(score(&t.model, &scene, &scan)?);
+            }
+            let text: Vec<String> = scores.iter().map(|v| format!("{v:.3}")).collect();
+            println!(
+                "{count} patches, control set: mean {:.3} ({})",
+                scores.iter().sum::<f64>() / 5.0,
+                text.join(", ")
+            );
+        }
         for (name, s) in [("whole scan", &whole), ("brushed half", &cut)] {
             let mut scores = Vec::new();
             for draw in 0..5u64 {

@@ -51,9 +51,26 @@ fn decisions(code: &str) -> Vec<String> {
     found
 }
 
-/// A file's code before its test module.
+/// A file's code before its test module (`#[cfg(test)]` over a `mod`,
+/// public or not).
 fn code_of(text: &str) -> &str {
-    text.split("#[cfg(test)]\nmod ").next().unwrap_or(text)
+    let mut from = 0;
+    while let Some(at) = text[from..].find("#[cfg(test)]") {
+        let at = from + at;
+        let next = text[at + "#[cfg(test)]".len()..].trim_start();
+        let item =
+            next.split_once(' ').map_or(
+                next,
+                |(first, rest)| {
+                    if first.starts_with("pub") { rest } else { next }
+                },
+            );
+        if item.starts_with("mod ") {
+            return &text[..at];
+        }
+        from = at + 1;
+    }
+    text
 }
 
 #[test]
@@ -93,6 +110,11 @@ fn the_reader_finds_a_planted_decision() {
     let found = decisions(planted);
     assert_eq!(found.len(), 4, "{found:?}");
     assert!(found[0].starts_with("2:"));
-    let tests = "fn f() {}\n#[cfg(test)]\nmod tests { fn g(o: Objective) -> bool { o == Objective::Mpti } }";
-    assert!(decisions(code_of(tests)).is_empty());
+    for module in ["mod tests", "pub(super) mod tests"] {
+        let tests = format!(
+            "#[cfg(test)]\nuse x;\nfn f() {{}}\n#[cfg(test)]\n{module} {{ fn g(o: Objective) -> bool {{ o == Objective::Mpti }} }}"
+        );
+        assert!(code_of(&tests).contains("fn f()"), "{module}");
+        assert!(decisions(code_of(&tests)).is_empty(), "{module}");
+    }
 }

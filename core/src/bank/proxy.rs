@@ -87,7 +87,7 @@ impl ProxyBank {
     pub fn similarity(&self, logits: &Tensor) -> Result<Tensor> {
         let (k, t) = (self.config.per_class, self.config.temperature);
         if logits.dtype() == DType::F32 && logits.device().is_cpu() {
-            crate::model::ops::class_similarity(logits, k, t)
+            super::similarity::class_similarity(logits, k, t)
         } else {
             ProxyBank::similarity_of(logits, k, t)
         }

@@ -4,7 +4,7 @@
 //! `new(config, vb)` and `forward`; weights load through `VarBuilder`.
 
 pub mod fused;
-mod kernels;
+pub(crate) mod kernels;
 pub mod layers;
 mod norm;
 pub mod ops;

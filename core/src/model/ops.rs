@@ -24,10 +24,10 @@ use super::kernels::{Arith, Fma, Plain, exp_nonpositive, leaky, vec_mat, vec_mat
 use crate::spatial::K;
 
 /// Points (or rows, for `norm.rs`'s batch norm: this times 64) per parallel task.
-pub(super) const CHUNK: usize = 64;
+pub(crate) const CHUNK: usize = 64;
 
 /// The f32 values of a contiguous CPU storage.
-pub(super) fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
+pub(crate) fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'a [f32]> {
     let CpuStorage::F32(v) = s else {
         bail!("{what}: expected f32");
     };
@@ -38,7 +38,7 @@ pub(super) fn values<'a>(s: &'a CpuStorage, l: &Layout, what: &str) -> Result<&'
 }
 
 /// Runs `f` on the f32 values of `t` (made contiguous).
-pub(super) fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
+pub(crate) fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R) -> Result<R> {
     let t = t.contiguous()?;
     let (storage, layout) = t.storage_and_layout();
     let Storage::Cpu(cpu) = &*storage else {
@@ -47,7 +47,7 @@ pub(super) fn with_values<R>(t: &Tensor, what: &str, f: impl FnOnce(&[f32]) -> R
     Ok(f(values(cpu, layout, what)?))
 }
 
-pub(super) fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
+pub(crate) fn tensor(v: Vec<f32>, shape: impl Into<Shape>) -> Result<Tensor> {
     Tensor::from_vec(v, shape, &Device::Cpu)
 }
 
@@ -569,203 +569,6 @@ pub fn gather_max(x: &Tensor, pool: &Arc<Vec<u32>>) -> Result<Tensor> {
     })
 }
 
-/// The proxy bank's SoftTriple similarity of each point to both classes,
-/// from its logits `(n, 2K)`: `S_c = sum_k w_k l_k` over class `c`'s `K`
-/// logits with `w = softmax(l / T)`; output `(n, 2)`. Its gradient,
-/// `dS_c / dl_k = w_k (1 + (l_k - S_c) / T)`, needs only `w` again.
-struct ClassSimilarity {
-    per_class: usize,
-    temperature: f32,
-}
-
-/// Lanes of the class similarity's loops.
-const L: usize = 8;
-
-/// The max of `l8` and `l_rest`, in `L` lanes (so that the loop vectorises).
-#[inline(always)]
-fn lane_max(l8: &[[f32; L]], l_rest: &[f32]) -> f32 {
-    let mut m8 = [f32::NEG_INFINITY; L];
-    for c in l8 {
-        for j in 0..L {
-            m8[j] = m8[j].max(c[j]);
-        }
-    }
-    l_rest
-        .iter()
-        .chain(&m8)
-        .fold(f32::NEG_INFINITY, |m, &v| m.max(v))
-}
-
-impl ClassSimilarity {
-    /// `S` of one class's logits, `sum_k e_k l_k / sum_k e_k` with
-    /// `e = exp((l - max) / T)`: the forward pass needs no weights stored.
-    #[inline(always)]
-    fn similarity(&self, l: &[f32]) -> f32 {
-        let inv_t = 1.0 / self.temperature;
-        let (l8, l_rest) = l.as_chunks::<L>();
-        let m = lane_max(l8, l_rest);
-        let (mut t8, mut s8) = ([0.0f32; L], [0.0f32; L]);
-        for c in l8 {
-            for j in 0..L {
-                let e = exp_nonpositive((c[j] - m) * inv_t);
-                t8[j] += e;
-                s8[j] += e * c[j];
-            }
-        }
-        let (mut t, mut s) = (0.0f32, 0.0f32);
-        for &lv in l_rest {
-            let e = exp_nonpositive((lv - m) * inv_t);
-            t += e;
-            s += e * lv;
-        }
-        let t = t8.iter().fold(t, |a, &b| a + b);
-        let s = s8.iter().fold(s, |a, &b| a + b);
-        s / t
-    }
-
-    /// `w` of one class's logits, into `w`; returns `S`. The max and the
-    /// sums run in eight lanes (then added in a fixed order): one running
-    /// sum would keep the loops from vectorising.
-    #[inline(always)]
-    fn weights(&self, l: &[f32], w: &mut [f32]) -> f32 {
-        let inv_t = 1.0 / self.temperature;
-        let (l8, l_rest) = l.as_chunks::<L>();
-        let m = lane_max(l8, l_rest);
-        let lanes = |v: [f32; L], rest: f32| v.iter().fold(rest, |a, &b| a + b);
-        let (w8, w_rest) = w.as_chunks_mut::<L>();
-        let mut t8 = [0.0f32; L];
-        for (wc, lc) in w8.iter_mut().zip(l8) {
-            for j in 0..L {
-                wc[j] = exp_nonpositive((lc[j] - m) * inv_t);
-                t8[j] += wc[j];
-            }
-        }
-        let mut rest = 0.0;
-        for (wv, &lv) in w_rest.iter_mut().zip(l_rest) {
-            *wv = exp_nonpositive((lv - m) * inv_t);
-            rest += *wv;
-        }
-        let inv_total = 1.0 / lanes(t8, rest);
-        let mut s8 = [0.0f32; L];
-        for (wc, lc) in w8.iter_mut().zip(l8) {
-            for j in 0..L {
-                wc[j] *= inv_total;
-                s8[j] += wc[j] * lc[j];
-            }
-        }
-        let mut rest = 0.0;
-        for (wv, &lv) in w_rest.iter_mut().zip(l_rest) {
-            *wv *= inv_total;
-            rest += *wv * lv;
-        }
-        lanes(s8, rest)
-    }
-}
-
-impl CustomOp1 for ClassSimilarity {
-    fn name(&self) -> &'static str {
-        "class-similarity"
-    }
-
-    fn cpu_fwd(&self, st: &CpuStorage, l: &Layout) -> Result<(CpuStorage, Shape)> {
-        let (n, width) = l.shape().dims2()?;
-        let k = self.per_class;
-        if width != 2 * k || k == 0 {
-            bail!("similarity of {width} logits with {k} proxies per class");
-        }
-        let logits = values(st, l, "logits")?;
-        let mut out = vec![0.0f32; 2 * n];
-        let fma = Fma::detect();
-        out.par_chunks_mut(2 * CHUNK)
-            .zip(logits.par_chunks(2 * k * CHUNK))
-            .for_each(|(o, rows)| similarity_rows::dispatch(fma, self, rows, o));
-        Ok((CpuStorage::F32(out), (n, 2).into()))
-    }
-
-    fn bwd(&self, logits: &Tensor, res: &Tensor, grad: &Tensor) -> Result<Option<Tensor>> {
-        let (n, width) = logits.dims2()?;
-        let dl = with_values(logits, "logits", |logits| {
-            with_values(res, "similarity", |sim| {
-                with_values(grad, "grad", |g| {
-                    let mut dl = vec![0.0f32; n * width];
-                    let fma = Fma::detect();
-                    dl.par_chunks_mut(width * CHUNK)
-                        .enumerate()
-                        .for_each(|(chunk, out)| {
-                            let span = chunk * CHUNK..chunk * CHUNK + out.len() / width;
-                            let rows = &logits[span.start * width..span.end * width];
-                            let (sim, g) = (
-                                &sim[2 * span.start..2 * span.end],
-                                &g[2 * span.start..2 * span.end],
-                            );
-                            similarity_grad_rows::dispatch(fma, self, rows, sim, g, out)
-                        });
-                    dl
-                })
-            })
-        })???;
-        Ok(Some(tensor(dl, (n, width))?))
-    }
-}
-
-mod similarity_rows {
-    use super::*;
-
-    /// `[S_pos, S_neg]` of each row of `logits` into `out`.
-    #[inline(always)]
-    fn rows<A: Arith>(op: &ClassSimilarity, logits: &[f32], out: &mut [f32]) {
-        let k = op.per_class;
-        for (o, row) in out.chunks_exact_mut(2).zip(logits.chunks_exact(2 * k)) {
-            o[0] = op.similarity(&row[..k]);
-            o[1] = op.similarity(&row[k..]);
-        }
-    }
-    with_fma!(rows, rows_avx, (op: &ClassSimilarity, logits: &[f32], out: &mut [f32]));
-}
-
-mod similarity_grad_rows {
-    use super::*;
-
-    /// `dl` of each row of `logits` from its similarities `sim` and their
-    /// gradients `g` (2 per row).
-    #[inline(always)]
-    fn rows<A: Arith>(
-        op: &ClassSimilarity,
-        logits: &[f32],
-        sim: &[f32],
-        g: &[f32],
-        out: &mut [f32],
-    ) {
-        let k = op.per_class;
-        let inv_t = 1.0 / op.temperature;
-        for (i, (orow, row)) in out
-            .chunks_exact_mut(2 * k)
-            .zip(logits.chunks_exact(2 * k))
-            .enumerate()
-        {
-            for c in 0..2 {
-                let span = c * k..(c + 1) * k;
-                let (s, gc) = (sim[2 * i + c], g[2 * i + c]);
-                let o = &mut orow[span.clone()];
-                op.weights(&row[span.clone()], o);
-                for (ov, &lv) in o.iter_mut().zip(&row[span.clone()]) {
-                    *ov *= gc * (1.0 + (lv - s) * inv_t);
-                }
-            }
-        }
-    }
-    with_fma!(rows, rows_avx, (op: &ClassSimilarity, logits: &[f32], sim: &[f32], g: &[f32], out: &mut [f32]));
-}
-
-/// `[S_pos, S_neg]` `(n, 2)` from the logits `(n, 2K)` (positive proxies
-/// first) at temperature `T`.
-pub fn class_similarity(logits: &Tensor, per_class: usize, temperature: f64) -> Result<Tensor> {
-    logits.contiguous()?.apply_op1(ClassSimilarity {
-        per_class,
-        temperature: temperature as f32,
-    })
-}
-
 /// Leaky ReLU in one pass (candle's composes five), its gradient from the
 /// output's sign.
 struct LeakyRelu {
@@ -840,7 +643,7 @@ fn attentive_pool_plain(
 }
 
 #[cfg(test)]
-pub(super) mod tests {
+pub(crate) mod tests {
     use super::*;
     use candle_core::{D, Var};
     use rand::seq::SliceRandom;
@@ -1018,17 +821,6 @@ pub(super) mod tests {
         let fused = gather_max(x.as_tensor(), &pool).unwrap();
         close(&fused, &reference, 0.0, "max");
         same_gradients(&fused, &reference, &[(&x, "dx")], 1e-6);
-    }
-
-    #[test]
-    fn class_similarity_matches_candle() {
-        let mut rng = ChaCha8Rng::seed_from_u64(13);
-        let (n, k, t) = (300, 8, 0.05);
-        let l = random(&mut rng, &[n, 2 * k]);
-        let fused = class_similarity(l.as_tensor(), k, t).unwrap();
-        let reference = crate::bank::proxy::ProxyBank::similarity_of(l.as_tensor(), k, t).unwrap();
-        close(&fused, &reference, 1e-5, "similarity");
-        same_gradients(&fused, &reference, &[(&l, "dlogits")], 1e-4);
     }
 
     #[test]
