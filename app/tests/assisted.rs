@@ -58,7 +58,7 @@ fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
     h.key_press(Key::A);
     h.run();
     let sure = |i: usize| margin[i].abs() > 0.15;
-    let preview = h.state().accept.preview.clone().expect("a preview");
+    let preview = h.state().view.accept.preview.clone().expect("a preview");
     let want_pos: Vec<u32> = (1..900u32)
         .filter(|&i| sure(i as usize) && margin[i as usize] > 0.0)
         .collect();
@@ -78,7 +78,15 @@ fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
     // The slider's threshold, moved, changes the preview live.
     h.state_mut().set_accept(0.25, false);
     h.run();
-    let fewer = h.state().accept.preview.as_ref().unwrap().confident.len();
+    let fewer = h
+        .state()
+        .view
+        .accept
+        .preview
+        .as_ref()
+        .unwrap()
+        .confident
+        .len();
     assert_eq!(fewer, (1..900).filter(|&i| margin[i].abs() > 0.25).count());
     h.state_mut().set_accept(0.15, false);
     h.run();
@@ -100,14 +108,14 @@ fn accepting_predictions_takes_exactly_the_sure_points_in_one_undo_step() {
     // With overwrite ticked, the labelled point takes the prediction too.
     h.get_by_label("Overwrite labelled points").click();
     h.run();
-    assert!(h.state().accept.overwrite);
+    assert!(h.state().view.accept.overwrite);
     h.key_press(Key::A);
     h.run();
-    let preview = h.state().accept.preview.clone().unwrap();
+    let preview = h.state().view.accept.preview.clone().unwrap();
     assert_eq!(preview.confident.positive[0], 0);
     h.key_press(Key::Escape);
     h.run();
-    assert!(h.state().accept.preview.is_none());
+    assert!(h.state().view.accept.preview.is_none());
     assert!(labels(&h) == before, "cancel writes nothing");
 }
 
@@ -187,7 +195,7 @@ fn a_sequence_opens_in_order_and_its_suggestions_wait_for_acceptance() {
     wait_for(&mut h, 300, "the model on the next scan", |a| {
         !a.model_running() && a.document().is_some_and(|d| d.prediction.is_some())
     });
-    let preview = h.state().accept.preview.clone().expect("suggestions");
+    let preview = h.state().view.accept.preview.clone().expect("suggestions");
     assert!(!preview.confident.is_empty());
     assert!(
         labels(&h).iter().all(|&l| l == Label::Unlabeled),
@@ -247,23 +255,27 @@ fn a_listed_scene_set_is_counted_and_trains_on_its_scenes() {
     let mut h = harness();
     h.state_mut().open_folder(&root, &files, &texts);
     wait_for(&mut h, 100, "the set's scenes read", |a| {
-        a.scene_list.as_ref().is_some_and(|l| l.counted() == 10)
+        a.sets
+            .scene_list
+            .as_ref()
+            .is_some_and(|l| l.counted() == 10)
     });
     let app = h.state();
     assert!(app.messages.iter().all(|m| !m.error), "{:?}", app.messages);
-    assert_eq!(app.training.page_query.len(), 6);
-    assert_eq!(app.training.page_support.len(), 2);
+    assert_eq!(app.panels.training.page_query.len(), 6);
+    assert_eq!(app.panels.training.page_support.len(), 2);
     assert!(
-        app.training
+        app.panels
+            .training
             .page_query
             .iter()
             .all(|(_, s)| !s.labels.contains(&Label::Negative)),
         "query scenes are labelled as query scenes: positives or nothing"
     );
     assert!(
-        app.training.base_from.ends_with("train.toml"),
+        app.panels.training.base_from.ends_with("train.toml"),
         "{}",
-        app.training.base_from
+        app.panels.training.base_from
     );
     assert_eq!(
         app.workspace.len(),

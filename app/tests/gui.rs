@@ -51,9 +51,9 @@ fn drag(h: &mut Harness<'_, TravlabApp>, from: Pos2, to: Pos2) {
 fn under_stroke(h: &Harness<'_, TravlabApp>, from: Pos2, to: Pos2) -> Vec<u32> {
     let app = h.state();
     let doc = app.document().unwrap();
-    let projector = app.viewport.projector();
-    let filter = app.tools.filter(app.viewport.point_size_px);
-    let r = app.tools.radius_px;
+    let projector = app.view.viewport.projector();
+    let filter = app.view.tools.filter(app.view.viewport.point_size_px);
+    let r = app.view.tools.radius_px;
     let dabs = ((to - from).length() / (r * 0.5)).ceil().max(1.0) as usize;
     let mut centres = vec![from];
     centres.extend((1..=dabs).map(|k| from + (to - from) * (k as f32 / dabs as f32)));
@@ -73,6 +73,7 @@ fn settle(h: &mut Harness<'_, TravlabApp>) {
     for _ in 0..1000 {
         let loading = h
             .state()
+            .sets
             .scene_list
             .as_ref()
             .is_some_and(|l| l.is_loading());
@@ -88,7 +89,7 @@ fn settle(h: &mut Harness<'_, TravlabApp>) {
 /// reads each).
 fn read_files(h: &mut Harness<'_, TravlabApp>) {
     for _ in 0..1000 {
-        if !h.state().decoding.is_busy() {
+        if !h.state().jobs.decoding.is_busy() {
             h.run();
             return;
         }
@@ -127,7 +128,7 @@ fn brush_undo_redo_save_and_reopen() {
     h.key_press(Key::Num2); // paint negative
     h.run();
     let before = labels(&h);
-    let centre = h.state().viewport.rect.center();
+    let centre = h.state().view.viewport.rect.center();
     let (from, to) = (centre, centre + Vec2::new(60.0, 10.0));
     let expected: Vec<u32> = under_stroke(&h, from, to)
         .into_iter()
@@ -202,7 +203,7 @@ fn a_pcd_and_a_laz_scan_are_brushed_and_their_labels_saved() {
         h.run();
         h.key_press(Key::Num1); // paint positive
         h.run();
-        let centre = h.state().viewport.rect.center();
+        let centre = h.state().view.viewport.rect.center();
         drag(&mut h, centre, centre + Vec2::new(60.0, 10.0));
         let after = labels(&h);
         assert_ne!(after, source.scene.labels, "{ext}: the stroke painted");
@@ -321,9 +322,9 @@ fn lasso_paints_what_it_encloses_and_overwrite_off_keeps_labels() {
     h.key_press(Key::Num1);
     h.key_press(Key::O); // overwrite off
     h.run();
-    assert!(!h.state().tools.overwrite);
+    assert!(!h.state().view.tools.overwrite);
     let before = labels(&h);
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     let corners = [(-80.0, -60.0), (90.0, -50.0), (70.0, 80.0), (-60.0, 70.0)]
         .map(|(x, y)| c + Vec2::new(x, y));
     h.hover_at(corners[0]);
@@ -341,7 +342,7 @@ fn lasso_paints_what_it_encloses_and_overwrite_off_keeps_labels() {
     assert!(!changed.is_empty());
     let app = h.state();
     let doc = app.document().unwrap();
-    let projector = app.viewport.projector();
+    let projector = app.view.viewport.projector();
     for &i in &changed {
         assert_eq!(
             before[i as usize],
@@ -366,7 +367,7 @@ fn a_failing_save_keeps_the_labels_and_says_why() {
     open(&mut h, &path);
     h.key_press(Key::B);
     h.run();
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(30.0, 0.0));
     let painted = labels(&h);
     assert!(h.state().document().unwrap().is_dirty());
@@ -402,7 +403,7 @@ fn autosave_after_a_minute_and_recovery_on_open() {
     open(&mut h, &path);
     h.key_press(Key::B);
     h.run();
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(0.0, 40.0));
     let painted = labels(&h);
     let autosave = autosave_path(&path);
@@ -439,7 +440,7 @@ fn a_bad_file_shows_an_error_and_loses_nothing() {
     open(&mut h, &path);
     h.key_press(Key::B);
     h.run();
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(20.0, 20.0));
     let painted = labels(&h);
     open(&mut h, &bad);
@@ -476,7 +477,11 @@ fn the_scene_set_lists_scenes_and_takes_saved_labels() {
     let ctx = h.ctx.clone();
     h.state_mut().open_path(dir.path(), &ctx);
     settle(&mut h);
-    assert!(h.state().scene_list.is_some(), "{:?}", h.state().messages);
+    assert!(
+        h.state().sets.scene_list.is_some(),
+        "{:?}",
+        h.state().messages
+    );
     h.get_by_label("query/query_001.ply").click();
     h.run();
     let doc = h.state().document().expect("opened from the list");
@@ -485,7 +490,7 @@ fn the_scene_set_lists_scenes_and_takes_saved_labels() {
 
     h.key_press(Key::B);
     h.run();
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(30.0, 0.0));
     h.key_press_modifiers(Modifiers::COMMAND, Key::S);
     h.run();
@@ -514,7 +519,7 @@ fn f1_opens_the_help_with_every_shortcut() {
     h.run();
     h.key_press(Key::F1);
     h.run();
-    assert!(h.state().show_help);
+    assert!(h.state().panels.show_help);
     h.get_by_label("Keyboard and mouse (F1)");
     h.get_by_label("colour by margin");
     h.get_by_label("undo the last stroke");
@@ -528,20 +533,20 @@ fn colour_modes_switch_by_key_when_the_scene_has_them() {
     h.key_press(Key::F2);
     h.run();
     assert_eq!(
-        h.state().color_mode,
+        h.state().view.color_mode,
         travlab_app::gui::view::colors::ColorMode::Height
     );
     h.key_press(Key::F5);
     h.run();
     assert_eq!(
-        h.state().color_mode,
+        h.state().view.color_mode,
         travlab_app::gui::view::colors::ColorMode::Truth
     );
     // No model has run: prediction modes are refused with a message.
     h.key_press(Key::F6);
     h.run();
     assert_eq!(
-        h.state().color_mode,
+        h.state().view.color_mode,
         travlab_app::gui::view::colors::ColorMode::Truth
     );
     assert!(
@@ -576,7 +581,7 @@ fn the_bundled_model_runs_on_an_open_scene() {
         .unwrap_or_else(|| panic!("{:?}", app.messages));
     assert_eq!(p.positive.len(), doc.scene.len(), "every point predicted");
     assert_eq!(
-        app.color_mode,
+        app.view.color_mode,
         travlab_app::gui::view::colors::ColorMode::Prediction
     );
     // The prediction agrees with the eval scene's truth on most points.
@@ -599,7 +604,7 @@ fn the_bundled_model_runs_on_an_open_scene() {
         h.run();
     }
     assert_eq!(
-        h.state().color_mode,
+        h.state().view.color_mode,
         travlab_app::gui::view::colors::ColorMode::Margin
     );
 }
@@ -637,7 +642,11 @@ fn open_set(h: &mut Harness<'_, TravlabApp>, dir: &Path) {
     let ctx = h.ctx.clone();
     h.state_mut().open_path(dir, &ctx);
     settle(h);
-    assert!(h.state().scene_list.is_some(), "{:?}", h.state().messages);
+    assert!(
+        h.state().sets.scene_list.is_some(),
+        "{:?}",
+        h.state().messages
+    );
 }
 
 fn run_model_and_wait(h: &mut Harness<'_, TravlabApp>) {
@@ -658,9 +667,9 @@ fn train_panel_steps_plots_and_cancel_leaves_the_app_usable() {
     open_set(&mut h, set.path());
     h.key_press_modifiers(Modifiers::COMMAND, Key::T);
     h.run();
-    assert!(h.state().training.open);
+    assert!(h.state().panels.training.open);
     // Defaults come from the set's train.toml.
-    assert_eq!(h.state().training.epochs, 50);
+    assert_eq!(h.state().panels.training.epochs, 50);
     h.get_by_label("Train").click();
     h.run_steps(2);
     assert!(h.state().training_running(), "{:?}", h.state().messages);
@@ -700,7 +709,7 @@ fn train_panel_steps_plots_and_cancel_leaves_the_app_usable() {
     h.key_press(Key::Num3);
     h.run();
     let before = labels(&h);
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(40.0, 0.0));
     assert!(
         !changed(&before, &labels(&h)).is_empty(),
@@ -717,7 +726,7 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
     h.run();
     h.key_press_modifiers(Modifiers::COMMAND, Key::T);
     h.run();
-    let out = PathBuf::from(&h.state().training.out);
+    let out = PathBuf::from(&h.state().panels.training.out);
     assert!(
         out.starts_with(set.path().join("models")),
         "{}",
@@ -760,7 +769,7 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
     // When it ends, the open scene is predicted with the new model.
     wait_for(&mut h, 300, "the prediction", |a| !a.model_running());
     assert!(h.state().document().unwrap().prediction.is_some());
-    assert_eq!(h.state().color_mode, ColorMode::Prediction);
+    assert_eq!(h.state().view.color_mode, ColorMode::Prediction);
 
     // Brush the support scene, leave it unsaved, fine-tune.
     h.key_press_modifiers(Modifiers::COMMAND, Key::T);
@@ -768,7 +777,7 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
     h.key_press(Key::B);
     h.key_press(Key::Num2);
     h.run();
-    let c = h.state().viewport.rect.center();
+    let c = h.state().view.viewport.rect.center();
     drag(&mut h, c, c + Vec2::new(80.0, 20.0));
     let brushed = labels(&h);
     let source = h.state().document().unwrap().source.clone();
@@ -776,7 +785,7 @@ fn train_a_short_run_then_fine_tune_on_unsaved_labels() {
     h.key_press_modifiers(Modifiers::COMMAND, Key::T);
     h.run();
     assert_ne!(
-        PathBuf::from(&h.state().training.out),
+        PathBuf::from(&h.state().panels.training.out),
         out,
         "a new folder for the next run"
     );
@@ -833,6 +842,7 @@ fn proxy_inspector_counts_match_the_prediction_and_a_click_selects_its_points() 
     }
     let ProxyTable { rows, health, .. } = h
         .state()
+        .panels
         .proxies
         .table
         .clone()
@@ -849,12 +859,12 @@ fn proxy_inspector_counts_match_the_prediction_and_a_click_selects_its_points() 
     h.run();
     h.get_by_label("points (asc)").click();
     h.run();
-    let sorted = h.state().proxies.sorted();
+    let sorted = h.state().panels.proxies.sorted();
     assert!(sorted.windows(2).all(|w| w[0].members >= w[1].members));
     let busiest = sorted[0].id;
     h.get_by_label(&format!("proxy {busiest}")).click();
     h.run();
-    let camera = h.state().viewport.camera;
+    let camera = h.state().view.viewport.camera;
     let want: Vec<u32> = (0..pred.proxy.len() as u32)
         .filter(|&i| pred.proxy[i as usize] == busiest as i32)
         .collect();
@@ -868,7 +878,11 @@ fn proxy_inspector_counts_match_the_prediction_and_a_click_selects_its_points() 
     h.get_by_label("Clear highlight").click();
     h.run();
     assert!(h.state().highlighted().is_none());
-    assert_eq!(h.state().viewport.camera, camera, "clearing keeps the view");
+    assert_eq!(
+        h.state().view.viewport.camera,
+        camera,
+        "clearing keeps the view"
+    );
 }
 
 #[test]
@@ -878,6 +892,7 @@ fn label_next_regions_are_ordered_by_margin_and_show_the_change() {
     h.run();
     let lists = h
         .state()
+        .panels
         .label_next
         .lists
         .clone()
@@ -899,20 +914,20 @@ fn label_next_regions_are_ordered_by_margin_and_show_the_change() {
     let pred = h.state().document().unwrap().prediction.clone().unwrap();
     let mean = pred.margin.iter().map(|m| m.abs()).sum::<f32>() / pred.margin.len() as f32;
     assert!(margins[0] < mean, "{} vs {mean}", margins[0]);
-    let camera = h.state().viewport.camera;
+    let camera = h.state().view.viewport.camera;
     h.get_by_label("unsure 1").click();
     h.run();
     assert_eq!(
         h.state().highlighted().unwrap().indices,
         lists.unsure[0].region.indices
     );
-    assert_ne!(h.state().viewport.camera, camera, "framed");
+    assert_ne!(h.state().view.viewport.camera, camera, "framed");
     h.get_by_label("Colour by doubt (F11)").click();
     h.run();
-    assert_eq!(h.state().color_mode, ColorMode::LabelNext);
+    assert_eq!(h.state().view.color_mode, ColorMode::LabelNext);
     // A new prediction: each region shows its margin under it.
     run_model_and_wait(&mut h);
-    let after = h.state().label_next.lists.clone().unwrap();
+    let after = h.state().panels.label_next.lists.clone().unwrap();
     for e in &after.unsure {
         let a = e.after.expect("the new margin");
         assert!(
@@ -971,17 +986,17 @@ fn grow_takes_the_planted_cluster_stops_at_its_edge_and_undo_restores() {
         let doc = app.document_mut().unwrap();
         doc.prediction = Some(pred);
         doc.prediction_rev += 1;
-        app.tools.radius_px = 4.0;
+        app.view.tools.radius_px = 4.0;
     }
     h.key_press(Key::M);
     h.key_press(Key::Num2);
     h.run();
     let before = labels(&h);
     // The block's middle on screen.
-    let projector = h.state().viewport.projector();
+    let projector = h.state().view.viewport.projector();
     let (at, _) = projector.project([2.95, 2.95, 0.0]).unwrap();
     drag(&mut h, at, at + Vec2::new(2.0, 0.0));
-    let preview = h.state().grow.preview.clone().expect("a preview");
+    let preview = h.state().view.grow.preview.clone().expect("a preview");
     let want: Vec<u32> = (0..planted.len() as u32)
         .filter(|&i| planted[i as usize])
         .collect();
@@ -992,10 +1007,13 @@ fn grow_takes_the_planted_cluster_stops_at_its_edge_and_undo_restores() {
     assert!(labels(&h) == before, "a preview paints nothing");
     assert_eq!(h.state().highlighted().unwrap().indices, want);
     // A lower threshold than the two embeddings' cosine takes the plane too.
-    h.state_mut().grow.min_cosine = 0.2;
+    h.state_mut().view.grow.min_cosine = 0.2;
     h.state_mut().regrow();
-    assert_eq!(h.state().grow.preview.as_ref().unwrap().indices.len(), 3600);
-    h.state_mut().grow.min_cosine = 0.9;
+    assert_eq!(
+        h.state().view.grow.preview.as_ref().unwrap().indices.len(),
+        3600
+    );
+    h.state_mut().view.grow.min_cosine = 0.9;
     h.state_mut().regrow();
     h.key_press(Key::Enter);
     h.run();
@@ -1055,6 +1073,7 @@ fn label_next_lists_go_when_a_scene_before_theirs_closes() {
     h.run();
     let lists = h
         .state()
+        .panels
         .label_next
         .lists
         .clone()
@@ -1062,21 +1081,21 @@ fn label_next_lists_go_when_a_scene_before_theirs_closes() {
     let plane = h.state().workspace.id_at(1).unwrap();
     assert_eq!(lists.doc, plane);
     // The window closed, the lists stay as they were.
-    h.state_mut().label_next.open = false;
+    h.state_mut().panels.label_next.open = false;
     open(&mut h, &last);
     assert_eq!(
-        h.state().label_next.lists.as_ref().map(|l| l.doc),
+        h.state().panels.label_next.lists.as_ref().map(|l| l.doc),
         Some(plane)
     );
     // The plane moves from index 1 to 0 and the last scene (no prediction)
     // takes index 1: the plane's regions must not pass for its.
     let first = h.state().workspace.id_at(0).unwrap();
     h.state_mut().close(first);
-    h.state_mut().label_next.open = true;
+    h.state_mut().panels.label_next.open = true;
     h.run();
     assert_eq!(h.state().workspace.active_index(), Some(1));
     assert!(
-        h.state().label_next.lists.is_none(),
+        h.state().panels.label_next.lists.is_none(),
         "no regions without a prediction"
     );
 }

@@ -44,7 +44,7 @@ fn toasts_are_few_then_fold_into_the_message_log() {
     assert_eq!(count(&h, 4), 0, "a toast goes after its time");
     h.get_by_label("Messages (5)").click();
     h.run();
-    assert!(h.state().message_log.open, "the log opens");
+    assert!(h.state().panels.message_log.open, "the log opens");
     for i in 0..5 {
         assert_eq!(count(&h, i), 1, "message {i} is in the log");
     }
@@ -58,7 +58,7 @@ fn help_names_the_bracket_keys_by_their_characters() {
     let mut h = harness();
     h.key_press(Key::F1);
     h.run();
-    assert!(h.state().show_help, "F1 opens the help");
+    assert!(h.state().panels.show_help, "F1 opens the help");
     assert!(h.query_by_label("[").is_some(), "the help lists [");
     assert!(h.query_by_label("]").is_some(), "the help lists ]");
     assert!(h.query_by_label("OpenBracket").is_none());

@@ -42,7 +42,7 @@ impl eframe::App for EframeApp {
         // Unsaved labels survive closing the window.
         self.app.autosave_all();
         if let Some(gl) = gl {
-            self.app.viewport.with_gpu(|g| g.destroy(gl));
+            self.app.view.viewport.with_gpu(|g| g.destroy(gl));
         }
     }
 }

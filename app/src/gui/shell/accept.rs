@@ -20,6 +20,7 @@ impl TravlabApp {
             return;
         };
         let Some(threshold) = self
+            .view
             .accept
             .threshold
             .or_else(|| default_threshold(&pred.margin))
@@ -27,12 +28,12 @@ impl TravlabApp {
             self.info("the prediction has no margins to accept");
             return;
         };
-        self.accept.threshold = Some(threshold);
+        self.view.accept.threshold = Some(threshold);
         let confident = confident(
             &pred.margin,
             &d.scene.labels,
             threshold,
-            self.accept.overwrite,
+            self.view.accept.overwrite,
         );
         let what = format!(
             "accept preview: {} points at |margin| > {threshold:.3}, {} traversable and {} not (Enter accepts them, Esc cancels)",
@@ -47,7 +48,7 @@ impl TravlabApp {
             .copied()
             .collect();
         shown.sort_unstable();
-        self.accept.preview = Some(AcceptPreview {
+        self.view.accept.preview = Some(AcceptPreview {
             doc,
             prediction_rev: d.prediction_rev,
             confident,
@@ -59,9 +60,9 @@ impl TravlabApp {
     /// A new threshold, and whether labelled points are overwritten; an
     /// open preview follows them.
     pub fn set_accept(&mut self, threshold: f32, overwrite: bool) {
-        self.accept.threshold = Some(threshold.max(0.0));
-        self.accept.overwrite = overwrite;
-        if self.accept.preview.is_some() {
+        self.view.accept.threshold = Some(threshold.max(0.0));
+        self.view.accept.overwrite = overwrite;
+        if self.view.accept.preview.is_some() {
             self.preview_accept();
         }
     }
@@ -69,11 +70,11 @@ impl TravlabApp {
     /// Paints the preview's points with their predicted labels, as one
     /// stroke (Ctrl+Z takes it back whole).
     pub fn apply_accept(&mut self) {
-        let Some(preview) = self.accept.preview.take() else {
+        let Some(preview) = self.view.accept.preview.take() else {
             return;
         };
         self.clear_highlight();
-        let overwrite = self.accept.overwrite;
+        let overwrite = self.view.accept.overwrite;
         let Some(doc) = self.workspace.get_mut(preview.doc) else {
             return;
         };
@@ -93,7 +94,7 @@ impl TravlabApp {
     }
 
     pub fn cancel_accept(&mut self) {
-        if self.accept.preview.take().is_some() {
+        if self.view.accept.preview.take().is_some() {
             self.clear_highlight();
             self.recolor_all();
         }
@@ -101,7 +102,7 @@ impl TravlabApp {
 
     /// A new prediction of `doc`: its open preview is made again from it.
     pub(crate) fn prediction_arrived_for_accept(&mut self, doc: crate::gui::workspace::DocId) {
-        if self.accept.preview_of(doc).is_some() && self.workspace.active() == Some(doc) {
+        if self.view.accept.preview_of(doc).is_some() && self.workspace.active() == Some(doc) {
             self.preview_accept();
         }
     }

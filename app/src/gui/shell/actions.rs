@@ -23,21 +23,23 @@ impl TravlabApp {
             Command::Close(id) => self.close(id),
             Command::OpenListed { path, role } => self.open_scene(&path, Some(role)),
             Command::AddToSet => self.add_to_set(),
-            Command::SetTools(tools) => self.tools = *tools,
+            Command::SetTools(tools) => self.view.tools = *tools,
             Command::SetAccept {
                 threshold,
                 overwrite,
             } => self.set_accept(threshold, overwrite),
             Command::SetGrowThreshold(c) => {
-                self.grow.min_cosine = c;
+                self.view.grow.min_cosine = c;
                 self.regrow();
             }
             Command::StartTraining { fine_tune } => self.start_training(fine_tune),
             Command::PauseTraining(paused) => self.pause_training(paused),
             Command::CancelTraining => self.cancel_training(),
             Command::ChooseTrainingSet => self.choose_training_set(),
-            Command::OpenTraining => self.training.open = true,
-            Command::ToggleMessageLog => self.message_log.open = !self.message_log.open,
+            Command::OpenTraining => self.panels.training.open = true,
+            Command::ToggleMessageLog => {
+                self.panels.message_log.open = !self.panels.message_log.open
+            }
             Command::DismissToast(i) => {
                 let now = ctx.input(|i| i.time);
                 if let Some(m) = self.messages.get_mut(i) {
@@ -51,13 +53,13 @@ impl TravlabApp {
                         self.set_model_dir(dir);
                     }
                 } else {
-                    platform::pick_model(&self.inbox, ctx);
+                    platform::pick_model(&self.host.inbox, ctx);
                 }
             }
-            Command::SetPointSize(px) => self.viewport.point_size_px = px,
+            Command::SetPointSize(px) => self.view.viewport.point_size_px = px,
             Command::SendToRerun { url } => self.send_to_rerun(url.as_deref()),
             Command::StopRerun => {
-                self.rerun = None;
+                self.host.rerun = None;
                 self.info("stopped sending to Rerun");
             }
             Command::Recover(p) => self.recover(p.doc, &p.recovery),
@@ -88,42 +90,43 @@ impl TravlabApp {
             Action::SaveAs => self.save_as_dialog(),
             Action::Undo => self.undo(),
             Action::Redo => self.redo(),
-            Action::Help => self.show_help = !self.show_help,
-            Action::Navigate => self.tools.tool = Tool::Navigate,
-            Action::Brush => self.tools.tool = Tool::Brush,
-            Action::Lasso => self.tools.tool = Tool::Lasso,
-            Action::Grow => self.tools.tool = Tool::Grow,
+            Action::Help => self.panels.show_help = !self.panels.show_help,
+            Action::Navigate => self.view.tools.tool = Tool::Navigate,
+            Action::Brush => self.view.tools.tool = Tool::Brush,
+            Action::Lasso => self.view.tools.tool = Tool::Lasso,
+            Action::Grow => self.view.tools.tool = Tool::Grow,
             Action::AcceptPredictions => self.preview_accept(),
             // One preview at a time: the accepted predictions', else the grow brush's.
-            Action::ApplyPreview if self.accept.preview.is_some() => self.apply_accept(),
+            Action::ApplyPreview if self.view.accept.preview.is_some() => self.apply_accept(),
             Action::ApplyPreview => self.apply_grow(),
             Action::CancelPreview => {
                 self.cancel_accept();
                 self.cancel_grow();
             }
-            Action::PaintPositive => self.tools.paint = Paint::Positive,
-            Action::PaintNegative => self.tools.paint = Paint::Negative,
-            Action::Erase => self.tools.paint = Paint::Erase,
-            Action::BrushSmaller => self.tools.set_radius(self.tools.radius_px / 1.25),
-            Action::BrushBigger => self.tools.set_radius(self.tools.radius_px * 1.25),
+            Action::PaintPositive => self.view.tools.paint = Paint::Positive,
+            Action::PaintNegative => self.view.tools.paint = Paint::Negative,
+            Action::Erase => self.view.tools.paint = Paint::Erase,
+            Action::BrushSmaller => self.view.tools.set_radius(self.view.tools.radius_px / 1.25),
+            Action::BrushBigger => self.view.tools.set_radius(self.view.tools.radius_px * 1.25),
             Action::PointsSmaller => {
-                self.viewport.point_size_px = (self.viewport.point_size_px - 1.0).max(1.0)
+                self.view.viewport.point_size_px = (self.view.viewport.point_size_px - 1.0).max(1.0)
             }
             Action::PointsBigger => {
-                self.viewport.point_size_px = (self.viewport.point_size_px + 1.0).min(20.0)
+                self.view.viewport.point_size_px =
+                    (self.view.viewport.point_size_px + 1.0).min(20.0)
             }
-            Action::ResetView => self.reframe = true,
-            Action::TopView => self.viewport.camera = self.viewport.camera.top(),
-            Action::SideView => self.viewport.camera = self.viewport.camera.side(),
-            Action::VisibleOnly => self.tools.visible_only = !self.tools.visible_only,
-            Action::Overwrite => self.tools.overwrite = !self.tools.overwrite,
-            Action::HeightBand => self.tools.height_band = !self.tools.height_band,
+            Action::ResetView => self.view.reframe = true,
+            Action::TopView => self.view.viewport.camera = self.view.viewport.camera.top(),
+            Action::SideView => self.view.viewport.camera = self.view.viewport.camera.side(),
+            Action::VisibleOnly => self.view.tools.visible_only = !self.view.tools.visible_only,
+            Action::Overwrite => self.view.tools.overwrite = !self.view.tools.overwrite,
+            Action::HeightBand => self.view.tools.height_band = !self.view.tools.height_band,
             Action::Color(mode) => self.set_color_mode(mode),
             Action::RunModel => self.run_model(),
             Action::CancelModel => self.cancel_model(),
             Action::ShowTraining => self.toggle_training(),
-            Action::ShowProxies => self.proxies.open = !self.proxies.open,
-            Action::ShowLabelNext => self.label_next.open = !self.label_next.open,
+            Action::ShowProxies => self.panels.proxies.open = !self.panels.proxies.open,
+            Action::ShowLabelNext => self.panels.label_next.open = !self.panels.label_next.open,
             Action::OpenFolder => self.open_folder_dialog(),
             Action::NextScene | Action::PreviousScene
                 if self.step_sequence(action == Action::NextScene) => {}

@@ -10,28 +10,28 @@ use crate::gui::shell::TravlabApp;
 impl TravlabApp {
     /// Publishes the app's state at a frame's end, when automated.
     pub(crate) fn publish_automation(&mut self) {
-        if !self.automation {
+        if !self.host.automation {
             return;
         }
-        if self.document().is_some() && self.first_draw_ms.is_none() {
-            self.first_draw_ms = Some(platform::now_ms());
+        if self.document().is_some() && self.host.first_draw_ms.is_none() {
+            self.host.first_draw_ms = Some(platform::now_ms());
         }
         // Counted again only when the labels change: a frame stays cheap.
         let key = self
             .workspace
             .active()
             .zip(self.document().map(|d| d.label_rev()));
-        if self.automation_counts.as_ref().map(|c| c.0) != key {
+        if self.host.automation_counts.as_ref().map(|c| c.0) != key {
             let count = |l: Label| {
                 self.document()
                     .map_or(0, |d| d.scene.labels.iter().filter(|x| **x == l).count())
             };
             let counts = [count(Label::Positive), count(Label::Negative)];
-            self.automation_counts = key.map(|k| (k, counts));
+            self.host.automation_counts = key.map(|k| (k, counts));
         }
-        let [positive, negative] = self.automation_counts.map_or([0, 0], |c| c.1);
+        let [positive, negative] = self.host.automation_counts.map_or([0, 0], |c| c.1);
         let doc = self.document();
-        let run = self.training.run.as_ref();
+        let run = self.panels.training.run.as_ref();
         let losses: Vec<f64> =
             run.map_or(Vec::new(), |r| r.reports.iter().map(|s| s.loss).collect());
         let state = json!({
@@ -40,22 +40,22 @@ impl TravlabApp {
             "points": doc.map_or(0, |d| d.scene.len()),
             "positive": positive,
             "negative": negative,
-            "select_ms": self.last_select_ms,
+            "select_ms": self.view.last_select_ms,
             "prediction": doc.is_some_and(|d| d.prediction.is_some()),
-            "color_mode": format!("{:?}", self.color_mode),
-            "model": self.model.source_name(),
-            "model_running": self.model.running(),
-            "model_run_s": self.model.last_run_s,
-            "recovery_offered": self.recovery.pending.is_some(),
-            "query_scenes": self.training.page_query.len(),
-            "support_scenes": self.training.page_support.len(),
-            "scene_set": self.scene_list.as_ref().map(|l| json!({
+            "color_mode": format!("{:?}", self.view.color_mode),
+            "model": self.jobs.model.source_name(),
+            "model_running": self.jobs.model.running(),
+            "model_run_s": self.jobs.model.last_run_s,
+            "recovery_offered": self.panels.recovery.pending.is_some(),
+            "query_scenes": self.panels.training.page_query.len(),
+            "support_scenes": self.panels.training.page_support.len(),
+            "scene_set": self.sets.scene_list.as_ref().map(|l| json!({
                 "path": l.set.path.display().to_string(),
                 "scenes": [l.set.query.len(), l.set.support.len(), l.set.eval.len()],
                 "counted": l.counted(),
             })),
             "sequence": self.workspace.sequence.as_ref().map(|s| s.position_text()),
-            "suggested": self.accept.preview.as_ref().map(|p| p.confident.len()),
+            "suggested": self.view.accept.preview.as_ref().map(|p| p.confident.len()),
             "training": run.map(|r| json!({
                 "running": r.running(),
                 "status": r.status,
@@ -66,7 +66,7 @@ impl TravlabApp {
                 "model_files": r.model.is_some(),
             })),
             "errors": self.messages.iter().filter(|m| m.error).map(|m| m.text.clone()).collect::<Vec<_>>(),
-            "first_draw_ms": self.first_draw_ms,
+            "first_draw_ms": self.host.first_draw_ms,
             "worker_threads": platform::worker_threads(),
             "threads_note": platform::threads_note(),
         });

@@ -9,14 +9,14 @@ use crate::gui::shell::TravlabApp;
 impl TravlabApp {
     /// Reads `work`'s file in a worker; its scene is then opened as `then` says.
     pub(crate) fn decode_then(&mut self, work: DecodeWork, then: Then) {
-        let ctx = self.ctx.clone().unwrap_or_default();
-        self.decoding.push(work, then, &ctx);
+        let ctx = self.host.ctx.clone().unwrap_or_default();
+        self.jobs.decoding.push(work, then, &ctx);
     }
 
     /// Takes the scenes read since the last frame.
     pub(crate) fn poll_decodes(&mut self) {
-        let ctx = self.ctx.clone().unwrap_or_default();
-        for (path, then, scene) in self.decoding.poll(&ctx) {
+        let ctx = self.host.ctx.clone().unwrap_or_default();
+        for (path, then, scene) in self.jobs.decoding.poll(&ctx) {
             match then {
                 Then::Open => match scene {
                     Ok(scene) => {

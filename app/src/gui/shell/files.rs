@@ -28,7 +28,7 @@ impl TravlabApp {
     /// browser), opened at the next frame.
     pub fn open_dropped(&mut self, files: Vec<(String, Vec<u8>)>) {
         for (name, bytes) in files {
-            self.inbox.push(Incoming::Bytes {
+            self.host.inbox.push(Incoming::Bytes {
                 name,
                 bytes: Ok(bytes),
             });
@@ -62,7 +62,7 @@ impl TravlabApp {
         let id = self.add_document(Document::new(source, scene, role));
         self.info(format!("opened {name}"));
         if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
-            self.recovery.pending = Some(PendingRecovery { doc: id, recovery });
+            self.panels.recovery.pending = Some(PendingRecovery { doc: id, recovery });
         }
         id
     }
@@ -71,7 +71,7 @@ impl TravlabApp {
     /// SemanticKITTI `.label` goes with the `.bin` of its name that came
     /// with it.
     pub(crate) fn take_inbox(&mut self, ctx: &egui::Context) {
-        let mut incoming = self.inbox.take();
+        let mut incoming = self.host.inbox.take();
         let mut labels = Vec::new();
         incoming.retain_mut(|i| match i {
             Incoming::Bytes { name, bytes: Ok(b) } if name.ends_with(".label") => {
@@ -115,7 +115,7 @@ impl TravlabApp {
                             Err(e) => self.error(format!("{name}: {e}")),
                         }
                     }
-                    self.training.take_page_scenes(query, &train_toml);
+                    self.panels.training.take_page_scenes(query, &train_toml);
                 }
                 Incoming::Bytes {
                     name,
@@ -130,7 +130,7 @@ impl TravlabApp {
 
     /// One of a model's two files, as bytes; with both, the model runs.
     fn take_model_file(&mut self, name: &str, bytes: Vec<u8>) {
-        let files = &mut self.pending_model;
+        let files = &mut self.host.pending_model;
         if name.ends_with(".json") {
             files.json = bytes;
         } else {
@@ -146,7 +146,7 @@ impl TravlabApp {
         // Its weights are checked where it runs (the worker).
         match serde_json::from_slice::<travlab_core::train::ModelInfo>(&files.json) {
             Ok(_) => {
-                self.model.files = Some((label.to_string(), files));
+                self.jobs.model.files = Some((label.to_string(), files));
                 self.info(format!("model: {label}"));
             }
             Err(e) => self.error(format!("model not taken: {e}")),
@@ -154,7 +154,7 @@ impl TravlabApp {
     }
 
     pub(crate) fn open_dialog(&mut self, ctx: &egui::Context) {
-        platform::pick_scenes(&self.inbox, ctx);
+        platform::pick_scenes(&self.host.inbox, ctx);
     }
 
     /// Closes open scene `id`, autosaving its unsaved labels first.
@@ -173,7 +173,7 @@ impl TravlabApp {
         match self.workspace.active() {
             Some(next) if was_active => self.activate(next, false),
             Some(_) => {}
-            None => self.coloring = None,
+            None => self.view.coloring = None,
         }
     }
 
@@ -197,9 +197,9 @@ impl TravlabApp {
     pub(crate) fn take_storage_news(&mut self) {
         for (source, recovery) in platform::take_found_autosaves() {
             if let Some(doc) = self.workspace.find_source(&source)
-                && self.recovery.pending.is_none()
+                && self.panels.recovery.pending.is_none()
             {
-                self.recovery.pending = Some(PendingRecovery { doc, recovery });
+                self.panels.recovery.pending = Some(PendingRecovery { doc, recovery });
             }
         }
         for (source, said) in platform::take_refused_autosaves() {
@@ -217,10 +217,10 @@ impl TravlabApp {
 
     pub(crate) fn autosave_tick(&mut self, ctx: &egui::Context) {
         let now = ctx.input(|i| i.time);
-        let last = *self.last_autosave_s.get_or_insert(now);
+        let last = *self.host.last_autosave_s.get_or_insert(now);
         if now - last >= AUTOSAVE_SECS {
-            self.last_autosave_s = Some(now);
-            if self.stroke.is_none() {
+            self.host.last_autosave_s = Some(now);
+            if self.view.stroke.is_none() {
                 self.autosave_all();
             }
         }
@@ -260,7 +260,7 @@ impl TravlabApp {
         } else if path.is_dir() {
             self.open_sequence(path);
         } else {
-            let role = self.scene_list.as_ref().and_then(|l| l.role_of(path));
+            let role = self.sets.scene_list.as_ref().and_then(|l| l.role_of(path));
             self.open_scene(path, role);
         }
     }
@@ -269,11 +269,11 @@ impl TravlabApp {
     /// A scene inside a scene set's folder brings its set along.
     pub fn open_later(&mut self, path: PathBuf) {
         if is_scene_set(&path) {
-            self.pending_set = Some(path);
+            self.sets.pending_set = Some(path);
         } else if path.is_dir() {
             self.open_sequence(&path);
         } else {
-            self.pending_set = enclosing_set(&path);
+            self.sets.pending_set = enclosing_set(&path);
             self.open_scene(&path, None);
         }
     }
@@ -282,12 +282,12 @@ impl TravlabApp {
         match travlab_core::sceneset::SceneSet::open(path) {
             Ok(set) => {
                 self.info(format!("scene set {}", set.path.display()));
-                self.counting = Some(label_counts::count(&set, ctx));
+                self.jobs.counting = Some(label_counts::count(&set, ctx));
                 let list = SceneList::new(set);
                 for doc in self.workspace.iter_mut() {
                     doc.role = doc.role.or_else(|| list.role_of(&doc.source));
                 }
-                self.scene_list = Some(list);
+                self.sets.scene_list = Some(list);
             }
             Err(e) => self.error(e.to_string()),
         }
@@ -302,7 +302,7 @@ impl TravlabApp {
             // A browser's scenes are files of a folder it was given.
             return self.read_to_open(path, role, false);
         }
-        let set = self.scene_list.as_ref().map(|l| &l.set);
+        let set = self.sets.scene_list.as_ref().map(|l| &l.set);
         match crate::gui::workspace::document_io::open(path, set, role) {
             Ok(opened) => {
                 let id = self.add_document(opened.document);
@@ -311,7 +311,7 @@ impl TravlabApp {
                 }
                 self.info(format!("opened {}", path.display()));
                 if let Some(r) = opened.recovery {
-                    self.recovery.pending = Some(PendingRecovery {
+                    self.panels.recovery.pending = Some(PendingRecovery {
                         doc: id,
                         recovery: r,
                     });
@@ -323,7 +323,7 @@ impl TravlabApp {
 
     /// Adds the active scene's saved support file to the scene set's support list.
     pub fn add_to_set(&mut self) {
-        let (Some(doc), Some(list)) = (self.document(), self.scene_list.as_ref()) else {
+        let (Some(doc), Some(list)) = (self.document(), self.sets.scene_list.as_ref()) else {
             return;
         };
         let support = doc.support_path();
@@ -338,14 +338,14 @@ impl TravlabApp {
             .and_then(|p| travlab_core::sceneset::SceneSet::open(&p));
         match result {
             Ok(set) => {
-                let ctx = self.ctx.clone().unwrap_or_default();
+                let ctx = self.host.ctx.clone().unwrap_or_default();
                 self.info(format!(
                     "{} is a support scene of {}",
                     support.display(),
                     set.path.display()
                 ));
-                self.counting = Some(label_counts::count(&set, &ctx));
-                self.scene_list = Some(SceneList::new(set));
+                self.jobs.counting = Some(label_counts::count(&set, &ctx));
+                self.sets.scene_list = Some(SceneList::new(set));
             }
             Err(e) => self.error(format!("scene set not changed: {e}")),
         }

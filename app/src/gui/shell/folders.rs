@@ -44,16 +44,16 @@ impl TravlabApp {
         for doc in self.workspace.iter_mut() {
             doc.role = doc.role.or_else(|| list.role_of(&doc.source));
         }
-        self.training.take_page_set(set.clone(), train);
-        let ctx = self.ctx.clone().unwrap_or_default();
+        self.panels.training.take_page_set(set.clone(), train);
+        let ctx = self.host.ctx.clone().unwrap_or_default();
         for role in Role::ALL {
             for path in set.scenes(role) {
                 self.workspace.reads.ask(path, Purpose::SetScene(role));
-                platform::read_listed(path, &self.inbox, &ctx);
+                platform::read_listed(path, &self.host.inbox, &ctx);
             }
         }
-        self.counting = None;
-        self.scene_list = Some(list);
+        self.jobs.counting = None;
+        self.sets.scene_list = Some(list);
     }
 
     /// Asks for file `path` of a browser's folder, to open as a document.
@@ -67,8 +67,8 @@ impl TravlabApp {
         if reading {
             return;
         }
-        let ctx = self.ctx.clone().unwrap_or_default();
-        platform::read_listed(path, &self.inbox, &ctx);
+        let ctx = self.host.ctx.clone().unwrap_or_default();
+        platform::read_listed(path, &self.host.inbox, &ctx);
     }
 
     /// A file of a browser's folder arrived: a worker reads it (it stays
@@ -91,6 +91,7 @@ impl TravlabApp {
             bytes,
             kitti_labels: labels.map(serde_bytes::ByteBuf::from),
             class_map: self
+                .sets
                 .scene_list
                 .as_ref()
                 .and_then(|l| l.set.class_map.clone()),
@@ -110,21 +111,21 @@ impl TravlabApp {
         let scene = match scene {
             Ok(s) => s,
             Err(e) => {
-                if let Some(list) = &mut self.scene_list {
+                if let Some(list) = &mut self.sets.scene_list {
                     let why = travlab_core::IoError::format(path, e.to_string());
                     list.take_counts(path, Err(why));
                 }
                 return self.error(format!("{name}: {e}"));
             }
         };
-        if let Some(list) = &mut self.scene_list {
+        if let Some(list) = &mut self.sets.scene_list {
             list.set_counts(path, scene.label_counts());
         }
         // A set's query or support scene trains in the page, however it
         // was read (an open asked before the set's own read supersedes it).
         let learnt = match role {
-            Some(Role::Query) => Some(&mut self.training.page_query),
-            Some(Role::Support) => Some(&mut self.training.page_support),
+            Some(Role::Query) => Some(&mut self.panels.training.page_query),
+            Some(Role::Support) => Some(&mut self.panels.training.page_support),
             _ => None,
         };
         let learnt = learnt.filter(|scenes| !scenes.iter().any(|(n, _)| *n == name));

@@ -12,13 +12,13 @@ use crate::gui::workspace::history::Stroke;
 impl TravlabApp {
     /// Grows from the seeds just brushed and shows the result.
     pub(crate) fn preview_grow(&mut self) {
-        let mut seeds = std::mem::take(&mut self.grow.seeds);
+        let mut seeds = std::mem::take(&mut self.view.grow.seeds);
         seeds.sort_unstable();
         seeds.dedup();
         let Some(doc) = self.workspace.active() else {
             return;
         };
-        self.grow.preview = Some(GrowPreview {
+        self.view.grow.preview = Some(GrowPreview {
             doc,
             seeds,
             indices: Vec::new(),
@@ -28,7 +28,7 @@ impl TravlabApp {
 
     /// Recomputes the preview (after the threshold changed).
     pub fn regrow(&mut self) {
-        let Some(preview) = self.grow.preview.take() else {
+        let Some(preview) = self.view.grow.preview.take() else {
             return;
         };
         let doc = preview.doc;
@@ -43,20 +43,20 @@ impl TravlabApp {
             );
             return;
         };
-        if self.grow.index.as_ref().is_none_or(|g| g.doc != doc) {
+        if self.view.grow.index.as_ref().is_none_or(|g| g.doc != doc) {
             let positions = &d.scene.positions_m;
             // Neighbours up to the median distance to a point's 16th: the
             // scan's own spacing, so gaps between objects are not crossed.
             let step = point_spacing_m(positions).max(1e-3);
-            self.grow.index = Some(GrowIndex {
+            self.view.grow.index = Some(GrowIndex {
                 doc,
                 tree: tree(positions),
                 step_m: step,
             });
         }
-        let GrowIndex { tree, step_m, .. } = self.grow.index.as_ref().expect("just built");
-        let band = self.tools.band();
-        let tools = self.tools.clone();
+        let GrowIndex { tree, step_m, .. } = self.view.grow.index.as_ref().expect("just built");
+        let band = self.view.tools.band();
+        let tools = self.view.tools.clone();
         let (positions, labels) = (&d.scene.positions_m, &d.scene.labels);
         let allowed = |i: usize| {
             band.is_none_or(|(lo, hi)| (lo..=hi).contains(&positions[i][2]))
@@ -69,23 +69,23 @@ impl TravlabApp {
             dim: pred.embedding_dim,
             step_m: *step_m,
         };
-        let indices = grow.select(&preview.seeds, self.grow.min_cosine, allowed);
+        let indices = grow.select(&preview.seeds, self.view.grow.min_cosine, allowed);
         let what = format!(
             "grow preview: {} points (Enter paints them {}, Esc cancels)",
             indices.len(),
-            self.tools.paint.name()
+            self.view.tools.paint.name()
         );
         self.highlight(indices.clone(), what, false);
-        self.grow.preview = Some(GrowPreview { indices, ..preview });
+        self.view.grow.preview = Some(GrowPreview { indices, ..preview });
     }
 
     /// Paints the preview as one stroke.
     pub fn apply_grow(&mut self) {
-        let Some(preview) = self.grow.preview.take() else {
+        let Some(preview) = self.view.grow.preview.take() else {
             return;
         };
         self.clear_highlight();
-        let tools = self.tools.clone();
+        let tools = self.view.tools.clone();
         let Some(doc) = self.workspace.get_mut(preview.doc) else {
             return;
         };
@@ -106,8 +106,8 @@ impl TravlabApp {
     }
 
     pub fn cancel_grow(&mut self) {
-        self.grow.seeds.clear();
-        if self.grow.preview.take().is_some() {
+        self.view.grow.seeds.clear();
+        if self.view.grow.preview.take().is_some() {
             self.clear_highlight();
         }
     }

@@ -26,10 +26,10 @@ impl TravlabApp {
                 let pad = |a: usize| (MIN_FRAME_M - (hi[a] - lo[a])).max(0.0) * 0.5;
                 let lo = [0, 1, 2].map(|a| lo[a] - pad(a));
                 let hi = [0, 1, 2].map(|a| hi[a] + pad(a));
-                self.viewport.camera = Camera::framing_in((lo, hi), self.viewport.rect);
+                self.view.viewport.camera = Camera::framing_in((lo, hi), self.view.viewport.rect);
             }
         }
-        self.highlighted = Some(Highlight {
+        self.view.highlighted = Some(Highlight {
             doc,
             indices,
             what: what.into(),
@@ -38,14 +38,15 @@ impl TravlabApp {
     }
 
     pub fn clear_highlight(&mut self) {
-        if self.highlighted.take().is_some() {
+        if self.view.highlighted.take().is_some() {
             self.recolor_all();
         }
     }
 
     /// The highlight of the active scene, if any.
     pub fn highlighted(&self) -> Option<&Highlight> {
-        self.highlighted
+        self.view
+            .highlighted
             .as_ref()
             .filter(|h| Some(h.doc) == self.workspace.active())
     }

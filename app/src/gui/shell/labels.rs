@@ -18,7 +18,7 @@ use crate::gui::workspace::history::Stroke;
 impl TravlabApp {
     pub fn set_color_mode(&mut self, mode: ColorMode) {
         let Some(doc) = self.document() else {
-            self.color_mode = mode;
+            self.view.color_mode = mode;
             return;
         };
         if !mode.available(doc) {
@@ -31,18 +31,18 @@ impl TravlabApp {
             self.info(msg);
             return;
         }
-        self.color_mode = mode;
+        self.view.color_mode = mode;
         self.recolor_all();
     }
 
     pub(crate) fn recolor_all(&mut self) {
         let Some(doc) = self.document() else { return };
-        let c = coloring(doc, self.color_mode);
+        let c = coloring(doc, self.view.color_mode);
         let mut colors = c.colors.clone();
         if let Some(p) = self
             .workspace
             .active()
-            .and_then(|d| self.accept.preview_of(d))
+            .and_then(|d| self.view.accept.preview_of(d))
         {
             with_preview(&mut colors, p);
         }
@@ -50,8 +50,8 @@ impl TravlabApp {
             Some(h) => dimmed(&colors, &h.indices),
             None => colors,
         };
-        self.viewport.with_gpu(|g| g.set_colors(shown));
-        self.coloring = Some(c);
+        self.view.viewport.with_gpu(|g| g.set_colors(shown));
+        self.view.coloring = Some(c);
     }
 
     /// Recolours the points a stroke, undo or redo touched.
@@ -59,13 +59,13 @@ impl TravlabApp {
         if touched.is_empty() {
             return;
         }
-        let color = match self.color_mode {
+        let color = match self.view.color_mode {
             ColorMode::Label => |l: Label| Some(rgba(label_color(l))),
             // An erased point's doubt needs the whole colouring again.
             ColorMode::LabelNext => |l: Label| (l != Label::Unlabeled).then(|| labelled_done(l)),
             _ => return,
         };
-        let (Some(index), Some(c)) = (self.workspace.active(), self.coloring.as_mut()) else {
+        let (Some(index), Some(c)) = (self.workspace.active(), self.view.coloring.as_mut()) else {
             return;
         };
         let labels = &self.workspace[index].scene.labels;
@@ -81,7 +81,7 @@ impl TravlabApp {
             hi = hi.max(i);
         }
         let mut span = c.colors[lo..=hi].to_vec();
-        if let Some(h) = self.highlighted.as_ref().filter(|h| h.doc == index) {
+        if let Some(h) = self.view.highlighted.as_ref().filter(|h| h.doc == index) {
             span = dimmed(&span, &[]);
             for &i in h
                 .indices
@@ -91,7 +91,7 @@ impl TravlabApp {
                 span[i as usize - lo] = c.colors[i as usize];
             }
         }
-        self.viewport.with_gpu(|g| g.update_colors(lo, span));
+        self.view.viewport.with_gpu(|g| g.update_colors(lo, span));
     }
 
     /// The points of the active scene under `region`, as the brush takes them.
@@ -99,16 +99,17 @@ impl TravlabApp {
         let Some(index) = self.workspace.active() else {
             return Vec::new();
         };
-        let filter = self.tools.filter(self.viewport.point_size_px);
-        let projector = self.viewport.projector();
+        let filter = self.view.tools.filter(self.view.viewport.point_size_px);
+        let projector = self.view.viewport.projector();
         let start = now_ms();
         let positions = &self.workspace[index].scene.positions_m;
         let picked = self
+            .view
             .viewport
             .screen
             .index(index, positions, &projector, &filter)
             .select_unsorted(region, filter.visible_only);
-        self.last_select_ms = (now_ms() - start) as f32;
+        self.view.last_select_ms = (now_ms() - start) as f32;
         picked
     }
 
@@ -119,13 +120,13 @@ impl TravlabApp {
             return 0;
         };
         let picked = self.pick(region);
-        if self.tools.tool == Tool::Grow {
-            self.grow.seeds.extend(picked);
+        if self.view.tools.tool == Tool::Grow {
+            self.view.grow.seeds.extend(picked);
             return 0;
         }
         let doc = &mut self.workspace[index];
-        let tools = self.tools.clone();
-        let stroke = self.stroke.get_or_insert_with(Stroke::default);
+        let tools = self.view.tools.clone();
+        let stroke = self.view.stroke.get_or_insert_with(Stroke::default);
         let first = stroke.len();
         let changed = stroke.paint(&mut doc.scene.labels, &picked, tools.paint.label(), |old| {
             tools.takes(old)
@@ -138,31 +139,32 @@ impl TravlabApp {
     /// Projects the scene for the brush while the view holds still and a
     /// labelling tool is out, so the first dab of a stroke does not wait.
     pub(crate) fn prepare_brush(&mut self, ui: &egui::Ui) {
-        let still = self.last_camera == Some(self.viewport.camera);
-        self.last_camera = Some(self.viewport.camera);
-        if !still || self.tools.tool == Tool::Navigate || self.stroke.is_some() {
+        let still = self.view.last_camera == Some(self.view.viewport.camera);
+        self.view.last_camera = Some(self.view.viewport.camera);
+        if !still || self.view.tools.tool == Tool::Navigate || self.view.stroke.is_some() {
             return;
         }
         let Some(index) = self.workspace.active() else {
             return;
         };
-        if !ui.rect_contains_pointer(self.viewport.rect) {
+        if !ui.rect_contains_pointer(self.view.viewport.rect) {
             return;
         }
-        let filter = self.tools.filter(self.viewport.point_size_px);
-        let projector = self.viewport.projector();
+        let filter = self.view.tools.filter(self.view.viewport.point_size_px);
+        let projector = self.view.viewport.projector();
         let positions = &self.workspace[index].scene.positions_m;
-        self.viewport
+        self.view
+            .viewport
             .screen
             .index(index, positions, &projector, &filter);
     }
 
     /// Commits the stroke in progress as one undo step.
     pub fn finish_stroke(&mut self) {
-        if !self.grow.seeds.is_empty() {
+        if !self.view.grow.seeds.is_empty() {
             self.preview_grow();
         }
-        let Some(stroke) = self.stroke.take() else {
+        let Some(stroke) = self.view.stroke.take() else {
             return;
         };
         if let Some(doc) = self.document_mut() {
@@ -190,7 +192,7 @@ impl TravlabApp {
     pub(crate) fn refresh_counts(&mut self) {
         let Some(doc) = self.document() else { return };
         let (path, counts) = (doc.source.clone(), doc.scene.label_counts());
-        if let Some(list) = &mut self.scene_list {
+        if let Some(list) = &mut self.sets.scene_list {
             list.set_counts(&path, counts);
         }
     }

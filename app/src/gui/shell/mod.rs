@@ -49,24 +49,79 @@ use crate::gui::workspace::{DocId, Workspace};
 pub struct TravlabApp {
     /// The open documents and the active one.
     pub workspace: Workspace,
+    /// The scene set or folder open beside them.
+    pub sets: Sets,
+    /// How the active scene is shown and brushed.
+    pub view: ViewState,
+    /// Work off the frame: file reads, label counts, the model's runs.
+    pub jobs: Jobs,
+    pub panels: Panels,
+    pub messages: Vec<Message>,
+    /// What the platform hands the app, and what a driving script reads.
+    pub(crate) host: Host,
+    /// What the panels asked for this frame.
+    pub(crate) commands: Commands,
+}
+
+/// The scene list beside the documents.
+#[derive(Default)]
+pub struct Sets {
     pub scene_list: Option<SceneList>,
-    /// Files being read into scenes, in workers.
-    pub decoding: crate::gui::jobs::decode_queue::Decoding,
-    /// Counting the scene list's labels from its files.
-    pub(crate) counting:
-        Option<crate::gui::jobs::Job<(PathBuf, crate::gui::workspace::scene_list::Counts)>>,
+    /// A scene set to open once a frame gives us the context.
+    pub(crate) pending_set: Option<PathBuf>,
+}
+
+/// The viewport, the tools and what they hold between frames.
+pub struct ViewState {
     pub tools: Tools,
     pub viewport: Viewport,
     pub color_mode: ColorMode,
     pub(crate) coloring: Option<Coloring>,
     /// The stroke being painted, committed on release.
     pub(crate) stroke: Option<Stroke>,
-    pub messages: Vec<Message>,
-    pub(crate) recovery: RecoveryPanel,
-    pub show_help: bool,
-    pub(crate) last_autosave_s: Option<f64>,
+    /// Points picked out in the viewport.
+    pub(crate) highlighted: Option<crate::gui::view::highlight::Highlight>,
+    pub(crate) reframe: bool,
+    pub(crate) last_camera: Option<crate::gui::view::camera::Camera>,
     /// Time the last brush selection took, for the status bar.
     pub last_select_ms: f32,
+    pub grow: crate::gui::view::grow::GrowState,
+    pub accept: crate::gui::view::accept::AcceptState,
+}
+
+/// Background work the shell polls each frame.
+#[derive(Default)]
+pub struct Jobs {
+    /// Files being read into scenes, in workers.
+    pub decoding: crate::gui::jobs::decode_queue::Decoding,
+    /// Counting the scene list's labels from its files.
+    pub(crate) counting:
+        Option<crate::gui::jobs::Job<(PathBuf, crate::gui::workspace::scene_list::Counts)>>,
+    pub(crate) model: crate::gui::jobs::predict_runner::ModelRunner,
+}
+
+/// The panels' own state.
+#[derive(Default)]
+pub struct Panels {
+    pub training: TrainPanel,
+    pub proxies: ProxyInspector,
+    pub label_next: LabelNext,
+    /// Points shown and label counts, kept until labels or the band change:
+    /// counting 4M points every frame would cost the frame.
+    pub status_bar: StatusBar,
+    pub(crate) tools_panel: ToolsPanel,
+    pub(crate) scenes_panel: ScenesPanel,
+    pub menu_bar: MenuBar,
+    pub message_log: MessageLog,
+    pub(crate) recovery: RecoveryPanel,
+    pub(crate) toasts: Toasts,
+    pub show_help: bool,
+}
+
+/// The platform's side: its inbox, a model arriving file by file, the
+/// egui context, the Rerun link, and what automation reads.
+#[derive(Default)]
+pub(crate) struct Host {
     pub(crate) inbox: Inbox,
     /// A model's files as they arrive one by one (a browser's).
     pub(crate) pending_model: travlab_core::train::ModelFiles,
@@ -76,31 +131,10 @@ pub struct TravlabApp {
     pub(crate) first_draw_ms: Option<f64>,
     /// The active document's positive and negative labels, at a label revision.
     pub(crate) automation_counts: Option<((DocId, u64), [usize; 2])>,
-    pub(crate) model: crate::gui::jobs::predict_runner::ModelRunner,
+    pub(crate) ctx: Option<egui::Context>,
     /// The live link to a Rerun viewer.
     pub(crate) rerun: Option<platform::RerunLink>,
-    pub training: TrainPanel,
-    pub proxies: ProxyInspector,
-    pub label_next: LabelNext,
-    pub grow: crate::gui::view::grow::GrowState,
-    pub accept: crate::gui::view::accept::AcceptState,
-    /// Points picked out in the viewport.
-    pub(crate) highlighted: Option<crate::gui::view::highlight::Highlight>,
-    /// A scene set to open once a frame gives us the context.
-    pub(crate) pending_set: Option<PathBuf>,
-    pub(crate) ctx: Option<egui::Context>,
-    pub(crate) reframe: bool,
-    pub(crate) last_camera: Option<crate::gui::view::camera::Camera>,
-    /// Points shown and label counts, kept until labels or the band change:
-    /// counting 4M points every frame would cost the frame.
-    pub status_bar: StatusBar,
-    pub(crate) tools_panel: ToolsPanel,
-    pub(crate) scenes_panel: ScenesPanel,
-    pub menu_bar: MenuBar,
-    pub message_log: MessageLog,
-    pub(crate) toasts: Toasts,
-    /// What the panels asked for this frame.
-    pub(crate) commands: Commands,
+    pub(crate) last_autosave_s: Option<f64>,
 }
 
 impl TravlabApp {
@@ -108,42 +142,24 @@ impl TravlabApp {
     pub fn new(has_gl: bool) -> TravlabApp {
         TravlabApp {
             workspace: Workspace::default(),
-            scene_list: None,
-            counting: None,
-            decoding: Default::default(),
-            tools: Tools::default(),
-            viewport: Viewport::new(has_gl),
-            color_mode: ColorMode::Label,
-            coloring: None,
-            stroke: None,
+            sets: Sets::default(),
+            view: ViewState {
+                tools: Tools::default(),
+                viewport: Viewport::new(has_gl),
+                color_mode: ColorMode::Label,
+                coloring: None,
+                stroke: None,
+                highlighted: None,
+                reframe: false,
+                last_camera: None,
+                last_select_ms: 0.0,
+                grow: Default::default(),
+                accept: Default::default(),
+            },
+            jobs: Jobs::default(),
+            panels: Panels::default(),
             messages: Vec::new(),
-            recovery: RecoveryPanel::default(),
-            show_help: false,
-            last_autosave_s: None,
-            last_select_ms: 0.0,
-            inbox: Inbox::default(),
-            pending_model: Default::default(),
-            automation: false,
-            first_draw_ms: None,
-            automation_counts: None,
-            model: Default::default(),
-            rerun: Default::default(),
-            training: Default::default(),
-            proxies: Default::default(),
-            label_next: Default::default(),
-            grow: Default::default(),
-            accept: Default::default(),
-            highlighted: None,
-            pending_set: None,
-            ctx: None,
-            reframe: false,
-            last_camera: None,
-            status_bar: StatusBar::default(),
-            tools_panel: ToolsPanel,
-            scenes_panel: ScenesPanel,
-            menu_bar: MenuBar::default(),
-            message_log: MessageLog::default(),
-            toasts: Toasts::default(),
+            host: Host::default(),
             commands: Commands::default(),
         }
     }
@@ -173,41 +189,42 @@ impl TravlabApp {
         self.workspace.set_active(id);
         let doc = &self.workspace[id];
         // The view is framed once the frame knows the viewport's size.
-        self.reframe |= reframe;
+        self.view.reframe |= reframe;
         if let Some((lo, hi)) = doc.scene.bounds_m() {
-            let (a, b) = self.tools.band_m;
+            let (a, b) = self.view.tools.band_m;
             if a < lo[2] - 1.0 || b > hi[2] + 1.0 || a >= b {
-                self.tools.band_m = (lo[2], hi[2]);
+                self.view.tools.band_m = (lo[2], hi[2]);
             }
         }
-        if !self.color_mode.available(doc) {
-            self.color_mode = ColorMode::Label;
+        if !self.view.color_mode.available(doc) {
+            self.view.color_mode = ColorMode::Label;
         }
-        let c = coloring(doc, self.color_mode);
+        let c = coloring(doc, self.view.color_mode);
         let positions = &doc.scene.positions_m;
-        self.viewport
+        self.view
+            .viewport
             .with_gpu(|g| g.set_scene(positions, c.colors.clone()));
-        self.coloring = Some(c);
+        self.view.coloring = Some(c);
     }
 
     /// What panels read this frame.
     pub(crate) fn panel_ctx(&self) -> PanelCtx<'_> {
         PanelCtx {
             workspace: &self.workspace,
-            model: &self.model,
-            training_run: self.training.run.as_ref(),
-            scene_list: self.scene_list.as_ref(),
-            tools: &self.tools,
-            grow: &self.grow,
-            accept: &self.accept,
-            color_mode: self.color_mode,
+            model: &self.jobs.model,
+            training_run: self.panels.training.run.as_ref(),
+            scene_list: self.sets.scene_list.as_ref(),
+            tools: &self.view.tools,
+            grow: &self.view.grow,
+            accept: &self.view.accept,
+            color_mode: self.view.color_mode,
             highlight: self.highlighted(),
             messages: &self.messages,
-            message_log_open: self.message_log.open,
-            stroke_len: self.stroke.as_ref().map_or(0, |s| s.len()),
-            last_select_ms: self.last_select_ms,
-            point_size_px: self.viewport.point_size_px,
-            rerun_live: self.rerun.is_some(),
+            message_log_open: self.panels.message_log.open,
+            stroke_len: self.view.stroke.as_ref().map_or(0, |s| s.len()),
+            last_select_ms: self.view.last_select_ms,
+            point_size_px: self.view.viewport.point_size_px,
+            rerun_live: self.host.rerun.is_some(),
             support_on_screen: (0, 0),
         }
     }
@@ -229,19 +246,19 @@ impl TravlabApp {
     /// One frame of the whole app inside `ui`.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         let ctx = ui.ctx().clone();
-        if self.ctx.is_none() {
-            self.automation = platform::automation(&ctx);
+        if self.host.ctx.is_none() {
+            self.host.automation = platform::automation(&ctx);
             if self.workspace.is_empty() {
-                platform::open_bundled(&self.inbox, &ctx);
+                platform::open_bundled(&self.host.inbox, &ctx);
             }
         }
-        self.ctx = Some(ctx.clone());
-        self.grow.retain(&self.workspace);
-        self.accept.retain(&self.workspace);
-        if let Some(path) = self.pending_set.take() {
+        self.host.ctx = Some(ctx.clone());
+        self.view.grow.retain(&self.workspace);
+        self.view.accept.retain(&self.workspace);
+        if let Some(path) = self.sets.pending_set.take() {
             self.open_set(&path, &ctx);
         }
-        platform::take_dropped(&self.inbox, &ctx);
+        platform::take_dropped(&self.host.inbox, &ctx);
         self.take_inbox(&ctx);
         self.poll_decodes();
         self.take_storage_news();
@@ -252,37 +269,50 @@ impl TravlabApp {
         self.autosave_tick(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| {
-            self.with_panel(|a| &mut a.menu_bar, |p, cx, out| p.show(ui, cx, out))
+            self.with_panel(|a| &mut a.panels.menu_bar, |p, cx, out| p.show(ui, cx, out))
         });
         egui::Panel::bottom("status").show(ui, |ui| {
-            self.with_panel(|a| &mut a.status_bar, |p, cx, out| p.show(ui, cx, out))
+            self.with_panel(
+                |a| &mut a.panels.status_bar,
+                |p, cx, out| p.show(ui, cx, out),
+            )
         });
         egui::Panel::left("scenes")
             .resizable(true)
             .default_size(260.0)
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    self.with_panel(|a| &mut a.scenes_panel, |p, cx, out| p.show(ui, cx, out))
+                    self.with_panel(
+                        |a| &mut a.panels.scenes_panel,
+                        |p, cx, out| p.show(ui, cx, out),
+                    )
                 });
             });
         egui::Panel::right("tools")
             .resizable(true)
             .default_size(250.0)
             .show(ui, |ui| {
-                self.with_panel(|a| &mut a.tools_panel, |p, cx, out| p.show(ui, cx, out))
+                self.with_panel(
+                    |a| &mut a.panels.tools_panel,
+                    |p, cx, out| p.show(ui, cx, out),
+                )
             });
         egui::CentralPanel::no_frame().show(ui, |ui| {
-            if std::mem::take(&mut self.reframe)
+            if std::mem::take(&mut self.view.reframe)
                 && let Some(bounds) = self
                     .document()
                     .and_then(|d| framing_bounds(&d.scene.positions_m))
             {
                 let rect = ui.available_rect_before_wrap();
-                self.viewport.camera = crate::gui::view::camera::Camera::framing_in(bounds, rect);
+                self.view.viewport.camera =
+                    crate::gui::view::camera::Camera::framing_in(bounds, rect);
             }
             let has_scene = self.workspace.active().is_some();
-            let legend = self.coloring.as_ref().map(|c| &c.legend);
-            let gestures = self.viewport.ui(ui, &mut self.tools, has_scene, legend);
+            let legend = self.view.coloring.as_ref().map(|c| &c.legend);
+            let gestures = self
+                .view
+                .viewport
+                .ui(ui, &mut self.view.tools, has_scene, legend);
             for region in &gestures.regions {
                 self.paint(region);
             }
@@ -291,16 +321,28 @@ impl TravlabApp {
             }
             self.prepare_brush(ui);
             let now = ui.input(|i| i.time);
-            self.toasts.shown = toasts(&mut self.messages, now);
-            self.toasts.corner = self.viewport.rect.left_bottom();
-            self.with_panel(|a| &mut a.toasts, |p, cx, out| p.show(ui, cx, out));
+            self.panels.toasts.shown = toasts(&mut self.messages, now);
+            self.panels.toasts.corner = self.view.viewport.rect.left_bottom();
+            self.with_panel(|a| &mut a.panels.toasts, |p, cx, out| p.show(ui, cx, out));
         });
-        shortcuts::help_ui(&ctx, &mut self.show_help);
+        shortcuts::help_ui(&ctx, &mut self.panels.show_help);
         self.training_ui(&ctx);
-        self.with_panel(|a| &mut a.proxies, |p, cx, out| p.show(&ctx, cx, out));
-        self.with_panel(|a| &mut a.label_next, |p, cx, out| p.show(&ctx, cx, out));
-        self.with_panel(|a| &mut a.message_log, |p, cx, out| p.show(&ctx, cx, out));
-        self.with_panel(|a| &mut a.recovery, |p, cx, out| p.show(&ctx, cx, out));
+        self.with_panel(
+            |a| &mut a.panels.proxies,
+            |p, cx, out| p.show(&ctx, cx, out),
+        );
+        self.with_panel(
+            |a| &mut a.panels.label_next,
+            |p, cx, out| p.show(&ctx, cx, out),
+        );
+        self.with_panel(
+            |a| &mut a.panels.message_log,
+            |p, cx, out| p.show(&ctx, cx, out),
+        );
+        self.with_panel(
+            |a| &mut a.panels.recovery,
+            |p, cx, out| p.show(&ctx, cx, out),
+        );
         let commands = self.commands.take();
         if !commands.is_empty() {
             ctx.request_repaint();

@@ -11,7 +11,7 @@ use crate::gui::view::colors::ColorMode;
 
 impl TravlabApp {
     pub(crate) fn cancel_model(&mut self) {
-        self.model.cancel();
+        self.jobs.model.cancel();
     }
 
     pub(crate) fn run_model(&mut self) {
@@ -19,8 +19,8 @@ impl TravlabApp {
         let positions = doc.scene.positions_m.clone();
         let intensity = doc.scene.intensity.clone();
         let source = doc.source.clone();
-        let ctx = self.ctx.clone().unwrap_or_default();
-        if let Err(e) = self.model.start(source, positions, intensity, &ctx) {
+        let ctx = self.host.ctx.clone().unwrap_or_default();
+        if let Err(e) = self.jobs.model.start(source, positions, intensity, &ctx) {
             self.error(format!("{e:#}"));
         } else {
             self.info("running the model…");
@@ -28,16 +28,16 @@ impl TravlabApp {
     }
 
     pub(crate) fn poll_jobs(&mut self, ctx: &egui::Context) {
-        if self.model.running() {
+        if self.jobs.model.running() {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         self.poll_training();
-        if let (Some(list), Some(job)) = (&mut self.scene_list, &mut self.counting) {
+        if let (Some(list), Some(job)) = (&mut self.sets.scene_list, &mut self.jobs.counting) {
             for (path, counts) in job.poll() {
                 list.take_counts(&path, counts);
             }
         }
-        if let Some(Finished { source, outcome }) = self.model.poll() {
+        if let Some(Finished { source, outcome }) = self.jobs.model.poll() {
             match outcome {
                 Ok(None) => self.info("the model's run was cancelled"),
                 Ok(Some(Predicted {
@@ -49,13 +49,15 @@ impl TravlabApp {
                     let r = prediction.resampling;
                     self.workspace[i].prediction = Some(prediction);
                     self.workspace[i].prediction_rev += 1;
-                    self.label_next.prediction_arrived(i, &self.workspace[i]);
+                    self.panels
+                        .label_next
+                        .prediction_arrived(i, &self.workspace[i]);
                     let resampled = r
                         .how()
                         .map(|how| format!(" (denser than the model's points: {how})"))
                         .unwrap_or_default();
                     self.info(format!("model ran in {secs:.1} s{resampled}"));
-                    self.model.last_run_s = Some(secs);
+                    self.jobs.model.last_run_s = Some(secs);
                     if self.workspace.active() == Some(i) {
                         self.set_color_mode(ColorMode::Prediction);
                     }
@@ -72,17 +74,17 @@ impl TravlabApp {
     /// The model folder "Run model" uses (default: `sample_scenes/model` when
     /// the app runs from the repository).
     pub fn set_model_dir(&mut self, dir: PathBuf) {
-        self.model.dir = Some(dir);
-        self.model.files = None;
+        self.jobs.model.dir = Some(dir);
+        self.jobs.model.files = None;
     }
 
     /// Whether a prediction is being computed.
     pub fn model_running(&self) -> bool {
-        self.model.running()
+        self.jobs.model.running()
     }
 
     /// Patches done and in all of the prediction in flight.
     pub fn model_progress(&self) -> Option<(u32, u32)> {
-        self.model.progress()
+        self.jobs.model.progress()
     }
 }

@@ -28,7 +28,8 @@ impl TravlabApp {
 
     /// The offered recovery, if any (for tests).
     pub fn pending_recovery(&self) -> Option<&Path> {
-        self.recovery
+        self.panels
+            .recovery
             .pending
             .as_ref()
             .map(|r| r.recovery.path.as_path())

@@ -9,7 +9,7 @@ impl TravlabApp {
         let Some(doc) = self.document() else { return };
         match RerunLink::open(url, doc) {
             Ok(link) => {
-                self.rerun = Some(link);
+                self.host.rerun = Some(link);
                 self.info("sending the scene to Rerun");
                 self.sync_rerun();
             }
@@ -19,14 +19,14 @@ impl TravlabApp {
 
     /// Each frame: what changed goes to the viewer.
     pub(crate) fn sync_rerun(&mut self) {
-        let Some(link) = &mut self.rerun else {
+        let Some(link) = &mut self.host.rerun else {
             return;
         };
         let Some(doc) = self.workspace.active().and_then(|a| self.workspace.get(a)) else {
             return;
         };
-        if let Err(e) = link.sync(doc, self.model.bank.as_ref()) {
-            self.rerun = None;
+        if let Err(e) = link.sync(doc, self.jobs.model.bank.as_ref()) {
+            self.host.rerun = None;
             self.error(format!("rerun: {e:#}; stopped sending"));
         }
     }

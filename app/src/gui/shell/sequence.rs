@@ -56,8 +56,8 @@ impl TravlabApp {
     /// A folder (a sequence of scans, or a scene set) from the platform's
     /// picker; it opens when the folder arrives.
     pub(crate) fn open_folder_dialog(&mut self) {
-        let ctx = self.ctx.clone().unwrap_or_default();
-        platform::pick_folder_to(&self.inbox, &ctx, "Folder of scans, or a scene set");
+        let ctx = self.host.ctx.clone().unwrap_or_default();
+        platform::pick_folder_to(&self.host.inbox, &ctx, "Folder of scans, or a scene set");
     }
 
     /// The open scan of the sequence, when it is the active scene.
@@ -114,19 +114,19 @@ impl TravlabApp {
     /// Runs the model on just-reached scan `doc`, whose prediction then
     /// shows as suggestions.
     pub(crate) fn suggest_for(&mut self, doc: crate::gui::workspace::DocId) {
-        if self.model.source().is_some() {
+        if self.jobs.model.source().is_some() {
             self.run_model();
-            self.accept.suggest_for = Some(doc);
+            self.view.accept.suggest_for = Some(doc);
         }
     }
 
     /// A prediction of `doc` arrived: a scan just reached shows it as
     /// suggestions (written only when accepted).
     pub(crate) fn suggest_on_arrival(&mut self, doc: DocId) {
-        if self.accept.suggest_for != Some(doc) {
+        if self.view.accept.suggest_for != Some(doc) {
             return;
         }
-        self.accept.suggest_for = None;
+        self.view.accept.suggest_for = None;
         if self.workspace.active() == Some(doc) {
             self.set_color_mode(ColorMode::Label);
             self.preview_accept();

@@ -19,44 +19,44 @@ use crate::gui::workspace::DocId;
 
 impl TravlabApp {
     pub(crate) fn toggle_training(&mut self) {
-        self.training.open = !self.training.open;
+        self.panels.training.open = !self.panels.training.open;
     }
 
     /// The set the panel trains on: the open scene set, else the one the
     /// open scene belongs to.
     fn resolve_training_set(&mut self) {
-        let key = match &self.scene_list {
+        let key = match &self.sets.scene_list {
             Some(l) => Some(l.set.path.clone()),
             None => self.document().map(|d| d.source.clone()),
         };
-        if key.is_none() || key == self.training.resolved_for {
+        if key.is_none() || key == self.panels.training.resolved_for {
             return;
         }
-        self.training.resolved_for = key;
-        let wanted = match &self.scene_list {
+        self.panels.training.resolved_for = key;
+        let wanted = match &self.sets.scene_list {
             Some(l) => Some(l.set.path.clone()),
             None => self
                 .document()
                 .and_then(|d| set_of(&d.source))
                 .map(|s| s.path),
         };
-        let have = self.training.set.as_ref().map(|s| s.path.clone());
+        let have = self.panels.training.set.as_ref().map(|s| s.path.clone());
         if wanted.is_none() || wanted == have {
             return;
         }
-        let set = match &self.scene_list {
+        let set = match &self.sets.scene_list {
             Some(l) => Some(l.set.clone()),
             None => wanted.and_then(|p| SceneSet::open(&p).ok()),
         };
         if let Some(set) = set {
-            self.training.take_set(set);
+            self.panels.training.take_set(set);
         }
     }
 
     /// The set's support scenes that are open, each with its document's
     /// index: they train as they are on screen, saved or not.
     fn open_support(&self) -> Vec<(PathBuf, DocId)> {
-        let Some(set) = &self.training.set else {
+        let Some(set) = &self.panels.training.set else {
             return Vec::new();
         };
         let canon = |p: &Path| p.canonicalize().unwrap_or_else(|_| p.to_path_buf());
@@ -76,13 +76,19 @@ impl TravlabApp {
     /// Starts a new run from the panel's settings (`fine_tune`: from the
     /// current model).
     pub fn start_training(&mut self, fine_tune: bool) {
-        if self.training.run.as_ref().is_some_and(TrainRun::running) {
+        if self
+            .panels
+            .training
+            .run
+            .as_ref()
+            .is_some_and(TrainRun::running)
+        {
             self.info("a training run is in flight: cancel it first");
             return;
         }
         self.resolve_training_set();
         let from = if fine_tune {
-            match self.model.source() {
+            match self.jobs.model.source() {
                 Some(d) => Some(d),
                 None => {
                     self.error("nothing to fine-tune: train a model or choose one (Model…)");
@@ -94,7 +100,7 @@ impl TravlabApp {
         };
         // Unsaved labels go to the autosave first: a failed run loses nothing.
         self.autosave_all();
-        let p = &self.training;
+        let p = &self.panels.training;
         let config = if fine_tune {
             TrainConfig {
                 epochs: p.tune_epochs,
@@ -126,7 +132,9 @@ impl TravlabApp {
                 return;
             }
         };
-        let Some(ctx) = self.ctx.clone() else { return };
+        let Some(ctx) = self.host.ctx.clone() else {
+            return;
+        };
         let work = TrainWork {
             config,
             from,
@@ -135,11 +143,11 @@ impl TravlabApp {
         };
         let run = TrainRun::new(fine_tune, out, Job::start(&ctx, &work));
         let into = run.out_text();
-        self.training.run = Some(run);
-        if let Some(set) = &self.training.set {
-            let next = free_model_dir(set, self.training.objective.name());
-            self.training.out = next.display().to_string();
-            self.training.auto_out = self.training.out.clone();
+        self.panels.training.run = Some(run);
+        if let Some(set) = &self.panels.training.set {
+            let next = free_model_dir(set, self.panels.training.objective.name());
+            self.panels.training.out = next.display().to_string();
+            self.panels.training.auto_out = self.panels.training.out.clone();
         }
         self.info(format!(
             "{} into {into} ({n} support scenes as on screen)",
@@ -154,7 +162,7 @@ impl TravlabApp {
         fine_tune: bool,
         from: Option<&ModelSource>,
     ) -> Result<(TrainScenes, Option<PathBuf>, usize), String> {
-        let Some(set) = self.training.set.clone() else {
+        let Some(set) = self.panels.training.set.clone() else {
             return Err("training needs a scene set: open one (a folder with scenes.toml)".into());
         };
         let on_screen: Vec<(PathBuf, Scene)> = self
@@ -162,7 +170,7 @@ impl TravlabApp {
             .into_iter()
             .map(|(p, i)| (p, self.workspace[i].scene.clone()))
             .collect();
-        let p = &self.training;
+        let p = &self.panels.training;
         let out = if p.out == p.auto_out {
             let kind = if fine_tune {
                 "finetune"
@@ -198,9 +206,9 @@ impl TravlabApp {
     /// labels as a support scene (in place of its file's, as on the
     /// desktop); the model comes back to the page.
     fn page_scenes(&self) -> Result<(TrainScenes, Option<PathBuf>, usize), String> {
-        let query = self.training.page_query.clone();
+        let query = self.panels.training.page_query.clone();
         if query.is_empty() {
-            return Err(if self.training.set.is_some() {
+            return Err(if self.panels.training.set.is_some() {
                 "the scene set's query scenes have not been read yet: try again in a moment".into()
             } else {
                 "the sample's query scenes have not arrived yet: try again in a moment".into()
@@ -218,6 +226,7 @@ impl TravlabApp {
             .map(|(_, d)| d.source.display().to_string())
             .collect();
         let support: Vec<(String, Scene)> = self
+            .panels
             .training
             .page_support
             .iter()
@@ -236,7 +245,7 @@ impl TravlabApp {
     }
 
     pub fn pause_training(&mut self, paused: bool) {
-        if let Some(run) = &mut self.training.run
+        if let Some(run) = &mut self.panels.training.run
             && let Some(job) = &run.job
         {
             job.set_paused(paused);
@@ -248,24 +257,34 @@ impl TravlabApp {
     }
 
     pub fn cancel_training(&mut self) {
-        if let Some(job) = self.training.run.as_ref().and_then(|r| r.job.as_ref()) {
+        if let Some(job) = self
+            .panels
+            .training
+            .run
+            .as_ref()
+            .and_then(|r| r.job.as_ref())
+        {
             job.cancel();
         }
     }
 
     /// Whether a training run is in flight.
     pub fn training_running(&self) -> bool {
-        self.training.run.as_ref().is_some_and(TrainRun::running)
+        self.panels
+            .training
+            .run
+            .as_ref()
+            .is_some_and(TrainRun::running)
     }
 
     /// The panel's run, for tests and the status bar.
     pub fn training_run(&self) -> Option<&TrainRun> {
-        self.training.run.as_ref()
+        self.panels.training.run.as_ref()
     }
 
     /// Takes the run's news; a finished run's model runs on the open scene.
     pub(crate) fn poll_training(&mut self) {
-        let Some(run) = &mut self.training.run else {
+        let Some(run) = &mut self.panels.training.run else {
             return;
         };
         let Some(job) = &mut run.job else { return };
@@ -351,9 +370,9 @@ impl TravlabApp {
         if let Some(source) = finished {
             match source {
                 ModelSource::Dir(d) => self.set_model_dir(d),
-                ModelSource::Files { name, files } => self.model.files = Some((name, files)),
+                ModelSource::Files { name, files } => self.jobs.model.files = Some((name, files)),
             }
-            if self.workspace.active().is_some() && !self.model.running() {
+            if self.workspace.active().is_some() && !self.jobs.model.running() {
                 self.run_model();
             }
         }
@@ -361,7 +380,7 @@ impl TravlabApp {
 
     /// The training window, on the set it would train on now.
     pub(crate) fn training_ui(&mut self, ctx: &eframe::egui::Context) {
-        if !self.training.open {
+        if !self.panels.training.open {
             return;
         }
         self.resolve_training_set();
@@ -380,7 +399,7 @@ impl TravlabApp {
             .count();
         let support_on_screen = (on_screen.len(), unsaved);
         self.with_panel(
-            |a| &mut a.training,
+            |a| &mut a.panels.training,
             |p, cx, out| {
                 let cx = PanelCtx {
                     support_on_screen,
@@ -397,7 +416,7 @@ impl TravlabApp {
             return;
         };
         match SceneSet::open(&path) {
-            Ok(set) => self.training.take_set(set),
+            Ok(set) => self.panels.training.take_set(set),
             Err(e) => self.error(e.to_string()),
         }
     }
