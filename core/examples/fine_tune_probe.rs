@@ -9,6 +9,9 @@
 //! fine-tune on OBJECTIVE in place of the model's (`proxy`: without the
 //! unlabelled loss).
 //!
+//! With `KEEP_NORMS=1` the fine-tunes keep the model's running statistics
+//! (`fine_tune_keeps_norms`).
+//!
 //! `cargo run --release -p travlab-core --example fine_tune_probe -- MODEL SCAN STROKES [QUERY_SET|-] [OBJECTIVE]`
 use std::path::Path;
 
@@ -54,6 +57,7 @@ fn tuned(
     let load = || -> Result<Model> {
         let mut m = Model::load(model_dir)?;
         m.config.steps_per_epoch = 20;
+        m.config.fine_tune_keeps_norms = std::env::var_os("KEEP_NORMS").is_some();
         if let Some(o) = objective {
             m.config.objective = o;
         }
