@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use travlab_core::sceneset::Role;
 
+use crate::gui::jobs::registry::JobNews;
 use crate::gui::shortcuts::Action;
 use crate::gui::view::tools::Tools;
 use crate::gui::workspace::DocId;
@@ -14,6 +15,8 @@ use crate::gui::workspace::document_io::PendingRecovery;
 pub enum Command {
     /// What a shortcut or the menu does.
     Action(Action),
+    /// What a background job said since the last frame.
+    Job(Box<JobNews>),
     /// Shows an open document.
     Activate(DocId),
     /// Closes a document (its unsaved labels autosaved first).

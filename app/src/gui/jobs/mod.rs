@@ -9,6 +9,7 @@ mod job;
 pub mod label_counts;
 pub mod predict_runner;
 pub mod predict_work;
+pub mod registry;
 pub mod reporter;
 pub mod serve;
 pub mod train_run;

@@ -9,7 +9,9 @@ use travlab_core::metrics::Metrics;
 use travlab_core::train::StepReport;
 
 use crate::gui::jobs::Job;
+use crate::gui::jobs::predict_work::ModelSource;
 use crate::gui::jobs::train_work::TrainEvent;
+use crate::gui::platform;
 
 /// A run started from the panel: in flight, or the last one.
 pub struct TrainRun {
@@ -33,7 +35,102 @@ pub struct TrainRun {
     pub ended: Option<Result<String, String>>,
 }
 
+/// What a run's events since the last frame mean to the app: lines for
+/// the message log, and the model a finished run made.
+#[derive(Debug, Default)]
+pub struct TrainNews {
+    pub notes: Vec<Result<String, String>>,
+    pub finished: Option<ModelSource>,
+}
+
 impl TrainRun {
+    /// Takes the job's events into the run (progress, reports, how it
+    /// ended); what the app should hear of them.
+    pub fn take_events(&mut self) -> TrainNews {
+        let mut news = TrainNews::default();
+        let Some(job) = &mut self.job else {
+            return news;
+        };
+        let events = job.poll();
+        if events.is_empty() && job.is_finished() && self.ended.is_none() {
+            if job.was_cancelled() {
+                let text = "cancelled".to_string();
+                self.ended = Some(Ok(text.clone()));
+                news.notes.push(Ok(format!("training {text}")));
+            } else {
+                let e = "the training worker stopped".to_string();
+                self.ended = Some(Err(e.clone()));
+                news.notes.push(Err(format!("training: {e}")));
+            }
+        }
+        for event in events {
+            self.take_event(event, &mut news);
+        }
+        if self.ended.is_some() {
+            self.job = None;
+            self.status = "done".into();
+        }
+        news
+    }
+
+    fn take_event(&mut self, event: TrainEvent, news: &mut TrainNews) {
+        match event {
+            TrainEvent::Status(s) => self.status = s,
+            TrainEvent::Started {
+                total_steps,
+                steps_per_epoch,
+            } => {
+                self.total_steps = total_steps;
+                self.steps_per_epoch = steps_per_epoch.max(1);
+                self.status = "training".into();
+                self.rate_origin = Some((platform::now_ms(), 0));
+            }
+            TrainEvent::Step(r) => self.reports.push(*r),
+            TrainEvent::Before(m) => self.before = Some(m),
+            TrainEvent::After(m) => self.after = Some(m),
+            TrainEvent::Finished { out, model, secs } => {
+                let text = match &out {
+                    Some(o) => format!(
+                        "trained in {}; model in {}",
+                        duration_text(secs),
+                        o.display()
+                    ),
+                    None => format!(
+                        "trained in {}; Download model saves it",
+                        duration_text(secs)
+                    ),
+                };
+                self.ended = Some(Ok(text.clone()));
+                news.notes.push(Ok(text));
+                self.model = model.clone();
+                news.finished = match (out, model) {
+                    (Some(o), _) => Some(ModelSource::Dir(o)),
+                    (None, Some(files)) => Some(ModelSource::Files {
+                        name: "the model trained here".into(),
+                        files,
+                    }),
+                    (None, None) => None,
+                };
+            }
+            TrainEvent::Cancelled { out, epoch } => {
+                let text = match out {
+                    Some(o) => format!(
+                        "cancelled in epoch {}; the last epoch's checkpoint is in {}",
+                        epoch + 1,
+                        o.join("checkpoint").display()
+                    ),
+                    None => format!("cancelled in epoch {}", epoch + 1),
+                };
+                self.ended = Some(Ok(text.clone()));
+                news.notes.push(Ok(text));
+            }
+            TrainEvent::Failed(e) => {
+                self.ended = Some(Err(e.clone()));
+                news.notes.push(Err(format!("training: {e}")));
+            }
+        }
+    }
+
     /// A run just started.
     pub fn new(fine_tune: bool, out: Option<PathBuf>, job: Job<TrainEvent>) -> TrainRun {
         TrainRun {

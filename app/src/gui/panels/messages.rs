@@ -17,16 +17,16 @@ pub struct Toasts {
 }
 
 impl Toasts {
-    pub fn show(&mut self, ui: &mut egui::Ui, cx: &PanelCtx<'_>, out: &mut Commands) {
+    pub fn show(&mut self, ctx: &egui::Context, cx: &PanelCtx<'_>, out: &mut Commands) {
         if self.shown.is_empty() {
             return;
         }
-        let now = ui.input(|i| i.time);
+        let now = ctx.input(|i| i.time);
         egui::Area::new(egui::Id::unique("travlab toasts"))
             .fixed_pos(self.corner + egui::vec2(8.0, -8.0))
             .pivot(egui::Align2::LEFT_BOTTOM)
             .interactable(true)
-            .show(ui.ctx(), |ui| {
+            .show(ctx, |ui| {
                 for &i in &self.shown {
                     let Some(m) = cx.messages.get(i) else {
                         continue;
@@ -44,8 +44,7 @@ impl Toasts {
                     });
                 }
             });
-        ui.ctx()
-            .request_repaint_after(std::time::Duration::from_millis(100));
+        ctx.request_repaint_after(std::time::Duration::from_millis(100));
     }
 }
 

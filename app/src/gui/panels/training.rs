@@ -43,7 +43,6 @@ pub struct TrainPanel {
     /// The folder name the panel chose (a fine-tune gets one of its own
     /// while the field still holds it).
     pub(crate) auto_out: String,
-    pub run: Option<TrainRun>,
     /// A browser's query scenes (the bundled sample's, or an opened scene
     /// set's), by name.
     pub page_query: Vec<(String, travlab_core::Scene)>,
@@ -70,7 +69,6 @@ impl Default for TrainPanel {
             out: String::new(),
             resolved_for: None,
             auto_out: String::new(),
-            run: None,
             page_query: Vec::new(),
             page_support: Vec::new(),
         }
@@ -201,7 +199,7 @@ impl TrainPanel {
         let mut cancel = false;
         let mut choose = false;
         let mut download = None;
-        let running = self.run.as_ref().is_some_and(TrainRun::running);
+        let running = cx.training_run.is_some_and(TrainRun::running);
         let p = &mut *self;
         egui::Window::new("Training (Ctrl+T)")
             .open(&mut open)
@@ -290,7 +288,7 @@ impl TrainPanel {
                         });
                     }
                 });
-                let Some(run) = &p.run else { return };
+                let Some(run) = cx.training_run else { return };
                 ui.separator();
                 ui.strong(format!(
                     "{} into {}",

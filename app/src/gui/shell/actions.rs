@@ -13,6 +13,7 @@ impl TravlabApp {
     pub(crate) fn apply(&mut self, ctx: &egui::Context, command: Command) {
         match command {
             Command::Action(action) => self.act(ctx, action),
+            Command::Job(news) => self.take_job_news(*news),
             Command::Highlight {
                 indices,
                 what,

@@ -31,7 +31,7 @@ impl TravlabApp {
         }
         let [positive, negative] = self.host.automation_counts.map_or([0, 0], |c| c.1);
         let doc = self.document();
-        let run = self.panels.training.run.as_ref();
+        let run = self.jobs.training.as_ref();
         let losses: Vec<f64> =
             run.map_or(Vec::new(), |r| r.reports.iter().map(|s| s.loss).collect());
         let state = json!({
@@ -45,6 +45,7 @@ impl TravlabApp {
             "color_mode": format!("{:?}", self.view.color_mode),
             "model": self.jobs.model.source_name(),
             "model_running": self.jobs.model.running(),
+            "jobs": self.jobs.running(),
             "model_run_s": self.jobs.model.last_run_s,
             "recovery_offered": self.panels.recovery.pending.is_some(),
             "query_scenes": self.panels.training.page_query.len(),

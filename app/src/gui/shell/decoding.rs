@@ -2,7 +2,7 @@
 //! back is opened, or counted and learnt from, as its file was asked for.
 //! A reader that dies on a file takes only its worker with it.
 
-use crate::gui::jobs::decode_queue::Then;
+use crate::gui::jobs::decode_queue::{Read, Then};
 use crate::gui::jobs::decode_work::DecodeWork;
 use crate::gui::shell::TravlabApp;
 
@@ -13,19 +13,17 @@ impl TravlabApp {
         self.jobs.decoding.push(work, then, &ctx);
     }
 
-    /// Takes the scenes read since the last frame.
-    pub(crate) fn poll_decodes(&mut self) {
-        let ctx = self.host.ctx.clone().unwrap_or_default();
-        for (path, then, scene) in self.jobs.decoding.poll(&ctx) {
-            match then {
-                Then::Open => match scene {
-                    Ok(scene) => {
-                        self.add_opened(path, scene, None);
-                    }
-                    Err(e) => self.error(format!("{}: {e}", path.display())),
-                },
-                Then::Listed => self.take_listed_scene(&path, scene),
-            }
+    /// Takes a scene read off the frame: opened, or counted and learnt
+    /// from, as its file was asked for.
+    pub(crate) fn take_read(&mut self, (path, then, scene): Read) {
+        match then {
+            Then::Open => match scene {
+                Ok(scene) => {
+                    self.add_opened(path, scene, None);
+                }
+                Err(e) => self.error(format!("{}: {e}", path.display())),
+            },
+            Then::Listed => self.take_listed_scene(&path, scene),
         }
     }
 }

@@ -10,6 +10,7 @@ mod files;
 mod folders;
 mod grow_brush;
 mod highlighting;
+mod job_news;
 mod labels;
 mod message_log;
 mod predictions;
@@ -22,7 +23,8 @@ use std::path::PathBuf;
 
 use eframe::egui;
 
-use crate::gui::command::Commands;
+use crate::gui::command::{Command, Commands};
+pub use crate::gui::jobs::registry::Jobs;
 pub use crate::gui::messages::Message;
 use crate::gui::messages::toasts;
 use crate::gui::panels::context::PanelCtx;
@@ -87,17 +89,6 @@ pub struct ViewState {
     pub last_select_ms: f32,
     pub grow: crate::gui::view::grow::GrowState,
     pub accept: crate::gui::view::accept::AcceptState,
-}
-
-/// Background work the shell polls each frame.
-#[derive(Default)]
-pub struct Jobs {
-    /// Files being read into scenes, in workers.
-    pub decoding: crate::gui::jobs::decode_queue::Decoding,
-    /// Counting the scene list's labels from its files.
-    pub(crate) counting:
-        Option<crate::gui::jobs::Job<(PathBuf, crate::gui::workspace::scene_list::Counts)>>,
-    pub(crate) model: crate::gui::jobs::predict_runner::ModelRunner,
 }
 
 /// The panels' own state.
@@ -212,7 +203,7 @@ impl TravlabApp {
         PanelCtx {
             workspace: &self.workspace,
             model: &self.jobs.model,
-            training_run: self.panels.training.run.as_ref(),
+            training_run: self.jobs.training.as_ref(),
             scene_list: self.sets.scene_list.as_ref(),
             tools: &self.view.tools,
             grow: &self.view.grow,
@@ -260,9 +251,11 @@ impl TravlabApp {
         }
         platform::take_dropped(&self.host.inbox, &ctx);
         self.take_inbox(&ctx);
-        self.poll_decodes();
         self.take_storage_news();
-        self.poll_jobs(&ctx);
+        // The jobs' news joins the frame's commands, applied at its end.
+        for news in self.jobs.poll(&ctx) {
+            self.commands.push(Command::Job(Box::new(news)));
+        }
         for action in shortcuts::pressed(&ctx) {
             self.act(&ctx, action);
         }
@@ -320,10 +313,6 @@ impl TravlabApp {
                 self.finish_stroke();
             }
             self.prepare_brush(ui);
-            let now = ui.input(|i| i.time);
-            self.panels.toasts.shown = toasts(&mut self.messages, now);
-            self.panels.toasts.corner = self.view.viewport.rect.left_bottom();
-            self.with_panel(|a| &mut a.panels.toasts, |p, cx, out| p.show(ui, cx, out));
         });
         shortcuts::help_ui(&ctx, &mut self.panels.show_help);
         self.training_ui(&ctx);
@@ -350,6 +339,11 @@ impl TravlabApp {
         for command in commands {
             self.apply(&ctx, command);
         }
+        // After the commands, so that what they said shows this frame.
+        let now = ctx.input(|i| i.time);
+        self.panels.toasts.shown = toasts(&mut self.messages, now);
+        self.panels.toasts.corner = self.view.viewport.rect.left_bottom();
+        self.with_panel(|a| &mut a.panels.toasts, |p, cx, out| p.show(&ctx, cx, out));
         self.sync_rerun();
         self.publish_automation();
     }

@@ -2,8 +2,6 @@
 
 use std::path::PathBuf;
 
-use eframe::egui;
-
 use crate::gui::jobs::predict_runner::Finished;
 use crate::gui::jobs::predict_work::Predicted;
 use crate::gui::shell::TravlabApp;
@@ -27,45 +25,36 @@ impl TravlabApp {
         }
     }
 
-    pub(crate) fn poll_jobs(&mut self, ctx: &egui::Context) {
-        if self.jobs.model.running() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(100));
-        }
-        self.poll_training();
-        if let (Some(list), Some(job)) = (&mut self.sets.scene_list, &mut self.jobs.counting) {
-            for (path, counts) in job.poll() {
-                list.take_counts(&path, counts);
-            }
-        }
-        if let Some(Finished { source, outcome }) = self.jobs.model.poll() {
-            match outcome {
-                Ok(None) => self.info("the model's run was cancelled"),
-                Ok(Some(Predicted {
-                    prediction, secs, ..
-                })) => {
-                    let Some(i) = self.workspace.find_source(&source) else {
-                        return;
-                    };
-                    let r = prediction.resampling;
-                    self.workspace[i].prediction = Some(prediction);
-                    self.workspace[i].prediction_rev += 1;
-                    self.panels
-                        .label_next
-                        .prediction_arrived(i, &self.workspace[i]);
-                    let resampled = r
-                        .how()
-                        .map(|how| format!(" (denser than the model's points: {how})"))
-                        .unwrap_or_default();
-                    self.info(format!("model ran in {secs:.1} s{resampled}"));
-                    self.jobs.model.last_run_s = Some(secs);
-                    if self.workspace.active() == Some(i) {
-                        self.set_color_mode(ColorMode::Prediction);
-                    }
-                    self.prediction_arrived_for_accept(i);
-                    self.suggest_on_arrival(i);
+    /// The model's run on a scene ended: its prediction shown (where the
+    /// scene is still open), its time said.
+    pub(crate) fn take_prediction(&mut self, Finished { source, outcome }: Finished) {
+        match outcome {
+            Ok(None) => self.info("the model's run was cancelled"),
+            Ok(Some(Predicted {
+                prediction, secs, ..
+            })) => {
+                let Some(i) = self.workspace.find_source(&source) else {
+                    return;
+                };
+                let r = prediction.resampling;
+                self.workspace[i].prediction = Some(prediction);
+                self.workspace[i].prediction_rev += 1;
+                self.panels
+                    .label_next
+                    .prediction_arrived(i, &self.workspace[i]);
+                let resampled = r
+                    .how()
+                    .map(|how| format!(" (denser than the model's points: {how})"))
+                    .unwrap_or_default();
+                self.info(format!("model ran in {secs:.1} s{resampled}"));
+                self.jobs.model.last_run_s = Some(secs);
+                if self.workspace.active() == Some(i) {
+                    self.set_color_mode(ColorMode::Prediction);
                 }
-                Err(e) => self.error(format!("model: {e:#}")),
+                self.prediction_arrived_for_accept(i);
+                self.suggest_on_arrival(i);
             }
+            Err(e) => self.error(format!("model: {e:#}")),
         }
     }
 }

@@ -9,8 +9,8 @@ use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::Job;
 use crate::gui::jobs::predict_work::ModelSource;
-use crate::gui::jobs::train_run::duration_text;
-use crate::gui::jobs::train_work::{TrainEvent, TrainScenes, TrainWork};
+use crate::gui::jobs::train_run::TrainNews;
+use crate::gui::jobs::train_work::{TrainScenes, TrainWork};
 use crate::gui::panels::context::PanelCtx;
 use crate::gui::panels::training::{TrainRun, free_model_dir, set_of};
 use crate::gui::platform::{self, CAPS};
@@ -76,13 +76,7 @@ impl TravlabApp {
     /// Starts a new run from the panel's settings (`fine_tune`: from the
     /// current model).
     pub fn start_training(&mut self, fine_tune: bool) {
-        if self
-            .panels
-            .training
-            .run
-            .as_ref()
-            .is_some_and(TrainRun::running)
-        {
+        if self.jobs.training.as_ref().is_some_and(TrainRun::running) {
             self.info("a training run is in flight: cancel it first");
             return;
         }
@@ -143,7 +137,7 @@ impl TravlabApp {
         };
         let run = TrainRun::new(fine_tune, out, Job::start(&ctx, &work));
         let into = run.out_text();
-        self.panels.training.run = Some(run);
+        self.jobs.training = Some(run);
         if let Some(set) = &self.panels.training.set {
             let next = free_model_dir(set, self.panels.training.objective.name());
             self.panels.training.out = next.display().to_string();
@@ -245,7 +239,7 @@ impl TravlabApp {
     }
 
     pub fn pause_training(&mut self, paused: bool) {
-        if let Some(run) = &mut self.panels.training.run
+        if let Some(run) = &mut self.jobs.training
             && let Some(job) = &run.job
         {
             job.set_paused(paused);
@@ -257,117 +251,31 @@ impl TravlabApp {
     }
 
     pub fn cancel_training(&mut self) {
-        if let Some(job) = self
-            .panels
-            .training
-            .run
-            .as_ref()
-            .and_then(|r| r.job.as_ref())
-        {
+        if let Some(job) = self.jobs.training.as_ref().and_then(|r| r.job.as_ref()) {
             job.cancel();
         }
     }
 
     /// Whether a training run is in flight.
     pub fn training_running(&self) -> bool {
-        self.panels
-            .training
-            .run
-            .as_ref()
-            .is_some_and(TrainRun::running)
+        self.jobs.training.as_ref().is_some_and(TrainRun::running)
     }
 
     /// The panel's run, for tests and the status bar.
     pub fn training_run(&self) -> Option<&TrainRun> {
-        self.panels.training.run.as_ref()
+        self.jobs.training.as_ref()
     }
 
-    /// Takes the run's news; a finished run's model runs on the open scene.
-    pub(crate) fn poll_training(&mut self) {
-        let Some(run) = &mut self.panels.training.run else {
-            return;
-        };
-        let Some(job) = &mut run.job else { return };
-        let mut finished = None;
-        let mut notes = Vec::new();
-        let events = job.poll();
-        if events.is_empty() && job.is_finished() && run.ended.is_none() && job.was_cancelled() {
-            let text = "cancelled".to_string();
-            run.ended = Some(Ok(text.clone()));
-            notes.push(Ok(format!("training {text}")));
-        } else if events.is_empty() && job.is_finished() && run.ended.is_none() {
-            let e = "the training worker stopped".to_string();
-            run.ended = Some(Err(e.clone()));
-            notes.push(Err(format!("training: {e}")));
-        }
-        for event in events {
-            match event {
-                TrainEvent::Status(s) => run.status = s,
-                TrainEvent::Started {
-                    total_steps,
-                    steps_per_epoch,
-                } => {
-                    run.total_steps = total_steps;
-                    run.steps_per_epoch = steps_per_epoch.max(1);
-                    run.status = "training".into();
-                    run.rate_origin = Some((platform::now_ms(), 0));
-                }
-                TrainEvent::Step(r) => run.reports.push(*r),
-                TrainEvent::Before(m) => run.before = Some(m),
-                TrainEvent::After(m) => run.after = Some(m),
-                TrainEvent::Finished { out, model, secs } => {
-                    let text = match &out {
-                        Some(o) => format!(
-                            "trained in {}; model in {}",
-                            duration_text(secs),
-                            o.display()
-                        ),
-                        None => format!(
-                            "trained in {}; Download model saves it",
-                            duration_text(secs)
-                        ),
-                    };
-                    run.ended = Some(Ok(text.clone()));
-                    notes.push(Ok(text));
-                    run.model = model.clone();
-                    finished = match (out, model) {
-                        (Some(o), _) => Some(ModelSource::Dir(o)),
-                        (None, Some(files)) => Some(ModelSource::Files {
-                            name: "the model trained here".into(),
-                            files,
-                        }),
-                        (None, None) => None,
-                    };
-                }
-                TrainEvent::Cancelled { out, epoch } => {
-                    let text = match out {
-                        Some(o) => format!(
-                            "cancelled in epoch {}; the last epoch's checkpoint is in {}",
-                            epoch + 1,
-                            o.join("checkpoint").display()
-                        ),
-                        None => format!("cancelled in epoch {}", epoch + 1),
-                    };
-                    run.ended = Some(Ok(text.clone()));
-                    notes.push(Ok(text));
-                }
-                TrainEvent::Failed(e) => {
-                    run.ended = Some(Err(e.clone()));
-                    notes.push(Err(format!("training: {e}")));
-                }
-            }
-        }
-        if run.ended.is_some() {
-            run.job = None;
-            run.status = "done".into();
-        }
-        for n in notes {
+    /// A training run's news: its notes as messages; a finished run's
+    /// model runs on the open scene.
+    pub(crate) fn take_training_news(&mut self, news: TrainNews) {
+        for n in news.notes {
             match n {
                 Ok(t) => self.info(t),
                 Err(e) => self.error(e),
             }
         }
-        if let Some(source) = finished {
+        if let Some(source) = news.finished {
             match source {
                 ModelSource::Dir(d) => self.set_model_dir(d),
                 ModelSource::Files { name, files } => self.jobs.model.files = Some((name, files)),
