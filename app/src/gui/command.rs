@@ -7,6 +7,7 @@ use travlab_core::sceneset::Role;
 
 use crate::gui::jobs::registry::JobNews;
 use crate::gui::shortcuts::Action;
+use crate::gui::view::region::ScreenRegion;
 use crate::gui::view::tools::Tools;
 use crate::gui::workspace::DocId;
 use crate::gui::workspace::document_io::PendingRecovery;
@@ -17,6 +18,10 @@ pub enum Command {
     Action(Action),
     /// What a background job said since the last frame.
     Job(Box<JobNews>),
+    /// A labelling tool swept this region of the viewport.
+    Paint(ScreenRegion),
+    /// The tool's button went up: the stroke is one undo step.
+    EndStroke,
     /// Shows an open document.
     Activate(DocId),
     /// Closes a document (its unsaved labels autosaved first).

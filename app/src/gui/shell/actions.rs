@@ -14,6 +14,10 @@ impl TravlabApp {
         match command {
             Command::Action(action) => self.act(ctx, action),
             Command::Job(news) => self.take_job_news(*news),
+            Command::Paint(region) => {
+                self.paint(&region);
+            }
+            Command::EndStroke => self.finish_stroke(),
             Command::Highlight {
                 indices,
                 what,

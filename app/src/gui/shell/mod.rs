@@ -257,7 +257,7 @@ impl TravlabApp {
             self.commands.push(Command::Job(Box::new(news)));
         }
         for action in shortcuts::pressed(&ctx) {
-            self.act(&ctx, action);
+            self.commands.push(Command::Action(action));
         }
         self.autosave_tick(&ctx);
 
@@ -306,11 +306,11 @@ impl TravlabApp {
                 .view
                 .viewport
                 .ui(ui, &mut self.view.tools, has_scene, legend);
-            for region in &gestures.regions {
-                self.paint(region);
+            for region in gestures.regions {
+                self.commands.push(Command::Paint(region));
             }
             if gestures.stroke_ended {
-                self.finish_stroke();
+                self.commands.push(Command::EndStroke);
             }
             self.prepare_brush(ui);
         });
@@ -333,7 +333,9 @@ impl TravlabApp {
             |p, cx, out| p.show(&ctx, cx, out),
         );
         let commands = self.commands.take();
-        if !commands.is_empty() {
+        // A brush held still paints every frame; only what else changed
+        // asks for another.
+        if commands.iter().any(|c| !matches!(c, Command::Paint(_))) {
             ctx.request_repaint();
         }
         for command in commands {
