@@ -13,9 +13,6 @@ impl TravlabApp {
         if !self.host.automation {
             return;
         }
-        if self.document().is_some() && self.host.first_draw_ms.is_none() {
-            self.host.first_draw_ms = Some(platform::now_ms());
-        }
         // Counted again only when the labels change: a frame stays cheap.
         let key = self
             .workspace

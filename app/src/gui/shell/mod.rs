@@ -301,6 +301,10 @@ impl TravlabApp {
                     crate::gui::view::camera::Camera::framing_in(bounds, rect);
             }
             let has_scene = self.workspace.active().is_some();
+            // A scene opened at a frame's end is first drawn by the next.
+            if has_scene && self.host.first_draw_ms.is_none() {
+                self.host.first_draw_ms = Some(platform::now_ms());
+            }
             let legend = self.view.coloring.as_ref().map(|c| &c.legend);
             let gestures = self
                 .view
