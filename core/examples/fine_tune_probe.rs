@@ -18,24 +18,13 @@ use std::path::Path;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use travlab_core::Scene;
-use travlab_core::infer::{Watch, predict_with};
 use travlab_core::scene::Label;
 use travlab_core::sceneset::read_labelled;
 use travlab_core::simulate::{Scan, Strategy};
 use travlab_core::train::{Model, Objective, TrainData, Trainer};
 
-type Result<T> = std::result::Result<T, Box<dyn std::error::Error>>;
-
-fn score(model: &Model, scene: &Scene, scan: &Scan) -> Result<f64> {
-    let mut go = |_: usize, _: usize| true;
-    let watch = Watch {
-        embeddings: false,
-        progress: &mut go,
-    };
-    let p = predict_with(model, &scene.positions_m, scene.intensity.as_deref(), watch)?
-        .ok_or("cancelled")?;
-    Ok(scan.score(&p).miou())
-}
+mod probe;
+use probe::{Result, score};
 
 /// The held-out mIoU after 20 steps learning from `support` with
 /// `queries` (else `support` unlabelled) as the query scenes, and how far

@@ -34,7 +34,7 @@ pub fn write(out: &Path, sequence: bool, target: f64, rounds: usize) -> Result<S
             format!("strokes each scan needs to reach mIoU {target:.2}"),
         )
     } else {
-        let (text, series) = together_summary(&records);
+        let (text, series) = together_summary(&records, rounds);
         (
             text,
             series,
@@ -95,7 +95,9 @@ fn mean_text(values: &[f64], of: usize, digits: usize) -> String {
 
 /// Every scan brushed together: strokes and labelled points to each level,
 /// the first and last mIoU; the mean curve a strategy.
-pub fn together_summary(records: &[Record]) -> (String, Vec<Series>) {
+/// A run still short of `rounds` (cut off, or going on) is not counted;
+/// the seeds column says how many there are.
+pub fn together_summary(records: &[Record], rounds: usize) -> (String, Vec<Series>) {
     let mut text = String::from(
         "# Simulated annotator: strokes to reach a held-out mIoU\n\n\
          Mean ± sd over seeds; a run that never reaches a level is counted apart.\n\n\
@@ -103,8 +105,14 @@ pub fn together_summary(records: &[Record]) -> (String, Vec<Series>) {
          | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
     );
     let mut series = Vec::new();
-    for (strategy, runs) in by_run(records) {
+    for (strategy, mut runs) in by_run(records) {
+        let all = runs.len();
+        runs.retain(|_, r| r.len() > rounds);
         let n = runs.len();
+        let seeds = match all - n {
+            0 => n.to_string(),
+            going => format!("{n} (+{going} not finished)"),
+        };
         let first: Vec<f64> = runs
             .values()
             .filter_map(|r| r.first().map(|r| r.miou))
@@ -123,7 +131,7 @@ pub fn together_summary(records: &[Record]) -> (String, Vec<Series>) {
         let wrong: Vec<f64> = last.iter().map(|r| r.wrong as f64).collect();
         let _ = writeln!(
             text,
-            "| `{strategy}` | {n} | {} | {} | {}, {} | {} |",
+            "| `{strategy}` | {seeds} | {} | {} | {}, {} | {} |",
             mean_text(&first, n, 3),
             cells.join(" | "),
             mean_text(&last_strokes, n, 1),
@@ -220,6 +228,29 @@ mod tests {
             points: 10,
             seconds: 1.0,
         }
+    }
+
+    #[test]
+    fn a_run_short_of_its_rounds_is_not_counted() {
+        let together = |seed, round, strokes, miou| Record {
+            scan: None,
+            ..record(seed, 0, round, strokes, miou)
+        };
+        let records = vec![
+            together(0, 0, 0, 0.8),
+            together(0, 1, 4, 0.86),
+            together(0, 2, 8, 0.91),
+            // Seed 1 stopped after round 1.
+            together(1, 0, 0, 0.8),
+            together(1, 1, 4, 0.7),
+        ];
+        let (text, _) = together_summary(&records, 2);
+        let row = text.lines().find(|l| l.starts_with("| `random`")).unwrap();
+        assert!(row.contains("| 1 (+1 not finished) |"), "{row}");
+        assert!(
+            row.contains("| 4.0 ± "),
+            "strokes to 0.85 from seed 0 alone: {row}"
+        );
     }
 
     #[test]

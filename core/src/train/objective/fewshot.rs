@@ -4,7 +4,7 @@
 
 use candle_core::{Result, Tensor};
 
-use super::{Episode, EpochEnd, count_members};
+use super::{Episode, EpochEnd, Terms, count_members, zero};
 use crate::model::l2_normalize;
 use crate::scene::Label;
 
@@ -52,6 +52,24 @@ impl UnitEpisode {
         let at = Tensor::from_slice(rows, rows.len(), self.unit_s.device())?;
         self.unit_s.index_select(&at, 0)
     }
+}
+
+/// A few-shot episode's terms: `segmentation` of its unit embeddings, or
+/// zero where the support patch lacks a class; no `Lu`, no regulariser.
+pub(super) fn episode_terms(
+    e: &Episode<'_>,
+    counts: &mut [u64],
+    segmentation: impl FnOnce(&UnitEpisode) -> Result<Tensor>,
+) -> Result<Terms> {
+    let segmentation = match UnitEpisode::new(e, counts)? {
+        Some(u) => segmentation(&u)?,
+        None => zero(e.emb_q)?,
+    };
+    Ok(Terms {
+        segmentation,
+        unlabeled: zero(e.emb_q)?,
+        regulariser: zero(e.emb_q)?,
+    })
 }
 
 /// Sets the bank to prototypes of the whole support set, `prototypes` of

@@ -6,8 +6,8 @@
 
 use candle_core::{Result, Tensor};
 
-use super::fewshot::{UnitEpisode, class_of, refresh_bank};
-use super::{Episode, EpochEnd, Family, HeadKind, Terms, zero};
+use super::fewshot::{UnitEpisode, class_of, episode_terms, refresh_bank};
+use super::{Episode, EpochEnd, Family, HeadKind, Terms};
 use crate::bank::reinit::ClassReinit;
 use crate::fewshot::{cluster_prototypes, propagate::propagation_loss};
 use crate::model::l2_normalize;
@@ -71,15 +71,7 @@ impl Family for Mpti {
     }
 
     fn episode(&self, e: &Episode<'_>, counts: &mut [u64]) -> Result<Terms> {
-        let segmentation = match UnitEpisode::new(e, counts)? {
-            Some(u) => self.segmentation(e, &u)?,
-            None => zero(e.emb_q)?,
-        };
-        Ok(Terms {
-            segmentation,
-            unlabeled: zero(e.emb_q)?,
-            regulariser: zero(e.emb_q)?,
-        })
+        episode_terms(e, counts, |u| self.segmentation(e, u))
     }
 
     fn epoch_end(&self, run: &mut dyn EpochEnd) -> Result<Option<[ClassReinit; 2]>> {

@@ -5,8 +5,8 @@
 
 use candle_core::{Result, Tensor};
 
-use super::fewshot::{UnitEpisode, refresh_bank};
-use super::{Episode, EpochEnd, Family, HeadKind, Terms, zero};
+use super::fewshot::{episode_terms, refresh_bank};
+use super::{Episode, EpochEnd, Family, HeadKind, Terms};
 use crate::bank::reinit::ClassReinit;
 use crate::fewshot::class_mean;
 use crate::loss::{bce_with_logits, mean_at};
@@ -20,28 +20,20 @@ impl Family for Protonet {
     }
 
     fn episode(&self, e: &Episode<'_>, counts: &mut [u64]) -> Result<Terms> {
-        let segmentation = match UnitEpisode::new(e, counts)? {
-            Some(u) => {
-                let protos = l2_normalize(&Tensor::stack(
-                    &[u.members(0)?.mean(0)?, u.members(1)?.mean(0)?],
-                    0,
-                )?)?;
-                let scale = e.fewshot.scale;
-                // Two classes: cross-entropy is BCE on the difference of logits.
-                let margin = |x: &Tensor| -> Result<Tensor> {
-                    let logits = (x.matmul(&protos.t()?)? * scale)?;
-                    (logits.narrow(1, 0, 1)? - logits.narrow(1, 1, 1)?)?.squeeze(1)
-                };
-                let (mq, ms) = (margin(&u.unit_q)?, margin(&u.unit_s)?);
-                (mean_at(&bce_with_logits(&mq, &e.query_targets()?)?, e.q_pos)?
-                    + mean_at(&bce_with_logits(&ms, &e.support_targets()?)?, e.s_lab)?)?
-            }
-            None => zero(e.emb_q)?,
-        };
-        Ok(Terms {
-            segmentation,
-            unlabeled: zero(e.emb_q)?,
-            regulariser: zero(e.emb_q)?,
+        episode_terms(e, counts, |u| {
+            let protos = l2_normalize(&Tensor::stack(
+                &[u.members(0)?.mean(0)?, u.members(1)?.mean(0)?],
+                0,
+            )?)?;
+            let scale = e.fewshot.scale;
+            // Two classes: cross-entropy is BCE on the difference of logits.
+            let margin = |x: &Tensor| -> Result<Tensor> {
+                let logits = (x.matmul(&protos.t()?)? * scale)?;
+                (logits.narrow(1, 0, 1)? - logits.narrow(1, 1, 1)?)?.squeeze(1)
+            };
+            let (mq, ms) = (margin(&u.unit_q)?, margin(&u.unit_s)?);
+            mean_at(&bce_with_logits(&mq, &e.query_targets()?)?, e.q_pos)?
+                + mean_at(&bce_with_logits(&ms, &e.support_targets()?)?, e.s_lab)?
         })
     }
 
