@@ -211,8 +211,8 @@ pub(crate) trait Family: Sync {
         Ok(None)
     }
 
-    /// What inference propagates labels from (MPTI's prototypes), if
-    /// anything: the model's bank rows, normalised.
+    /// Whether inference propagates labels from the bank's rows, normalised
+    /// (MPTI's prototypes), rather than reading the bank's similarities.
     fn propagates_from_bank(&self) -> bool {
         false
     }
