@@ -47,21 +47,12 @@ impl Mpti {
             .iter()
             .filter_map(|&i| class_of(e.s_labels[i as usize]).map(|c| (p + i, c)))
             .collect();
-        let (lq, _) = propagation_loss(
-            &Tensor::cat(&[&protos, &u.unit_q], 0)?,
-            &y,
-            2,
-            &q_targets,
-            cfg,
-        )?;
-        let (ls, _) = propagation_loss(
-            &Tensor::cat(&[&protos, &u.unit_s], 0)?,
-            &y,
-            2,
-            &s_targets,
-            cfg,
-        )?;
-        lq + ls
+        // Labels propagate over a graph of the prototypes and one patch.
+        let loss = |unit: &Tensor, targets: &[(u32, usize)]| -> Result<Tensor> {
+            let nodes = Tensor::cat(&[&protos, unit], 0)?;
+            Ok(propagation_loss(&nodes, &y, 2, targets, cfg)?.0)
+        };
+        loss(&u.unit_q, &q_targets)? + loss(&u.unit_s, &s_targets)?
     }
 }
 
