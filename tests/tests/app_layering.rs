@@ -241,6 +241,110 @@ fn no_panel_names_the_shell() {
     assert!(naming.is_empty(), "panels that name the shell: {naming:?}");
 }
 
+/// Where the shell's code touches a panel other than to read it or tell
+/// it news (`panels.hear(...)`): an assignment, a `&mut` borrow (outside
+/// `with_panel`'s `|a| &mut a.panels.x`), or a call that is not a panel's
+/// `&self` method or a reading call on one of its fields.
+fn panel_writes(code: &str, reading_methods: &BTreeSet<String>) -> Vec<String> {
+    const READING_CALLS: [&str; 8] = [
+        "as_ref", "clone", "len", "is_some", "is_none", "is_empty", "iter", "name",
+    ];
+    let mut out = Vec::new();
+    for (at, _) in code.match_indices(".panels.") {
+        let before = &code[..at];
+        let rest = &code[at + ".panels.".len()..];
+        let mut chain = Vec::new();
+        let mut tail = rest;
+        loop {
+            let id = ident(tail);
+            if id.is_empty() {
+                break;
+            }
+            chain.push(id);
+            tail = &tail[id.len()..];
+            match tail.strip_prefix('.') {
+                Some(t) if !ident(t).is_empty() => tail = t,
+                _ => break,
+            }
+        }
+        let line = rest.lines().next().unwrap_or("").trim();
+        let next = tail.trim_start();
+        let borrowed = before.trim_end().ends_with("&mut self")
+            || (before.trim_end().ends_with("&mut a")
+                && !before.trim_end().ends_with("|a| &mut a"));
+        let assigned = (next.starts_with('=') && !next.starts_with("=="))
+            || ["+=", "-=", "*=", "|=", "&="]
+                .iter()
+                .any(|op| next.starts_with(op));
+        let called = next.starts_with('(');
+        let fine_call = match chain.as_slice() {
+            ["hear"] => true,
+            [_, method] => reading_methods.contains(*method),
+            [_, _, .., call] => READING_CALLS.contains(call),
+            _ => false,
+        };
+        if borrowed || assigned || (called && !fine_call) {
+            out.push(format!("panels.{line}"));
+        }
+    }
+    out
+}
+
+/// The panels' methods that take `&self`.
+fn reading_methods(files: &BTreeMap<String, String>) -> BTreeSet<String> {
+    let mut out = BTreeSet::new();
+    for (_, code) in files.iter().filter(|(m, _)| m.starts_with("gui::panels")) {
+        for (at, _) in code.match_indices("fn ") {
+            let name = ident(&code[at + 3..]);
+            let sig = &code[at + 3 + name.len()..];
+            let args = sig.trim_start_matches(|c| c != '(');
+            if args
+                .trim_start_matches('(')
+                .trim_start()
+                .starts_with("&self")
+            {
+                out.insert(name.to_string());
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn the_shell_writes_no_panel_field() {
+    let files = sources(&repo_root().join("app/src"));
+    let reading = reading_methods(&files);
+    assert!(
+        reading.contains("wants_page_scene"),
+        "the panels' &self methods were read: {reading:?}"
+    );
+    let mut writes = Vec::new();
+    for (m, code) in files.iter().filter(|(m, _)| m.starts_with("gui::shell")) {
+        for w in panel_writes(code, &reading) {
+            writes.push(format!("{m}: {w}"));
+        }
+    }
+    assert_eq!(
+        writes,
+        Vec::<String>::new(),
+        "the shell tells panels news instead"
+    );
+    let planted = "self.panels.training.open = true;\n\
+        let p = &mut self.panels.recovery;\n\
+        self.panels.training.take_set(set);\n\
+        self.panels.training.page_query.push(x);\n\
+        self.panels.hear(PanelNews::TrainingStarted);\n\
+        let n = self.panels.training.page_query.len();\n\
+        if self.panels.training.wants_page_scene(r, &n) {}\n\
+        self.with_panel(|a| &mut a.panels.toasts, |p, cx, out| p.show(cx, out));";
+    assert_eq!(
+        panel_writes(planted, &reading).len(),
+        4,
+        "the check sees planted writes: {:?}",
+        panel_writes(planted, &reading)
+    );
+}
+
 /// The GUI's rooms, lowest first: a room imports only rooms below it.
 const GUI_ROOMS: [&str; 10] = [
     "workspace",

@@ -37,9 +37,6 @@ pub struct TrainPanel {
     /// The model the fine-tune fields were filled from.
     tune_from: Option<PathBuf>,
     pub out: String,
-    /// What the set was last resolved for (the scene list's set or the
-    /// active scene), so it is looked up once, not every frame.
-    pub(crate) resolved_for: Option<PathBuf>,
     /// The folder name the panel chose (a fine-tune gets one of its own
     /// while the field still holds it).
     pub(crate) auto_out: String,
@@ -67,7 +64,6 @@ impl Default for TrainPanel {
             base,
             base_from: "travlab's defaults".into(),
             out: String::new(),
-            resolved_for: None,
             auto_out: String::new(),
             page_query: Vec::new(),
             page_support: Vec::new(),
@@ -141,11 +137,8 @@ impl TrainPanel {
         self.epochs = self.base.epochs;
         self.learning_rate = self.base.learning_rate;
         self.seed = self.base.seed;
-        self.out = free_model_dir(&set, self.objective.name())
-            .display()
-            .to_string();
-        self.auto_out = self.out.clone();
         self.set = Some(set);
+        self.fresh_out();
     }
 
     /// A browser's query scenes and the configuration they came with (the
@@ -164,6 +157,40 @@ impl TrainPanel {
             self.seed = self.base.seed;
         }
         self.page_query = query;
+    }
+
+    /// Whether a browser's scene of `role` named `name` would train in
+    /// the page: a query or support scene not learnt yet.
+    pub fn wants_page_scene(&self, role: Role, name: &str) -> bool {
+        let scenes = match role {
+            Role::Query => &self.page_query,
+            Role::Support => &self.page_support,
+            _ => return false,
+        };
+        !scenes.iter().any(|(n, _)| n == name)
+    }
+
+    /// A browser's query or support scene, once each: it trains in the page.
+    pub fn take_page_scene(&mut self, role: Role, name: String, scene: travlab_core::Scene) {
+        let scenes = match role {
+            Role::Query => &mut self.page_query,
+            Role::Support => &mut self.page_support,
+            _ => return,
+        };
+        if !scenes.iter().any(|(n, _)| *n == name) {
+            scenes.push((name, scene));
+        }
+    }
+
+    /// The next run's folder: a free one beside the set (each run, and
+    /// each set, writes a folder of its own).
+    pub fn fresh_out(&mut self) {
+        if let Some(set) = &self.set {
+            self.out = free_model_dir(set, self.objective.name())
+                .display()
+                .to_string();
+            self.auto_out = self.out.clone();
+        }
     }
 
     /// Fills the fine-tune fields from `model`: the rate its run ended at.

@@ -4,6 +4,7 @@
 use eframe::egui;
 
 use crate::gui::command::Command;
+use crate::gui::panels::news::{PanelNews, Window};
 use crate::gui::platform::{self, CAPS};
 use crate::gui::shell::TravlabApp;
 use crate::gui::shortcuts::Action;
@@ -41,10 +42,8 @@ impl TravlabApp {
             Command::PauseTraining(paused) => self.pause_training(paused),
             Command::CancelTraining => self.cancel_training(),
             Command::ChooseTrainingSet => self.choose_training_set(),
-            Command::OpenTraining => self.panels.training.open = true,
-            Command::ToggleMessageLog => {
-                self.panels.message_log.open = !self.panels.message_log.open
-            }
+            Command::OpenTraining => self.panels.hear(PanelNews::Show(Window::Training)),
+            Command::ToggleMessageLog => self.panels.hear(PanelNews::Toggle(Window::MessageLog)),
             Command::DismissToast(i) => {
                 let now = ctx.input(|i| i.time);
                 if let Some(m) = self.messages.get_mut(i) {
@@ -95,7 +94,7 @@ impl TravlabApp {
             Action::SaveAs => self.save_as_dialog(),
             Action::Undo => self.undo(),
             Action::Redo => self.redo(),
-            Action::Help => self.panels.show_help = !self.panels.show_help,
+            Action::Help => self.panels.hear(PanelNews::Toggle(Window::Help)),
             Action::Navigate => self.view.tools.tool = Tool::Navigate,
             Action::Brush => self.view.tools.tool = Tool::Brush,
             Action::Lasso => self.view.tools.tool = Tool::Lasso,
@@ -129,9 +128,9 @@ impl TravlabApp {
             Action::Color(mode) => self.set_color_mode(mode),
             Action::RunModel => self.run_model(),
             Action::CancelModel => self.cancel_model(),
-            Action::ShowTraining => self.toggle_training(),
-            Action::ShowProxies => self.panels.proxies.open = !self.panels.proxies.open,
-            Action::ShowLabelNext => self.panels.label_next.open = !self.panels.label_next.open,
+            Action::ShowTraining => self.panels.hear(PanelNews::Toggle(Window::Training)),
+            Action::ShowProxies => self.panels.hear(PanelNews::Toggle(Window::Proxies)),
+            Action::ShowLabelNext => self.panels.hear(PanelNews::Toggle(Window::LabelNext)),
             Action::OpenFolder => self.open_folder_dialog(),
             Action::NextScene | Action::PreviousScene
                 if self.step_sequence(action == Action::NextScene) => {}

@@ -11,6 +11,7 @@ use travlab_core::sceneset::Role;
 use crate::gui::jobs::decode_queue::Then;
 use crate::gui::jobs::decode_work::DecodeWork;
 use crate::gui::jobs::label_counts;
+use crate::gui::panels::news::PanelNews;
 use crate::gui::platform::{self, AUTOSAVE_SECS, CAPS, Incoming};
 use crate::gui::shell::TravlabApp;
 use crate::gui::workspace::DocId;
@@ -62,7 +63,11 @@ impl TravlabApp {
         let id = self.add_document(Document::new(source, scene, role));
         self.info(format!("opened {name}"));
         if let Some(recovery) = platform::find_autosave(&self.workspace[id]) {
-            self.panels.recovery.pending = Some(PendingRecovery { doc: id, recovery });
+            self.panels
+                .hear(PanelNews::RecoveryOffered(PendingRecovery {
+                    doc: id,
+                    recovery,
+                }));
         }
         id
     }
@@ -115,7 +120,10 @@ impl TravlabApp {
                             Err(e) => self.error(format!("{name}: {e}")),
                         }
                     }
-                    self.panels.training.take_page_scenes(query, &train_toml);
+                    self.panels.hear(PanelNews::SampleQuery {
+                        query,
+                        train_toml: &train_toml,
+                    });
                 }
                 Incoming::Bytes {
                     name,
@@ -196,10 +204,9 @@ impl TravlabApp {
     /// needing one, and says so once, with what keeps the labels.
     pub(crate) fn take_storage_news(&mut self) {
         for (source, recovery) in platform::take_found_autosaves() {
-            if let Some(doc) = self.workspace.find_source(&source)
-                && self.panels.recovery.pending.is_none()
-            {
-                self.panels.recovery.pending = Some(PendingRecovery { doc, recovery });
+            if let Some(doc) = self.workspace.find_source(&source) {
+                self.panels
+                    .hear(PanelNews::RecoveryFound(PendingRecovery { doc, recovery }));
             }
         }
         for (source, said) in platform::take_refused_autosaves() {
@@ -311,10 +318,11 @@ impl TravlabApp {
                 }
                 self.info(format!("opened {}", path.display()));
                 if let Some(r) = opened.recovery {
-                    self.panels.recovery.pending = Some(PendingRecovery {
-                        doc: id,
-                        recovery: r,
-                    });
+                    self.panels
+                        .hear(PanelNews::RecoveryOffered(PendingRecovery {
+                            doc: id,
+                            recovery: r,
+                        }));
                 }
             }
             Err(e) => self.error(e.to_string()),

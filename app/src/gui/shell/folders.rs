@@ -10,6 +10,7 @@ use travlab_core::{Scene, SceneSet};
 
 use crate::gui::jobs::decode_queue::Then;
 use crate::gui::jobs::decode_work::DecodeWork;
+use crate::gui::panels::news::PanelNews;
 use crate::gui::panels::training::TRAIN_TOML;
 use crate::gui::platform;
 use crate::gui::shell::TravlabApp;
@@ -44,7 +45,10 @@ impl TravlabApp {
         for doc in self.workspace.iter_mut() {
             doc.role = doc.role.or_else(|| list.role_of(&doc.source));
         }
-        self.panels.training.take_page_set(set.clone(), train);
+        self.panels.hear(PanelNews::PageSet {
+            set: set.clone(),
+            train_toml: train,
+        });
         let ctx = self.host.ctx.clone().unwrap_or_default();
         for role in Role::ALL {
             for path in set.scenes(role) {
@@ -123,21 +127,20 @@ impl TravlabApp {
         }
         // A set's query or support scene trains in the page, however it
         // was read (an open asked before the set's own read supersedes it).
-        let learnt = match role {
-            Some(Role::Query) => Some(&mut self.panels.training.page_query),
-            Some(Role::Support) => Some(&mut self.panels.training.page_support),
-            _ => None,
-        };
-        let learnt = learnt.filter(|scenes| !scenes.iter().any(|(n, _)| *n == name));
+        let learnt = role.filter(|&r| self.panels.training.wants_page_scene(r, &name));
         match purpose {
             Purpose::SetScene(_) => {
-                if let Some(scenes) = learnt {
-                    scenes.push((name, scene));
+                if let Some(role) = learnt {
+                    self.panels.hear(PanelNews::PageScene { role, name, scene });
                 }
             }
             Purpose::Open { role, suggest } => {
-                if let Some(scenes) = learnt {
-                    scenes.push((name, scene.clone()));
+                if let Some(role) = learnt {
+                    self.panels.hear(PanelNews::PageScene {
+                        role,
+                        name,
+                        scene: scene.clone(),
+                    });
                 }
                 let id = self.add_opened(path.to_path_buf(), scene, role);
                 if suggest {

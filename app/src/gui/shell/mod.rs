@@ -27,16 +27,9 @@ use crate::gui::command::{Command, Commands};
 pub use crate::gui::jobs::registry::Jobs;
 pub use crate::gui::messages::Message;
 use crate::gui::messages::toasts;
+use crate::gui::panels::Panels;
 use crate::gui::panels::context::PanelCtx;
-use crate::gui::panels::label_next::LabelNext;
-use crate::gui::panels::menu_bar::MenuBar;
-use crate::gui::panels::messages::{MessageLog, Toasts};
-use crate::gui::panels::proxy_inspector::ProxyInspector;
-use crate::gui::panels::recovery::RecoveryPanel;
-use crate::gui::panels::scenes::ScenesPanel;
-use crate::gui::panels::status_bar::StatusBar;
-use crate::gui::panels::tools::ToolsPanel;
-use crate::gui::panels::training::TrainPanel;
+use crate::gui::panels::news::PanelNews;
 use crate::gui::platform::{self, Inbox};
 use crate::gui::shortcuts;
 use crate::gui::view::camera::framing_bounds;
@@ -71,6 +64,9 @@ pub struct Sets {
     pub scene_list: Option<SceneList>,
     /// A scene set to open once a frame gives us the context.
     pub(crate) pending_set: Option<PathBuf>,
+    /// What the training set was last resolved for (the scene list's set
+    /// or the active scene), so it is looked up once, not every frame.
+    pub(crate) training_resolved_for: Option<PathBuf>,
 }
 
 /// The viewport, the tools and what they hold between frames.
@@ -89,24 +85,6 @@ pub struct ViewState {
     pub last_select_ms: f32,
     pub grow: crate::gui::view::grow::GrowState,
     pub accept: crate::gui::view::accept::AcceptState,
-}
-
-/// The panels' own state.
-#[derive(Default)]
-pub struct Panels {
-    pub training: TrainPanel,
-    pub proxies: ProxyInspector,
-    pub label_next: LabelNext,
-    /// Points shown and label counts, kept until labels or the band change:
-    /// counting 4M points every frame would cost the frame.
-    pub status_bar: StatusBar,
-    pub(crate) tools_panel: ToolsPanel,
-    pub(crate) scenes_panel: ScenesPanel,
-    pub menu_bar: MenuBar,
-    pub message_log: MessageLog,
-    pub(crate) recovery: RecoveryPanel,
-    pub(crate) toasts: Toasts,
-    pub show_help: bool,
 }
 
 /// The platform's side: its inbox, a model arriving file by file, the
@@ -318,7 +296,10 @@ impl TravlabApp {
             }
             self.prepare_brush(ui);
         });
-        shortcuts::help_ui(&ctx, &mut self.panels.show_help);
+        self.with_panel(
+            |a| &mut a.panels.show_help,
+            |open, _, _| shortcuts::help_ui(&ctx, open),
+        );
         self.training_ui(&ctx);
         self.with_panel(
             |a| &mut a.panels.proxies,
@@ -347,8 +328,10 @@ impl TravlabApp {
         }
         // After the commands, so that what they said shows this frame.
         let now = ctx.input(|i| i.time);
-        self.panels.toasts.shown = toasts(&mut self.messages, now);
-        self.panels.toasts.corner = self.view.viewport.rect.left_bottom();
+        self.panels.hear(PanelNews::Toasts {
+            shown: toasts(&mut self.messages, now),
+            corner: self.view.viewport.rect.left_bottom(),
+        });
         self.with_panel(|a| &mut a.panels.toasts, |p, cx, out| p.show(&ctx, cx, out));
         self.sync_rerun();
         self.publish_automation();

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use crate::gui::jobs::predict_runner::Finished;
 use crate::gui::jobs::predict_work::Predicted;
+use crate::gui::panels::news::PanelNews;
 use crate::gui::shell::TravlabApp;
 use crate::gui::view::colors::ColorMode;
 
@@ -39,9 +40,10 @@ impl TravlabApp {
                 let r = prediction.resampling;
                 self.workspace[i].prediction = Some(prediction);
                 self.workspace[i].prediction_rev += 1;
-                self.panels
-                    .label_next
-                    .prediction_arrived(i, &self.workspace[i]);
+                self.panels.hear(PanelNews::PredictionArrived {
+                    id: i,
+                    doc: &self.workspace[i],
+                });
                 let resampled = r
                     .how()
                     .map(|how| format!(" (denser than the model's points: {how})"))

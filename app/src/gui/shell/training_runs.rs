@@ -12,16 +12,13 @@ use crate::gui::jobs::predict_work::ModelSource;
 use crate::gui::jobs::train_run::TrainNews;
 use crate::gui::jobs::train_work::{TrainScenes, TrainWork};
 use crate::gui::panels::context::PanelCtx;
+use crate::gui::panels::news::PanelNews;
 use crate::gui::panels::training::{TrainRun, free_model_dir, set_of};
 use crate::gui::platform::{self, CAPS};
 use crate::gui::shell::TravlabApp;
 use crate::gui::workspace::DocId;
 
 impl TravlabApp {
-    pub(crate) fn toggle_training(&mut self) {
-        self.panels.training.open = !self.panels.training.open;
-    }
-
     /// The set the panel trains on: the open scene set, else the one the
     /// open scene belongs to.
     fn resolve_training_set(&mut self) {
@@ -29,10 +26,10 @@ impl TravlabApp {
             Some(l) => Some(l.set.path.clone()),
             None => self.document().map(|d| d.source.clone()),
         };
-        if key.is_none() || key == self.panels.training.resolved_for {
+        if key.is_none() || key == self.sets.training_resolved_for {
             return;
         }
-        self.panels.training.resolved_for = key;
+        self.sets.training_resolved_for = key;
         let wanted = match &self.sets.scene_list {
             Some(l) => Some(l.set.path.clone()),
             None => self
@@ -49,7 +46,7 @@ impl TravlabApp {
             None => wanted.and_then(|p| SceneSet::open(&p).ok()),
         };
         if let Some(set) = set {
-            self.panels.training.take_set(set);
+            self.panels.hear(PanelNews::TrainingSet(set));
         }
     }
 
@@ -138,11 +135,7 @@ impl TravlabApp {
         let run = TrainRun::new(fine_tune, out, Job::start(&ctx, &work));
         let into = run.out_text();
         self.jobs.training = Some(run);
-        if let Some(set) = &self.panels.training.set {
-            let next = free_model_dir(set, self.panels.training.objective.name());
-            self.panels.training.out = next.display().to_string();
-            self.panels.training.auto_out = self.panels.training.out.clone();
-        }
+        self.panels.hear(PanelNews::TrainingStarted);
         self.info(format!(
             "{} into {into} ({n} support scenes as on screen)",
             if fine_tune { "fine-tuning" } else { "training" },
@@ -324,7 +317,7 @@ impl TravlabApp {
             return;
         };
         match SceneSet::open(&path) {
-            Ok(set) => self.panels.training.take_set(set),
+            Ok(set) => self.panels.hear(PanelNews::TrainingSet(set)),
             Err(e) => self.error(e.to_string()),
         }
     }
