@@ -33,6 +33,7 @@ pub mod loss;
 pub mod metrics;
 pub mod model;
 pub mod morton;
+pub mod product;
 pub mod projection;
 pub mod scene;
 pub mod sceneset;

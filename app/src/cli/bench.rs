@@ -220,6 +220,11 @@ fn knn_bench(points: usize, repeat: usize) -> Result<()> {
 /// configuration, patches of `points`), on a synthetic scene set; then the
 /// network's forward pass alone, through candle and fused as `travlab
 /// infer` runs it.
+/// Fresh patches whose statistics are the reference, and the draws held
+/// against it.
+const CALIBRATION_REFERENCE: usize = 32;
+const CALIBRATION_DRAWS: [usize; 5] = [1, 2, 4, 8, 16];
+
 fn step_bench(points: usize, repeat: usize) -> Result<()> {
     use rand::SeedableRng;
     use travlab_core::model::{Neighbourhoods, Norm};
@@ -257,13 +262,18 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     let last = trainer.step()?;
     let epoch_end = start.elapsed();
     anyhow::ensure!(last.epoch_end, "the last step of the bench ends its epoch");
-    // The running statistics the epoch's last steps averaged, against those
-    // of 16 fresh patches after it, and two such draws against each other.
+    // The running statistics the epoch's last steps averaged, and those of
+    // k fresh patches, each against a reference of 32 fresh patches: how
+    // few patches give the statistics a calibration gives.
     let of_steps = trainer.running_statistics()?;
+    let start = Instant::now();
+    trainer.calibrate_norms_on(CALIBRATION_REFERENCE, 11)?;
+    let reference_secs = start.elapsed().as_secs_f64();
+    let reference = trainer.running_statistics()?;
     let mut draws = Vec::new();
-    for seed in [11, 12] {
-        trainer.calibrate_norms_on(16, seed)?;
-        draws.push(trainer.running_statistics()?);
+    for (i, k) in CALIBRATION_DRAWS.into_iter().enumerate() {
+        trainer.calibrate_norms_on(k, 12 + i as u64)?;
+        draws.push((k, trainer.running_statistics()?));
     }
     let relative = |a: &[f32], b: &[f32]| {
         let (d, n) = a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, n), (&x, &y)| {
@@ -316,16 +326,29 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (app/bench/pytorch_step.py)",
         step.as_secs_f64()
     );
+    let step_s = step.as_secs_f64();
     println!(
-        "step that ends an epoch       {:>8.3} s   (membership, the bank's health, re-initialisation)",
-        epoch_end.as_secs_f64()
+        "step that ends an epoch       {:>8.3} s   {:.2} steps, goal: under 2 (membership, the bank's health, re-initialisation)",
+        epoch_end.as_secs_f64(),
+        epoch_end.as_secs_f64() / step_s
+    );
+    let per_patch = reference_secs / CALIBRATION_REFERENCE as f64;
+    println!(
+        "norm calibration              {:>8.3} s   a fresh patch (a query and a support patch as one batch), as a fine-tune's end calibrates; relative RMS of the running statistics from {CALIBRATION_REFERENCE} patches':",
+        per_patch
     );
     println!(
-        "norm statistics               {:>8.4}     relative RMS of the last {} steps' mean from 16 fresh patches' (two draws of 16 patches: {:.4})",
-        relative(&of_steps, &draws[0]),
+        "  the last {} steps' mean     {:>8.4}",
         config.norm_calibration_steps.min(trainer.steps_per_epoch()),
-        relative(&draws[1], &draws[0])
+        relative(&of_steps, &reference)
     );
+    for (k, d) in &draws {
+        println!(
+            "  {k:>2} fresh patches          {:>8.4}   {:.3} s",
+            relative(d, &reference),
+            *k as f64 * per_patch
+        );
+    }
     println!(
         "inference (candle forward)    {:>8.3} s   {:.0} points/s",
         infer.as_secs_f64(),

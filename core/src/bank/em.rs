@@ -6,6 +6,8 @@
 use rand::Rng;
 use rayon::prelude::*;
 
+use crate::product::product;
+
 /// A mixture fit: `centres` holds `m` unit rows of `dim` values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mixture {
@@ -28,8 +30,25 @@ impl Mixture {
     }
 }
 
+/// Eight running sums, so the compiler keeps them in one vector register
+/// (a single sum is a chain of dependent adds): EM's E-step is these dots.
 pub(crate) fn dot(a: &[f32], b: &[f32]) -> f32 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut lanes = [0.0f32; 8];
+    let (ca, cb) = (a.chunks_exact(8), b.chunks_exact(8));
+    let tail: f32 = ca
+        .remainder()
+        .iter()
+        .zip(cb.remainder())
+        .map(|(x, y)| x * y)
+        .sum();
+    for (x, y) in ca.zip(cb) {
+        for l in 0..8 {
+            lanes[l] += x[l] * y[l];
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
 }
 
 pub(crate) fn normalize(v: &mut [f32]) {
@@ -95,28 +114,40 @@ pub fn fit(
     }
 }
 
-/// Rows a worker takes at once; fixed, so the sums (added in chunk order)
-/// are the same on any number of threads.
+/// Rows a worker takes at once.
 const CHUNK_ROWS: usize = 1024;
 
-/// The E-step's responsibilities of the components for row `xi`, written
-/// into `resp`: `r_m = pi_m e^(kappa mu_m . x) / sum over m'`.
-fn responsibility(xi: &[f32], centres: &[f32], weights: &[f32], kappa: f32, resp: &mut [f32]) {
-    let dim = xi.len();
-    for (c, r) in resp.iter_mut().enumerate() {
-        *r = weights[c].max(1e-12).ln() + kappa * dot(&centres[c * dim..(c + 1) * dim], xi);
+/// The E-step: `r_m = pi_m e^(kappa mu_m . x) / sum over m'` for every
+/// row, `n * m` row-major. The dots are one product (`x C^T`), the
+/// normalisation a row at a time.
+fn e_step(x: &[f32], dim: usize, centres: &[f32], weights: &[f32], kappa: f32) -> Vec<f32> {
+    let (n, m) = (x.len() / dim.max(1), weights.len());
+    if n == 0 || m == 0 {
+        return vec![0.0; n * m];
     }
-    let top = resp.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    let mut total = 0.0;
-    for r in resp.iter_mut() {
-        *r = (*r - top).exp();
-        total += *r;
-    }
-    resp.iter_mut().for_each(|r| *r /= total);
+    let mut resp = product((n, m, dim), x, (dim, 1), centres, (1, dim))
+        .expect("x holds n rows and centres m, of dim values each");
+    let log_weights: Vec<f32> = weights.iter().map(|w| w.max(1e-12).ln()).collect();
+    resp.par_chunks_mut(CHUNK_ROWS * m).for_each(|rows| {
+        for r in rows.chunks_exact_mut(m) {
+            for (v, lw) in r.iter_mut().zip(&log_weights) {
+                *v = lw + kappa * *v;
+            }
+            let top = r.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+            let mut total = 0.0;
+            for v in r.iter_mut() {
+                *v = (*v - top).exp();
+                total += *v;
+            }
+            r.iter_mut().for_each(|v| *v /= total);
+        }
+    });
+    resp
 }
 
 /// The E-step over every row: per component the responsibility-weighted
-/// sum of the rows (`m * dim`) and the responsibility mass (`m`).
+/// sum of the rows (`m * dim`, the product `R^T x`) and the
+/// responsibility mass (`m`).
 fn expected_sums(
     x: &[f32],
     dim: usize,
@@ -124,30 +155,13 @@ fn expected_sums(
     weights: &[f32],
     kappa: f32,
 ) -> (Vec<f32>, Vec<f32>) {
-    let m = weights.len();
-    let partial: Vec<(Vec<f32>, Vec<f32>)> = x
-        .par_chunks(CHUNK_ROWS * dim)
-        .map(|rows| {
-            let mut sums = vec![0.0f32; m * dim];
-            let mut mass = vec![0.0f32; m];
-            let mut resp = vec![0.0f32; m];
-            for xi in rows.chunks_exact(dim) {
-                responsibility(xi, centres, weights, kappa, &mut resp);
-                for (c, &w) in resp.iter().enumerate() {
-                    mass[c] += w;
-                    for (s, v) in sums[c * dim..(c + 1) * dim].iter_mut().zip(xi) {
-                        *s += w * v;
-                    }
-                }
-            }
-            (sums, mass)
-        })
-        .collect();
-    let mut sums = vec![0.0f32; m * dim];
+    let (n, m) = (x.len() / dim.max(1), weights.len());
+    let resp = e_step(x, dim, centres, weights, kappa);
+    let sums = product((m, dim, n), &resp, (1, m), x, (dim, 1))
+        .expect("resp holds n rows of m, x n rows of dim");
     let mut mass = vec![0.0f32; m];
-    for (s, w) in partial {
-        sums.iter_mut().zip(s).for_each(|(a, b)| *a += b);
-        mass.iter_mut().zip(w).for_each(|(a, b)| *a += b);
+    for r in resp.chunks_exact(m.max(1)) {
+        mass.iter_mut().zip(r).for_each(|(a, b)| *a += b);
     }
     (sums, mass)
 }
@@ -155,19 +169,7 @@ fn expected_sums(
 /// Each row's responsibilities under `mixture` at concentration `kappa`,
 /// `n * m` row-major.
 pub fn responsibilities(x: &[f32], mixture: &Mixture, kappa: f32) -> Vec<f32> {
-    let (dim, m) = (mixture.dim, mixture.len());
-    let mut out = vec![0.0f32; x.len() / dim.max(1) * m];
-    if m == 0 {
-        return out;
-    }
-    out.par_chunks_mut(CHUNK_ROWS * m)
-        .zip(x.par_chunks(CHUNK_ROWS * dim))
-        .for_each(|(resp, rows)| {
-            for (r, xi) in resp.chunks_exact_mut(m).zip(rows.chunks_exact(dim)) {
-                responsibility(xi, &mixture.centres, &mixture.weights, kappa, r);
-            }
-        });
-    out
+    e_step(x, mixture.dim, &mixture.centres, &mixture.weights, kappa)
 }
 
 #[cfg(test)]
@@ -194,6 +196,64 @@ mod tests {
             }
         }
         x
+    }
+
+    #[test]
+    fn the_laned_dot_is_the_plain_sum_within_rounding() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for n in [0, 1, 7, 8, 9, 32, 35, 130] {
+            let a: Vec<f32> = (0..n).map(|_| rng.random::<f32>() - 0.5).collect();
+            let b: Vec<f32> = (0..n).map(|_| rng.random::<f32>() - 0.5).collect();
+            let plain: f64 = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (*x as f64) * (*y as f64))
+                .sum();
+            assert!((dot(&a, &b) as f64 - plain).abs() < 1e-5, "n {n}");
+        }
+        assert_eq!(dot(&[1.0, 2.0, 3.0], &[4.0, 5.0, 6.0, 7.0]), 32.0);
+    }
+
+    #[test]
+    fn the_e_step_is_each_rows_softmax_of_weighted_dots() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let (n, m, dim, kappa) = (2500, 7, 5, 20.0);
+        let unit = |rng: &mut ChaCha8Rng, rows: usize| {
+            let mut v: Vec<f32> = (0..rows * dim).map(|_| rng.random::<f32>() - 0.5).collect();
+            v.chunks_mut(dim).for_each(normalize);
+            v
+        };
+        let (x, centres) = (unit(&mut rng, n), unit(&mut rng, m));
+        let weights = [0.3, 0.2, 0.1, 0.1, 0.1, 0.15, 0.05];
+        let resp = e_step(&x, dim, &centres, &weights, kappa);
+        let (sums, mass) = expected_sums(&x, dim, &centres, &weights, kappa);
+        let mut want_sums = vec![0.0f64; m * dim];
+        let mut want_mass = vec![0.0f64; m];
+        for (i, xi) in x.chunks(dim).enumerate() {
+            let e: Vec<f64> = (0..m)
+                .map(|c| {
+                    let d: f64 = (0..dim)
+                        .map(|j| xi[j] as f64 * centres[c * dim + j] as f64)
+                        .sum();
+                    weights[c] as f64 * (kappa as f64 * d).exp()
+                })
+                .collect();
+            let total: f64 = e.iter().sum();
+            for c in 0..m {
+                let r = e[c] / total;
+                assert!((resp[i * m + c] as f64 - r).abs() < 1e-5);
+                want_mass[c] += r;
+                for j in 0..dim {
+                    want_sums[c * dim + j] += r * xi[j] as f64;
+                }
+            }
+        }
+        for c in 0..m {
+            assert!((mass[c] as f64 - want_mass[c]).abs() < 1e-2 * want_mass[c].max(1.0));
+        }
+        for (a, b) in sums.iter().zip(&want_sums) {
+            assert!((*a as f64 - b).abs() < 1e-2);
+        }
     }
 
     #[test]

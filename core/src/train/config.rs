@@ -105,11 +105,17 @@ pub struct TrainConfig {
     /// latest a tenth): the statistics inference uses, of the weights the
     /// epoch ends with, at no cost beyond the steps themselves.
     pub norm_calibration_steps: usize,
-    /// Random patches of the training scenes, forwarded after the run's
-    /// last step, whose batch statistics become the running ones of the
-    /// model saved (0: it keeps the last steps' mean). Only there: the
-    /// epochs before end on the steps' mean, which costs no forward.
+    /// Random patches of the training scenes, forwarded after a fresh
+    /// run's last step, whose batch statistics become the running ones of
+    /// the model saved; 0: it keeps the last steps' mean, as every epoch
+    /// before does. The steps' mean lies closer to 32 fresh patches'
+    /// statistics than 16 fresh patches do, and scores level with them
+    /// (app/docs/TRAINING.md), so it costs no forward.
     pub norm_calibration_patches: usize,
+    /// The same for a fine-tune, whose steps' patches sit on its few
+    /// strokes: its statistics come from patches anywhere, as inference
+    /// lays them.
+    pub fine_tune_calibration_patches: usize,
     /// Each episode's query and support patches go through the backbone as
     /// one batch, so batch norm takes its statistics over both (as
     /// RandLA-Net normalises a batch of clouds); else each patch is
@@ -208,6 +214,16 @@ impl TrainConfig {
             .count()
     }
 
+    /// Fresh patches the saved model's norms are calibrated on after the
+    /// run's last step (0: none).
+    pub fn calibration_patches(&self) -> usize {
+        if self.fine_tune {
+            self.fine_tune_calibration_patches
+        } else {
+            self.norm_calibration_patches
+        }
+    }
+
     /// Epochs over which membership is counted with `query_scenes` query
     /// scenes: `membership_epochs`, or the epochs of one pass over them.
     pub fn membership_span(&self, query_scenes: usize) -> usize {
@@ -263,7 +279,8 @@ impl Default for TrainConfig {
             proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: true,
             norm_calibration_steps: 16,
-            norm_calibration_patches: 16,
+            norm_calibration_patches: 0,
+            fine_tune_calibration_patches: 16,
             joint_norm: true,
             fine_tune_keeps_norms: false,
             fine_tune: false,

@@ -137,10 +137,11 @@ impl Trainer {
     /// order and the rates' decay.
     pub(super) fn end_epoch(&mut self, report: &mut StepReport) -> Result<()> {
         report.epoch_end = true;
-        // The model saved is calibrated on fresh patches; the epochs
-        // before it end on their last steps' mean.
+        // A fine-tune's saved model is calibrated on fresh patches (its
+        // steps' sit on its strokes); a fresh run's, by default, ends on
+        // its last steps' mean as every epoch does.
         if self.run.epoch + 1 == self.config.run_epochs()
-            && self.config.norm_calibration_patches > 0
+            && self.config.calibration_patches() > 0
             && !self.keeps_norms()
         {
             self.calibrate_norms()?;

@@ -307,7 +307,7 @@ impl Trainer {
     }
 
     /// Sets the running statistics from `patches` fresh patches drawn by
-    /// `seed`, as `norm_calibration_patches` does at an epoch's end (to
+    /// `seed`, as `calibration_patches` does at a run's end (to
     /// measure how far the steps' mean lies from it).
     pub fn calibrate_norms_on(&mut self, patches: usize, seed: u64) -> Result<()> {
         self.calibrate_norms_seeded(patches, seed)
@@ -319,7 +319,7 @@ impl Trainer {
     /// training draws the same patches with or without it.
     pub(super) fn calibrate_norms(&mut self) -> Result<()> {
         self.calibrate_norms_seeded(
-            self.config.norm_calibration_patches,
+            self.config.calibration_patches(),
             self.config.seed ^ (self.run.epoch as u64 + 1).wrapping_mul(0x9e37_79b9_7f4a_7c15),
         )
     }
