@@ -6,6 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::spacing::ResampleBy;
 
 use super::augment::AugmentConfig;
+pub use super::epoch_support::ReinitEmbeddings;
 use crate::bank::proxy::ProxyConfig;
 pub use crate::bank::reinit::ReinitFrom;
 pub use crate::fewshot::FewShotConfig;
@@ -92,6 +93,11 @@ pub struct TrainConfig {
     /// At most this many labelled support points per class go to EM (a
     /// seeded random share of those embedded); 0: all of them.
     pub reinit_support_points: usize,
+    /// Where EM's support embeddings come from: the epoch's own steps
+    /// (`steps`, no forward at the epoch's end) or balanced patches
+    /// embedded afresh (`fresh`). `steps` needs `reinit_batch_stats` (the
+    /// steps embed on batch statistics); without it they are fresh.
+    pub reinit_embeddings: ReinitEmbeddings,
     /// The proxies' learning rate as a multiple of the network's
     /// (SoftTriple's code gives proxies 100 times the model's).
     pub proxy_learning_rate_factor: f64,
@@ -276,6 +282,7 @@ impl Default for TrainConfig {
             reinit_stop_epochs: 5,
             reinit_support_patches: 0,
             reinit_support_points: 16_384,
+            reinit_embeddings: ReinitEmbeddings::Steps,
             proxy_learning_rate_factor: 100.0,
             reinit_batch_stats: true,
             norm_calibration_steps: 16,

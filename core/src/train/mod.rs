@@ -8,6 +8,7 @@ pub mod augment;
 pub mod checkpoint;
 pub mod config;
 pub mod data;
+pub mod epoch_support;
 pub mod error;
 pub mod init;
 pub mod model;

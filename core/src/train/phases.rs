@@ -99,6 +99,23 @@ impl Trainer {
         })
     }
 
+    /// The support patch's labelled embeddings join the epoch's sample,
+    /// where its end may fit EM on them.
+    pub(super) fn keep_support(&mut self, e: &Sampled, emb_s: &Tensor) -> Result<()> {
+        if !self.keeps_epoch_support() {
+            return Ok(());
+        }
+        let emb = emb_s.detach().flatten_all()?.to_vec1::<f32>()?;
+        self.run.epoch_support.offer(
+            &emb,
+            self.config.backbone.embedding_dim,
+            &e.support.labels,
+            self.config.reinit_support_points,
+            &mut self.run.rng,
+        );
+        Ok(())
+    }
+
     /// Adam's step on the bank, and on the network unless the warm-up
     /// holds it; whether it did.
     pub(super) fn optimise(&mut self, loss: &Tensor) -> Result<bool> {
@@ -147,8 +164,7 @@ impl Trainer {
             self.calibrate_norms()?;
         }
         // Membership is counted over spans of a pass (or of `membership_epochs`).
-        let span = self.config.membership_span(self.data.query.len());
-        let span_end = (self.run.epoch + 1).is_multiple_of(span);
+        let span_end = self.span_ends_this_epoch();
         if self.model.bank().is_some() {
             report.empty_proxies = self.empty_proxies();
             report.bank = self.model.bank_health(Some(&self.run.counts))?;
@@ -165,6 +181,7 @@ impl Trainer {
         if span_end {
             self.run.counts.iter_mut().for_each(|c| *c = 0);
         }
+        self.run.epoch_support.take();
         self.next_epoch(report.warmup);
         Ok(())
     }

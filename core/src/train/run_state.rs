@@ -11,6 +11,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::adam::Adam;
+use super::epoch_support::EpochSupport;
 
 /// Version of `trainer.json` and `optimizer.safetensors`.
 pub const CHECKPOINT_VERSION: u32 = 1;
@@ -36,6 +37,8 @@ pub struct RunState {
     pub adam_network: Adam,
     /// Adam over the bank, for the objectives that learn it.
     pub adam_bank: Option<Adam>,
+    /// This epoch's steps' labelled support embeddings, for EM at its end.
+    pub epoch_support: EpochSupport,
 }
 
 /// `trainer.json`.
@@ -64,6 +67,18 @@ pub(super) struct SavedRun {
     /// Points per query and per support scene: a resume on other data is refused.
     pub query_points: Vec<usize>,
     pub support_points: Vec<usize>,
+    /// Rows offered to the epoch's support sample per class (its rows are
+    /// `epoch_support.C` in `optimizer.safetensors`).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub epoch_support_offered: [u64; 2],
+}
+
+fn is_zero(v: &[u64; 2]) -> bool {
+    *v == [0, 0]
+}
+
+fn support_key(c: usize) -> String {
+    format!("epoch_support.{c}")
 }
 
 impl RunState {
@@ -76,6 +91,13 @@ impl RunState {
         let mut tensors = self.adam_network.state("network");
         if let Some(bank) = &self.adam_bank {
             tensors.extend(bank.state("bank"));
+        }
+        for (c, rows) in self.epoch_support.rows.iter().enumerate() {
+            if !rows.is_empty()
+                && let Ok(t) = Tensor::from_slice(rows, rows.len(), &Device::Cpu)
+            {
+                tensors.insert(support_key(c), t);
+            }
         }
         let (query_points, support_points) = scene_sizes;
         let saved = SavedRun {
@@ -103,6 +125,7 @@ impl RunState {
             rng_word_pos: self.rng.get_word_pos().to_string(),
             query_points,
             support_points,
+            epoch_support_offered: self.epoch_support.offered,
         };
         (saved, tensors)
     }
@@ -149,6 +172,13 @@ impl RunState {
         self.position = saved.position;
         self.learning_rate = saved.learning_rate;
         self.counts = saved.counts;
+        for c in 0..2 {
+            self.epoch_support.rows[c] = match tensors.get(&support_key(c)) {
+                Some(t) => t.to_vec1::<f32>().map_err(|e| e.to_string())?,
+                None => Vec::new(),
+            };
+        }
+        self.epoch_support.offered = saved.epoch_support_offered;
         Ok(())
     }
 }
@@ -185,6 +215,10 @@ mod tests {
             counts: vec![3, 0],
             adam_network: Adam::new(Vec::new(), 0.5).unwrap(),
             adam_bank: None,
+            epoch_support: EpochSupport {
+                rows: [vec![1.0, 2.0], Vec::new()],
+                offered: [3, 0],
+            },
         };
         let (saved, _) = run.saved((vec![10], vec![20]));
         let text = serde_json::to_string(&saved).unwrap();

@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use super::adam::Adam;
-use super::config::TrainConfig;
+use super::config::{ReinitEmbeddings, TrainConfig};
 use super::data::{SceneData, TrainData};
 use super::error::TrainError;
 use super::objective::EpochEnd;
@@ -205,6 +205,7 @@ impl Trainer {
                 counts: vec![0; proxies],
                 adam_network,
                 adam_bank,
+                epoch_support: Default::default(),
             },
             config,
             model,
@@ -252,6 +253,7 @@ impl Trainer {
         let episode = self.sample()?;
         let (emb_q, emb_s) = self.forward(&episode)?;
         let losses = self.losses(&episode, &emb_q, &emb_s)?;
+        self.keep_support(&episode, &emb_s)?;
         let value = losses.total.to_scalar::<f32>()? as f64;
         if !value.is_finite() {
             return Err(TrainError::Diverged {
@@ -376,7 +378,11 @@ impl Trainer {
     /// class's data, distinct from every other proxy of the class.
     fn reinitialise(&mut self) -> Result<[reinit::ClassReinit; 2]> {
         let dim = self.config.backbone.embedding_dim;
-        let by_class = self.support_embeddings(self.config.reinit_batch_stats)?;
+        let by_class = if self.keeps_epoch_support() && self.run.epoch_support.has_both() {
+            self.run.epoch_support.take()
+        } else {
+            self.support_embeddings(self.config.reinit_batch_stats)?
+        };
         let (iters, kappa) = (self.config.em_iterations, self.config.em_concentration);
         let k = self.config.proxy.per_class;
         let mixtures: Vec<em::Mixture> = (0..2)
@@ -508,6 +514,27 @@ impl Trainer {
     }
 
     /// Proxies no point took this span.
+    /// The run is in its last epochs, where the bank settles.
+    pub(super) fn settling(&self) -> bool {
+        self.run.epoch + self.config.reinit_stop_epochs >= self.config.run_epochs()
+    }
+
+    /// This epoch ends a span of membership counting.
+    pub(super) fn span_ends_this_epoch(&self) -> bool {
+        let span = self.config.membership_span(self.data.query.len());
+        (self.run.epoch + 1).is_multiple_of(span)
+    }
+
+    /// Whether this epoch's steps keep their support embeddings: its end
+    /// may re-initialise from them.
+    pub(super) fn keeps_epoch_support(&self) -> bool {
+        self.config.reinit_embeddings == ReinitEmbeddings::Steps
+            && self.config.reinit_batch_stats
+            && self.config.objective.family().epoch_end_embeds_support()
+            && self.span_ends_this_epoch()
+            && !self.settling()
+    }
+
     pub(super) fn empty_proxies(&self) -> usize {
         self.run.counts.iter().filter(|&&c| c == 0).count()
     }
@@ -534,8 +561,7 @@ impl EpochEnd for EpochEndRun<'_> {
     }
 
     fn settling(&self) -> bool {
-        let t = &self.trainer;
-        t.run.epoch + t.config.reinit_stop_epochs >= t.config.run_epochs()
+        self.trainer.settling()
     }
 
     fn empty_proxies(&self) -> usize {
@@ -705,6 +731,49 @@ pub(super) mod tests {
 
     pub(crate) fn tiny(objective: Objective, epochs: usize, seed: u64) -> Trainer {
         Trainer::new(tiny_config(objective, epochs, seed), tiny_data()).unwrap()
+    }
+
+    #[test]
+    fn a_run_resumed_mid_epoch_keeps_the_epochs_support_sample() {
+        let straight: Vec<StepReport> = {
+            let mut t = tiny(Objective::Traverse, 3, 8);
+            (0..6).map(|_| t.step().unwrap()).collect()
+        };
+        let dir = tempfile::tempdir().unwrap();
+        let mut first = tiny(Objective::Traverse, 3, 8);
+        let mut resumed: Vec<StepReport> = (0..3).map(|_| first.step().unwrap()).collect();
+        assert!(!resumed[2].epoch_end, "saved mid-epoch");
+        let kept = first.run.epoch_support.clone();
+        assert!(kept.has_both(), "the step kept its support embeddings");
+        first.save_checkpoint(dir.path()).unwrap();
+        drop(first);
+        let mut second = Trainer::resume(dir.path(), tiny_data(), None).unwrap();
+        assert_eq!(second.run.epoch_support, kept);
+        while !second.done() {
+            resumed.push(second.step().unwrap());
+        }
+        assert_eq!(straight, resumed);
+        assert_eq!(
+            second.run.epoch_support,
+            Default::default(),
+            "an epoch's end takes its sample"
+        );
+    }
+
+    #[test]
+    fn fresh_embeddings_keep_no_sample() {
+        let mut config = tiny_config(Objective::Traverse, 2, 8);
+        config.reinit_embeddings = ReinitEmbeddings::Fresh;
+        let mut t = Trainer::new(config, tiny_data()).unwrap();
+        t.step().unwrap();
+        assert_eq!(t.run.epoch_support, Default::default());
+        let mut t = tiny(Objective::Proxy, 2, 8);
+        t.step().unwrap();
+        assert_eq!(
+            t.run.epoch_support,
+            Default::default(),
+            "an objective that does not re-initialise keeps none"
+        );
     }
 
     #[test]

@@ -36,6 +36,10 @@ impl Family for Metric {
         true
     }
 
+    fn epoch_end_embeds_support(&self) -> bool {
+        self.reinitialise
+    }
+
     fn episode(&self, e: &Episode<'_>, counts: &mut [u64]) -> Result<Terms> {
         let bank = e.bank()?;
         let (lq, ls) = (bank.logits(e.emb_q)?, bank.logits(e.emb_s)?);

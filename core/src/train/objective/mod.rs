@@ -211,6 +211,12 @@ pub(crate) trait Family: Sync {
         Ok(None)
     }
 
+    /// Whether its epoch's end may re-initialise proxies from the support
+    /// set's embeddings (so the steps keep theirs for it).
+    fn epoch_end_embeds_support(&self) -> bool {
+        false
+    }
+
     /// Whether inference propagates labels from the bank's rows, normalised
     /// (MPTI's prototypes), rather than reading the bank's similarities.
     fn propagates_from_bank(&self) -> bool {
