@@ -733,15 +733,25 @@ pub(super) mod tests {
         Trainer::new(tiny_config(objective, epochs, seed), tiny_data()).unwrap()
     }
 
-    #[test]
-    fn a_run_resumed_mid_epoch_keeps_the_epochs_support_sample() {
-        let straight: Vec<StepReport> = {
-            let mut t = tiny(Objective::Traverse, 3, 8);
+    /// An uninterrupted tiny run's six steps, and a second run of the same
+    /// seed stopped after `steps`, with its reports.
+    fn straight_and_stopped(
+        seed: u64,
+        steps: usize,
+    ) -> (Vec<StepReport>, Trainer, Vec<StepReport>) {
+        let straight = {
+            let mut t = tiny(Objective::Traverse, 3, seed);
             (0..6).map(|_| t.step().unwrap()).collect()
         };
+        let mut stopped = tiny(Objective::Traverse, 3, seed);
+        let reports = (0..steps).map(|_| stopped.step().unwrap()).collect();
+        (straight, stopped, reports)
+    }
+
+    #[test]
+    fn a_run_resumed_mid_epoch_keeps_the_epochs_support_sample() {
+        let (straight, first, mut resumed) = straight_and_stopped(8, 3);
         let dir = tempfile::tempdir().unwrap();
-        let mut first = tiny(Objective::Traverse, 3, 8);
-        let mut resumed: Vec<StepReport> = (0..3).map(|_| first.step().unwrap()).collect();
         assert!(!resumed[2].epoch_end, "saved mid-epoch");
         let kept = first.run.epoch_support.clone();
         assert!(kept.has_both(), "the step kept its support embeddings");
@@ -778,13 +788,8 @@ pub(super) mod tests {
 
     #[test]
     fn a_resumed_run_continues_exactly() {
-        let straight: Vec<StepReport> = {
-            let mut t = tiny(Objective::Traverse, 3, 7);
-            (0..6).map(|_| t.step().unwrap()).collect()
-        };
+        let (straight, first, mut resumed) = straight_and_stopped(7, 2);
         let dir = tempfile::tempdir().unwrap();
-        let mut first = tiny(Objective::Traverse, 3, 7);
-        let mut resumed: Vec<StepReport> = (0..2).map(|_| first.step().unwrap()).collect();
         first.save_checkpoint(dir.path()).unwrap();
         // A second save replaces the first in place.
         first.save_checkpoint(dir.path()).unwrap();
