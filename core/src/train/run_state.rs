@@ -93,9 +93,9 @@ impl RunState {
             tensors.extend(bank.state("bank"));
         }
         for (c, rows) in self.epoch_support.rows.iter().enumerate() {
-            if !rows.is_empty()
-                && let Ok(t) = Tensor::from_slice(rows, rows.len(), &Device::Cpu)
-            {
+            if !rows.is_empty() {
+                let t = Tensor::from_slice(rows, rows.len(), &Device::Cpu)
+                    .expect("a vector is a 1-D tensor of its own length");
                 tensors.insert(support_key(c), t);
             }
         }
