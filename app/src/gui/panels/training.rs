@@ -172,13 +172,13 @@ impl TrainPanel {
 
     /// A browser's query or support scene, once each: it trains in the page.
     pub fn take_page_scene(&mut self, role: Role, name: String, scene: travlab_core::Scene) {
-        let scenes = match role {
-            Role::Query => &mut self.page_query,
-            Role::Support => &mut self.page_support,
-            _ => return,
-        };
-        if !scenes.iter().any(|(n, _)| *n == name) {
-            scenes.push((name, scene));
+        if !self.wants_page_scene(role, &name) {
+            return;
+        }
+        match role {
+            Role::Query => self.page_query.push((name, scene)),
+            Role::Support => self.page_support.push((name, scene)),
+            Role::Eval => {}
         }
     }
 
