@@ -13,7 +13,9 @@ use rayon::prelude::*;
 use crate::fewshot::mpti_margin;
 use crate::model::{FusedBank, FusedNet, input_rows};
 use crate::spacing::{Resampling, subsample_for};
-use crate::spatial::{Pyramid, local_order, nearest, patch, shuffled, tree};
+use crate::spatial::{
+    Pyramid, SceneRows, local_order, nearest_coherent, patch, patch_neighbours, shuffled, tree,
+};
 use crate::train::{Model, Segmenter};
 
 /// Per-point outputs of a model on one scene (plain data for the CLI, the
@@ -130,17 +132,31 @@ struct Bank<'a> {
     prototypes: Option<&'a [f32]>,
 }
 
+/// One patch to run: its points about its centre, their indices in the
+/// sub-sampled scene, their intensities, and the shuffle of its pyramid.
+struct PatchPoints<'a> {
+    local: &'a [[f32; 3]],
+    members: &'a [u32],
+    intensity: Option<&'a [f32]>,
+    order: Vec<u32>,
+}
+
 fn run_patch(
     model: &Model,
     net: &FusedNet,
     segmenter: Bank<'_>,
-    points: &[[f32; 3]],
-    intensity: Option<&[f32]>,
-    order: Vec<u32>,
+    patch: PatchPoints<'_>,
+    rows: &SceneRows,
     keep_embeddings: bool,
 ) -> Result<PatchOutput> {
     let ratios = &model.config.backbone.ratios;
-    let pyramid = Pyramid::with_order(points, ratios, local_order(points, ratios, order));
+    let (points, intensity) = (patch.local, patch.intensity);
+    // The first layer's neighbourhoods mostly from the scene's own table.
+    let order = local_order(points, ratios, patch.order);
+    let first: Vec<[f32; 3]> = order.iter().map(|&j| points[j as usize]).collect();
+    let members: Vec<u32> = order.iter().map(|&j| patch.members[j as usize]).collect();
+    let neighbours = patch_neighbours(rows, &members, &first);
+    let pyramid = Pyramid::with_first_neighbours(first, ratios, order, neighbours);
     let features = input_rows(
         &pyramid.layers[0].points,
         &pyramid.order,
@@ -156,7 +172,7 @@ fn run_patch(
     // `fused_bank` is the model's bank, when it has one.
     let (margin, proxy) = match (fused_bank, &model.segmenter) {
         (Some(bank), _) => {
-            let (mut margin, proxy) = bank.margin_and_nearest(&emb);
+            let (mut margin, proxy) = bank.margin_and_nearest(&emb)?;
             // MPTI: labels propagated from its prototypes to the patch.
             if let Some(prototypes) = prototypes {
                 margin = mpti_margin(prototypes, &emb, d, &model.config.fewshot.propagation)?;
@@ -220,6 +236,8 @@ pub fn predict_with(
     intensity: Option<&[f32]>,
     watch: Watch<'_>,
 ) -> Result<Option<Prediction>> {
+    // A scene the model cannot read fails before the work, not after it.
+    input_rows(&[], &[], intensity, model.config.backbone.input_channels)?;
     // A scene denser than the model's spacing is sub-sampled to it.
     let c = &model.config;
     let (resampling, kept) = subsample_for(positions, c.grid_m, c.point_spacing_m, c.resample_by);
@@ -251,6 +269,7 @@ pub fn predict_with(
         _ => None,
     };
     let sub_tree = tree(&sub);
+    let rows = SceneRows::new(&sub_tree, &sub);
     let n = model.config.patch_points.min(sub.len()).max(1);
     let mut rng = ChaCha8Rng::seed_from_u64(0);
     // Seeds in scene order (scenes are spatially ordered): each seed is the
@@ -297,9 +316,13 @@ pub fn predict_with(
                 fused: fused_bank.as_ref(),
                 prototypes: prototypes.as_deref(),
             },
-            &local,
-            patch_intensity.as_deref(),
-            order.clone(),
+            PatchPoints {
+                local: &local,
+                members: indices,
+                intensity: patch_intensity.as_deref(),
+                order: order.clone(),
+            },
+            &rows,
             watch.embeddings,
         )?;
         Ok((local, out))
@@ -365,7 +388,7 @@ pub fn predict_with(
     }
     Ok(Some(match kept {
         Some(_) => {
-            let from = nearest(&sub_tree, positions);
+            let from = nearest_coherent(&sub_tree, &sub, &rows, positions);
             pred.gather(&from)
         }
         None => pred,

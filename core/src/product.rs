@@ -11,21 +11,12 @@ use gemm::{Parallelism, gemm};
 /// calls gemm.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn product(
-    (m, n, k): (usize, usize, usize),
+    dims: (usize, usize, usize),
     lhs: &[f32],
-    (lhs_rs, lhs_cs): (usize, usize),
+    lhs_strides: (usize, usize),
     rhs: &[f32],
-    (rhs_rs, rhs_cs): (usize, usize),
+    rhs_strides: (usize, usize),
 ) -> Result<Vec<f32>> {
-    let last = |rs: usize, cs: usize, rows: usize, cols: usize| {
-        (rows.max(1) - 1) * rs + (cols.max(1) - 1) * cs
-    };
-    if m * k > 0 && last(lhs_rs, lhs_cs, m, k) >= lhs.len()
-        || k * n > 0 && last(rhs_rs, rhs_cs, k, n) >= rhs.len()
-    {
-        bail!("product of ({m}, {k}) by ({k}, {n}): an operand is too short");
-    }
-    let mut dst = vec![0.0f32; m * n];
     // A browser's worker has no core count candle can read (it says 1);
     // its rayon pool has the page's cores.
     #[cfg(not(target_arch = "wasm32"))]
@@ -37,6 +28,38 @@ pub(crate) fn product(
     } else {
         Parallelism::None
     };
+    product_with(dims, lhs, lhs_strides, rhs, rhs_strides, parallelism)
+}
+
+/// [`product`] on the calling thread: for kernels that already run one
+/// task per patch or per block of rows.
+pub(crate) fn serial_product(
+    dims: (usize, usize, usize),
+    lhs: &[f32],
+    lhs_strides: (usize, usize),
+    rhs: &[f32],
+    rhs_strides: (usize, usize),
+) -> Result<Vec<f32>> {
+    product_with(dims, lhs, lhs_strides, rhs, rhs_strides, Parallelism::None)
+}
+
+fn product_with(
+    (m, n, k): (usize, usize, usize),
+    lhs: &[f32],
+    (lhs_rs, lhs_cs): (usize, usize),
+    rhs: &[f32],
+    (rhs_rs, rhs_cs): (usize, usize),
+    parallelism: Parallelism,
+) -> Result<Vec<f32>> {
+    let last = |rs: usize, cs: usize, rows: usize, cols: usize| {
+        (rows.max(1) - 1) * rs + (cols.max(1) - 1) * cs
+    };
+    if m * k > 0 && last(lhs_rs, lhs_cs, m, k) >= lhs.len()
+        || k * n > 0 && last(rhs_rs, rhs_cs, k, n) >= rhs.len()
+    {
+        bail!("product of ({m}, {k}) by ({k}, {n}): an operand is too short");
+    }
+    let mut dst = vec![0.0f32; m * n];
     // SAFETY: every element read lies inside `lhs` and `rhs` (checked
     // above) and `dst` holds the `m * n` written; nothing else aliases them.
     #[allow(unsafe_code)]

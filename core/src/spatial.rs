@@ -50,6 +50,133 @@ pub fn nearest(tree: &Tree, queries: &[[f32; 3]]) -> Vec<u32> {
     out.into_iter().map(AtomicU32::into_inner).collect()
 }
 
+/// Queries per parallel task of [`nearest_coherent`]: fixed, so the result
+/// does not depend on the number of threads.
+const COHERENT_CHUNK: usize = 8192;
+
+/// A point and its 16 nearest others: the row [`nearest_coherent`] tries
+/// (8 others left 20 % of a scan's queries to the tree, 16 about 5 %).
+const COHERENT_ROW: usize = K + 1;
+
+/// Each point of a cloud with its 16 nearest others, nearest first (the
+/// point itself first): for [`nearest_coherent`] and [`patch_neighbours`].
+pub struct SceneRows(Vec<u32>);
+
+impl SceneRows {
+    pub fn new(tree: &Tree, points: &[[f32; 3]]) -> SceneRows {
+        SceneRows(knn(tree, points, COHERENT_ROW))
+    }
+
+    fn len(&self) -> usize {
+        self.0.len() / COHERENT_ROW
+    }
+}
+
+/// The `K` nearest neighbours within a patch of each of its points, as
+/// [`knn`] over the patch finds them: `members[j]` is point `j`'s index in
+/// the cloud of `rows`, `points[j]` its position. A point whose `K` nearest
+/// in the cloud all lie in the patch keeps them (they are its nearest in
+/// any part of the cloud that holds them); the patch's own tree is asked
+/// only for the rest, the points near its edge.
+pub fn patch_neighbours(rows: &SceneRows, members: &[u32], points: &[[f32; 3]]) -> Vec<u32> {
+    let mut local = vec![u32::MAX; rows.len()];
+    for (j, &m) in members.iter().enumerate() {
+        local[m as usize] = j as u32;
+    }
+    let mut out = vec![0u32; members.len() * K];
+    let mut edge = Vec::new();
+    for (j, (&m, row)) in members.iter().zip(out.chunks_exact_mut(K)).enumerate() {
+        let scene = &rows.0[m as usize * COHERENT_ROW..][..K];
+        for (slot, &n) in row.iter_mut().zip(scene) {
+            *slot = local[n as usize];
+        }
+        if row.contains(&u32::MAX) {
+            edge.push(j);
+        }
+    }
+    if !edge.is_empty() {
+        let t = tree(points);
+        let at: Vec<[f32; 3]> = edge.iter().map(|&j| points[j]).collect();
+        let found = knn(&t, &at, K);
+        for (&j, nb) in edge.iter().zip(found.chunks_exact(K)) {
+            out[j * K..(j + 1) * K].copy_from_slice(nb);
+        }
+    }
+    out
+}
+
+fn dist2(a: [f32; 3], b: [f32; 3]) -> f32 {
+    (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
+}
+
+/// Hops at most this often from a point to a nearer one of its row.
+const COHERENT_HOPS: usize = 4;
+
+/// The nearest of `points` to `q`, where a few hops from `p` to the nearest
+/// of its row certify it (`None` where they do not).
+fn walk(q: [f32; 3], mut p: u32, points: &[[f32; 3]], rows: &[u32], reach: &[f32]) -> Option<u32> {
+    for _ in 0..COHERENT_HOPS {
+        let i = p as usize;
+        let (mut best, mut best_d2) = (p, dist2(q, points[i]));
+        let from_p = best_d2.sqrt();
+        for &j in &rows[i * COHERENT_ROW + 1..(i + 1) * COHERENT_ROW] {
+            let d2 = dist2(q, points[j as usize]);
+            if d2 < best_d2 {
+                (best, best_d2) = (j, d2);
+            }
+        }
+        // A hair of slack for the rounding of the three distances.
+        if best_d2.sqrt() + from_p <= reach[i] * (1.0 - 1e-5) {
+            return Some(best);
+        }
+        if best == p {
+            return None;
+        }
+        p = best;
+    }
+    None
+}
+
+/// [`nearest`] for queries in a spatially coherent order (a scan's own
+/// order, millions of points mapped back to a sub-sample of them): each
+/// query first tries the previous query's answer `p` and its 16 nearest
+/// others. No point outside that row lies nearer to `p` than `r`, the
+/// farthest of them, so none lies nearer to the query than `r - |q - p|`;
+/// where the best of the row is at least that near, it is the nearest.
+/// Otherwise the query hops to that best and tries its row, and the tree is
+/// asked only where a few hops certify nothing (about 5 % of a scan's
+/// points; 2x faster than asking the tree for every point).
+pub fn nearest_coherent(
+    tree: &Tree,
+    points: &[[f32; 3]],
+    rows: &SceneRows,
+    queries: &[[f32; 3]],
+) -> Vec<u32> {
+    let rows = &rows.0;
+    let reach: Vec<f32> = points
+        .iter()
+        .zip(rows.chunks_exact(COHERENT_ROW))
+        .map(|(&p, row)| dist2(p, points[row[COHERENT_ROW - 1] as usize]).sqrt())
+        .collect();
+    let mut out = vec![0u32; queries.len()];
+    out.par_chunks_mut(COHERENT_CHUNK)
+        .zip(queries.par_chunks(COHERENT_CHUNK))
+        .for_each(|(out, queries)| {
+            let mut last: Option<u32> = None;
+            for (slot, &q) in out.iter_mut().zip(queries) {
+                let certified = last.and_then(|p| walk(q, p, points, rows, &reach));
+                *slot = certified.unwrap_or_else(|| {
+                    tree.query(&q)
+                        .nearest_one::<SquaredEuclidean<f32>>()
+                        .execute()
+                        .item
+                });
+                last = Some(*slot);
+            }
+        });
+    out
+}
+
 /// The indices of the `n` points nearest to `seed` (a training patch),
 /// nearest first.
 pub fn patch(tree: &Tree, seed: [f32; 3], n: usize) -> Vec<u32> {
@@ -67,20 +194,65 @@ pub fn patch(tree: &Tree, seed: [f32; 3], n: usize) -> Vec<u32> {
 /// One point per occupied cell of `cell_m` (the first in input order), as
 /// indices into `positions`, in input order.
 pub fn grid_subsample(positions: &[[f32; 3]], cell_m: f32) -> Vec<u32> {
-    let mut keyed: Vec<(u64, u32)> = positions
+    let cell = |p: &[f32; 3]| {
+        p.map(|v| ((v / cell_m).floor() as i64 + (1 << 20)).clamp(0, (1 << 21) - 1) as u64)
+    };
+    let (lo, hi) = positions
         .par_iter()
-        .enumerate()
-        .map(|(i, p)| {
-            let c =
-                p.map(|v| ((v / cell_m).floor() as i64 + (1 << 20)).clamp(0, (1 << 21) - 1) as u32);
-            (crate::morton::morton_code(c[0], c[1], c[2]), i as u32)
+        .map(|p| {
+            let c = cell(p);
+            (c, c)
         })
-        .collect();
-    // The pairs are distinct, so the order (and the first of each cell) is
-    // the same however the sort splits the work.
-    keyed.par_sort_unstable();
-    keyed.dedup_by_key(|(code, _)| *code);
-    let mut kept: Vec<u32> = keyed.into_iter().map(|(_, i)| i).collect();
+        .reduce(
+            || ([u64::MAX; 3], [0; 3]),
+            |(lo, hi), (l, h)| {
+                (
+                    std::array::from_fn(|a| lo[a].min(l[a])),
+                    std::array::from_fn(|a| hi[a].max(h[a])),
+                )
+            },
+        );
+    let span: [u64; 3] = std::array::from_fn(|a| (hi[a] + 1).saturating_sub(lo[a]));
+    let bits = |v: u64| u64::BITS - v.leading_zeros();
+    let index_bits = bits(positions.len() as u64);
+    let cells = span[0]
+        .checked_mul(span[1])
+        .and_then(|v| v.checked_mul(span[2]));
+    let mut kept: Vec<u32> = match cells {
+        // A scene's cells and indices fit one u64: one key to sort, the
+        // index in its low bits, so the first of a cell sorts first.
+        Some(cells) if bits(cells) + index_bits <= u64::BITS => {
+            let mut keys: Vec<u64> = positions
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let c = cell(p);
+                    let code =
+                        ((c[0] - lo[0]) * span[1] + (c[1] - lo[1])) * span[2] + (c[2] - lo[2]);
+                    code << index_bits | i as u64
+                })
+                .collect();
+            keys.par_sort_unstable();
+            keys.dedup_by_key(|k| *k >> index_bits);
+            let mask = (1u64 << index_bits) - 1;
+            keys.into_iter().map(|k| (k & mask) as u32).collect()
+        }
+        _ => {
+            let mut keyed: Vec<(u64, u32)> = positions
+                .par_iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    let c = cell(p).map(|v| v as u32);
+                    (crate::morton::morton_code(c[0], c[1], c[2]), i as u32)
+                })
+                .collect();
+            // The pairs are distinct, so the order (and the first of each
+            // cell) is the same however the sort splits the work.
+            keyed.par_sort_unstable();
+            keyed.dedup_by_key(|(code, _)| *code);
+            keyed.into_iter().map(|(_, i)| i).collect()
+        }
+    };
     kept.par_sort_unstable();
     kept
 }
@@ -186,9 +358,21 @@ impl Pyramid {
     /// The pyramid of the points in `order` (a permutation of their indices,
     /// as [`shuffled`] draws it).
     pub fn with_order(points: &[[f32; 3]], ratios: &[usize], order: Vec<u32>) -> Pyramid {
-        let mut current: Vec<[f32; 3]> = order.iter().map(|&i| points[i as usize]).collect();
-        let mut current_tree = tree(&current);
-        let mut current_neighbours = knn(&current_tree, &current, K);
+        let current: Vec<[f32; 3]> = order.iter().map(|&i| points[i as usize]).collect();
+        let neighbours = knn(&tree(&current), &current, K);
+        Pyramid::with_first_neighbours(current, ratios, order, neighbours)
+    }
+
+    /// [`Pyramid::with_order`] from the first layer's points (the patch's
+    /// points in `order`) and their neighbours, found already.
+    pub fn with_first_neighbours(
+        first: Vec<[f32; 3]>,
+        ratios: &[usize],
+        order: Vec<u32>,
+        neighbours: Vec<u32>,
+    ) -> Pyramid {
+        let mut current = first;
+        let mut current_neighbours = neighbours;
         let mut layers = Vec::with_capacity(ratios.len());
         for &ratio in ratios {
             let next_len = next_layer_len(current.len(), ratio);
@@ -205,9 +389,7 @@ impl Pyramid {
                 pool,
                 up,
             });
-            current_tree = next_tree;
         }
-        drop(current_tree);
         Pyramid {
             order,
             layers,
@@ -343,6 +525,64 @@ mod tests {
     }
 
     #[test]
+    fn coherent_nearest_is_the_nearest() {
+        // A scan-like order (rows of a grid, a jump between them) and a few
+        // queries far from every point.
+        let points = random_points(4, 3000, 0.2);
+        let t = tree(&points);
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut queries: Vec<[f32; 3]> = (0..20_000)
+            .map(|i| {
+                let (x, y) = ((i % 200) as f32 / 200.0, (i / 200) as f32 / 100.0);
+                [x, y, rng.random::<f32>() * 0.3]
+            })
+            .collect();
+        queries.extend([[5.0, 5.0, 5.0], [-3.0, 0.5, 0.0], [0.5, 0.5, 0.1]]);
+        let found = nearest_coherent(&t, &points, &SceneRows::new(&t, &points), &queries);
+        let exact = nearest(&t, &queries);
+        for ((q, &a), &b) in queries.iter().zip(&found).zip(&exact) {
+            assert_eq!(dist2(*q, points[a as usize]), dist2(*q, points[b as usize]));
+        }
+        // Fewer points than a row holds.
+        let few = random_points(6, 5, 0.1);
+        let few_tree = tree(&few);
+        let found = nearest_coherent(
+            &few_tree,
+            &few,
+            &SceneRows::new(&few_tree, &few),
+            &queries[..300],
+        );
+        let exact = nearest(&tree(&few), &queries[..300]);
+        assert_eq!(found, exact);
+    }
+
+    #[test]
+    fn patch_neighbours_are_the_patch_knn() {
+        let points = random_points(8, 4000, 0.1);
+        let t = tree(&points);
+        let rows = SceneRows::new(&t, &points);
+        let members = patch(&t, points[10], 900);
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let order = shuffled(members.len(), &mut rng);
+        let members: Vec<u32> = order.iter().map(|&j| members[j as usize]).collect();
+        let at: Vec<[f32; 3]> = members.iter().map(|&m| points[m as usize]).collect();
+        let found = patch_neighbours(&rows, &members, &at);
+        let exact = knn(&tree(&at), &at, K);
+        let d = |j: usize, n: u32| dist2(at[j], at[n as usize]);
+        let mut kept = 0;
+        for (j, (a, b)) in found.chunks_exact(K).zip(exact.chunks_exact(K)).enumerate() {
+            let (da, db): (Vec<f32>, Vec<f32>) =
+                a.iter().zip(b).map(|(&x, &y)| (d(j, x), d(j, y))).unzip();
+            assert_eq!(da, db, "point {j}");
+            kept += usize::from(a.iter().all(|&n| {
+                rows.0[members[j] as usize * COHERENT_ROW..][..K].contains(&members[n as usize])
+            }));
+        }
+        // Most rows come from the cloud's table, not the patch's tree.
+        assert!(kept > members.len() / 2, "{kept}");
+    }
+
+    #[test]
     fn fewer_points_than_k_repeat_the_farthest() {
         let pts = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [3.0, 0.0, 0.0]];
         let nn = knn(&tree(&pts), &pts[..1], 5);
@@ -373,6 +613,29 @@ mod tests {
             [-0.01, 0.0, 0.0],
         ];
         assert_eq!(grid_subsample(&pts, 0.1), vec![0, 2, 3]);
+    }
+
+    #[test]
+    fn grid_subsample_keeps_the_first_of_each_cell() {
+        // A compact scene (one packed key) and one spread over the whole
+        // cell range (the pairs' path), a NaN point in both.
+        let compact = random_points(7, 5000, 0.3);
+        let mut spread: Vec<[f32; 3]> =
+            compact.iter().map(|p| p.map(|v| (v - 0.5) * 4e5)).collect();
+        spread.extend_from_within(..);
+        for (mut pts, cell_m) in [(compact, 0.05f32), (spread, 1.0)] {
+            pts[17] = [f32::NAN, 0.0, 0.0];
+            let mut first = std::collections::HashMap::new();
+            for (i, p) in pts.iter().enumerate() {
+                let c =
+                    p.map(|v| ((v / cell_m).floor() as i64 + (1 << 20)).clamp(0, (1 << 21) - 1));
+                first.entry(c).or_insert(i as u32);
+            }
+            let mut expect: Vec<u32> = first.into_values().collect();
+            expect.sort_unstable();
+            assert!(expect.len() > 100 && expect.len() < pts.len());
+            assert_eq!(grid_subsample(&pts, cell_m), expect);
+        }
     }
 
     #[test]

@@ -49,6 +49,10 @@ pub enum BenchCommand {
         /// A scene file to infer instead of a synthetic one.
         #[arg(long)]
         scene: Option<PathBuf>,
+        /// Runs, one after another: each time and their median (this
+        /// machine's speed moves from minute to minute).
+        #[arg(long, default_value_t = 3)]
+        repeat: usize,
     },
     /// The app's brush: selecting the points under one brush event (depth
     /// aware), from three views and three radii, at random spots of the scene.
@@ -105,7 +109,8 @@ pub fn run(what: BenchCommand) -> Result<()> {
             points,
             model,
             scene,
-        } => infer_bench(points, model, scene),
+            repeat,
+        } => infer_bench(points, model, scene, repeat.max(1)),
     }
 }
 
@@ -122,7 +127,12 @@ fn reset_peak_rss() -> bool {
     fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
-fn infer_bench(points: usize, model: Option<PathBuf>, scene: Option<PathBuf>) -> Result<()> {
+fn infer_bench(
+    points: usize,
+    model: Option<PathBuf>,
+    scene: Option<PathBuf>,
+    repeat: usize,
+) -> Result<()> {
     use rand::SeedableRng;
     use travlab_core::infer::predict;
     use travlab_core::train::init::seeded_init;
@@ -150,16 +160,30 @@ fn infer_bench(points: usize, model: Option<PathBuf>, scene: Option<PathBuf>) ->
     );
     let measured_peak = reset_peak_rss();
     let base = peak_rss().unwrap_or(0);
-    let start = Instant::now();
-    let pred = predict(&model, &scene.positions_m, scene.intensity.as_deref())?;
-    let secs = start.elapsed().as_secs_f64();
+    let mut times = Vec::with_capacity(repeat);
+    let mut pred = None;
+    for _ in 0..repeat {
+        let start = Instant::now();
+        pred = Some(predict(
+            &model,
+            &scene.positions_m,
+            scene.intensity.as_deref(),
+        )?);
+        times.push(start.elapsed().as_secs_f64());
+    }
+    let pred = pred.context("at least one run")?;
     println!(
         "sub-sampled points            {:>10}  ({} patches)",
         pred.subsampled, pred.patches
     );
+    let each: Vec<String> = times.iter().map(|t| format!("{t:.2}")).collect();
+    times.sort_by(f64::total_cmp);
+    let secs = times[times.len() / 2];
     println!(
-        "whole-scene inference         {secs:>10.2} s   {:.0} points/s   goal: 4M points under 20 s",
-        scene.len() as f64 / secs
+        "whole-scene inference         {secs:>10.2} s   {:.0} points/s (median of {}: {} s)   goal: 4M points at the model's spacing under 3 s",
+        scene.len() as f64 / secs,
+        times.len(),
+        each.join(", ")
     );
     match (measured_peak, peak_rss()) {
         (true, Some(peak)) => println!(
@@ -319,7 +343,7 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     let features = nh.xyz[0].flatten_all()?.to_vec1::<f32>()?;
     let fused_infer = time_warm(repeat, || {
         let (emb, t) = fused.forward(&features, &pyramid)?;
-        Ok((fused_bank.margin_and_nearest(&emb), t))
+        Ok((fused_bank.margin_and_nearest(&emb)?, t))
     })?;
     println!("neighbourhoods (pyramid)      {pyramid_secs:>8.3} s");
     println!(

@@ -20,6 +20,7 @@ use super::kernels::{
 };
 use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
+use crate::product::serial_product;
 use crate::spatial::{K, Pyramid};
 
 /// Batch norm's epsilon, as the layers build it.
@@ -549,40 +550,95 @@ impl FusedBank {
     }
 
     /// For unit embeddings `emb (n, d)` row-major: margins and nearest proxies.
-    pub fn margin_and_nearest(&self, emb: &[f32]) -> (Vec<f32>, Vec<u32>) {
-        let n = emb.len() / self.logits.c_in;
+    pub fn margin_and_nearest(&self, emb: &[f32]) -> Result<(Vec<f32>, Vec<u32>)> {
+        let d = self.logits.c_in;
+        let n = emb.len() / d;
         let mut margin = vec![0.0f32; n];
         let mut nearest = vec![0u32; n];
         let (fma, task) = (self.kernels.fma, self.kernels.rows(n));
         margin
             .par_chunks_mut(task)
             .zip(nearest.par_chunks_mut(task))
-            .zip(emb.par_chunks(task * self.logits.c_in))
-            .for_each(|((m, p), e)| bank_points::dispatch(fma, self, e, m, p));
-        (margin, nearest)
+            .zip(emb.par_chunks(task * d))
+            .try_for_each(|((m, p), e)| {
+                // The similarities a block at a time, as one product: each
+                // proxy is read once a block, not once a point.
+                for ((m, p), e) in m
+                    .chunks_mut(BANK_BLOCK)
+                    .zip(p.chunks_mut(BANK_BLOCK))
+                    .zip(e.chunks(BANK_BLOCK * d))
+                {
+                    let two_k = self.logits.c_out;
+                    let logits = serial_product(
+                        (m.len(), two_k, d),
+                        e,
+                        (d, 1),
+                        &self.logits.wt,
+                        (two_k, 1),
+                    )?;
+                    bank_points::dispatch(fma, self, &logits, m, p);
+                }
+                Ok::<_, candle_core::Error>(())
+            })?;
+        Ok((margin, nearest))
     }
 }
+
+/// Points whose similarities to the bank are one product.
+const BANK_BLOCK: usize = 128;
 
 mod bank_points {
     use super::*;
 
+    /// Margins and nearest proxies of a block from its `logits (rows, 2K)`.
     #[inline(always)]
-    fn points<A: Arith>(bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]) {
+    fn points<A: Arith>(bank: &FusedBank, logits: &[f32], margin: &mut [f32], nearest: &mut [u32]) {
         let k = bank.per_class;
-        let mut logits = vec![0.0f32; 2 * k];
         let class = |l: &[f32]| softmax_mean::<A>(l, bank.inv_temperature);
-        for ((x, m), best) in emb
-            .chunks_exact(bank.logits.c_in)
+        for ((l, m), best) in logits
+            .chunks_exact(2 * k)
             .zip(margin.iter_mut())
             .zip(nearest.iter_mut())
         {
-            bank.logits.row::<A>(x, &mut logits);
-            // The first maximum, as argmax takes it.
-            *best = (0..2 * k).fold(0, |b, j| if logits[j] > logits[b] { j } else { b }) as u32;
-            *m = class(&logits[..k]) - class(&logits[k..]);
+            *best = first_max(l) as u32;
+            *m = class(&l[..k]) - class(&l[k..]);
         }
     }
-    with_fma!(points, points_avx, (bank: &FusedBank, emb: &[f32], margin: &mut [f32], nearest: &mut [u32]));
+    with_fma!(points, points_avx, (bank: &FusedBank, logits: &[f32], margin: &mut [f32], nearest: &mut [u32]));
+}
+
+/// The index of the first maximum of `l` (as argmax takes it), in eight
+/// lanes so that it vectorises.
+#[inline(always)]
+fn first_max(l: &[f32]) -> usize {
+    const LANES: usize = 8;
+    let (chunks, rest) = l.as_chunks::<LANES>();
+    let mut max = [f32::NEG_INFINITY; LANES];
+    let mut at = [0usize; LANES];
+    for (c, chunk) in chunks.iter().enumerate() {
+        for j in 0..LANES {
+            // Strictly greater: a lane keeps its first maximum.
+            if chunk[j] > max[j] {
+                max[j] = chunk[j];
+                at[j] = c;
+            }
+        }
+    }
+    let mut best = (f32::NEG_INFINITY, 0usize);
+    if !chunks.is_empty() {
+        for j in 0..LANES {
+            let i = at[j] * LANES + j;
+            if max[j] > best.0 || (max[j] == best.0 && i < best.1) {
+                best = (max[j], i);
+            }
+        }
+    }
+    for (r, &v) in rest.iter().enumerate() {
+        if v > best.0 {
+            best = (v, chunks.len() * LANES + r);
+        }
+    }
+    best.1
 }
 
 /// `sum_k softmax_k(l / T) l_k`, in eight lanes so that it vectorises.
@@ -709,10 +765,23 @@ mod tests {
             },
             fused.unsplit(),
         ] {
-            let (margin, best) = fused.margin_and_nearest(&flat);
+            let (margin, best) = fused.margin_and_nearest(&flat).unwrap();
             assert_eq!(best, nearest);
             for (m, s) in margin.iter().zip(&sim) {
                 assert!((m - (s[0] - s[1])).abs() < 1e-5, "{m} vs {}", s[0] - s[1]);
+            }
+        }
+    }
+
+    #[test]
+    fn first_max_is_argmax() {
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        for len in [1, 7, 8, 13, 64, 256] {
+            for _ in 0..200 {
+                // Few distinct values: ties across lanes and within one.
+                let l: Vec<f32> = (0..len).map(|_| rng.random_range(0..4) as f32).collect();
+                let fold = (0..len).fold(0, |b, j| if l[j] > l[b] { j } else { b });
+                assert_eq!(first_max(&l), fold, "{l:?}");
             }
         }
     }
