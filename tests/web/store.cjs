@@ -31,11 +31,15 @@ async function stroke(app, page, before) {
   const { width, height } = page.viewportSize();
   for (const [x, y] of [[0, 40], [-60, -60], [150, -120], [-200, 120]]) {
     await app.drag(width / 2 - 40 + x, height / 2 + y, 120, 10);
-    const s = await waitFor(app, "the stroke", () => true, 1);
-    if (s.positive > before.positive) return s;
-    await page.waitForTimeout(1000);
-    const later = await app.state();
-    if (later.positive > before.positive) return later;
+    // The release ends the stroke a frame or two later: until then the
+    // autosave holds off, and the count is of the stroke so far.
+    const start = Date.now();
+    for (;;) {
+      const s = await app.state();
+      if (s && s.positive > before.positive && !s.stroke_open) return s;
+      if (Date.now() - start > 10000) break;
+      await page.waitForTimeout(200);
+    }
   }
   fail("no stroke landed on points");
 }

@@ -38,6 +38,7 @@ impl TravlabApp {
             "positive": positive,
             "negative": negative,
             "select_ms": self.view.last_select_ms,
+            "stroke_open": self.view.stroke.is_some(),
             "prediction": doc.is_some_and(|d| d.prediction.is_some()),
             "color_mode": format!("{:?}", self.view.color_mode),
             "model": self.jobs.model.source_name(),
