@@ -8,8 +8,7 @@ use gemm::{Parallelism, gemm};
 
 /// `lhs (m, k) * rhs (k, n)`, row-major `(m, n)`, each operand read
 /// through its `(row, column)` element strides, as candle's CPU matmul
-/// calls gemm.
-#[allow(clippy::too_many_arguments)]
+/// calls gemm, on candle's threads.
 pub(crate) fn product(
     dims: (usize, usize, usize),
     lhs: &[f32],
