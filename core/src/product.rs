@@ -30,19 +30,10 @@ pub(crate) fn product(
     product_with(dims, lhs, lhs_strides, rhs, rhs_strides, parallelism)
 }
 
-/// [`product`] on the calling thread: for kernels that already run one
-/// task per patch or per block of rows.
-pub(crate) fn serial_product(
-    dims: (usize, usize, usize),
-    lhs: &[f32],
-    lhs_strides: (usize, usize),
-    rhs: &[f32],
-    rhs_strides: (usize, usize),
-) -> Result<Vec<f32>> {
-    product_with(dims, lhs, lhs_strides, rhs, rhs_strides, Parallelism::None)
-}
-
-fn product_with(
+/// [`product`] on the threads `parallelism` says (`Parallelism::None`: the
+/// calling thread, for kernels that already run one task per patch or per
+/// block of rows).
+pub(crate) fn product_with(
     (m, n, k): (usize, usize, usize),
     lhs: &[f32],
     (lhs_rs, lhs_cs): (usize, usize),

@@ -11,6 +11,7 @@
 use std::collections::HashMap;
 
 use candle_core::{Result, Var, bail};
+use gemm::Parallelism;
 use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
@@ -20,7 +21,7 @@ use super::kernels::{
 };
 use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
-use crate::product::serial_product;
+use crate::product::product_with;
 use crate::spatial::{K, Pyramid};
 
 /// Batch norm's epsilon, as the layers build it.
@@ -569,12 +570,13 @@ impl FusedBank {
                     .zip(e.chunks(BANK_BLOCK * d))
                 {
                     let two_k = self.logits.c_out;
-                    let logits = serial_product(
+                    let logits = product_with(
                         (m.len(), two_k, d),
                         e,
                         (d, 1),
                         &self.logits.wt,
                         (two_k, 1),
+                        Parallelism::None,
                     )?;
                     bank_points::dispatch(fma, self, &logits, m, p);
                 }
