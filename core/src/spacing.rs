@@ -8,7 +8,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::spatial::{K, grid_subsample, knn, tree};
+use crate::spatial::{K, dist2, grid_subsample, knn, tree};
 
 /// How a scene denser than a model's spacing is brought to it.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -43,10 +43,7 @@ pub fn point_spacing_m(positions: &[[f32; 3]]) -> f32 {
     let mut d: Vec<f32> = sample
         .iter()
         .zip(nn.chunks_exact(K + 1))
-        .map(|(p, row)| {
-            let q = positions[row[K] as usize];
-            ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2) + (p[2] - q[2]).powi(2)).sqrt()
-        })
+        .map(|(p, row)| dist2(*p, positions[row[K] as usize]).sqrt())
         .collect();
     let mid = d.len() / 2;
     *d.select_nth_unstable_by(mid, f32::total_cmp).1

@@ -105,7 +105,8 @@ pub fn patch_neighbours(rows: &SceneRows, members: &[u32], points: &[[f32; 3]]) 
     out
 }
 
-fn dist2(a: [f32; 3], b: [f32; 3]) -> f32 {
+/// The squared distance between two points.
+pub(crate) fn dist2(a: [f32; 3], b: [f32; 3]) -> f32 {
     (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)
 }
 
