@@ -9,7 +9,8 @@ use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bia
 
 use super::Encoding;
 use super::norm::linear_norm_leaky;
-use super::ops::{attentive_pool, leaky_relu};
+use super::ops::leaky_relu;
+use super::pool::attentive_pool;
 use crate::spatial::K;
 
 /// Which statistics batch norm normalises a forward pass with.

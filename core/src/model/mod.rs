@@ -8,6 +8,7 @@ pub(crate) mod kernels;
 pub mod layers;
 mod norm;
 pub mod ops;
+mod pool;
 pub mod randlanet;
 
 use serde::{Deserialize, Serialize};
