@@ -29,9 +29,11 @@ pub fn write(out: &Path, sequence: bool, target: f64, rounds: usize) -> Result<S
         (
             text,
             series,
-            "scan of the sequence",
-            "strokes to reach the target",
-            format!("strokes each scan needs to reach mIoU {target:.2}"),
+            "scan of the sequence (its rounds between one scan and the next)",
+            "held-out mIoU of the scan at hand",
+            format!(
+                "each scan's held-out mIoU round by round, target {target:.2} (mean over seeds)"
+            ),
         )
     } else {
         let (text, series) = together_summary(&records, rounds);
@@ -156,6 +158,9 @@ pub fn together_summary(records: &[Record], rounds: usize) -> (String, Vec<Serie
 /// Along a sequence: the strokes each scan needs to reach the target, and
 /// the mIoU the carried model gives it before any stroke. A scan a run is
 /// still brushing (below the target, with rounds to go) is not counted.
+/// The curve: each scan's held-out mIoU round by round, scan `j`'s rounds
+/// spread over `[j + 1, j + 2)`, so that what the model carries into a
+/// scan and what its strokes add both show.
 pub fn sequence_summary(records: &[Record], target: f64, rounds: usize) -> (String, Vec<Series>) {
     let runs = by_run(records);
     let scans = records
@@ -166,7 +171,8 @@ pub fn sequence_summary(records: &[Record], target: f64, rounds: usize) -> (Stri
     let mut text = format!(
         "# Simulated annotator along a sequence: strokes each scan needs to reach mIoU {target:.2}\n\n\
          Each cell: strokes (mean ± sd over seeds; runs that never reached it counted apart), \
-         then the held-out mIoU of the model carried from the scans before, before any stroke.\n\n| scan |"
+         then the held-out mIoU of the model carried from the scans before, before any stroke, \
+         and the best of the scan's rounds.\n\n| scan |"
     );
     for (s, _) in &runs {
         let _ = write!(text, " `{s}` |");
@@ -193,15 +199,32 @@ pub fn sequence_summary(records: &[Record], target: f64, rounds: usize) -> (Stri
                 .filter_map(|r| first_at(r, target).map(|r| r.strokes as f64))
                 .collect();
             let start: Vec<f64> = of_scan.iter().map(|r| r[0].miou).collect();
-            let start = mean_sd(&start).map_or("".into(), |(m, _)| format!(", from {m:.3}"));
+            let best: Vec<f64> = of_scan
+                .iter()
+                .map(|r| r.iter().map(|r| r.miou).fold(0.0, f64::max))
+                .collect();
+            for round in 0..=rounds {
+                let at: Vec<f64> = by_seed
+                    .values()
+                    .filter_map(|r| r.iter().find(|r| r.scan == Some(j) && r.round == round))
+                    .map(|r| r.miou)
+                    .collect();
+                if let Some((m, sd)) = mean_sd(&at) {
+                    let x = (j + 1) as f64 + round as f64 / (rounds + 1) as f64;
+                    series[k].1.push((x, m, sd));
+                }
+            }
             if of_scan.is_empty() {
                 text.push_str(" in progress |");
                 continue;
             }
-            let _ = write!(text, " {}{start} |", mean_text(&strokes, of_scan.len(), 1));
-            if let Some((m, sd)) = mean_sd(&strokes) {
-                series[k].1.push(((j + 1) as f64, m, sd));
-            }
+            let _ = write!(
+                text,
+                " {}, from {}, best {} |",
+                mean_text(&strokes, of_scan.len(), 1),
+                mean_text(&start, of_scan.len(), 3),
+                mean_text(&best, of_scan.len(), 3),
+            );
         }
         text.push('\n');
     }
@@ -277,5 +300,28 @@ mod tests {
         assert!(rows[0].contains("(1 of 2)"), "{}", rows[0]);
         // Scan 2's only run is unfinished: nothing to count yet.
         assert!(rows[1].contains("in progress"), "{}", rows[1]);
+        assert!(
+            rows[0].contains("from 0.800 ± 0.000, best 0.880 ± 0.042"),
+            "{}",
+            rows[0]
+        );
+    }
+
+    #[test]
+    fn the_sequence_curve_has_each_scans_rounds_in_turn() {
+        let records = vec![
+            record(0, 0, 0, 0, 0.8),
+            record(0, 0, 1, 2, 0.9),
+            record(1, 0, 0, 0, 0.6),
+            record(1, 0, 1, 2, 0.7),
+            record(0, 1, 0, 0, 0.85),
+        ];
+        let (_, series) = sequence_summary(&records, 0.95, 1);
+        let points = &series[0].1;
+        let xs: Vec<f64> = points.iter().map(|p| p.0).collect();
+        assert_eq!(xs, [1.0, 1.5, 2.0]);
+        assert!((points[0].1 - 0.7).abs() < 1e-12 && (points[1].1 - 0.8).abs() < 1e-12);
+        // Scan 2's round 0 has one seed: no spread.
+        assert_eq!((points[2].1, points[2].2), (0.85, 0.0));
     }
 }
