@@ -452,7 +452,7 @@ pub fn open_bundled(inbox: &Inbox, ctx: &egui::Context) {
     let asked = query_param("scene");
     wasm_bindgen_futures::spawn_local(async move {
         // The autosaves' index first, so that the first scene finds its own.
-        super::web_store::load().await;
+        super::web_store::load(ctx.clone()).await;
         if let Some(url) = &asked {
             let bytes = fetch_bytes(url).await;
             inbox.push(Incoming::Bytes {

@@ -10,6 +10,7 @@ use std::cell::RefCell;
 use std::collections::{HashMap, HashSet};
 use std::path::PathBuf;
 
+use eframe::egui;
 use eframe::wasm_bindgen::{JsCast, JsValue, closure::Closure};
 use travlab_core::scene::Label;
 use wasm_bindgen_futures::JsFuture;
@@ -46,6 +47,9 @@ struct Store {
     refused: Vec<(PathBuf, Option<String>)>,
     /// Keys whose last write was refused.
     failing: HashSet<String>,
+    /// The page's context: news that comes between frames asks for one,
+    /// or an idle page would not show it until the next input.
+    ctx: Option<egui::Context>,
 }
 
 thread_local! {
@@ -54,6 +58,13 @@ thread_local! {
 
 fn with<T>(f: impl FnOnce(&mut Store) -> T) -> T {
     STORE.with(|s| f(&mut s.borrow_mut()))
+}
+
+/// A frame soon, for what a write or a read left for the shell.
+fn wake() {
+    if let Some(ctx) = with(|s| s.ctx.clone()) {
+        ctx.request_repaint();
+    }
 }
 
 fn js_text(e: &JsValue) -> String {
@@ -138,7 +149,8 @@ fn transaction(db: &IdbDatabase, mode: IdbTransactionMode) -> Result<IdbTransact
 
 /// Opens the database, moves `localStorage`'s autosaves into it and reads
 /// the index; documents asked about meanwhile are looked for then.
-pub async fn load() {
+pub async fn load(ctx: egui::Context) {
+    with(|s| s.ctx = Some(ctx));
     match open_db().await {
         Ok(db) => {
             migrate(&db).await;
@@ -245,6 +257,7 @@ pub fn put(key: &str, source: PathBuf, modified_s: f64, labels: &[Label]) -> Res
                 s.refused.push((source, first.then_some(e)));
             }
         });
+        wake();
     });
     Ok(())
 }
@@ -285,6 +298,7 @@ pub fn look_for(key: String, source: PathBuf) {
                 s.held.insert(key.clone(), value);
                 s.found.push((source, recovery(&key, modified_s)));
             });
+            wake();
         }
     });
 }
