@@ -13,6 +13,8 @@
 
 use candle_core::{Result, Tensor};
 
+use crate::product::matmul;
+
 /// `softplus(z) = log(1 + e^z)`, computed without overflow.
 fn softplus(z: &Tensor) -> Result<Tensor> {
     z.relu()? + (z.abs()?.neg()?.exp()? + 1.0)?.log()?
@@ -121,7 +123,7 @@ pub fn soft_triple_regulariser(
     let mut total = Tensor::zeros((), dtype, device)?;
     for c in 0..2 {
         let pc = unit_proxies.narrow(0, c * k, k)?;
-        let gram = pc.matmul(&pc.t()?)?;
+        let gram = matmul(&pc, &pc.t()?)?;
         let dist = ((gram * -2.0)? + (2.0 + 1e-5))?.sqrt()?;
         // Off-diagonal entries only (the diagonal is sqrt(1e-5) each); the
         // Gram matrix holds each pair twice.

@@ -30,20 +30,13 @@ async function main() {
     await app.until("the sample, model and query scenes", (s) => s.scenes >= 1 && s.model && s.query_scenes > 0, 600);
     await app.oneEpochFineTune();
     await app.click("Fine-tune");
-    const stepAt = [];
-    const s = await app.until(
-      "the fine-tune's end",
-      (s) => {
-        while (s.training && stepAt.length < s.training.steps) stepAt.push(Date.now());
-        return s.training && s.training.ended;
-      },
-      1200,
-    );
+    const s = await app.until("the fine-tune's end", (s) => s.training && s.training.ended, 1200);
     if (s.training.ended.startsWith("error")) fail(s.training.ended);
-    // Between steps after the first (which starts the worker), less the
-    // epoch's last (norm calibration).
-    const steps = stepAt.slice(1, -1).map((t, i) => (t - stepAt[i]) / 1000);
-    console.log(JSON.stringify({ what: "fine-tune step", threads: Number(threads), worker_threads: s.worker_threads, steps, median_s: median(steps) }));
+    // Each step as the worker timed it, after the first (which warms the
+    // worker's allocator) and less the epoch's last (norm calibration).
+    const all = s.training.step_seconds;
+    const steps = all.slice(1, -1);
+    console.log(JSON.stringify({ what: "fine-tune step", threads: Number(threads), worker_threads: s.worker_threads, steps, median_s: median(steps), epoch_end_s: all[all.length - 1] }));
   }
   await browser.close();
   if (errors.length) console.error(`console errors: ${errors.join("\n")}`);

@@ -98,19 +98,11 @@ async function main() {
   await click("Fine-tune");
   s = await until("the fine-tune's first step", (s) => s.training && s.training.steps >= 1, 300);
   figures.first_step_s = (Date.now() - trainStart) / 1000;
-  // Each step's seconds, as the page hears of them, and the page's frames
+  // Each step's seconds as the worker timed them, and the page's frames
   // meanwhile.
   const framesTraining = app.frames(12000);
-  const stepAt = [Date.now()];
-  s = await until(
-    "the fine-tune's end",
-    (s) => {
-      while (s.training && stepAt.length <= s.training.steps) stepAt.push(Date.now());
-      return s.training && s.training.ended;
-    },
-    900,
-  );
-  figures.step_s = stepAt.slice(2).map((t, i) => (t - stepAt[i + 1]) / 1000);
+  s = await until("the fine-tune's end", (s) => s.training && s.training.ended, 900);
+  figures.step_s = s.training.step_seconds.slice(1);
   figures.frames_training = await framesTraining;
   // On the page, the epoch's last step (seconds) would stop every frame.
   const longestStep = Math.max(...figures.step_s) * 1000;

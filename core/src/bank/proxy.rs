@@ -11,6 +11,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::loss::soft_triple_regulariser;
 use crate::model::l2_normalize;
+use crate::product::matmul;
 
 /// The bank's size and the SoftTriple constants (the paper's defaults).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -79,7 +80,7 @@ impl ProxyBank {
     /// Cosine similarity of each embedding to each proxy: `(n, d)` unit
     /// rows in, `(n, 2K)` out.
     pub fn logits(&self, x: &Tensor) -> Result<Tensor> {
-        x.matmul(&self.normalized()?.t()?)
+        matmul(x, &self.normalized()?.t()?)
     }
 
     /// `S_ic = sum_k softmax_k(x_i . p_ck / T) (x_i . p_ck)` for both

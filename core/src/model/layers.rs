@@ -4,13 +4,14 @@
 
 use std::sync::Arc;
 
-use candle_core::{Module, ModuleT, Result, Tensor, Var};
+use candle_core::{ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
 use super::norm::linear_norm_leaky;
 use super::ops::leaky_relu;
 use super::pool::attentive_pool;
+use crate::product::matmul;
 use crate::spatial::K;
 
 /// Which statistics batch norm normalises a forward pass with.
@@ -98,7 +99,11 @@ impl SharedMlp {
         Ok(match (&self.norm, mode) {
             (Some(norm), Norm::Batch { momentum }) => self.train_norm(flat, norm, momentum)?,
             (norm, _) => {
-                let mut y = self.linear.forward(flat)?;
+                // candle's `Linear` on rows, its product on the pool's threads.
+                let mut y = matmul(flat, &self.linear.weight().t()?)?;
+                if let Some(bias) = self.linear.bias() {
+                    y = y.broadcast_add(bias)?;
+                }
                 if let Some(norm) = norm {
                     y = norm.forward_t(&y, false)?;
                 }

@@ -32,13 +32,17 @@ mod tests {
     #[test]
     fn events_cross_the_wire_whole() {
         // A report leaves out its unset fields; the wire must not mind.
-        let step = TrainEvent::Step(Box::new(StepReport {
-            step: 3,
-            loss: 0.5,
-            ..Default::default()
-        }));
+        let step = TrainEvent::Step {
+            report: Box::new(StepReport {
+                step: 3,
+                loss: 0.5,
+                ..Default::default()
+            }),
+            seconds: 1.25,
+        };
         let back: TrainEvent = decode(&encode(&step)).unwrap();
-        assert!(matches!(back, TrainEvent::Step(r) if r.step == 3 && r.loss == 0.5));
+        assert!(matches!(back, TrainEvent::Step { report, seconds }
+            if report.step == 3 && report.loss == 0.5 && seconds == 1.25));
         let predicted: PredictEvent = Ok(Some(Predicted {
             prediction: Prediction {
                 positive: vec![true, false],

@@ -26,6 +26,8 @@ pub struct TrainRun {
     pub total_steps: usize,
     pub steps_per_epoch: usize,
     pub reports: Vec<StepReport>,
+    /// Each report's step time where it ran.
+    pub step_seconds: Vec<f64>,
     pub before: Option<Metrics>,
     pub after: Option<Metrics>,
     /// When the step rate was last measured from (the platform's
@@ -85,7 +87,10 @@ impl TrainRun {
                 self.status = "training".into();
                 self.rate_origin = Some((platform::now_ms(), 0));
             }
-            TrainEvent::Step(r) => self.reports.push(*r),
+            TrainEvent::Step { report, seconds } => {
+                self.reports.push(*report);
+                self.step_seconds.push(seconds);
+            }
             TrainEvent::Before(m) => self.before = Some(m),
             TrainEvent::After(m) => self.after = Some(m),
             TrainEvent::Finished { out, model, secs } => {
@@ -143,6 +148,7 @@ impl TrainRun {
             total_steps: 0,
             steps_per_epoch: 1,
             reports: Vec::new(),
+            step_seconds: Vec::new(),
             before: None,
             after: None,
             rate_origin: None,

@@ -59,7 +59,11 @@ pub enum TrainEvent {
         total_steps: usize,
         steps_per_epoch: usize,
     },
-    Step(Box<StepReport>),
+    Step {
+        report: Box<StepReport>,
+        /// The step's own time where it ran (the worker's, in a browser).
+        seconds: f64,
+    },
     /// The eval scenes' figures of the starting model (a fine-tune).
     Before(Metrics),
     After(Metrics),
@@ -177,8 +181,10 @@ impl Run {
             return Ok(Step::Done);
         }
         if !self.trainer.done() {
-            let report = next_step(&mut self.trainer, self.folder.as_mut())?;
-            r.send(TrainEvent::Step(Box::new(report)));
+            let start_ms = platform::now_ms();
+            let report = Box::new(next_step(&mut self.trainer, self.folder.as_mut())?);
+            let seconds = (platform::now_ms() - start_ms) / 1000.0;
+            r.send(TrainEvent::Step { report, seconds });
             return Ok(Step::More);
         }
         let model = match &out {

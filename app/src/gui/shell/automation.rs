@@ -61,6 +61,7 @@ impl TravlabApp {
                 "steps": r.reports.len(),
                 "total_steps": r.total_steps,
                 "losses": losses,
+                "step_seconds": r.step_seconds,
                 "ended": r.ended.as_ref().map(|e| match e { Ok(t) => t.clone(), Err(e) => format!("error: {e}") }),
                 "model_files": r.model.is_some(),
             })),
