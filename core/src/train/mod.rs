@@ -14,6 +14,7 @@ pub mod init;
 pub mod model;
 pub mod objective;
 mod phases;
+mod prefetch;
 mod prepared;
 pub mod protocol;
 pub mod run_state;

@@ -6,16 +6,11 @@ use candle_core::{Result, Tensor};
 use rand::seq::SliceRandom;
 
 use super::objective::{Episode, Terms};
+use super::prefetch::{self, Prefetched, Sampled};
 use super::prepared::Prepared;
 use super::trainer::{EpochEndRun, StepReport, Trainer, epoch_order};
 use crate::loss::regression;
 use crate::scene::Label;
-
-/// The two patches of one episode, augmented, as the network sees them.
-pub(super) struct Sampled {
-    pub query: Prepared,
-    pub support: Prepared,
-}
 
 /// One episode's loss: `Lreg` and the objective's terms, and their sum.
 pub(super) struct Losses {
@@ -25,21 +20,39 @@ pub(super) struct Losses {
 }
 
 impl Trainer {
-    /// The query patch of this step's scene (at random in it) and a
-    /// support patch balanced between the classes, each augmented.
+    /// This step's episode ([`prefetch::draw`] on its scene): the one the
+    /// last step drew ahead where it is the same draw, else drawn now.
     pub(super) fn sample(&mut self) -> Result<Sampled> {
-        let n = self.config.patch_points;
-        let rng = &mut self.run.rng;
-        let mut query = self.data.query[self.run.order[self.run.position]].random_patch(n, rng);
-        let support_index = rand::Rng::random_range(rng, 0..self.data.support.len());
-        let mut support = self.data.support[support_index].balanced_patch(n, rng);
-        self.config.augment.apply(&mut query, rng);
-        self.config.augment.apply(&mut support, rng);
-        let backbone = &self.config.backbone;
-        Ok(Sampled {
-            query: Prepared::new(&query, backbone, rng, &self.device)?,
-            support: Prepared::new(&support, backbone, rng, &self.device)?,
-        })
+        let scene = self.run.order[self.run.position];
+        let ahead = self.prefetched.take();
+        if let Some(s) = ahead.and_then(|p| p.take(scene, &mut self.run.rng)) {
+            self.prefetch_taken += 1;
+            return Ok(s);
+        }
+        prefetch::draw(
+            &self.data,
+            &self.config,
+            &self.device,
+            scene,
+            &mut self.run.rng,
+        )
+    }
+
+    /// Adam's step, with the next episode drawn beside it where the next
+    /// step is this epoch's (the epoch's end draws from the generator).
+    pub(super) fn optimise_and_draw(&mut self, loss: &Tensor) -> Result<bool> {
+        let next = self.run.position + 1;
+        if !self.prefetch || next >= self.run.order.len() {
+            return self.optimise(loss);
+        }
+        let (data, config, device) = (self.data.clone(), self.config.clone(), self.device.clone());
+        let (scene, rng) = (self.run.order[next], self.run.rng.clone());
+        let (warmup, ahead) = rayon::join(
+            || self.optimise(loss),
+            move || Prefetched::draw(&data, &config, &device, scene, &rng),
+        );
+        self.prefetched = Some(ahead);
+        warmup
     }
 
     /// Both patches' embeddings, normalised together (one batch) or apart.

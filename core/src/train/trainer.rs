@@ -2,6 +2,8 @@
 //! objective, Adam with exponential decay, the proxies-only warm-up, and
 //! re-initialisation of empty proxies at the end of each epoch.
 
+use std::sync::Arc;
+
 use candle_core::{Device, Tensor, Var};
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
@@ -13,6 +15,7 @@ use super::config::{ReinitEmbeddings, TrainConfig};
 use super::data::{SceneData, TrainData};
 use super::error::TrainError;
 use super::objective::EpochEnd;
+use super::prefetch::Prefetched;
 use super::prepared::Prepared;
 use super::run_state::RunState;
 
@@ -98,7 +101,13 @@ pub struct Trainer {
     pub model: Model,
     pub(super) device: Device,
     pub(super) bank_var: Option<Var>,
-    pub(super) data: TrainData,
+    pub(super) data: Arc<TrainData>,
+    /// The next episode, drawn beside the last step's backward pass.
+    pub(super) prefetched: Option<Prefetched>,
+    /// Whether steps draw the next episode ahead (tests compare without).
+    pub(super) prefetch: bool,
+    /// Steps that took the episode drawn ahead.
+    pub(super) prefetch_taken: usize,
     /// Where the run stands: what a checkpoint keeps besides the model.
     pub(super) run: RunState,
 }
@@ -211,7 +220,10 @@ impl Trainer {
             model,
             device,
             bank_var,
-            data,
+            data: Arc::new(data),
+            prefetched: None,
+            prefetch: true,
+            prefetch_taken: 0,
         })
     }
 
@@ -262,7 +274,7 @@ impl Trainer {
                 epoch: self.run.epoch,
             });
         }
-        let warmup = self.optimise(&losses.total)?;
+        let warmup = self.optimise_and_draw(&losses.total)?;
         let mut report = self.report(&losses, value, warmup)?;
         self.run.step += 1;
         self.run.position += 1;
@@ -852,6 +864,28 @@ pub(super) mod tests {
         while !f.done() {
             assert_eq!(f.step().unwrap().reinitialised, 0, "no re-initialisation");
         }
+    }
+
+    #[test]
+    fn drawing_ahead_changes_nothing_and_is_taken_inside_an_epoch() {
+        let run = |prefetch: bool| {
+            let config = TrainConfig {
+                steps_per_epoch: 3,
+                ..tiny_config(Objective::Traverse, 3, 4)
+            };
+            let mut t = Trainer::new(config, tiny_data()).unwrap();
+            t.prefetch = prefetch;
+            let mut reports = Vec::new();
+            while !t.done() {
+                reports.push(t.step().unwrap());
+            }
+            (reports, t.prefetch_taken)
+        };
+        let (ahead, taken) = run(true);
+        let (inline, none) = run(false);
+        assert_eq!(ahead, inline);
+        // Each epoch's first step follows an epoch's end, which draws.
+        assert_eq!((taken, none), (6, 0));
     }
 
     #[test]
