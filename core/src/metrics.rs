@@ -28,27 +28,23 @@ impl Confusion {
     /// Adds the points of one scene. `predicted_positive[i]` is `s_i`;
     /// `traversability[i]` is the predicted `t_i` (used on false positives).
     pub fn add(&mut self, truth: &[Label], predicted_positive: &[bool], traversability: &[f32]) {
-        assert_eq!(
-            truth.len(),
-            predicted_positive.len(),
-            "one prediction per point"
-        );
-        assert_eq!(
-            truth.len(),
-            traversability.len(),
-            "one traversability per point"
-        );
+        same_lengths(truth, predicted_positive, traversability);
         for ((&y, &s), &t) in truth.iter().zip(predicted_positive).zip(traversability) {
-            match (y, s) {
-                (Label::Unlabeled, _) => {}
-                (Label::Positive, true) => self.tp += 1,
-                (Label::Positive, false) => self.fn_ += 1,
-                (Label::Negative, true) => {
-                    self.fp += 1;
-                    self.fp_traversability += t.clamp(0.0, 1.0) as f64;
-                }
-                (Label::Negative, false) => self.tn += 1,
+            self.add_point(y, s, t);
+        }
+    }
+
+    /// Adds one point: truth `y`, predicted positive `s`, traversability `t`.
+    pub fn add_point(&mut self, y: Label, s: bool, t: f32) {
+        match (y, s) {
+            (Label::Unlabeled, _) => {}
+            (Label::Positive, true) => self.tp += 1,
+            (Label::Positive, false) => self.fn_ += 1,
+            (Label::Negative, true) => {
+                self.fp += 1;
+                self.fp_traversability += t.clamp(0.0, 1.0) as f64;
             }
+            (Label::Negative, false) => self.tn += 1,
         }
     }
 
@@ -102,6 +98,88 @@ impl Confusion {
     }
 }
 
+/// The counts of the points of one dataset class (a synthetic material, a
+/// SemanticKITTI id): where a model's errors are.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ClassCounts {
+    pub class: u16,
+    #[serde(flatten)]
+    pub counts: Confusion,
+}
+
+impl ClassCounts {
+    /// The share of the class's labelled points predicted wrong.
+    pub fn error(&self) -> f64 {
+        let c = &self.counts;
+        1.0 - ratio((c.tp + c.tn) as f64, c.points() as f64)
+    }
+
+    /// The share of its labelled points whose ground truth is positive.
+    pub fn positive_share(&self) -> f64 {
+        let c = &self.counts;
+        ratio((c.tp + c.fn_) as f64, c.points() as f64)
+    }
+}
+
+/// Adds one scene's points to `classes` (sorted by class id) by their
+/// class id.
+pub fn add_by_class(
+    classes: &mut Vec<ClassCounts>,
+    class_ids: &[u16],
+    truth: &[Label],
+    predicted_positive: &[bool],
+    traversability: &[f32],
+) {
+    assert_eq!(class_ids.len(), truth.len(), "one class id per point");
+    assert_eq!(
+        truth.len(),
+        predicted_positive.len(),
+        "one prediction per point"
+    );
+    assert_eq!(
+        truth.len(),
+        traversability.len(),
+        "one traversability per point"
+    );
+    let mut by_id: std::collections::BTreeMap<u16, Confusion> =
+        classes.drain(..).map(|c| (c.class, c.counts)).collect();
+    // Points come in runs of one class more often than not: the run's
+    // counts are kept aside until the class changes.
+    let mut run: Option<(u16, Confusion)> = None;
+    for (i, &id) in class_ids.iter().enumerate() {
+        if run.as_ref().is_none_or(|(r, _)| *r != id) {
+            if let Some((r, c)) = run.take() {
+                by_id.insert(r, c);
+            }
+            run = Some((id, by_id.remove(&id).unwrap_or_default()));
+        }
+        if let Some((_, c)) = &mut run {
+            c.add_point(truth[i], predicted_positive[i], traversability[i]);
+        }
+    }
+    if let Some((r, c)) = run {
+        by_id.insert(r, c);
+    }
+    classes.extend(
+        by_id
+            .into_iter()
+            .map(|(class, counts)| ClassCounts { class, counts }),
+    );
+}
+
+fn same_lengths(truth: &[Label], predicted_positive: &[bool], traversability: &[f32]) {
+    assert_eq!(
+        truth.len(),
+        predicted_positive.len(),
+        "one prediction per point"
+    );
+    assert_eq!(
+        truth.len(),
+        traversability.len(),
+        "one traversability per point"
+    );
+}
+
 /// 0/0 counts as a perfect score: nothing to get wrong.
 fn ratio(num: f64, den: f64) -> f64 {
     if den == 0.0 { 1.0 } else { num / den }
@@ -124,6 +202,10 @@ pub struct Metrics {
     /// scenes); empty where only the totals were kept.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub per_scene: Vec<Confusion>,
+    /// Counts by dataset class over every eval scene, where the scenes
+    /// carry class ids; sorted by id.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub per_class: Vec<ClassCounts>,
 }
 
 impl Metrics {
@@ -137,6 +219,7 @@ impl Metrics {
             points: confusion.points(),
             scenes,
             per_scene: Vec::new(),
+            per_class: Vec::new(),
         }
     }
 
@@ -177,6 +260,33 @@ mod tests {
         assert!((c.tpe() - 3.0 / 4.25).abs() < 1e-12);
         // The paper's Eq. 6: TN / (TN + FP (1 - t) + FN) = 2 / (2 + 0.75 + 1).
         assert!((c.tpe_paper() - 2.0 / 3.75).abs() < 1e-12);
+    }
+
+    #[test]
+    fn counts_by_class_add_up_across_scenes() {
+        // Class 7: P P N (predicted + - +); class 2: N U (predicted - +).
+        let mut classes = Vec::new();
+        add_by_class(
+            &mut classes,
+            &[7, 7, 2, 7],
+            &[P, P, N, N],
+            &[true, false, false, true],
+            &[1.0, 0.0, 0.0, 0.5],
+        );
+        add_by_class(&mut classes, &[2, 2], &[N, U], &[false, true], &[0.0, 1.0]);
+        let ids: Vec<u16> = classes.iter().map(|c| c.class).collect();
+        assert_eq!(ids, [2, 7], "sorted by id");
+        let (two, seven) = (classes[0].counts, classes[1].counts);
+        assert_eq!(
+            (two.tn, two.points()),
+            (2, 2),
+            "the unlabeled point is left out"
+        );
+        assert_eq!((seven.tp, seven.fn_, seven.fp, seven.tn), (1, 1, 1, 0));
+        assert_eq!(seven.fp_traversability, 0.5);
+        assert!((classes[1].error() - 2.0 / 3.0).abs() < 1e-12);
+        assert!((classes[1].positive_share() - 2.0 / 3.0).abs() < 1e-12);
+        assert_eq!(classes[0].error(), 0.0);
     }
 
     #[test]

@@ -21,8 +21,33 @@ fn heuristic_on_the_sample_scenes() {
     assert!((miou - mean).abs() < 1e-12);
     // Better than chance, far from perfect: a floor to beat.
     assert!(miou > 0.5 && miou < 0.9, "mIoU {miou}");
+    // The counts by material add up to the points.
+    let classes = m["per_class"].as_array().unwrap();
+    let points: u64 = classes
+        .iter()
+        .map(|c| {
+            ["tp", "fp", "fn_", "tn"]
+                .map(|k| c[k].as_u64().unwrap())
+                .iter()
+                .sum::<u64>()
+        })
+        .sum();
+    assert_eq!(points, 160_000);
     let text = travlab_ok(&["eval", "--scenes", s(&set), "--heuristic"]);
     assert!(text.contains("mIoU") && text.contains("TPE"), "{text}");
+    // Tall grass is too high for the heuristic: mostly wrong.
+    let grass = text
+        .lines()
+        .find(|l| l.contains("tall-grass"))
+        .expect(&text);
+    let wrong: f64 = grass
+        .split_whitespace()
+        .rev()
+        .nth(1)
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(wrong > 50.0, "{grass}");
 }
 
 #[test]

@@ -22,8 +22,14 @@ fn rows(path: &Path) -> Vec<Value> {
         .collect()
 }
 
-fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
-    travlab(&[
+/// The quick grid's arguments on `set` into `out`, then `more`.
+fn quick_args<'a>(
+    set: &'a Path,
+    out: &'a Path,
+    config: &'a Path,
+    more: &[&'a str],
+) -> Vec<&'a str> {
+    let mut args = vec![
         "experiment",
         "--quick",
         "--protocol",
@@ -34,7 +40,13 @@ fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
         s(out),
         "--config",
         s(config),
-    ])
+    ];
+    args.extend_from_slice(more);
+    args
+}
+
+fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
+    travlab(&quick_args(set, out, config, &[]))
 }
 
 #[test]
@@ -89,8 +101,10 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
             assert!((0.0..=1.0).contains(&miou), "{r}");
             // The bank's health beside every run that has a bank.
             assert_eq!(r["bank"].is_null(), objective == "supervised", "{r}");
-            // Every eval scene's counts, for the intervals.
+            // Every eval scene's counts, for the intervals, and the counts
+            // by material.
             assert_eq!(r["per_scene"].as_array().unwrap().len(), 1, "{r}");
+            assert!(r["per_class"].as_array().unwrap().len() > 3, "{r}");
             assert_eq!(
                 (r["protocol"].as_str(), r["regime"].as_str()),
                 (Some("paper"), Some("given"))
@@ -124,6 +138,8 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
         "`traverse` against each objective",
         "What support costs",
         "Does the bank need time?",
+        "Where the errors are",
+        "| `supervised` | 1 % | 2 |",
     ] {
         assert!(md.contains(needle), "{needle} in results.md");
     }
@@ -176,19 +192,7 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     }
     // The tables alone, from the runs so far: nothing runs again.
     fs::remove_file(out.join("results.md")).unwrap();
-    let tables = travlab(&[
-        "experiment",
-        "--quick",
-        "--protocol",
-        "paper",
-        "--scenes",
-        s(&set),
-        "--out",
-        s(&out),
-        "--config",
-        s(&config),
-        "--tables-only",
-    ]);
+    let tables = travlab(&quick_args(&set, &out, &config, &["--tables-only"]));
     let stderr = String::from_utf8_lossy(&tables.stderr);
     assert!(
         tables.status.success() && stderr.contains("tables of 32 of 32 runs"),
@@ -213,6 +217,36 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     ]);
     assert!(
         line.contains("holds runs of protocol 'paper' on 'given' scenes"),
+        "{line}"
+    );
+}
+
+#[test]
+fn objectives_run_alone_and_an_unknown_one_is_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let set = dir.path().join("set");
+    synth_small_set(&set, 5, 3000);
+    let config = dir.path().join("tiny.toml");
+    fs::write(&config, TINY).unwrap();
+    let out = dir.path().join("exp");
+    let mut args = quick_args(&set, &out, &config, &["--objectives", "supervised"]);
+    let run = travlab(&args);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    // supervised's cells of the quick grid: 3 ratios on seed 0, seed 1 at 4
+    // and 1 %, and the budget curve's 2 epochs on both seeds.
+    let runs = rows(&out.join("results.jsonl"));
+    assert_eq!(runs.len(), 3 + 2 + 2);
+    assert!(runs.iter().all(|r| r["objective"] == "supervised"));
+    let md = fs::read_to_string(out.join("results.md")).unwrap();
+    assert!(md.contains("| `traverse` |"), "the other rows stay, empty");
+    *args.last_mut().unwrap() = "supervised,travers";
+    let line = travlab_err(&args);
+    assert!(
+        line.contains("unknown objective 'travers'") && line.contains("traverse"),
         "{line}"
     );
 }

@@ -56,4 +56,37 @@ pub fn print_metrics(metrics: &Metrics, what: &str, set: &SceneSet) {
         }
         None => println!("  TPE           -   (no query scene has traversability)"),
     }
+    if !metrics.per_class.is_empty() {
+        println!("  by class      points   positive   wrong");
+        for c in &metrics.per_class {
+            let name = class_name(set, c.class).map_or(String::new(), |n| format!(" {n}"));
+            println!(
+                "  {:>5}{name:<14} {:>9} {:>9.1} % {:>6.1} %",
+                c.class,
+                c.counts.points(),
+                100.0 * c.positive_share(),
+                100.0 * c.error()
+            );
+        }
+    }
+}
+
+/// The name of a class id where the set says whose ids they are: the
+/// synthetic generator's materials in PLY, SemanticKITTI's in `.bin`;
+/// none under a set's own class map (RELLIS-3D's ids are not KITTI's).
+fn class_name(set: &SceneSet, id: u16) -> Option<&'static str> {
+    if set.class_map.is_some() {
+        return None;
+    }
+    let ext = set
+        .eval
+        .first()?
+        .extension()?
+        .to_str()?
+        .to_ascii_lowercase();
+    match ext.as_str() {
+        "ply" => travlab_core::synth::class_name(id),
+        "bin" => travlab_core::classmap::semantic_kitti_name(id),
+        _ => None,
+    }
 }

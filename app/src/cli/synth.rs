@@ -28,8 +28,8 @@ pub struct SynthArgs {
     #[arg(long, default_value_t = 2)]
     pub eval: usize,
     /// `broad`: support strokes on every material; `hard`: only on the
-    /// robot's track and two obstacle kinds a scene, support worlds without
-    /// tall grass (the paper's few-shot setting).
+    /// robot's track, one ground kind and two obstacle kinds a scene, other
+    /// kinds in other scenes (the paper's few-shot setting).
     #[arg(long, default_value = "broad")]
     pub regime: String,
     /// Write N consecutive scans along one drive through one world

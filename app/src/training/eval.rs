@@ -3,7 +3,7 @@
 use anyhow::Result;
 use travlab_core::baseline::heuristic;
 use travlab_core::infer::{Prediction, predict};
-use travlab_core::metrics::{Confusion, Metrics};
+use travlab_core::metrics::{ClassCounts, Confusion, Metrics, add_by_class};
 use travlab_core::synth::RobotLimits;
 use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
@@ -23,22 +23,35 @@ pub fn evaluate_with(
 ) -> Result<Metrics> {
     let limits = RobotLimits::default();
     let mut per_scene = Vec::with_capacity(set.eval.len());
+    let mut per_class: Vec<ClassCounts> = Vec::new();
     for (i, path) in set.eval.iter().enumerate() {
         let file = set.load(path, Role::Eval)?;
-        let mut confusion = Confusion::default();
-        match model {
+        let scene = &file.scene;
+        // The model's prediction or the heuristic's: (s, t) either way.
+        let (positive, traversability) = match model {
             Some(m) => {
-                let pred = predict(m, &file.scene.positions_m, file.scene.intensity.as_deref())
+                let pred = predict(m, &scene.positions_m, scene.intensity.as_deref())
                     .map_err(|e| anyhow::anyhow!("{}: inference failed: {e}", path.display()))?;
-                confusion.add(&file.scene.labels, &pred.positive, &pred.traversability);
                 seen(i, &pred);
+                (pred.positive, pred.traversability)
             }
             None => {
-                let pred = heuristic(&file.scene.positions_m, &limits);
-                confusion.add(&file.scene.labels, &pred.positive, &pred.traversability);
+                let pred = heuristic(&scene.positions_m, &limits);
+                (pred.positive, pred.traversability)
             }
-        }
+        };
+        let mut confusion = Confusion::default();
+        confusion.add(&scene.labels, &positive, &traversability);
         per_scene.push(confusion);
+        if let Some(ids) = &scene.class_ids {
+            add_by_class(
+                &mut per_class,
+                ids,
+                &scene.labels,
+                &positive,
+                &traversability,
+            );
+        }
     }
     // Segmentation-only sets (SemanticKITTI) carry no traversability: no TPE.
     let mut with_traversability = false;
@@ -54,5 +67,8 @@ pub fn evaluate_with(
             break;
         }
     }
-    Ok(Metrics::of_scenes(per_scene, with_traversability))
+    Ok(Metrics {
+        per_class,
+        ..Metrics::of_scenes(per_scene, with_traversability)
+    })
 }

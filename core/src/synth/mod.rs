@@ -18,10 +18,12 @@
 //! The `class` property keeps each point's [`Material`].
 //!
 //! Two [`Regime`]s: `broad`, where support strokes fall on every material,
-//! and `hard`, the paper's few-shot setting, where support scenes brush only
-//! the robot's track and two kinds of unmistakable obstacle (a minority of
-//! each class's materials, other kinds in other scenes: [`hard_obstacles`])
-//! and show no tall grass at all, while query and eval worlds hold every
+//! and `hard`, the paper's few-shot setting, where each support scene
+//! brushes the robot's track, one other kind of evident ground
+//! ([`hard_ground`]) and two kinds of unmistakable obstacle
+//! ([`hard_obstacles`]), other kinds in other scenes, so that what support
+//! shows grows with the support scenes; tall grass stands only in the
+//! support world that brushes it, while query and eval worlds hold every
 //! material.
 
 pub mod lidar;
@@ -61,6 +63,11 @@ pub fn class_name(id: u16) -> Option<&'static str> {
         .map(|m| m.name())
 }
 
+/// Bumped whenever the same configuration would generate other scenes, so
+/// that a folder of scenes made by an older generator is not taken for
+/// this one's (`travlab experiment` keeps it beside its scenes).
+pub const GENERATOR_REVISION: u32 = 2;
+
 /// Spacing of the scan poses along the robot's path.
 const SCAN_SPACING_M: f32 = 0.5;
 
@@ -71,10 +78,12 @@ pub enum Regime {
     /// Strokes on evident regions of every material.
     #[default]
     Broad,
-    /// Strokes only on the robot's track (positive) and on two obstacle
-    /// kinds a scene ([`hard_obstacles`]); support worlds without tall
-    /// grass. Canopies, bushes or logs in most scenes, steep ground, tall
-    /// grass, off-track terrain and small rocks: in no support label.
+    /// Strokes only on the robot's track and one ground kind (positive,
+    /// [`hard_ground`]) and on two obstacle kinds (negative,
+    /// [`hard_obstacles`]) a scene; tall grass only in the worlds that
+    /// brush it. One support scene shows off-track terrain, trunks and
+    /// rocks; tall grass and bushes take two, small rocks and logs three;
+    /// canopies and steep ground none.
     Hard,
 }
 
@@ -105,6 +114,17 @@ pub fn hard_obstacles(index: usize) -> [Material; 2] {
         Material::Log,
     ];
     [KINDS[index % 4], KINDS[(index + 1) % 4]]
+}
+
+/// The evident ground the hard regime's support scene `index` brushes
+/// positive beside the robot's track: off-track terrain in the first, tall
+/// grass in the second, small rocks in the third, and round again. Support
+/// that grows only in negatives teaches a model that more looks negative:
+/// with the track alone positive, four scenes' bushes made tall grass
+/// (a third of the eval) worse than one scene's trunks and rocks did.
+pub fn hard_ground(index: usize) -> Material {
+    const KINDS: [Material; 3] = [Material::Terrain, Material::Grass, Material::Pebble];
+    KINDS[index % 3]
 }
 
 /// What `travlab synth` makes.
@@ -262,7 +282,7 @@ fn synth_scene_at(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut world = World::generate(&mut rng);
     let hard_support = regime == Regime::Hard && role == Role::Support;
-    if hard_support {
+    if hard_support && hard_ground(index) != Material::Grass {
         world.clear_grass();
     }
     let drive = Drive::along_trail(&world, limits, rng.random());
@@ -342,13 +362,13 @@ fn synth_scene_at(
             scene.traversability = Some(under_robot);
         }
         Role::Support if hard_support => {
-            let kinds = hard_obstacles(index);
+            let (ground, kinds) = (hard_ground(index), hard_obstacles(index));
             let brushable: Vec<bool> = hits
                 .iter()
                 .zip(&truth)
                 .zip(&under_robot)
                 .map(|((h, l), a)| match l {
-                    Label::Positive => !a.is_nan(),
+                    Label::Positive => !a.is_nan() || h.material == ground,
                     _ => kinds.contains(&h.material),
                 })
                 .collect();
@@ -516,9 +536,10 @@ mod tests {
     }
 
     #[test]
-    fn the_hard_regime_brushes_only_the_track_and_its_obstacles() {
+    fn the_hard_regime_brushes_only_the_track_its_ground_and_its_obstacles() {
         let limits = RobotLimits::default();
         let mut seen = Vec::new();
+        let mut seen_ground = Vec::new();
         for index in 0..3 {
             let s = synth_scene_in(
                 21 + index as u64,
@@ -529,24 +550,37 @@ mod tests {
                 index,
             );
             let ids = s.class_ids.as_ref().unwrap();
-            assert!(
-                !ids.contains(&(Material::Grass as u16)),
-                "a hard support world has no tall grass"
+            let ground = hard_ground(index);
+            assert_eq!(
+                ids.contains(&(Material::Grass as u16)),
+                ground == Material::Grass,
+                "tall grass stands only where it is brushed"
             );
             let kinds = hard_obstacles(index);
+            // The scene's drive, drawn again as the generator draws it.
+            let mut rng = ChaCha8Rng::seed_from_u64(21 + index as u64);
+            let world = World::generate(&mut rng);
+            let drive = Drive::along_trail(&world, &limits, rng.random());
+            let half_width = limits.width_m / 2.0;
             let [_, p, n] = s.label_counts();
             assert!(
                 p > 200 && n > 100,
                 "scene {index}: {p} positive, {n} negative"
             );
-            for (l, &id) in s.labels.iter().zip(ids) {
+            for ((l, &id), p) in s.labels.iter().zip(ids).zip(&s.positions_m) {
+                let off_track = drive.nearest(p[0], p[1], half_width).is_none();
                 match l {
-                    // The track is trail or the terrain beside it under the tracks.
+                    // The track (trail, or the terrain, grass and small
+                    // rocks under the tracks) or the scene's ground.
+                    Label::Positive if off_track => {
+                        assert_eq!(id, ground as u16, "an off-track positive on {id}");
+                        seen_ground.push(id);
+                    }
                     Label::Positive => assert!(
-                        [Material::Trail, Material::Terrain, Material::Pebble]
+                        [Material::Trail, Material::Terrain, Material::Pebble, ground]
                             .iter()
                             .any(|m| *m as u16 == id),
-                        "a positive on {id}"
+                        "a track positive on {id}"
                     ),
                     Label::Negative => {
                         assert!(kinds.iter().any(|m| *m as u16 == id), "a negative on {id}");
@@ -566,6 +600,10 @@ mod tests {
             assert!(seen.contains(&(m as u16)), "no {} stroke", m.name());
         }
         assert!(!seen.contains(&(Material::Canopy as u16)));
+        // Three scenes brush the three kinds of ground off the track.
+        for m in [Material::Terrain, Material::Grass, Material::Pebble] {
+            assert!(seen_ground.contains(&(m as u16)), "no {} stroke", m.name());
+        }
         // The eval worlds hold what no support scene shows.
         let e = synth_scene_in(23, 40_000, Role::Eval, &limits, Regime::Hard, 0);
         let ids = e.class_ids.unwrap();

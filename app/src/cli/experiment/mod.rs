@@ -7,6 +7,7 @@
 //! bootstrap intervals, and the PNG plots.
 
 pub(super) mod cells;
+mod errors;
 mod plan;
 mod plot;
 mod pool;
@@ -50,10 +51,15 @@ pub struct ExperimentArgs {
     /// The training protocol: `paper` (the paper's schedule) or `fast`.
     #[arg(long, default_value = "paper")]
     pub protocol: String,
-    /// The generated scenes' regime: `hard` (support brushed on the track
-    /// and a few obstacle kinds only) or `broad` (on every material).
+    /// The generated scenes' regime: `hard` (support brushed on the track,
+    /// a ground kind and two obstacle kinds a scene) or `broad` (on every
+    /// material).
     #[arg(long, default_value = "hard")]
     pub regime: String,
+    /// Run only these objectives' cells (comma-separated names); the
+    /// tables keep the others' rows empty until they run.
+    #[arg(long, value_delimiter = ',')]
+    pub objectives: Vec<String>,
     /// Write results.md and the plots from the runs finished so far and
     /// run nothing (to read a grid that runs in parts).
     #[arg(long)]
@@ -103,7 +109,16 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
             regime
         );
     }
-    let all = plan.runs();
+    let only = args
+        .objectives
+        .iter()
+        .map(|n| super::names::objective(n))
+        .collect::<Result<Vec<_>>>()?;
+    let all: Vec<plan::Run> = plan
+        .runs()
+        .into_iter()
+        .filter(|r| only.is_empty() || only.contains(&r.objective))
+        .collect();
     let todo: VecDeque<plan::Run> = all
         .iter()
         .filter(|r| !done.iter().any(|d| d.run == r.name()) && !args.tables_only)

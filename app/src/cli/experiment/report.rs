@@ -8,7 +8,7 @@ use super::cells::{Metric, cell, mean_sd, runs_of, table1_runs};
 use super::plan::{Plan, ratio_label};
 use super::results::RunResult;
 use super::sets::RatioSets;
-use super::verdict;
+use super::{errors, verdict};
 
 /// The paper's Dtrail figures (its Table 1): mIoU and TPE at 4, 2 and 1 %.
 pub const PAPER_TABLE_1: [(&str, [f64; 3], [f64; 3]); 6] = [
@@ -146,6 +146,7 @@ pub fn markdown(plan: &Plan, sets: &[RatioSets], results: &[RunResult]) -> Strin
         let _ = writeln!(md);
     }
     verdict::section(&mut md, plan, &table1, results);
+    errors::section(&mut md, plan, &table1);
     let _ = writeln!(
         md,
         "\n## Table 2: `traverse` against K at {} %\n",

@@ -46,7 +46,10 @@ pub fn prepare(
             };
             // What the scenes were generated as: a folder of other scenes
             // is refused rather than scored as if it were this plan's.
-            let made_as = format!("{config:?}\n");
+            let made_as = format!(
+                "{config:?} (generator revision {})\n",
+                synth::GENERATOR_REVISION
+            );
             let marker = dir.join("generated_as.txt");
             if dir.join("scenes.toml").is_file() {
                 let found = fs::read_to_string(&marker).unwrap_or_default();
