@@ -131,16 +131,7 @@ pub fn add_by_class(
     traversability: &[f32],
 ) {
     assert_eq!(class_ids.len(), truth.len(), "one class id per point");
-    assert_eq!(
-        truth.len(),
-        predicted_positive.len(),
-        "one prediction per point"
-    );
-    assert_eq!(
-        truth.len(),
-        traversability.len(),
-        "one traversability per point"
-    );
+    same_lengths(truth, predicted_positive, traversability);
     let mut by_id: std::collections::BTreeMap<u16, Confusion> =
         classes.drain(..).map(|c| (c.class, c.counts)).collect();
     // Points come in runs of one class more often than not: the run's

@@ -4,7 +4,7 @@
 //! plots, and a resume after an interruption.
 
 use std::fs;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 use travlab_tests::{s, synth_small_set, travlab, travlab_err};
@@ -20,6 +20,16 @@ fn rows(path: &Path) -> Vec<Value> {
         .lines()
         .filter_map(|l| serde_json::from_str(l).ok())
         .collect()
+}
+
+/// A small synthetic set, the tiny configuration and the grid's folder,
+/// in `dir`.
+fn tiny_set(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
+    let set = dir.join("set");
+    synth_small_set(&set, 5, 3000);
+    let config = dir.join("tiny.toml");
+    fs::write(&config, TINY).unwrap();
+    (set, config, dir.join("exp"))
 }
 
 /// The quick grid's arguments on `set` into `out`, then `more`.
@@ -52,11 +62,7 @@ fn experiment(set: &Path, out: &Path, config: &Path) -> std::process::Output {
 #[test]
 fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
     let dir = tempfile::tempdir().unwrap();
-    let set = dir.path().join("set");
-    synth_small_set(&set, 5, 3000);
-    let config = dir.path().join("tiny.toml");
-    fs::write(&config, TINY).unwrap();
-    let out = dir.path().join("exp");
+    let (set, config, out) = tiny_set(dir.path());
     let first = experiment(&set, &out, &config);
     assert!(
         first.status.success(),
@@ -224,11 +230,7 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
 #[test]
 fn objectives_run_alone_and_an_unknown_one_is_one_line() {
     let dir = tempfile::tempdir().unwrap();
-    let set = dir.path().join("set");
-    synth_small_set(&set, 5, 3000);
-    let config = dir.path().join("tiny.toml");
-    fs::write(&config, TINY).unwrap();
-    let out = dir.path().join("exp");
+    let (set, config, out) = tiny_set(dir.path());
     let mut args = quick_args(&set, &out, &config, &["--objectives", "supervised"]);
     let run = travlab(&args);
     assert!(
