@@ -98,17 +98,20 @@ impl Confusion {
     }
 }
 
-/// The counts of the points of one dataset class (a synthetic material, a
-/// SemanticKITTI id): where a model's errors are.
+/// The counts of the points of one class id (a synthetic material, a
+/// SemanticKITTI class): where a model's errors are.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct ClassCounts {
-    pub class: u16,
+pub struct ClassIdCounts {
+    /// The scene's `class` property of these points.
+    #[serde(alias = "class")]
+    pub class_id: u16,
+    /// Their positive-class counts, as the scene's.
     #[serde(flatten)]
     pub counts: Confusion,
 }
 
-impl ClassCounts {
-    /// The share of the class's labelled points predicted wrong.
+impl ClassIdCounts {
+    /// The share of the id's labelled points predicted wrong.
     pub fn error(&self) -> f64 {
         let c = &self.counts;
         1.0 - ratio((c.tp + c.tn) as f64, c.points() as f64)
@@ -123,8 +126,8 @@ impl ClassCounts {
 
 /// Adds one scene's points to `classes` (sorted by class id) by their
 /// class id.
-pub fn add_by_class(
-    classes: &mut Vec<ClassCounts>,
+pub fn add_by_class_id(
+    classes: &mut Vec<ClassIdCounts>,
     class_ids: &[u16],
     truth: &[Label],
     predicted_positive: &[bool],
@@ -133,7 +136,7 @@ pub fn add_by_class(
     assert_eq!(class_ids.len(), truth.len(), "one class id per point");
     same_lengths(truth, predicted_positive, traversability);
     let mut by_id: std::collections::BTreeMap<u16, Confusion> =
-        classes.drain(..).map(|c| (c.class, c.counts)).collect();
+        classes.drain(..).map(|c| (c.class_id, c.counts)).collect();
     // Points come in runs of one class more often than not: the run's
     // counts are kept aside until the class changes.
     let mut run: Option<(u16, Confusion)> = None;
@@ -154,7 +157,7 @@ pub fn add_by_class(
     classes.extend(
         by_id
             .into_iter()
-            .map(|(class, counts)| ClassCounts { class, counts }),
+            .map(|(class_id, counts)| ClassIdCounts { class_id, counts }),
     );
 }
 
@@ -193,10 +196,10 @@ pub struct Metrics {
     /// scenes); empty where only the totals were kept.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub per_scene: Vec<Confusion>,
-    /// Counts by dataset class over every eval scene, where the scenes
-    /// carry class ids; sorted by id.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub per_class: Vec<ClassCounts>,
+    /// Counts by class id over every eval scene, where the scenes carry
+    /// class ids; sorted by id.
+    #[serde(default, alias = "per_class", skip_serializing_if = "Vec::is_empty")]
+    pub by_class_id: Vec<ClassIdCounts>,
 }
 
 impl Metrics {
@@ -210,7 +213,7 @@ impl Metrics {
             points: confusion.points(),
             scenes,
             per_scene: Vec::new(),
-            per_class: Vec::new(),
+            by_class_id: Vec::new(),
         }
     }
 
@@ -257,15 +260,15 @@ mod tests {
     fn counts_by_class_add_up_across_scenes() {
         // Class 7: P P N (predicted + - +); class 2: N U (predicted - +).
         let mut classes = Vec::new();
-        add_by_class(
+        add_by_class_id(
             &mut classes,
             &[7, 7, 2, 7],
             &[P, P, N, N],
             &[true, false, false, true],
             &[1.0, 0.0, 0.0, 0.5],
         );
-        add_by_class(&mut classes, &[2, 2], &[N, U], &[false, true], &[0.0, 1.0]);
-        let ids: Vec<u16> = classes.iter().map(|c| c.class).collect();
+        add_by_class_id(&mut classes, &[2, 2], &[N, U], &[false, true], &[0.0, 1.0]);
+        let ids: Vec<u16> = classes.iter().map(|c| c.class_id).collect();
         assert_eq!(ids, [2, 7], "sorted by id");
         let (two, seven) = (classes[0].counts, classes[1].counts);
         assert_eq!(
@@ -278,6 +281,12 @@ mod tests {
         assert!((classes[1].error() - 2.0 / 3.0).abs() < 1e-12);
         assert!((classes[1].positive_share() - 2.0 / 3.0).abs() < 1e-12);
         assert_eq!(classes[0].error(), 0.0);
+        // A line written before the field's rename still reads.
+        let old: ClassIdCounts = serde_json::from_str(
+            r#"{"class":7,"tp":1,"fp":1,"fn_":1,"tn":0,"fp_traversability":0.5}"#,
+        )
+        .unwrap();
+        assert_eq!(old, classes[1]);
     }
 
     #[test]

@@ -22,7 +22,7 @@ fn heuristic_on_the_sample_scenes() {
     // Better than chance, far from perfect: a floor to beat.
     assert!(miou > 0.5 && miou < 0.9, "mIoU {miou}");
     // The counts by material add up to the points.
-    let classes = m["per_class"].as_array().unwrap();
+    let classes = m["by_class_id"].as_array().unwrap();
     let points: u64 = classes
         .iter()
         .map(|c| {

@@ -110,7 +110,7 @@ fn the_quick_experiment_runs_every_cell_writes_tables_and_plots_and_resumes() {
             // Every eval scene's counts, for the intervals, and the counts
             // by material.
             assert_eq!(r["per_scene"].as_array().unwrap().len(), 1, "{r}");
-            assert!(r["per_class"].as_array().unwrap().len() > 3, "{r}");
+            assert!(r["by_class_id"].as_array().unwrap().len() > 3, "{r}");
             assert_eq!(
                 (r["protocol"].as_str(), r["regime"].as_str()),
                 (Some("paper"), Some("given"))

@@ -8,6 +8,7 @@ use travlab_core::SceneSet;
 use travlab_core::metrics::Metrics;
 use travlab_core::train::Model;
 
+use super::class_names::Ids;
 use crate::training::eval::evaluate;
 
 pub fn run(scenes: &Path, model_dir: Option<&Path>, use_heuristic: bool, json: bool) -> Result<()> {
@@ -56,13 +57,20 @@ pub fn print_metrics(metrics: &Metrics, what: &str, set: &SceneSet) {
         }
         None => println!("  TPE           -   (no query scene has traversability)"),
     }
-    if !metrics.per_class.is_empty() {
-        println!("  by class      points   positive   wrong");
-        for c in &metrics.per_class {
-            let name = class_name(set, c.class).map_or(String::new(), |n| format!(" {n}"));
+    if !metrics.by_class_id.is_empty() {
+        let ids = Ids::guess(
+            metrics.by_class_id.iter().map(|c| c.class_id),
+            kitti_scans(set),
+        );
+        println!(
+            "  {:<24} {:>9} {:>9} {:>8}",
+            "class id", "points", "positive", "wrong"
+        );
+        for c in metrics.by_class_id.iter().filter(|c| c.counts.points() > 0) {
             println!(
-                "  {:>5}{name:<14} {:>9} {:>9.1} % {:>6.1} %",
-                c.class,
+                "  {:>5} {:<18} {:>9} {:>7.1} % {:>6.1} %",
+                c.class_id,
+                ids.name(c.class_id).unwrap_or(""),
                 c.counts.points(),
                 100.0 * c.positive_share(),
                 100.0 * c.error()
@@ -71,22 +79,13 @@ pub fn print_metrics(metrics: &Metrics, what: &str, set: &SceneSet) {
     }
 }
 
-/// The name of a class id where the set says whose ids they are: the
-/// synthetic generator's materials in PLY, SemanticKITTI's in `.bin`;
-/// none under a set's own class map (RELLIS-3D's ids are not KITTI's).
-fn class_name(set: &SceneSet, id: u16) -> Option<&'static str> {
-    if set.class_map.is_some() {
-        return None;
-    }
-    let ext = set
-        .eval
-        .first()?
-        .extension()?
-        .to_str()?
-        .to_ascii_lowercase();
-    match ext.as_str() {
-        "ply" => travlab_core::synth::class_name(id),
-        "bin" => travlab_core::classmap::semantic_kitti_name(id),
-        _ => None,
-    }
+/// Whether the set's eval scenes are SemanticKITTI scans read by the
+/// format's own class map.
+fn kitti_scans(set: &SceneSet) -> bool {
+    set.class_map.is_none()
+        && !set.eval.is_empty()
+        && set
+            .eval
+            .iter()
+            .all(|p| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("bin")))
 }

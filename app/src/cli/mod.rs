@@ -4,6 +4,7 @@ mod bench;
 mod bench_brush;
 mod bench_log;
 mod chart;
+mod class_names;
 mod convert;
 pub mod eval;
 mod experiment;

@@ -3,7 +3,7 @@
 use anyhow::Result;
 use travlab_core::baseline::heuristic;
 use travlab_core::infer::{Prediction, predict};
-use travlab_core::metrics::{ClassCounts, Confusion, Metrics, add_by_class};
+use travlab_core::metrics::{ClassIdCounts, Confusion, Metrics, add_by_class_id};
 use travlab_core::synth::RobotLimits;
 use travlab_core::train::Model;
 use travlab_core::{Role, SceneSet};
@@ -23,7 +23,7 @@ pub fn evaluate_with(
 ) -> Result<Metrics> {
     let limits = RobotLimits::default();
     let mut per_scene = Vec::with_capacity(set.eval.len());
-    let mut per_class: Vec<ClassCounts> = Vec::new();
+    let mut by_class_id: Vec<ClassIdCounts> = Vec::new();
     for (i, path) in set.eval.iter().enumerate() {
         let file = set.load(path, Role::Eval)?;
         let scene = &file.scene;
@@ -44,8 +44,8 @@ pub fn evaluate_with(
         confusion.add(&scene.labels, &positive, &traversability);
         per_scene.push(confusion);
         if let Some(ids) = &scene.class_ids {
-            add_by_class(
-                &mut per_class,
+            add_by_class_id(
+                &mut by_class_id,
                 ids,
                 &scene.labels,
                 &positive,
@@ -68,7 +68,7 @@ pub fn evaluate_with(
         }
     }
     Ok(Metrics {
-        per_class,
+        by_class_id,
         ..Metrics::of_scenes(per_scene, with_traversability)
     })
 }

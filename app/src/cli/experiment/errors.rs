@@ -1,4 +1,4 @@
-//! Where each objective's errors are: the share of each class's eval
+//! Where each objective's errors are: the share of each class id's eval
 //! points predicted wrong, pooled over a cell's seeds, so that a regime's
 //! difficulty can be read by material (which classes support never shows,
 //! which grow with it).
@@ -6,59 +6,81 @@
 use std::collections::BTreeSet;
 use std::fmt::Write;
 
-use travlab_core::metrics::{ClassCounts, Confusion};
+use travlab_core::metrics::ClassIdCounts;
+
+use super::super::class_names::Ids;
 
 use super::cells::runs_of;
 use super::plan::{Plan, ratio_label};
 use super::results::RunResult;
 
-/// The section, or nothing where no run kept counts by class.
+/// The section, or nothing where no run kept counts by class id.
 pub fn section(md: &mut String, plan: &Plan, table1: &[RunResult]) {
-    let classes: BTreeSet<u16> = table1
+    let with_counts: Vec<&RunResult> = table1
         .iter()
-        .flat_map(|r| r.per_class.iter().map(|c| c.class))
+        .filter(|r| !r.by_class_id.is_empty())
         .collect();
-    if classes.is_empty() {
+    let Some(first) = with_counts.first() else {
         return;
-    }
+    };
+    let classes: BTreeSet<u16> = with_counts
+        .iter()
+        .flat_map(|r| r.by_class_id.iter().filter(|c| c.counts.points() > 0))
+        .map(|c| c.class_id)
+        .collect();
+    // The generator's materials where it made the scenes; a given set's
+    // ids are anyone's.
+    let ids = match first.regime.as_str() {
+        "given" => Ids::Unknown,
+        _ => Ids::guess(classes.iter().copied(), false),
+    };
     let k = plan.config.proxy.per_class;
     let _ = writeln!(
         md,
-        "\n## Where the errors are: the share of each class's points predicted wrong\n"
+        "\n## Where the errors are: the share of each class id's points predicted wrong\n"
     );
     let _ = writeln!(
         md,
-        "Pooled over the seeds of each cell (`runs`); the first row gives each class's points and the share of them that is traversable.\n"
+        "Pooled over the seeds of each cell (`runs`); the first row gives each class id's points with ground truth in the eval scenes and the share of them that is traversable.\n"
     );
-    let name = |id: u16| travlab_core::synth::class_name(id).unwrap_or("class");
     let _ = write!(md, "| objective | support | runs |");
     for &c in &classes {
-        let _ = write!(md, " {} ({c}) |", name(c));
+        match ids.name(c) {
+            Some(name) => {
+                let _ = write!(md, " {name} ({c}) |");
+            }
+            None => {
+                let _ = write!(md, " {c} |");
+            }
+        }
     }
     let _ = writeln!(md, "\n|---|---:|---:|{}", "---:|".repeat(classes.len()));
-    let all: Vec<ClassCounts> = pooled(table1.iter().take(1));
+    // Every run is scored on the same eval scenes.
+    let eval = pooled(&[*first]);
     let _ = write!(md, "| points (positive) | | |");
     for &c in &classes {
-        match all.iter().find(|x| x.class == c) {
-            Some(x) => {
-                let _ = write!(
-                    md,
-                    " {} ({:.0} %) |",
-                    x.counts.points(),
-                    100.0 * x.positive_share()
-                );
-            }
-            None => md.push_str(" |"),
-        }
+        let x = eval.iter().find(|x| x.class_id == c);
+        let _ = match x {
+            Some(x) => write!(
+                md,
+                " {} ({:.0} %) |",
+                x.counts.points(),
+                100.0 * x.positive_share()
+            ),
+            None => write!(md, " |"),
+        };
     }
     let _ = writeln!(md);
     for o in &plan.objectives {
         for &ratio in &plan.ratios {
-            let runs = runs_of(table1, o.name(), ratio, Some(k));
-            if runs.iter().all(|r| r.per_class.is_empty()) {
+            let runs: Vec<&RunResult> = runs_of(table1, o.name(), ratio, Some(k))
+                .into_iter()
+                .filter(|r| !r.by_class_id.is_empty())
+                .collect();
+            if runs.is_empty() {
                 continue;
             }
-            let counts = pooled(runs.iter().copied());
+            let counts = pooled(&runs);
             let _ = write!(
                 md,
                 "| `{}` | {} % | {} |",
@@ -67,39 +89,38 @@ pub fn section(md: &mut String, plan: &Plan, table1: &[RunResult]) {
                 runs.len()
             );
             for &c in &classes {
-                match counts.iter().find(|x| x.class == c) {
-                    Some(x) => {
-                        let _ = write!(md, " {:.1} % |", 100.0 * x.error());
-                    }
-                    None => md.push_str(" |"),
-                }
+                let x = counts
+                    .iter()
+                    .find(|x| x.class_id == c && x.counts.points() > 0);
+                let _ = match x {
+                    Some(x) => write!(md, " {:.1} % |", 100.0 * x.error()),
+                    None => write!(md, " - |"),
+                };
             }
             let _ = writeln!(md);
         }
     }
 }
 
-/// The runs' counts by class, summed.
-fn pooled<'a>(runs: impl Iterator<Item = &'a RunResult>) -> Vec<ClassCounts> {
-    let mut out: Vec<ClassCounts> = Vec::new();
+/// The runs' counts by class id, summed.
+fn pooled(runs: &[&RunResult]) -> Vec<ClassIdCounts> {
+    let mut out: Vec<ClassIdCounts> = Vec::new();
     for r in runs {
-        for c in &r.per_class {
-            match out.iter_mut().find(|x| x.class == c.class) {
+        for c in &r.by_class_id {
+            match out.iter_mut().find(|x| x.class_id == c.class_id) {
                 Some(x) => x.counts = x.counts.merged(&c.counts),
-                None => out.push(ClassCounts {
-                    class: c.class,
-                    counts: Confusion::default().merged(&c.counts),
-                }),
+                None => out.push(*c),
             }
         }
     }
-    out.sort_by_key(|c| c.class);
+    out.sort_by_key(|c| c.class_id);
     out
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use travlab_core::metrics::Confusion;
     use travlab_core::synth::Regime;
     use travlab_core::train::Protocol;
 
@@ -107,8 +128,9 @@ mod tests {
         let mut r = super::super::results::tests::result(&format!("{objective}-r1-k128-s{seed}"));
         r.objective = objective.into();
         r.support_ratio = 0.01;
-        r.per_class = vec![ClassCounts {
-            class: 5,
+        r.regime = "hard".into();
+        r.by_class_id = vec![ClassIdCounts {
+            class_id: 5,
             counts: Confusion {
                 tn: 10 - wrong,
                 fp: wrong,
@@ -130,5 +152,17 @@ mod tests {
         let mut none = String::new();
         section(&mut none, &plan, &[]);
         assert!(none.is_empty());
+        // A given set's ids are not named as the generator's materials.
+        let given: Vec<RunResult> = runs
+            .iter()
+            .cloned()
+            .map(|mut r| {
+                r.regime = "given".into();
+                r
+            })
+            .collect();
+        let mut md = String::new();
+        section(&mut md, &plan, &given);
+        assert!(md.contains("| runs | 5 |") && !md.contains("trunk"), "{md}");
     }
 }

@@ -127,7 +127,9 @@ pub fn run(args: &ExperimentArgs) -> Result<()> {
     if args.tables_only {
         eprintln!(
             "tables of {} of {} runs finished in {}",
-            done.len(),
+            all.iter()
+                .filter(|r| done.iter().any(|d| d.run == r.name()))
+                .count(),
             all.len(),
             results_path.display()
         );

@@ -8,7 +8,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use serde::{Deserialize, Serialize};
 use travlab_core::bank::health::BankHealth;
-use travlab_core::metrics::{ClassCounts, Confusion};
+use travlab_core::metrics::{ClassIdCounts, Confusion};
 
 /// One finished run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -57,9 +57,10 @@ pub struct RunResult {
     /// Each eval scene's counts, in the set's order.
     #[serde(default)]
     pub per_scene: Vec<Confusion>,
-    /// The eval scenes' counts by class (synthetic material, dataset id).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub per_class: Vec<ClassCounts>,
+    /// The eval scenes' counts by class id (synthetic material, dataset
+    /// class).
+    #[serde(default, alias = "per_class", skip_serializing_if = "Vec::is_empty")]
+    pub by_class_id: Vec<ClassIdCounts>,
 }
 
 impl RunResult {
@@ -140,7 +141,7 @@ pub mod tests {
             train_seconds: 0.8,
             resumed_at_epoch: 0,
             per_scene: Vec::new(),
-            per_class: Vec::new(),
+            by_class_id: Vec::new(),
         }
     }
 

@@ -113,7 +113,7 @@ impl Runner<'_> {
             train_seconds,
             resumed_at_epoch,
             per_scene: metrics.per_scene,
-            per_class: metrics.per_class,
+            by_class_id: metrics.by_class_id,
         })
     }
 
