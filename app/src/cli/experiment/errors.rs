@@ -8,7 +8,7 @@ use std::fmt::Write;
 
 use travlab_core::metrics::ClassIdCounts;
 
-use super::super::class_names::Ids;
+use crate::cli::class_names::Ids;
 
 use super::cells::runs_of;
 use super::plan::{Plan, ratio_label};
