@@ -1,6 +1,6 @@
 //! Kernel helpers shared by the fused inference network and the training
-//! ops: multiply-add with or without FMA, the AVX2 + FMA dispatch, and a
-//! vectorisable `exp`.
+//! ops: multiply-add with or without FMA, the AVX2 + FMA dispatch, a
+//! vectorisable `exp`, and prefetching.
 
 /// Multiply-add: fused where the CPU has FMA, plain elsewhere.
 pub(crate) trait Arith {
@@ -107,6 +107,25 @@ pub(crate) fn exp_nonpositive(x: f32) -> f32 {
     // 2^k from the bits of k + 127 + 2^23, whose mantissa holds k + 127:
     // adds and a shift, no float-to-int conversion.
     p * f32::from_bits((k + (127.0 + 8_388_608.0)).to_bits() << 23)
+}
+
+/// Asks the cache for every line of `row` ahead of its use: neighbour
+/// lists send each pair to a random row of a table larger than L2, and a
+/// point's pairs are read a point after they are asked for.
+#[inline(always)]
+pub(crate) fn prefetch(row: &[f32]) {
+    #[cfg(target_arch = "x86_64")]
+    for line in row.chunks(16) {
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        // SAFETY: a prefetch reads nothing the program sees and cannot
+        // fault; SSE is in every x86-64 CPU.
+        #[allow(unsafe_code)]
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(line.as_ptr().cast())
+        };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = row;
 }
 
 /// Proof that this CPU runs AVX2 + FMA code: only [`Fma::detect`] makes

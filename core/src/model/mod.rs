@@ -15,6 +15,7 @@ use serde::{Deserialize, Serialize};
 
 pub use fused::{FusedBank, FusedNet};
 pub use layers::{AttentivePooling, DilatedResidualBlock, LocalSpatialEncoding, Norm, SharedMlp};
+pub use pool::attentive_pool;
 pub use randlanet::{Head, Neighbourhoods, RandLaNet, input_features, input_rows, l2_normalize};
 
 /// What the local spatial encoding sees of a neighbourhood.

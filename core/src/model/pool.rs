@@ -15,7 +15,7 @@ use rayon::prelude::*;
 
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
-use super::kernels::{Arith, Fma, Plain, exp_nonpositive, with_fma};
+use super::kernels::{Arith, Fma, Plain, exp_nonpositive, prefetch, with_fma};
 use super::ops::{CHUNK, add_outer, rows_mat, sum_in_order, tensor, values, with_values};
 use crate::spatial::K;
 
@@ -66,6 +66,67 @@ impl Split {
     }
 }
 
+/// The channel counts a kernel runs at: fixed at the default backbone's
+/// (`cf = cg = 8` in the first block, 32 in the second), so that every
+/// per-channel loop has a constant trip count and a row is copied without
+/// a call; read at run time for any other width.
+trait Widths: Copy {
+    fn cf(self) -> usize;
+    fn cg(self) -> usize;
+    #[inline(always)]
+    fn c(self) -> usize {
+        self.cf() + self.cg()
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Fixed<const F: usize, const G: usize>;
+
+impl<const F: usize, const G: usize> Widths for Fixed<F, G> {
+    #[inline(always)]
+    fn cf(self) -> usize {
+        F
+    }
+    #[inline(always)]
+    fn cg(self) -> usize {
+        G
+    }
+}
+
+#[derive(Clone, Copy)]
+struct Dynamic {
+    cf: usize,
+    cg: usize,
+}
+
+impl Widths for Dynamic {
+    #[inline(always)]
+    fn cf(self) -> usize {
+        self.cf
+    }
+    #[inline(always)]
+    fn cg(self) -> usize {
+        self.cg
+    }
+}
+
+/// `$body` with `$w` the [`Widths`] of `$split`: the same arithmetic in the
+/// same order at every width, only compiled for the fixed ones.
+macro_rules! at_widths {
+    ($split:expr, |$w:ident| $body:expr) => {
+        match ($split.cf, $split.c - $split.cf) {
+            (8, 8) => {
+                let $w = Fixed::<8, 8>;
+                $body
+            }
+            (cf, cg) => {
+                let $w = Dynamic { cf, cg };
+                $body
+            }
+        }
+    };
+}
+
 /// One point's neighbourhood: its scores, then its softmax weights.
 struct Hood {
     s: Vec<f32>,
@@ -82,26 +143,46 @@ impl Hood {
         }
     }
 
+    /// Prefetches the rows point `i`'s pairs will read from `sf` and `f`,
+    /// where there is such a point.
+    #[inline(always)]
+    fn ask<W: Widths>(w: W, i: usize, sf: &[f32], f: &[f32], nb: &[u32]) {
+        let (c, cf) = (w.c(), w.cf());
+        for &n in nb.get(i * K..(i + 1) * K).unwrap_or_default() {
+            let n = n as usize;
+            prefetch(sf.get(n * c..(n + 1) * c).unwrap_or_default());
+            prefetch(f.get(n * cf..(n + 1) * cf).unwrap_or_default());
+        }
+    }
+
     /// Scores point `i`'s pairs, each its neighbour's share `sf` plus
     /// `W_g g_ij`, and leaves `s` as the unnormalised softmax weights,
     /// `total` their sums. Summed in the order of `W [f_j, g_ij]`.
     #[inline(always)]
-    fn fill<A: Arith>(&mut self, i: usize, sf: &[f32], g: &[f32], nb: &[u32], wt_g: &[f32]) {
-        let c = self.max.len();
-        let cg = wt_g.len() / c;
+    fn fill<A: Arith, W: Widths>(
+        &mut self,
+        w: W,
+        i: usize,
+        sf: &[f32],
+        g: &[f32],
+        nb: &[u32],
+        wt_g: &[f32],
+    ) {
+        let (c, cg) = (w.c(), w.cg());
         for (s, &n) in self.s.chunks_exact_mut(c).zip(&nb[i * K..(i + 1) * K]) {
             s.copy_from_slice(&sf[n as usize * c..(n as usize + 1) * c]);
         }
         rows_mat::<A>(&g[i * K * cg..(i + 1) * K * cg], wt_g, c, &mut self.s);
-        self.max.fill(f32::NEG_INFINITY);
+        let (max, total) = (&mut self.max[..c], &mut self.total[..c]);
+        max.fill(f32::NEG_INFINITY);
         for s in self.s.chunks_exact(c) {
-            for (m, &v) in self.max.iter_mut().zip(s) {
+            for (m, &v) in max.iter_mut().zip(s) {
                 *m = m.max(v);
             }
         }
-        self.total.fill(0.0);
+        total.fill(0.0);
         for s in self.s.chunks_exact_mut(c) {
-            for ((v, &m), t) in s.iter_mut().zip(&self.max).zip(self.total.iter_mut()) {
+            for ((v, &m), t) in s.iter_mut().zip(&*max).zip(total.iter_mut()) {
                 *v = exp_nonpositive(*v - m);
                 *t += *v;
             }
@@ -144,12 +225,29 @@ mod pool_forward {
         first: usize,
         out: &mut [f32],
     ) {
-        let (c, cf) = (split.c, split.cf);
-        let cg = c - cf;
+        at_widths!(split, |w| points_at::<A, _>(
+            w, f, g, sf, nb, split, first, out
+        ))
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn points_at<A: Arith, W: Widths>(
+        w: W,
+        f: &[f32],
+        g: &[f32],
+        sf: &[f32],
+        nb: &[u32],
+        split: &Split,
+        first: usize,
+        out: &mut [f32],
+    ) {
+        let (c, cf, cg) = (w.c(), w.cf(), w.cg());
         let mut hood = Hood::new(c);
         for (r, o) in out.chunks_exact_mut(c).enumerate() {
             let i = first + r;
-            hood.fill::<A>(i, sf, g, nb, &split.wt_g);
+            Hood::ask(w, i + 1, sf, f, nb);
+            hood.fill::<A, W>(w, i, sf, g, nb, &split.wt_g);
             o.fill(0.0);
             let (of, og) = o.split_at_mut(cf);
             for (j, e) in hood.s.chunks_exact(c).enumerate() {
@@ -162,7 +260,7 @@ mod pool_forward {
                     *ov = A::fma(ev, xv, *ov);
                 }
             }
-            for (ov, &t) in o.iter_mut().zip(&hood.total) {
+            for (ov, &t) in o.iter_mut().zip(&hood.total[..c]) {
                 *ov /= t;
             }
         }
@@ -194,8 +292,29 @@ mod pool_backward {
         dg: &mut [f32],
         dw_g: &mut [f32],
     ) {
-        let (c, cf) = (split.c, split.cf);
-        let cg = c - cf;
+        at_widths!(split, |w| points_at::<A, _>(
+            w, f, g, sf, nb, split, first, pooled, dout, ds, da, dg, dw_g
+        ))
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn points_at<A: Arith, W: Widths>(
+        w: W,
+        f: &[f32],
+        g: &[f32],
+        sf: &[f32],
+        nb: &[u32],
+        split: &Split,
+        first: usize,
+        pooled: &[f32],
+        dout: &[f32],
+        ds: &mut [f32],
+        da: &mut [f32],
+        dg: &mut [f32],
+        dw_g: &mut [f32],
+    ) {
+        let (c, cf, cg) = (w.c(), w.cf(), w.cg());
         let mut hood = Hood::new(c);
         for (r, ((dsp, dap), dgp)) in ds
             .chunks_exact_mut(K * c)
@@ -204,7 +323,8 @@ mod pool_backward {
             .enumerate()
         {
             let i = first + r;
-            hood.fill::<A>(i, sf, g, nb, &split.wt_g);
+            Hood::ask(w, i + 1, sf, f, nb);
+            hood.fill::<A, W>(w, i, sf, g, nb, &split.wt_g);
             let (p, d) = (&pooled[r * c..(r + 1) * c], &dout[r * c..(r + 1) * c]);
             let (pf, pg) = p.split_at(cf);
             let gp = &g[i * K * cg..(i + 1) * K * cg];
@@ -215,36 +335,50 @@ mod pool_backward {
                 .zip(dap.chunks_exact_mut(cf))
                 .zip(dgp.chunks_exact_mut(cg))
                 .zip(gp.chunks_exact(cg));
+            let (tf, tg) = hood.total[..c].split_at(cf);
+            let (d_f, d_g) = d.split_at(cf);
             for (j, ((((e, dsj), daj), dgj), xg)) in pairs.enumerate() {
                 let n = nb[i * K + j] as usize;
                 let xf = &f[n * cf..(n + 1) * cf];
-                // a = e / total; ds = a * dout * (x - pooled); dx = a * dout + W^T ds
-                let ad = |o: usize| e[o] / hood.total[o] * d[o];
+                let (ef, eg) = e.split_at(cf);
                 let (dsf, dsg) = dsj.split_at_mut(cf);
-                for (o, ((dso, dao), (&x, &pv))) in dsf
-                    .iter_mut()
-                    .zip(daj.iter_mut())
-                    .zip(xf.iter().zip(pf))
-                    .enumerate()
-                {
-                    *dao = ad(o);
-                    *dso = *dao * (x - pv);
-                }
-                for (o, ((dso, dgo), (&x, &pv))) in dsg
-                    .iter_mut()
-                    .zip(dgj.iter_mut())
-                    .zip(xg.iter().zip(pg))
-                    .enumerate()
-                {
-                    *dgo = ad(cf + o);
-                    *dso = *dgo * (x - pv);
-                }
+                pair_grads(ef, tf, d_f, xf, pf, daj, dsf);
+                pair_grads(eg, tg, d_g, xg, pg, dgj, dsg);
             }
             rows_mat::<A>(dsp, &split.w_g, cg, dgp);
             add_outer::<A>(dsp, c, gp, dw_g);
         }
     }
     with_fma!(points, points_avx, (f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, pooled: &[f32], dout: &[f32], ds: &mut [f32], da: &mut [f32], dg: &mut [f32], dw_g: &mut [f32]));
+}
+
+/// One pair's gradients over `n` channels: `a = e / total`, the value's
+/// `dx = a * dout` and the score's `ds = dx * (x - pooled)`. Every slice
+/// cut to `dx`'s length first, so that the loop has no bounds checks and
+/// vectorises.
+#[inline(always)]
+fn pair_grads(
+    e: &[f32],
+    total: &[f32],
+    dout: &[f32],
+    x: &[f32],
+    pooled: &[f32],
+    dx: &mut [f32],
+    ds: &mut [f32],
+) {
+    let n = dx.len();
+    let (e, total, dout, x, pooled, ds) = (
+        &e[..n],
+        &total[..n],
+        &dout[..n],
+        &x[..n],
+        &pooled[..n],
+        &mut ds[..n],
+    );
+    for o in 0..n {
+        dx[o] = e[o] / total[o] * dout[o];
+        ds[o] = dx[o] * (x[o] - pooled[o]);
+    }
 }
 
 mod pool_sources {
@@ -267,7 +401,26 @@ mod pool_sources {
         df: &mut [f32],
         dw_f: &mut [f32],
     ) {
-        let (c, cf) = (split.c, split.cf);
+        at_widths!(split, |w| points_at::<A, _>(
+            w, f, split, starts, rows, ds, da, first, df, dw_f
+        ))
+    }
+
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn points_at<A: Arith, W: Widths>(
+        w: W,
+        f: &[f32],
+        split: &Split,
+        starts: &[u32],
+        rows: &[u32],
+        ds: &[f32],
+        da: &[f32],
+        first: usize,
+        df: &mut [f32],
+        dw_f: &mut [f32],
+    ) {
+        let (c, cf) = (w.c(), w.cf());
         let m = df.len() / cf;
         let mut dp = vec![0.0f32; m * c];
         for (r, (dpr, dfr)) in dp
@@ -276,6 +429,13 @@ mod pool_sources {
             .enumerate()
         {
             let s = first + r;
+            if let Some(&end) = starts.get(s + 2) {
+                for &row in &rows[starts[s + 1] as usize..end as usize] {
+                    let row = row as usize;
+                    prefetch(&ds[row * c..(row + 1) * c]);
+                    prefetch(&da[row * cf..(row + 1) * cf]);
+                }
+            }
             for &row in &rows[starts[s] as usize..starts[s + 1] as usize] {
                 let row = row as usize;
                 let dsr = &ds[row * c..(row + 1) * c];
