@@ -450,6 +450,36 @@ mod pool_sources {
     with_fma!(points, points_avx, (f: &[f32], split: &Split, starts: &[u32], rows: &[u32], ds: &[f32], da: &[f32], first: usize, df: &mut [f32], dw_f: &mut [f32]));
 }
 
+/// The backward pass's per-pair buffers, kept from call to call: each
+/// call overwrites them whole, and a fresh one would be zeroed first (a
+/// pass over 92 MB at the first block of a step's two patches).
+static SCRATCH: std::sync::Mutex<Vec<Vec<f32>>> = std::sync::Mutex::new(Vec::new());
+
+/// Buffers kept: a backward pass uses two at a time.
+const SCRATCH_KEPT: usize = 2;
+
+/// A buffer of `len` values from [`SCRATCH`] (the largest kept), its
+/// contents whatever they were.
+fn scratch(len: usize) -> Vec<f32> {
+    let kept = SCRATCH.lock().ok().and_then(|mut kept| {
+        let largest = (0..kept.len()).max_by_key(|&i| kept[i].capacity())?;
+        Some(kept.swap_remove(largest))
+    });
+    let mut v = kept.unwrap_or_default();
+    v.truncate(len);
+    v.resize(len, 0.0);
+    v
+}
+
+/// Gives `v` back to [`SCRATCH`], which keeps the largest few.
+fn keep(v: Vec<f32>) {
+    if let Ok(mut kept) = SCRATCH.lock() {
+        kept.push(v);
+        kept.sort_by_key(|v| std::cmp::Reverse(v.capacity()));
+        kept.truncate(SCRATCH_KEPT);
+    }
+}
+
 /// The pairs that take each source point as their neighbour, in row order:
 /// source `s`'s are `rows[starts[s]..starts[s + 1]]`.
 fn takers(nb: &[u32], n_src: usize) -> (Vec<u32>, Vec<u32>) {
@@ -540,8 +570,8 @@ impl CustomOp3 for AttentivePool {
                 with_values(res, "pooled", |pooled| {
                     with_values(grad, "grad", |dout| {
                         let sf = rows_times(f, &split.wt_f, c, fma);
-                        let mut ds = vec![0.0f32; n * K * c];
-                        let mut da = vec![0.0f32; n * K * cf];
+                        let mut ds = scratch(n * K * c);
+                        let mut da = scratch(n * K * cf);
                         let mut dg = vec![0.0f32; n * K * cg];
                         let parts: Vec<Vec<f32>> = ds
                             .par_chunks_mut(PART * K * c)
@@ -593,6 +623,8 @@ impl CustomOp3 for AttentivePool {
                                 dw_f
                             })
                             .collect();
+                        keep(ds);
+                        keep(da);
                         (df, dg, sum_in_order(parts, c * cf), dw_g)
                     })
                 })
