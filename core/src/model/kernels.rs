@@ -157,15 +157,19 @@ impl Fma {
 /// step).
 macro_rules! with_fma {
     ($generic:ident, $avx:ident, ($($arg:ident: $ty:ty),*)) => {
+        $crate::model::kernels::with_fma!($generic, $avx, <>, ($($arg: $ty),*));
+    };
+    // With type parameters after the arithmetic's, as `<W: Widths>`.
+    ($generic:ident, $avx:ident, <$($p:ident: $bound:path),*>, ($($arg:ident: $ty:ty),*)) => {
         #[cfg(target_arch = "x86_64")]
         #[target_feature(enable = "avx2,fma")]
         #[allow(clippy::too_many_arguments)]
-        fn $avx($($arg: $ty),*) {
-            $generic::<Fused>($($arg),*)
+        fn $avx<$($p: $bound),*>($($arg: $ty),*) {
+            $generic::<Fused, $($p),*>($($arg),*)
         }
 
         #[allow(clippy::too_many_arguments)]
-        pub(super) fn dispatch(fma: Option<Fma>, $($arg: $ty),*) {
+        pub(super) fn dispatch<$($p: $bound),*>(fma: Option<Fma>, $($arg: $ty),*) {
             #[cfg(target_arch = "x86_64")]
             if fma.is_some() {
                 // SAFETY: an `Fma` exists only where the CPU has AVX2 and
@@ -175,7 +179,7 @@ macro_rules! with_fma {
                 return;
             }
             let _ = fma;
-            $generic::<Plain>($($arg),*)
+            $generic::<Plain, $($p),*>($($arg),*)
         }
     };
 }

@@ -216,23 +216,7 @@ mod pool_forward {
 
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
-    fn points<A: Arith>(
-        f: &[f32],
-        g: &[f32],
-        sf: &[f32],
-        nb: &[u32],
-        split: &Split,
-        first: usize,
-        out: &mut [f32],
-    ) {
-        at_widths!(split, |w| points_at::<A, _>(
-            w, f, g, sf, nb, split, first, out
-        ))
-    }
-
-    #[allow(clippy::too_many_arguments)]
-    #[inline(always)]
-    fn points_at<A: Arith, W: Widths>(
+    fn points<A: Arith, W: Widths>(
         w: W,
         f: &[f32],
         g: &[f32],
@@ -265,7 +249,7 @@ mod pool_forward {
             }
         }
     }
-    with_fma!(points, points_avx, (f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, out: &mut [f32]));
+    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, out: &mut [f32]));
 }
 
 mod pool_backward {
@@ -278,28 +262,7 @@ mod pool_backward {
     /// part's share of `dW_g`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn points<A: Arith>(
-        f: &[f32],
-        g: &[f32],
-        sf: &[f32],
-        nb: &[u32],
-        split: &Split,
-        first: usize,
-        pooled: &[f32],
-        dout: &[f32],
-        ds: &mut [f32],
-        da: &mut [f32],
-        dg: &mut [f32],
-        dw_g: &mut [f32],
-    ) {
-        at_widths!(split, |w| points_at::<A, _>(
-            w, f, g, sf, nb, split, first, pooled, dout, ds, da, dg, dw_g
-        ))
-    }
-
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn points_at<A: Arith, W: Widths>(
+    fn points<A: Arith, W: Widths>(
         w: W,
         f: &[f32],
         g: &[f32],
@@ -349,7 +312,7 @@ mod pool_backward {
             add_outer::<A>(dsp, c, gp, dw_g);
         }
     }
-    with_fma!(points, points_avx, (f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, pooled: &[f32], dout: &[f32], ds: &mut [f32], da: &mut [f32], dg: &mut [f32], dw_g: &mut [f32]));
+    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, pooled: &[f32], dout: &[f32], ds: &mut [f32], da: &mut [f32], dg: &mut [f32], dw_g: &mut [f32]));
 }
 
 /// One pair's gradients over `n` channels: `a = e / total`, the value's
@@ -390,25 +353,7 @@ mod pool_sources {
     /// part's share of `dW_f`.
     #[inline(always)]
     #[allow(clippy::too_many_arguments)]
-    fn points<A: Arith>(
-        f: &[f32],
-        split: &Split,
-        starts: &[u32],
-        rows: &[u32],
-        ds: &[f32],
-        da: &[f32],
-        first: usize,
-        df: &mut [f32],
-        dw_f: &mut [f32],
-    ) {
-        at_widths!(split, |w| points_at::<A, _>(
-            w, f, split, starts, rows, ds, da, first, df, dw_f
-        ))
-    }
-
-    #[inline(always)]
-    #[allow(clippy::too_many_arguments)]
-    fn points_at<A: Arith, W: Widths>(
+    fn points<A: Arith, W: Widths>(
         w: W,
         f: &[f32],
         split: &Split,
@@ -447,7 +392,7 @@ mod pool_sources {
         rows_mat::<A>(&dp, &split.w_f, cf, df);
         add_outer::<A>(&dp, c, &f[first * cf..(first + m) * cf], dw_f);
     }
-    with_fma!(points, points_avx, (f: &[f32], split: &Split, starts: &[u32], rows: &[u32], ds: &[f32], da: &[f32], first: usize, df: &mut [f32], dw_f: &mut [f32]));
+    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], split: &Split, starts: &[u32], rows: &[u32], ds: &[f32], da: &[f32], first: usize, df: &mut [f32], dw_f: &mut [f32]));
 }
 
 /// The backward pass's per-pair buffers, kept from call to call: each
@@ -548,7 +493,19 @@ impl CustomOp3 for AttentivePool {
         let mut out = vec![0.0f32; n * c];
         out.par_chunks_mut(CHUNK * c)
             .enumerate()
-            .for_each(|(k, o)| pool_forward::dispatch(fma, f, g, &sf, nb, &split, k * CHUNK, o));
+            .for_each(|(k, o)| {
+                at_widths!(split, |w| pool_forward::dispatch(
+                    fma,
+                    w,
+                    f,
+                    g,
+                    &sf,
+                    nb,
+                    &split,
+                    k * CHUNK,
+                    o
+                ))
+            });
         Ok((CpuStorage::F32(out), (n, c).into()))
     }
 
@@ -582,8 +539,9 @@ impl CustomOp3 for AttentivePool {
                                 let mut dw_g = vec![0.0f32; c * cg];
                                 let first = k * PART;
                                 let span = first * c..(first + dgc.len() / (K * cg)) * c;
-                                pool_backward::dispatch(
+                                at_widths!(&split, |w| pool_backward::dispatch(
                                     fma,
+                                    w,
                                     f,
                                     g,
                                     &sf,
@@ -596,7 +554,7 @@ impl CustomOp3 for AttentivePool {
                                     dac,
                                     dgc,
                                     &mut dw_g,
-                                );
+                                ));
                                 dw_g
                             })
                             .collect();
@@ -608,8 +566,9 @@ impl CustomOp3 for AttentivePool {
                             .enumerate()
                             .map(|(k, dfc)| {
                                 let mut dw_f = vec![0.0f32; c * cf];
-                                pool_sources::dispatch(
+                                at_widths!(&split, |w| pool_sources::dispatch(
                                     fma,
+                                    w,
                                     f,
                                     &split,
                                     &starts,
@@ -619,7 +578,7 @@ impl CustomOp3 for AttentivePool {
                                     k * PART,
                                     dfc,
                                     &mut dw_f,
-                                );
+                                ));
                                 dw_f
                             })
                             .collect();
