@@ -67,9 +67,10 @@ impl Split {
 }
 
 /// The channel counts a kernel runs at: fixed at the default backbone's
-/// (`cf = cg = 8` in the first block, 32 in the second), so that every
-/// per-channel loop has a constant trip count and a row is copied without
-/// a call; read at run time for any other width.
+/// first block (`cf = cg = 8`), so that every per-channel loop has a
+/// constant trip count and a row is copied without a call; read at run
+/// time for any other width (fixed, the second block's 32 and 32 made the
+/// forward pass slower).
 trait Widths: Copy {
     fn cf(self) -> usize;
     fn cg(self) -> usize;
@@ -111,7 +112,7 @@ impl Widths for Dynamic {
 }
 
 /// `$body` with `$w` the [`Widths`] of `$split`: the same arithmetic in the
-/// same order at every width, only compiled for the fixed ones.
+/// same order at every width, compiled apart for the fixed one.
 macro_rules! at_widths {
     ($split:expr, |$w:ident| $body:expr) => {
         match ($split.cf, $split.c - $split.cf) {
