@@ -364,6 +364,31 @@ impl Pyramid {
         Pyramid::with_first_neighbours(current, ratios, order, neighbours)
     }
 
+    /// [`Pyramid::with_order`] from the `K` nearest of each point in input
+    /// order (`neighbours[i * K..]`, indices into `points`, as
+    /// [`patch_neighbours`] finds them), renumbered rather than searched.
+    pub fn with_input_neighbours(
+        points: &[[f32; 3]],
+        ratios: &[usize],
+        order: Vec<u32>,
+        neighbours: &[u32],
+    ) -> Pyramid {
+        let mut at = vec![0u32; order.len()];
+        for (j, &i) in order.iter().enumerate() {
+            at[i as usize] = j as u32;
+        }
+        let first = order.iter().map(|&i| points[i as usize]).collect();
+        let renumbered = order
+            .iter()
+            .flat_map(|&i| {
+                neighbours[i as usize * K..][..K]
+                    .iter()
+                    .map(|&n| at[n as usize])
+            })
+            .collect();
+        Pyramid::with_first_neighbours(first, ratios, order, renumbered)
+    }
+
     /// [`Pyramid::with_order`] from the first layer's points (the patch's
     /// points in `order`) and their neighbours, found already.
     pub fn with_first_neighbours(
@@ -581,6 +606,19 @@ mod tests {
         }
         // Most rows come from the cloud's table, not the patch's tree.
         assert!(kept > members.len() / 2, "{kept}");
+    }
+
+    #[test]
+    fn a_patch_pyramid_from_the_clouds_rows_is_the_searched_one() {
+        let points = random_points(9, 5000, 0.1);
+        let t = tree(&points);
+        let rows = SceneRows::new(&t, &points);
+        let members = patch(&t, points[3], 1200);
+        let at: Vec<[f32; 3]> = members.iter().map(|&m| points[m as usize]).collect();
+        let order = shuffled(at.len(), &mut ChaCha8Rng::seed_from_u64(4));
+        let found = patch_neighbours(&rows, &members, &at);
+        let from_rows = Pyramid::with_input_neighbours(&at, &[4, 4], order.clone(), &found);
+        assert_eq!(from_rows, Pyramid::with_order(&at, &[4, 4], order));
     }
 
     #[test]

@@ -252,7 +252,7 @@ const CALIBRATION_DRAWS: [usize; 5] = [1, 2, 4, 8, 16];
 fn step_bench(points: usize, repeat: usize) -> Result<()> {
     use rand::SeedableRng;
     use travlab_core::model::{Neighbourhoods, Norm};
-    use travlab_core::spatial::{Pyramid, patch, tree};
+    use travlab_core::spatial::{Pyramid, SceneRows, patch, patch_neighbours, shuffled, tree};
     use travlab_core::train::{SceneData, TrainConfig, TrainData, Trainer};
 
     let threads = rayon::current_num_threads();
@@ -309,7 +309,8 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
     // The forward pass alone on one patch of the query scene.
     let t = tree(&query.positions_m);
     let seed = query.positions_m[query.len() / 2];
-    let pts: Vec<[f32; 3]> = patch(&t, seed, points)
+    let members = patch(&t, seed, points);
+    let pts: Vec<[f32; 3]> = members
         .iter()
         .map(|&i| {
             let p = query.positions_m[i as usize];
@@ -324,6 +325,14 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         &mut rand_chacha::ChaCha8Rng::seed_from_u64(1),
     );
     let pyramid_secs = start.elapsed().as_secs_f64();
+    // As training builds it: the first layer's lists from the scene's rows.
+    let rows = SceneRows::new(&t, &query.positions_m);
+    let start = Instant::now();
+    let first = patch_neighbours(&rows, &members, &pts);
+    let order = shuffled(pts.len(), &mut rand_chacha::ChaCha8Rng::seed_from_u64(1));
+    let from_rows = Pyramid::with_input_neighbours(&pts, &backbone.ratios, order, &first);
+    let rows_secs = start.elapsed().as_secs_f64();
+    anyhow::ensure!(from_rows.order == pyramid.order, "the same shuffle");
     let nh = Neighbourhoods::new(&pyramid, &trainer.model.device)?;
     let model = &trainer.model;
     let bank = model
@@ -345,7 +354,9 @@ fn step_bench(points: usize, repeat: usize) -> Result<()> {
         let (emb, t) = fused.forward(&features, &pyramid)?;
         Ok((fused_bank.margin_and_nearest(&emb)?, t))
     })?;
-    println!("neighbourhoods (pyramid)      {pyramid_secs:>8.3} s");
+    println!(
+        "neighbourhoods (pyramid)      {pyramid_secs:>8.3} s   searched; {rows_secs:.3} s from the scene's rows, as training and inference build it"
+    );
     println!(
         "training step                 {:>8.3} s   goal: faster than PyTorch on this CPU (app/bench/pytorch_step.py)",
         step.as_secs_f64()

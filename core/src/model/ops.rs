@@ -369,6 +369,57 @@ pub(crate) mod tests {
         }
     }
 
+    /// The blocked kernels give, to the bit, what one value at a time in
+    /// the same order gives (the order training's results depend on).
+    #[test]
+    fn blocked_products_sum_in_row_order() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut draw =
+            |n: usize| -> Vec<f32> { (0..n).map(|_| rng.random_range(-1.0..1.0)).collect() };
+        for (rows, c_in, n) in [
+            (16, 8, 8),
+            (17, 8, 16),
+            (15, 32, 32),
+            (16, 32, 64),
+            (17, 64, 128),
+            (5, 3, 24),
+        ] {
+            let (x, m, start) = (draw(rows * c_in), draw(c_in * n), draw(rows * n));
+            let mut out = start.clone();
+            rows_mat::<Plain>(&x, &m, n, &mut out);
+            let mut want = start;
+            for r in 0..rows {
+                for o in 0..n {
+                    for i in 0..c_in {
+                        want[r * n + o] += x[r * c_in + i] * m[i * n + o];
+                    }
+                }
+            }
+            assert_eq!(out, want, "rows_mat, {rows} rows of {c_in} by {n}");
+        }
+        for (pairs, c, m) in [
+            (16, 16, 8),
+            (16, 8, 16),
+            (7, 64, 32),
+            (16, 64, 64),
+            (16, 5, 64),
+            (3, 6, 24),
+        ] {
+            let (ds, x, start) = (draw(pairs * c), draw(pairs * m), draw(c * m));
+            let mut dw = start.clone();
+            add_outer::<Plain>(&ds, c, &x, &mut dw);
+            let mut want = start;
+            for j in 0..pairs {
+                for o in 0..c {
+                    for i in 0..m {
+                        want[o * m + i] += ds[j * c + o] * x[j * m + i];
+                    }
+                }
+            }
+            assert_eq!(dw, want, "add_outer, {pairs} pairs of {c} by {m}");
+        }
+    }
+
     #[test]
     fn gather_max_matches_candle() {
         let mut rng = ChaCha8Rng::seed_from_u64(7);

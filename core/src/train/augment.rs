@@ -55,6 +55,9 @@ impl AugmentConfig {
                     p[2] += rng.random_range(-a..a);
                 }
             }
+            // The perturbed points' distances changed: their lists are
+            // searched afresh.
+            patch.neighbours = None;
         }
     }
 }
@@ -88,6 +91,7 @@ mod tests {
             traversability: vec![f32::NAN; 200],
             intensity: None,
             indices: (0..200).collect(),
+            neighbours: Some(vec![0; 200 * crate::spatial::K]),
             points,
         }
     }
@@ -110,6 +114,7 @@ mod tests {
             assert_eq!(a[2], b[2]);
         }
         assert_eq!(before.labels, after.labels);
+        assert_eq!(before.neighbours, after.neighbours, "turns keep the lists");
     }
 
     #[test]
@@ -133,5 +138,6 @@ mod tests {
         }
         // 100 positives at 1/2: far from none and from all.
         assert!((25..75).contains(&moved), "{moved} moved");
+        assert_eq!(after.neighbours, None, "moved points are searched afresh");
     }
 }

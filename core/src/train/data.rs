@@ -4,7 +4,7 @@ use rand::Rng;
 
 use crate::scene::{Label, Scene};
 use crate::spacing::{ResampleBy, Resampling, subsample_for};
-use crate::spatial::{Tree, grid_subsample, patch, tree};
+use crate::spatial::{SceneRows, Tree, grid_subsample, patch, patch_neighbours, tree};
 
 /// One scene ready for sampling: positions, labels, traversability and a
 /// k-d tree over them.
@@ -15,6 +15,9 @@ pub struct SceneData {
     pub traversability: Option<Vec<f32>>,
     pub intensity: Option<Vec<f32>>,
     pub tree: Tree,
+    /// Each point's nearest others: a patch's neighbour lists come from
+    /// them rather than from a search of its own.
+    rows: SceneRows,
     /// Indices of labelled points (seeds for balanced support patches).
     labelled: Vec<u32>,
 }
@@ -29,6 +32,10 @@ pub struct Patch {
     pub intensity: Option<Vec<f32>>,
     /// Indices into the scene.
     pub indices: Vec<u32>,
+    /// The `K` nearest of each point within the patch, nearest first, as
+    /// indices into `points`; `None` once augmentation has moved points
+    /// relative to each other.
+    pub neighbours: Option<Vec<u32>>,
 }
 
 impl Patch {
@@ -42,12 +49,14 @@ impl SceneData {
         let labelled = (0..scene.len() as u32)
             .filter(|&i| scene.labels[i as usize] != Label::Unlabeled)
             .collect();
+        let tree = tree(&scene.positions_m);
         SceneData {
             positions: scene.positions_m.clone(),
             labels: scene.labels.clone(),
             traversability: scene.traversability.clone(),
             intensity: scene.intensity.clone(),
-            tree: tree(&scene.positions_m),
+            rows: SceneRows::new(&tree, &scene.positions_m),
+            tree,
             labelled,
         }
     }
@@ -75,7 +84,7 @@ impl SceneData {
     pub fn patch_at(&self, seed: usize, n: usize) -> Patch {
         let centre = self.positions[seed];
         let indices = patch(&self.tree, centre, n.min(self.len()));
-        let points = indices
+        let points: Vec<[f32; 3]> = indices
             .iter()
             .map(|&i| {
                 let p = self.positions[i as usize];
@@ -83,6 +92,7 @@ impl SceneData {
             })
             .collect();
         Patch {
+            neighbours: Some(patch_neighbours(&self.rows, &indices, &points)),
             points,
             labels: indices.iter().map(|&i| self.labels[i as usize]).collect(),
             traversability: indices

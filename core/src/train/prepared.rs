@@ -7,7 +7,7 @@ use rand_chacha::ChaCha8Rng;
 use super::data::Patch;
 use crate::model::{BackboneConfig, Neighbourhoods, input_features};
 use crate::scene::Label;
-use crate::spatial::Pyramid;
+use crate::spatial::{Pyramid, shuffled};
 
 /// A patch as the network sees it: neighbourhoods, and the labels in the
 /// pyramid's shuffled order.
@@ -27,7 +27,11 @@ impl Prepared {
         rng: &mut ChaCha8Rng,
         device: &Device,
     ) -> Result<Prepared> {
-        let pyramid = Pyramid::new(&patch.points, &backbone.ratios, rng);
+        let order = shuffled(patch.points.len(), rng);
+        let pyramid = match &patch.neighbours {
+            Some(nb) => Pyramid::with_input_neighbours(&patch.points, &backbone.ratios, order, nb),
+            None => Pyramid::with_order(&patch.points, &backbone.ratios, order),
+        };
         let labels = pyramid
             .order
             .iter()
