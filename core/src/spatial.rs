@@ -582,12 +582,24 @@ mod tests {
         assert_eq!(found, exact);
     }
 
-    #[test]
-    fn patch_neighbours_are_the_patch_knn() {
-        let points = random_points(8, 4000, 0.1);
+    /// A random cloud of `n` points, its rows, and the `size` points
+    /// nearest to its point `centre`.
+    fn cloud_patch(
+        seed: u64,
+        n: usize,
+        centre: usize,
+        size: usize,
+    ) -> (Vec<[f32; 3]>, SceneRows, Vec<u32>) {
+        let points = random_points(seed, n, 0.1);
         let t = tree(&points);
         let rows = SceneRows::new(&t, &points);
-        let members = patch(&t, points[10], 900);
+        let members = patch(&t, points[centre], size);
+        (points, rows, members)
+    }
+
+    #[test]
+    fn patch_neighbours_are_the_patch_knn() {
+        let (points, rows, members) = cloud_patch(8, 4000, 10, 900);
         let mut rng = ChaCha8Rng::seed_from_u64(2);
         let order = shuffled(members.len(), &mut rng);
         let members: Vec<u32> = order.iter().map(|&j| members[j as usize]).collect();
@@ -610,10 +622,7 @@ mod tests {
 
     #[test]
     fn a_patch_pyramid_from_the_clouds_rows_is_the_searched_one() {
-        let points = random_points(9, 5000, 0.1);
-        let t = tree(&points);
-        let rows = SceneRows::new(&t, &points);
-        let members = patch(&t, points[3], 1200);
+        let (points, rows, members) = cloud_patch(9, 5000, 3, 1200);
         let at: Vec<[f32; 3]> = members.iter().map(|&m| points[m as usize]).collect();
         let order = shuffled(at.len(), &mut ChaCha8Rng::seed_from_u64(4));
         let found = patch_neighbours(&rows, &members, &at);
