@@ -80,8 +80,20 @@ impl SceneData {
         self.labelled.len()
     }
 
-    /// The `n` points nearest to point `seed`.
+    /// The `n` points nearest to point `seed`, with their neighbour lists.
     pub fn patch_at(&self, seed: usize, n: usize) -> Patch {
+        let mut p = self.points_at(seed, n);
+        self.add_neighbours(&mut p);
+        p
+    }
+
+    /// The patch's neighbour lists, from the scene's rows.
+    fn add_neighbours(&self, p: &mut Patch) {
+        p.neighbours = Some(patch_neighbours(&self.rows, &p.indices, &p.points));
+    }
+
+    /// [`SceneData::patch_at`] without the lists (a candidate patch).
+    fn points_at(&self, seed: usize, n: usize) -> Patch {
         let centre = self.positions[seed];
         let indices = patch(&self.tree, centre, n.min(self.len()));
         let points: Vec<[f32; 3]> = indices
@@ -92,7 +104,7 @@ impl SceneData {
             })
             .collect();
         Patch {
-            neighbours: Some(patch_neighbours(&self.rows, &indices, &points)),
+            neighbours: None,
             points,
             labels: indices.iter().map(|&i| self.labels[i as usize]).collect(),
             traversability: indices
@@ -126,7 +138,7 @@ impl SceneData {
         let mut best: Option<(f32, Patch)> = None;
         for _ in 0..16 {
             let seed = self.labelled[rng.random_range(0..self.labelled.len())] as usize;
-            let p = self.patch_at(seed, n);
+            let p = self.points_at(seed, n);
             let (pos, neg) = (
                 p.count(Label::Positive) as f32,
                 p.count(Label::Negative) as f32,
@@ -139,7 +151,10 @@ impl SceneData {
                 break;
             }
         }
-        best.expect("tried at least once").1
+        let mut best = best.expect("tried at least once").1;
+        // Only the patch kept needs its lists.
+        self.add_neighbours(&mut best);
+        best
     }
 }
 
@@ -255,6 +270,12 @@ mod tests {
         let b = data.balanced_patch(40, &mut ChaCha8Rng::seed_from_u64(1));
         let (pos, neg) = (b.count(Label::Positive), b.count(Label::Negative));
         assert!(pos >= 10 && neg >= 10, "balanced: {pos} / {neg}");
+        // Both kinds carry their lists, within the patch.
+        for q in [&p, &b] {
+            let nb = q.neighbours.as_ref().expect("lists");
+            assert_eq!(nb.len(), q.points.len() * crate::spatial::K);
+            assert!(nb.iter().all(|&j| (j as usize) < q.points.len()));
+        }
         assert_eq!(
             data.patch_at(5, 10_000).indices.len(),
             400,
