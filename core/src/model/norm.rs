@@ -116,8 +116,9 @@ impl CustomOp3 for LinearNorm {
         res: &Tensor,
         grad: &Tensor,
     ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        let guard = self.state.lock().expect("state lock");
-        let Some(State { y, mean, var }) = guard.as_ref() else {
+        // The backward pass is the product's last reader: `dy` takes its place.
+        let state = self.state.lock().expect("state lock").take();
+        let Some(State { mut y, mean, var }) = state else {
             bail!("linear and batch norm: backward before forward");
         };
         let (rows, c_in) = x.dims2()?;
@@ -126,43 +127,40 @@ impl CustomOp3 for LinearNorm {
         let gamma = gb.narrow(0, 0, 1)?.flatten_all()?.to_vec1::<f32>()?;
         let (slope, fma) = (self.slope, Fma::detect());
         // The gradient of `y`, kept inside the op, then the two products.
-        let (dy, dgb) = with_values(res, "res", |z| {
+        let dgb = with_values(res, "res", |z| {
             with_values(grad, "grad", |g| {
                 // sums of dz and of dz * yhat, per channel
                 let sums = channel_sums(rows, 2 * c, |r, acc| {
                     let span = r.start * c..r.end * c;
                     let (y, z, g) = (&y[span.clone()], &z[span.clone()], &g[span]);
-                    norm_grad_sums::dispatch(fma, y, z, g, mean, &inv, slope, acc)
+                    norm_grad_sums::dispatch(fma, y, z, g, &mean, &inv, slope, acc)
                 });
                 let n = rows as f32;
                 let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
                 let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
                 let stats = NormGrad {
-                    mean,
+                    mean: &mean,
                     inv: &inv,
                     gamma: &gamma,
                     mean_dy: &mean_dy,
                     mean_dyx: &mean_dyx,
                     slope,
                 };
-                let mut dy = vec![0.0f32; y.len()];
                 let step = CHUNK * 64 * c;
-                dy.par_chunks_mut(step)
-                    .enumerate()
-                    .for_each(|(chunk, out)| {
-                        let span = chunk * step..chunk * step + out.len();
-                        let (y, z, g) = (&y[span.clone()], &z[span.clone()], &g[span]);
-                        norm_grad_rows::dispatch(fma, y, z, g, &stats, out)
-                    });
+                y.par_chunks_mut(step).enumerate().for_each(|(chunk, ys)| {
+                    let span = chunk * step..chunk * step + ys.len();
+                    let (z, g) = (&z[span.clone()], &g[span]);
+                    norm_grad_rows::dispatch(fma, ys, z, g, &stats)
+                });
                 // [dgamma; dbeta]
                 let dgb: Vec<f32> = (0..c)
                     .map(|o| sums[c + o] as f32)
                     .chain((0..c).map(|o| sums[o] as f32))
                     .collect();
-                (dy, dgb)
+                dgb
             })
         })??;
-        drop(guard);
+        let dy = y;
         // dx = dy W, skipped for inputs without a gradient (the geometry).
         let dx = if x.track_op() {
             let dx = with_values(w, "W", |w| {
@@ -286,24 +284,24 @@ struct NormGrad<'a> {
 mod norm_grad_rows {
     use super::*;
 
-    /// `dx = gamma * inv * (dy - mean(dy) - xhat * mean(dy * xhat))`.
+    /// `dx = gamma * inv * (dy - mean(dy) - xhat * mean(dy * xhat))`, in
+    /// place of `x`.
     #[inline(always)]
-    fn rows<A: Arith>(x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]) {
+    fn rows<A: Arith>(x: &mut [f32], z: &[f32], g: &[f32], s: &NormGrad) {
         let c = s.mean.len();
-        for (((orow, xr), zr), gr) in out
+        for ((xr, zr), gr) in x
             .chunks_exact_mut(c)
-            .zip(x.chunks_exact(c))
             .zip(z.chunks_exact(c))
             .zip(g.chunks_exact(c))
         {
             for o in 0..c {
                 let xhat = (xr[o] - s.mean[o]) * s.inv[o];
                 let d = leaky(s.slope, zr[o], gr[o]);
-                orow[o] = s.gamma[o] * s.inv[o] * (d - s.mean_dy[o] - xhat * s.mean_dyx[o]);
+                xr[o] = s.gamma[o] * s.inv[o] * (d - s.mean_dy[o] - xhat * s.mean_dyx[o]);
             }
         }
     }
-    with_fma!(rows, rows_avx, (x: &[f32], z: &[f32], g: &[f32], s: &NormGrad, out: &mut [f32]));
+    with_fma!(rows, rows_avx, (x: &mut [f32], z: &[f32], g: &[f32], s: &NormGrad));
 }
 
 /// A shared MLP's training pass: `leaky(batch_norm(x W^T))` over the rows
