@@ -4,10 +4,11 @@
 
 use std::sync::Arc;
 
-use candle_core::{ModuleT, Result, Tensor, Var};
+use candle_core::{DType, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
+use super::block::{BlockShape, MLPS, Mlp, residual_block};
 use super::norm::linear_norm_leaky;
 use super::ops::leaky_relu;
 use super::pool::attentive_pool;
@@ -68,8 +69,21 @@ impl SharedMlp {
         };
         let w = self.linear.weight();
         let (z, mean, var) = linear_norm_leaky(x, w, gamma, beta, norm.eps(), self.leaky_slope)?;
-        let rows = x.dim(0)? as f32;
-        let m = momentum as f32;
+        self.update_running(norm, &mean, &var, x.dim(0)?, momentum)?;
+        Ok(z)
+    }
+
+    /// Moves the running statistics toward a batch's (the mean and biased
+    /// variance of `x W^T` over `rows` rows), as candle's `BatchNorm` does.
+    fn update_running(
+        &self,
+        norm: &BatchNorm,
+        mean: &[f32],
+        var: &[f32],
+        rows: usize,
+        momentum: f64,
+    ) -> Result<()> {
+        let (rows, m) = (rows as f32, momentum as f32);
         let bias = match self.linear.bias() {
             Some(b) => b.to_vec1::<f32>()?,
             None => vec![0.0; mean.len()],
@@ -90,8 +104,23 @@ impl SharedMlp {
         update(
             norm.running_var(),
             var.iter().map(|v| v * rows / (rows - 1.0)).collect(),
-        )?;
-        Ok(z)
+        )
+    }
+
+    /// The layer's shape and its pieces in a residual block's flat
+    /// parameters (`W`, `gamma`, `beta`), where it has batch norm.
+    fn block_parts(&self) -> Option<(Mlp, [Tensor; 3])> {
+        let norm = self.norm.as_ref()?;
+        let (gamma, beta) = norm.weight_and_bias()?;
+        let w = self.linear.weight();
+        let (c, c_in) = w.dims2().ok()?;
+        let mlp = Mlp {
+            c_in,
+            c,
+            eps: norm.eps() as f32,
+            slope: self.leaky_slope.map(|s| s as f32),
+        };
+        Some((mlp, [w.flatten_all().ok()?, gamma.clone(), beta.clone()]))
     }
 
     /// The layer on `(rows, c_in)`.
@@ -166,11 +195,22 @@ impl LocalSpatialEncoding {
 /// `xyz_i, xyz_j` appended (`(n * K, 10)`).
 pub fn geometry(encoding: Encoding, xyz: &[[f32; 3]], neighbours: &[u32]) -> Result<Tensor> {
     let width = encoding.channels();
+    let g = geometry_values(encoding, xyz, neighbours);
+    Tensor::from_vec(g, (neighbours.len(), width), &candle_core::Device::Cpu)
+}
+
+/// [`geometry`]'s values, row-major.
+pub(crate) fn geometry_values(
+    encoding: Encoding,
+    xyz: &[[f32; 3]],
+    neighbours: &[u32],
+) -> Vec<f32> {
+    let width = encoding.channels();
     let mut g = vec![0.0; neighbours.len() * width];
     for (row, (&j, out)) in neighbours.iter().zip(g.chunks_exact_mut(width)).enumerate() {
         pair_geometry(encoding, xyz[row / K], xyz[j as usize], out);
     }
-    Tensor::from_vec(g, (neighbours.len(), width), &candle_core::Device::Cpu)
+    g
 }
 
 /// One pair's raw geometry into `g` (its first `encoding.channels()`
@@ -252,7 +292,87 @@ impl DilatedResidualBlock {
         })
     }
 
+    /// The block on `x (n, c_in)`: on the batch's statistics through the
+    /// fused op ([`residual_block`]), otherwise composed.
     pub fn forward_t(
+        &self,
+        x: &Tensor,
+        xyz: &Arc<Vec<[f32; 3]>>,
+        neighbours: &Arc<Vec<u32>>,
+        norm: Norm,
+    ) -> Result<Tensor> {
+        match norm {
+            Norm::Batch { momentum } if x.device().is_cpu() && x.dtype() == DType::F32 => {
+                match self.fused(x, xyz, neighbours, momentum)? {
+                    Some(out) => Ok(out),
+                    None => self.forward_composed(x, xyz, neighbours, norm),
+                }
+            }
+            _ => self.forward_composed(x, xyz, neighbours, norm),
+        }
+    }
+
+    /// The block's training pass as one op; `None` where a layer has no
+    /// batch norm to fuse.
+    fn fused(
+        &self,
+        x: &Tensor,
+        xyz: &Arc<Vec<[f32; 3]>>,
+        neighbours: &Arc<Vec<u32>>,
+        momentum: f64,
+    ) -> Result<Option<Tensor>> {
+        let mlps = self.mlps();
+        let Some(parts) = mlps
+            .iter()
+            .map(|m| m.block_parts())
+            .collect::<Option<Vec<_>>>()
+        else {
+            return Ok(None);
+        };
+        let mut pieces = Vec::new();
+        for (i, (_, tensors)) in parts.iter().enumerate() {
+            pieces.extend(tensors.iter().cloned());
+            // pooling's scores after each encoding
+            if i == 1 {
+                pieces.push(self.pool1.score.weight().flatten_all()?);
+            } else if i == 3 {
+                pieces.push(self.pool2.score.weight().flatten_all()?);
+            }
+        }
+        let shape = BlockShape {
+            mlps: std::array::from_fn(|i| parts[i].0),
+            pooled: self.pool1.score.weight().dim(0)?,
+            slope: self.slope as f32,
+            encoding: self.encode1.encoding,
+        };
+        let params = Tensor::cat(&pieces, 0)?;
+        let (out, stats) = residual_block(x, &params, shape, xyz, neighbours)?;
+        let n = x.dim(0)?;
+        for (i, (mlp, (mean, var))) in mlps.iter().zip(&stats).enumerate() {
+            // the encodings run on the pairs
+            let rows = if i == 1 || i == 3 { n * K } else { n };
+            if let Some(norm) = &mlp.norm {
+                mlp.update_running(norm, mean, var, rows, momentum)?;
+            }
+        }
+        Ok(Some(out))
+    }
+
+    /// The block's MLPs in the fused op's order.
+    fn mlps(&self) -> [&SharedMlp; MLPS] {
+        [
+            &self.input,
+            &self.encode1.mlp,
+            &self.pool1.mlp,
+            &self.encode2,
+            &self.pool2.mlp,
+            &self.output,
+            &self.shortcut,
+        ]
+    }
+
+    /// The block from candle's ops and the per-layer custom ops.
+    pub fn forward_composed(
         &self,
         x: &Tensor,
         xyz: &[[f32; 3]],

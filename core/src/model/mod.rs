@@ -3,6 +3,7 @@
 //! baseline's binary segmentation). A module per layer, each with
 //! `new(config, vb)` and `forward`; weights load through `VarBuilder`.
 
+mod block;
 pub mod fused;
 pub(crate) mod kernels;
 pub mod layers;

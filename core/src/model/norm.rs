@@ -30,12 +30,12 @@ struct LinearNorm {
     state: Arc<Mutex<Option<State>>>,
 }
 
-struct State {
+pub(super) struct State {
     /// `x W^T`, `(rows, c)`.
     y: Vec<f32>,
-    mean: Vec<f32>,
+    pub mean: Vec<f32>,
     /// The biased variance.
-    var: Vec<f32>,
+    pub var: Vec<f32>,
 }
 
 /// Per-channel sums over row chunks, in parallel: `f(rows, acc)` adds a
@@ -59,6 +59,130 @@ fn channel_sums(
     sum_in_order(parts, width)
 }
 
+/// The batch's forward pass on row-major values: `leaky(batch_norm(x
+/// W^T))` over `rows` rows of `x`, with `W (c, c_in)` and `c = gamma.len()`.
+/// Returns the output and the [`State`] its backward pass takes.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn norm_forward(
+    x: &[f32],
+    c_in: usize,
+    w: &[f32],
+    gamma: &[f32],
+    beta: &[f32],
+    eps: f32,
+    slope: Option<f32>,
+) -> Result<(Vec<f32>, State)> {
+    let c = gamma.len();
+    let rows = x.len() / c_in.max(1);
+    if c_in == 0 || x.len() != rows * c_in || w.len() != c * c_in || beta.len() != c || rows < 2 {
+        bail!(
+            "linear and batch norm of {rows} x {c_in} by {} values for {c} channels",
+            w.len()
+        );
+    }
+    // W^T is W's storage read by columns, as `matmul(&w.t())` reads it.
+    let y = product((rows, c, c_in), x, (c_in, 1), w, (1, c_in))?;
+    let fma = Fma::detect();
+    let sum = channel_sums(rows, c, |r, acc| {
+        norm_sum::dispatch(fma, &y[r.start * c..r.end * c], acc)
+    });
+    let mean: Vec<f32> = sum.iter().map(|s| (s / rows as f64) as f32).collect();
+    let sq = channel_sums(rows, c, |r, acc| {
+        norm_square::dispatch(fma, &y[r.start * c..r.end * c], &mean, acc)
+    });
+    let var: Vec<f32> = sq.iter().map(|s| (s / rows as f64) as f32).collect();
+    let scale: Vec<f32> = var
+        .iter()
+        .zip(gamma)
+        .map(|(v, g)| g / (v + eps).sqrt())
+        .collect();
+    let shift: Vec<f32> = (0..c).map(|o| beta[o] - mean[o] * scale[o]).collect();
+    let mut out = vec![0.0f32; y.len()];
+    out.par_chunks_mut(CHUNK * 64 * c)
+        .zip(y.par_chunks(CHUNK * 64 * c))
+        .for_each(|(o, ys)| norm_apply::dispatch(fma, ys, &scale, &shift, slope, o));
+    Ok((out, State { y, mean, var }))
+}
+
+/// What [`norm_backward`] gives: `dx` (where asked), `dW (c, c_in)` and
+/// `[dgamma; dbeta] (2, c)`.
+pub(super) struct NormGrads {
+    pub dx: Option<Vec<f32>>,
+    pub dw: Vec<f32>,
+    pub dgb: Vec<f32>,
+}
+
+/// The backward pass of [`norm_forward`] from the output's gradient `g`.
+/// The leaky ReLU's sign is read from `z` with `slope`: the pass's own
+/// output, or, where the ReLU comes after a sum (a residual block's), that
+/// sum's output.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn norm_backward(
+    state: State,
+    x: &[f32],
+    c_in: usize,
+    w: &[f32],
+    gamma: &[f32],
+    eps: f32,
+    slope: Option<f32>,
+    z: &[f32],
+    g: &[f32],
+    want_dx: bool,
+) -> Result<NormGrads> {
+    let State { mut y, mean, var } = state;
+    let c = mean.len();
+    let rows = y.len() / c;
+    if z.len() != y.len() || g.len() != y.len() || x.len() != rows * c_in || gamma.len() != c {
+        bail!("linear and batch norm: backward of {rows} x {c_in} by {c} on other shapes");
+    }
+    let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + eps).sqrt()).collect();
+    let fma = Fma::detect();
+    // The gradient of `y`, in `y`'s place (the backward pass is its last
+    // reader), then the two products.
+    let sums = channel_sums(rows, 2 * c, |r, acc| {
+        let span = r.start * c..r.end * c;
+        let (y, z, g) = (&y[span.clone()], &z[span.clone()], &g[span]);
+        norm_grad_sums::dispatch(fma, y, z, g, &mean, &inv, slope, acc)
+    });
+    let n = rows as f32;
+    let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
+    let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
+    let stats = NormGrad {
+        mean: &mean,
+        inv: &inv,
+        gamma,
+        mean_dy: &mean_dy,
+        mean_dyx: &mean_dyx,
+        slope,
+    };
+    let step = CHUNK * 64 * c;
+    y.par_chunks_mut(step).enumerate().for_each(|(chunk, ys)| {
+        let span = chunk * step..chunk * step + ys.len();
+        let (z, g) = (&z[span.clone()], &g[span]);
+        norm_grad_rows::dispatch(fma, ys, z, g, &stats)
+    });
+    let dgb: Vec<f32> = (0..c)
+        .map(|o| sums[c + o] as f32)
+        .chain((0..c).map(|o| sums[o] as f32))
+        .collect();
+    let dy = y;
+    // dx = dy W, skipped for inputs without a gradient (the geometry).
+    let dx = if want_dx {
+        Some(product((rows, c_in, c), &dy, (c, 1), w, (c_in, 1))?)
+    } else {
+        None
+    };
+    // dW^T = x^T dy, as candle computes it for `w.t()`, then laid out as W.
+    let dwt = product((c_in, c, rows), x, (1, c_in), &dy, (c, 1))?;
+    let mut dw = vec![0.0f32; c * c_in];
+    for (i, row) in dwt.chunks_exact(c).enumerate() {
+        for (o, &v) in row.iter().enumerate() {
+            dw[o * c_in + i] = v;
+        }
+    }
+    Ok(NormGrads { dx, dw, dgb })
+}
+
 impl CustomOp3 for LinearNorm {
     fn name(&self) -> &'static str {
         "linear-norm"
@@ -78,33 +202,12 @@ impl CustomOp3 for LinearNorm {
         let gb = values(s3, l3, "gamma and beta")?;
         let (rows, c_in) = l1.shape().dims2()?;
         let (c, w_in) = l2.shape().dims2()?;
-        if w_in != c_in || gb.len() != 2 * c || rows < 2 {
+        if w_in != c_in || gb.len() != 2 * c {
             bail!("linear and batch norm of {rows} x {c_in} by {c} x {w_in}");
         }
         let (gamma, beta) = gb.split_at(c);
-        // W^T is W's storage read by columns, as `matmul(&w.t())` reads it.
-        let y = product((rows, c, c_in), x, (c_in, 1), w, (1, c_in))?;
-        let fma = Fma::detect();
-        let sum = channel_sums(rows, c, |r, acc| {
-            norm_sum::dispatch(fma, &y[r.start * c..r.end * c], acc)
-        });
-        let mean: Vec<f32> = sum.iter().map(|s| (s / rows as f64) as f32).collect();
-        let sq = channel_sums(rows, c, |r, acc| {
-            norm_square::dispatch(fma, &y[r.start * c..r.end * c], &mean, acc)
-        });
-        let var: Vec<f32> = sq.iter().map(|s| (s / rows as f64) as f32).collect();
-        let scale: Vec<f32> = var
-            .iter()
-            .zip(gamma)
-            .map(|(v, g)| g / (v + self.eps).sqrt())
-            .collect();
-        let shift: Vec<f32> = (0..c).map(|o| beta[o] - mean[o] * scale[o]).collect();
-        let mut out = vec![0.0f32; y.len()];
-        let slope = self.slope;
-        out.par_chunks_mut(CHUNK * 64 * c)
-            .zip(y.par_chunks(CHUNK * 64 * c))
-            .for_each(|(o, ys)| norm_apply::dispatch(fma, ys, &scale, &shift, slope, o));
-        *self.state.lock().expect("state lock") = Some(State { y, mean, var });
+        let (out, state) = norm_forward(x, c_in, w, gamma, beta, self.eps, self.slope)?;
+        *self.state.lock().expect("state lock") = Some(state);
         Ok((CpuStorage::F32(out), Shape::from((rows, c))))
     }
 
@@ -116,71 +219,39 @@ impl CustomOp3 for LinearNorm {
         res: &Tensor,
         grad: &Tensor,
     ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
-        // The backward pass is the product's last reader: `dy` takes its place.
         let state = self.state.lock().expect("state lock").take();
-        let Some(State { mut y, mean, var }) = state else {
+        let Some(state) = state else {
             bail!("linear and batch norm: backward before forward");
         };
         let (rows, c_in) = x.dims2()?;
-        let c = mean.len();
-        let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + self.eps).sqrt()).collect();
+        let c = state.mean.len();
         let gamma = gb.narrow(0, 0, 1)?.flatten_all()?.to_vec1::<f32>()?;
-        let (slope, fma) = (self.slope, Fma::detect());
-        // The gradient of `y`, kept inside the op, then the two products.
-        let dgb = with_values(res, "res", |z| {
-            with_values(grad, "grad", |g| {
-                // sums of dz and of dz * yhat, per channel
-                let sums = channel_sums(rows, 2 * c, |r, acc| {
-                    let span = r.start * c..r.end * c;
-                    let (y, z, g) = (&y[span.clone()], &z[span.clone()], &g[span]);
-                    norm_grad_sums::dispatch(fma, y, z, g, &mean, &inv, slope, acc)
-                });
-                let n = rows as f32;
-                let mean_dy: Vec<f32> = (0..c).map(|o| sums[o] as f32 / n).collect();
-                let mean_dyx: Vec<f32> = (0..c).map(|o| sums[c + o] as f32 / n).collect();
-                let stats = NormGrad {
-                    mean: &mean,
-                    inv: &inv,
-                    gamma: &gamma,
-                    mean_dy: &mean_dy,
-                    mean_dyx: &mean_dyx,
-                    slope,
-                };
-                let step = CHUNK * 64 * c;
-                y.par_chunks_mut(step).enumerate().for_each(|(chunk, ys)| {
-                    let span = chunk * step..chunk * step + ys.len();
-                    let (z, g) = (&z[span.clone()], &g[span]);
-                    norm_grad_rows::dispatch(fma, ys, z, g, &stats)
-                });
-                // [dgamma; dbeta]
-                let dgb: Vec<f32> = (0..c)
-                    .map(|o| sums[c + o] as f32)
-                    .chain((0..c).map(|o| sums[o] as f32))
-                    .collect();
-                dgb
+        let grads = with_values(x, "x", |xv| {
+            with_values(w, "W", |wv| {
+                with_values(res, "res", |z| {
+                    with_values(grad, "grad", |g| {
+                        norm_backward(
+                            state,
+                            xv,
+                            c_in,
+                            wv,
+                            &gamma,
+                            self.eps,
+                            self.slope,
+                            z,
+                            g,
+                            x.track_op(),
+                        )
+                    })
+                })
             })
-        })??;
-        let dy = y;
-        // dx = dy W, skipped for inputs without a gradient (the geometry).
-        let dx = if x.track_op() {
-            let dx = with_values(w, "W", |w| {
-                product((rows, c_in, c), &dy, (c, 1), w, (c_in, 1))
-            })??;
-            Some(tensor(dx, (rows, c_in))?)
-        } else {
-            None
-        };
-        // dW^T = x^T dy, as candle computes it for `w.t()`, then laid out as W.
-        let dwt = with_values(x, "x", |x| {
-            product((c_in, c, rows), x, (1, c_in), &dy, (c, 1))
-        })??;
-        let mut dw = vec![0.0f32; c * c_in];
-        for (i, row) in dwt.chunks_exact(c).enumerate() {
-            for (o, &v) in row.iter().enumerate() {
-                dw[o * c_in + i] = v;
-            }
-        }
-        Ok((dx, Some(tensor(dw, (c, c_in))?), Some(tensor(dgb, (2, c))?)))
+        })?????;
+        let dx = grads.dx.map(|dx| tensor(dx, (rows, c_in))).transpose()?;
+        Ok((
+            dx,
+            Some(tensor(grads.dw, (c, c_in))?),
+            Some(tensor(grads.dgb, (2, c))?),
+        ))
     }
 }
 

@@ -464,6 +464,161 @@ impl AttentivePool {
     }
 }
 
+/// Attentive pooling's forward pass on row-major values: `f (n_src, cf)`,
+/// `g (n * K, cg)`, `W (c, c)` -> `(n, c)`.
+pub(super) fn pool_forward_values(
+    f: &[f32],
+    g: &[f32],
+    w: &[f32],
+    nb: &[u32],
+    cf: usize,
+    fma: Option<Fma>,
+) -> Result<Vec<f32>> {
+    let c = (w.len() as f64).sqrt() as usize;
+    let n = nb.len() / K;
+    check_widths(f, g, w, nb, c, cf)?;
+    let split = Split::new(w, c, cf);
+    let sf = rows_times(f, &split.wt_f, c, fma);
+    let mut out = vec![0.0f32; n * c];
+    out.par_chunks_mut(CHUNK * c)
+        .enumerate()
+        .for_each(|(k, o)| {
+            at_widths!(split, |w| pool_forward::dispatch(
+                fma,
+                w,
+                f,
+                g,
+                &sf,
+                nb,
+                &split,
+                k * CHUNK,
+                o
+            ))
+        });
+    Ok(out)
+}
+
+/// The values' shapes agree with `W (c, c)` split at `cf` and with the
+/// neighbour lists, and every neighbour is a row of `f`.
+fn check_widths(f: &[f32], g: &[f32], w: &[f32], nb: &[u32], c: usize, cf: usize) -> Result<()> {
+    let cg = c.saturating_sub(cf);
+    if w.len() != c * c
+        || cf == 0
+        || cg == 0
+        || !nb.len().is_multiple_of(K)
+        || g.len() != nb.len() * cg
+        || !f.len().is_multiple_of(cf)
+    {
+        bail!(
+            "attentive pooling of {} feature values ({cf} a point), {} pair values, {} scores",
+            f.len(),
+            g.len(),
+            w.len()
+        );
+    }
+    let n_src = f.len() / cf;
+    if nb.iter().any(|&j| j as usize >= n_src) {
+        bail!("attentive pooling: a neighbour index past {n_src} points");
+    }
+    Ok(())
+}
+
+/// What [`pool_backward_values`] gives: `df (n_src, cf)`, `dg (n * K, cg)`,
+/// `dW (c, c)`.
+pub(super) struct PoolGrads {
+    pub df: Vec<f32>,
+    pub dg: Vec<f32>,
+    pub dw: Vec<f32>,
+}
+
+/// Attentive pooling's backward pass on row-major values, from the
+/// forward pass's inputs, its output `pooled` and that output's gradient.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn pool_backward_values(
+    f: &[f32],
+    g: &[f32],
+    w: &[f32],
+    nb: &[u32],
+    cf: usize,
+    pooled: &[f32],
+    dout: &[f32],
+    fma: Option<Fma>,
+) -> Result<PoolGrads> {
+    let c = (w.len() as f64).sqrt() as usize;
+    check_widths(f, g, w, nb, c, cf)?;
+    let (n, n_src, cg) = (nb.len() / K, f.len() / cf, c - cf);
+    if pooled.len() != n * c || dout.len() != n * c {
+        bail!("attentive pooling: backward of {n} points from other shapes");
+    }
+    let split = Split::new(w, c, cf);
+    let sf = rows_times(f, &split.wt_f, c, fma);
+    let mut ds = scratch(n * K * c);
+    let mut da = scratch(n * K * cf);
+    let mut dg = vec![0.0f32; n * K * cg];
+    let parts: Vec<Vec<f32>> = ds
+        .par_chunks_mut(PART * K * c)
+        .zip(da.par_chunks_mut(PART * K * cf))
+        .zip(dg.par_chunks_mut(PART * K * cg))
+        .enumerate()
+        .map(|(k, ((dsc, dac), dgc))| {
+            let mut dw_g = vec![0.0f32; c * cg];
+            let first = k * PART;
+            let span = first * c..(first + dgc.len() / (K * cg)) * c;
+            at_widths!(&split, |w| pool_backward::dispatch(
+                fma,
+                w,
+                f,
+                g,
+                &sf,
+                nb,
+                &split,
+                first,
+                &pooled[span.clone()],
+                &dout[span],
+                dsc,
+                dac,
+                dgc,
+                &mut dw_g,
+            ));
+            dw_g
+        })
+        .collect();
+    let dw_g = sum_in_order(parts, c * cg);
+    let (starts, rows) = takers(nb, n_src);
+    let mut df = vec![0.0f32; n_src * cf];
+    let parts: Vec<Vec<f32>> = df
+        .par_chunks_mut(PART * cf)
+        .enumerate()
+        .map(|(k, dfc)| {
+            let mut dw_f = vec![0.0f32; c * cf];
+            at_widths!(&split, |w| pool_sources::dispatch(
+                fma,
+                w,
+                f,
+                &split,
+                &starts,
+                &rows,
+                &ds,
+                &da,
+                k * PART,
+                dfc,
+                &mut dw_f,
+            ));
+            dw_f
+        })
+        .collect();
+    keep(ds);
+    keep(da);
+    let dw_f = sum_in_order(parts, c * cf);
+    let dw: Vec<f32> = dw_f
+        .chunks_exact(cf)
+        .zip(dw_g.chunks_exact(cg))
+        .flat_map(|(a, b)| a.iter().chain(b))
+        .copied()
+        .collect();
+    Ok(PoolGrads { df, dg, dw })
+}
+
 impl CustomOp3 for AttentivePool {
     fn name(&self) -> &'static str {
         "attentive-pool"
@@ -484,29 +639,7 @@ impl CustomOp3 for AttentivePool {
             values(s2, l2, "g")?,
             values(s3, l3, "W")?,
         );
-        let n_src = f.len() / cf;
-        if self.neighbours.iter().any(|&j| j as usize >= n_src) {
-            bail!("attentive pooling: a neighbour index past {n_src} points");
-        }
-        let split = Split::new(w, c, cf);
-        let (nb, fma) = (&self.neighbours[..], self.fma);
-        let sf = rows_times(f, &split.wt_f, c, fma);
-        let mut out = vec![0.0f32; n * c];
-        out.par_chunks_mut(CHUNK * c)
-            .enumerate()
-            .for_each(|(k, o)| {
-                at_widths!(split, |w| pool_forward::dispatch(
-                    fma,
-                    w,
-                    f,
-                    g,
-                    &sf,
-                    nb,
-                    &split,
-                    k * CHUNK,
-                    o
-                ))
-            });
+        let out = pool_forward_values(f, g, w, &self.neighbours, cf, self.fma)?;
         Ok((CpuStorage::F32(out), (n, c).into()))
     }
 
@@ -519,87 +652,31 @@ impl CustomOp3 for AttentivePool {
         grad: &Tensor,
     ) -> Result<(Option<Tensor>, Option<Tensor>, Option<Tensor>)> {
         let (n, c, cf) = self.dims(f.shape(), g.shape(), w.shape())?;
-        let n_src = f.dim(0)?;
-        let cg = c - cf;
-        let split = Split::new(&w.flatten_all()?.to_vec1::<f32>()?, c, cf);
-        let (nb, fma) = (&self.neighbours[..], self.fma);
-        let (df, dg, dw_f, dw_g) = with_values(f, "f", |f| {
+        let (n_src, cg) = (f.dim(0)?, c - cf);
+        let grads = with_values(f, "f", |f| {
             with_values(g, "g", |g| {
-                with_values(res, "pooled", |pooled| {
-                    with_values(grad, "grad", |dout| {
-                        let sf = rows_times(f, &split.wt_f, c, fma);
-                        let mut ds = scratch(n * K * c);
-                        let mut da = scratch(n * K * cf);
-                        let mut dg = vec![0.0f32; n * K * cg];
-                        let parts: Vec<Vec<f32>> = ds
-                            .par_chunks_mut(PART * K * c)
-                            .zip(da.par_chunks_mut(PART * K * cf))
-                            .zip(dg.par_chunks_mut(PART * K * cg))
-                            .enumerate()
-                            .map(|(k, ((dsc, dac), dgc))| {
-                                let mut dw_g = vec![0.0f32; c * cg];
-                                let first = k * PART;
-                                let span = first * c..(first + dgc.len() / (K * cg)) * c;
-                                at_widths!(&split, |w| pool_backward::dispatch(
-                                    fma,
-                                    w,
-                                    f,
-                                    g,
-                                    &sf,
-                                    nb,
-                                    &split,
-                                    first,
-                                    &pooled[span.clone()],
-                                    &dout[span],
-                                    dsc,
-                                    dac,
-                                    dgc,
-                                    &mut dw_g,
-                                ));
-                                dw_g
-                            })
-                            .collect();
-                        let dw_g = sum_in_order(parts, c * cg);
-                        let (starts, rows) = takers(nb, n_src);
-                        let mut df = vec![0.0f32; n_src * cf];
-                        let parts: Vec<Vec<f32>> = df
-                            .par_chunks_mut(PART * cf)
-                            .enumerate()
-                            .map(|(k, dfc)| {
-                                let mut dw_f = vec![0.0f32; c * cf];
-                                at_widths!(&split, |w| pool_sources::dispatch(
-                                    fma,
-                                    w,
-                                    f,
-                                    &split,
-                                    &starts,
-                                    &rows,
-                                    &ds,
-                                    &da,
-                                    k * PART,
-                                    dfc,
-                                    &mut dw_f,
-                                ));
-                                dw_f
-                            })
-                            .collect();
-                        keep(ds);
-                        keep(da);
-                        (df, dg, sum_in_order(parts, c * cf), dw_g)
+                with_values(w, "W", |w| {
+                    with_values(res, "pooled", |pooled| {
+                        with_values(grad, "grad", |dout| {
+                            pool_backward_values(
+                                f,
+                                g,
+                                w,
+                                &self.neighbours,
+                                cf,
+                                pooled,
+                                dout,
+                                self.fma,
+                            )
+                        })
                     })
                 })
             })
-        })????;
-        let dw: Vec<f32> = dw_f
-            .chunks_exact(cf)
-            .zip(dw_g.chunks_exact(cg))
-            .flat_map(|(a, b)| a.iter().chain(b))
-            .copied()
-            .collect();
+        })??????;
         Ok((
-            Some(tensor(df, (n_src, cf))?),
-            Some(tensor(dg, (n * K, cg))?),
-            Some(tensor(dw, (c, c))?),
+            Some(tensor(grads.df, (n_src, cf))?),
+            Some(tensor(grads.dg, (n * K, cg))?),
+            Some(tensor(grads.dw, (c, c))?),
         ))
     }
 }
