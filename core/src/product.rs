@@ -49,9 +49,16 @@ pub(crate) fn product_with(
     {
         bail!("product of ({m}, {k}) by ({k}, {n}): an operand is too short");
     }
-    let mut dst = vec![0.0f32; m * n];
+    if k == 0 {
+        return Ok(vec![0.0; m * n]);
+    }
+    // Not zeroed first: gemm without `read_dst` writes every element of
+    // `dst` and reads none (a zeroed buffer was 1.6 % of a training step).
+    let mut dst: Vec<f32> = Vec::with_capacity(m * n);
     // SAFETY: every element read lies inside `lhs` and `rhs` (checked
-    // above) and `dst` holds the `m * n` written; nothing else aliases them.
+    // above); `dst`'s buffer holds the `m * n` values gemm writes, all of
+    // them since `k > 0` and `read_dst` is false, before the length is set;
+    // nothing else aliases them.
     #[allow(unsafe_code)]
     unsafe {
         gemm(
@@ -75,6 +82,7 @@ pub(crate) fn product_with(
             false,
             parallelism,
         );
+        dst.set_len(m * n);
     }
     Ok(dst)
 }

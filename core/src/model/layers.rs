@@ -4,11 +4,12 @@
 
 use std::sync::Arc;
 
-use candle_core::{DType, ModuleT, Result, Tensor, Var};
+use candle_core::{D, DType, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
 use super::block::{BlockShape, MLPS, Mlp, residual_block};
+use super::decoder::up_norm;
 use super::norm::linear_norm_leaky;
 use super::ops::leaky_relu;
 use super::pool::attentive_pool;
@@ -146,6 +147,41 @@ impl SharedMlp {
 }
 
 impl SharedMlp {
+    /// The layer on `[skip, coarse[up]]`, a decoder layer's input: the
+    /// skip connection `(n, cs)` and the coarser layer's `(m, cu)` taken at
+    /// each fine point's nearest coarse point `up (n)`. On the batch's
+    /// statistics through the fused op ([`up_norm`]), otherwise composed.
+    pub fn forward_up(
+        &self,
+        skip: &Tensor,
+        coarse: &Tensor,
+        up: &Tensor,
+        norm: Norm,
+    ) -> Result<Tensor> {
+        let cpu = |t: &Tensor| t.device().is_cpu() && t.dtype() == DType::F32;
+        if let (Some(bn), Norm::Batch { momentum }) = (&self.norm, norm)
+            && cpu(skip)
+            && cpu(coarse)
+            && let Some((gamma, beta)) = bn.weight_and_bias()
+        {
+            let rows = Arc::new(up.to_vec1::<u32>()?);
+            let (z, mean, var) = up_norm(
+                skip,
+                coarse,
+                &rows,
+                self.linear.weight(),
+                gamma,
+                beta,
+                bn.eps(),
+                self.leaky_slope,
+            )?;
+            self.update_running(bn, &mean, &var, skip.dim(0)?, momentum)?;
+            return Ok(z);
+        }
+        let gathered = coarse.index_select(up, 0)?;
+        self.forward_t(&Tensor::cat(&[skip, &gathered], D::Minus1)?, norm)
+    }
+
     /// The layer on `(n, c_in)` or `(n, k, c_in)`.
     pub fn forward_t(&self, x: &Tensor, norm: Norm) -> Result<Tensor> {
         // candle's backward pass gives every reshape a zeroed gradient and

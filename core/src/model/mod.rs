@@ -4,6 +4,7 @@
 //! `new(config, vb)` and `forward`; weights load through `VarBuilder`.
 
 mod block;
+mod decoder;
 pub mod fused;
 pub(crate) mod kernels;
 pub mod layers;

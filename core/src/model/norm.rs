@@ -82,6 +82,23 @@ pub(super) fn norm_forward(
     }
     // W^T is W's storage read by columns, as `matmul(&w.t())` reads it.
     let y = product((rows, c, c_in), x, (c_in, 1), w, (1, c_in))?;
+    normalise(y, gamma, beta, eps, slope)
+}
+
+/// Batch norm on the batch's statistics and the optional leaky ReLU, over
+/// the rows of the product `y` (`gamma.len()` channels).
+pub(super) fn normalise(
+    y: Vec<f32>,
+    gamma: &[f32],
+    beta: &[f32],
+    eps: f32,
+    slope: Option<f32>,
+) -> Result<(Vec<f32>, State)> {
+    let c = gamma.len();
+    let rows = y.len() / c.max(1);
+    if c == 0 || y.len() != rows * c || beta.len() != c || rows < 2 {
+        bail!("batch norm of {} values over {c} channels", y.len());
+    }
     let fma = Fma::detect();
     let sum = channel_sums(rows, c, |r, acc| {
         norm_sum::dispatch(fma, &y[r.start * c..r.end * c], acc)
@@ -129,11 +146,45 @@ pub(super) fn norm_backward(
     g: &[f32],
     want_dx: bool,
 ) -> Result<NormGrads> {
+    let rows = state.y.len() / state.mean.len().max(1);
+    if x.len() != rows * c_in {
+        bail!("linear and batch norm: backward of {rows} rows from another input");
+    }
+    let (dy, dgb) = norm_dy(state, gamma, eps, slope, z, g)?;
+    let c = gamma.len();
+    // dx = dy W, skipped for inputs without a gradient (the geometry).
+    let dx = if want_dx {
+        Some(product((rows, c_in, c), &dy, (c, 1), w, (c_in, 1))?)
+    } else {
+        None
+    };
+    // dW^T = x^T dy, as candle computes it for `w.t()`, then laid out as W.
+    let dwt = product((c_in, c, rows), x, (1, c_in), &dy, (c, 1))?;
+    let mut dw = vec![0.0f32; c * c_in];
+    for (i, row) in dwt.chunks_exact(c).enumerate() {
+        for (o, &v) in row.iter().enumerate() {
+            dw[o * c_in + i] = v;
+        }
+    }
+    Ok(NormGrads { dx, dw, dgb })
+}
+
+/// Batch norm's (and the ReLU's) backward pass: the product's gradient
+/// `dy` and `[dgamma; dbeta]`, from the output's gradient `g` (the sign
+/// read from `z`, as [`norm_backward`] says).
+pub(super) fn norm_dy(
+    state: State,
+    gamma: &[f32],
+    eps: f32,
+    slope: Option<f32>,
+    z: &[f32],
+    g: &[f32],
+) -> Result<(Vec<f32>, Vec<f32>)> {
     let State { mut y, mean, var } = state;
     let c = mean.len();
     let rows = y.len() / c;
-    if z.len() != y.len() || g.len() != y.len() || x.len() != rows * c_in || gamma.len() != c {
-        bail!("linear and batch norm: backward of {rows} x {c_in} by {c} on other shapes");
+    if z.len() != y.len() || g.len() != y.len() || gamma.len() != c {
+        bail!("batch norm: backward of {rows} x {c} on other shapes");
     }
     let inv: Vec<f32> = var.iter().map(|v| 1.0 / (v + eps).sqrt()).collect();
     let fma = Fma::detect();
@@ -165,22 +216,7 @@ pub(super) fn norm_backward(
         .map(|o| sums[c + o] as f32)
         .chain((0..c).map(|o| sums[o] as f32))
         .collect();
-    let dy = y;
-    // dx = dy W, skipped for inputs without a gradient (the geometry).
-    let dx = if want_dx {
-        Some(product((rows, c_in, c), &dy, (c, 1), w, (c_in, 1))?)
-    } else {
-        None
-    };
-    // dW^T = x^T dy, as candle computes it for `w.t()`, then laid out as W.
-    let dwt = product((c_in, c, rows), x, (1, c_in), &dy, (c, 1))?;
-    let mut dw = vec![0.0f32; c * c_in];
-    for (i, row) in dwt.chunks_exact(c).enumerate() {
-        for (o, &v) in row.iter().enumerate() {
-            dw[o * c_in + i] = v;
-        }
-    }
-    Ok(NormGrads { dx, dw, dgb })
+    Ok((y, dgb))
 }
 
 impl CustomOp3 for LinearNorm {

@@ -182,11 +182,11 @@ mod max_rows {
             best.fill(f32::NEG_INFINITY);
             for &src in &pool[i * K..(i + 1) * K] {
                 let row = &x[src as usize * c..(src as usize + 1) * c];
+                // selects rather than branches, so that the loop vectorises
                 for ((b, av), &v) in best.iter_mut().zip(a.iter_mut()).zip(row) {
-                    if v > *b {
-                        *b = v;
-                        *av = src;
-                    }
+                    let more = v > *b;
+                    *b = if more { v } else { *b };
+                    *av = if more { src } else { *av };
                 }
             }
         }
@@ -207,9 +207,12 @@ impl CustomOp1 for GatherMax {
         let x = values(s, l, "max pooling input")?;
         let arg = self.argmax(x, c);
         let out = arg
-            .iter()
-            .enumerate()
-            .map(|(at, &src)| x[src as usize * c + at % c])
+            .chunks_exact(c)
+            .flat_map(|a| {
+                a.iter()
+                    .enumerate()
+                    .map(|(o, &src)| x[src as usize * c + o])
+            })
             .collect();
         *self.arg.lock().expect("argmax lock") = Some(arg);
         Ok((CpuStorage::F32(out), (self.pool.len() / K, c).into()))
@@ -225,8 +228,10 @@ impl CustomOp1 for GatherMax {
         };
         let dx = with_values(grad, "grad", |g| {
             let mut dx = vec![0.0f32; n * c];
-            for (at, (&src, &gv)) in arg.iter().zip(g).enumerate() {
-                dx[src as usize * c + at % c] += gv;
+            for (a, g) in arg.chunks_exact(c).zip(g.chunks_exact(c)) {
+                for (o, (&src, &gv)) in a.iter().zip(g).enumerate() {
+                    dx[src as usize * c + o] += gv;
+                }
             }
             dx
         })?;

@@ -229,9 +229,8 @@ impl RandLaNet {
         let layers = self.encoder.len();
         for (j, mlp) in self.decoder.iter().enumerate() {
             // Nearest up-sampling to layer `layers - j - 1`, then the skip.
-            let up = f.index_select(&nh.up[layers - j - 1], 0)?;
             let skip = &skips[skips.len() - j - 2];
-            f = mlp.forward_t(&Tensor::cat(&[skip, &up], D::Minus1)?, norm)?;
+            f = mlp.forward_up(skip, &f, &nh.up[layers - j - 1], norm)?;
         }
         let f = self.fc2.forward_t(&self.fc1.forward_t(&f, norm)?, norm)?;
         l2_normalize(&self.embed.forward_t(&f, norm)?)
