@@ -24,7 +24,7 @@ use super::kernels::{Fma, leaky};
 use super::layers::geometry_values;
 use super::norm::{State, norm_backward, norm_forward};
 use super::ops::{CHUNK, tensor, values, with_values};
-use super::pool::{pool_backward_values, pool_forward_values};
+use super::pool::{Softmax, pool_backward_values, pool_forward_values};
 use crate::spatial::K;
 
 /// The block's shared MLPs, in the order of their weights and statistics.
@@ -118,8 +118,9 @@ struct Saved {
     /// The MLPs' outputs (the output's and the shortcut's are folded into
     /// the block's output and kept empty).
     out: [Vec<f32>; MLPS],
-    /// The poolings' outputs.
+    /// The poolings' outputs and their softmax weights.
     pooled: [Vec<f32>; 2],
+    softmax: [Option<Softmax>; 2],
     states: [Option<State>; MLPS],
 }
 
@@ -154,10 +155,10 @@ impl ResidualBlock {
         let geometry = geometry_values(s.encoding, &self.xyz, nb);
         let (f, st_in) = layer(INPUT, x)?;
         let (g1, st_e1) = layer(ENCODE1, &geometry)?;
-        let p1 = pool_forward_values(&f, &g1, ps.scores[0], nb, half, fma)?;
+        let (p1, sm1) = pool_forward_values(&f, &g1, ps.scores[0], nb, half, fma, true)?;
         let (f1, st_p1) = layer(POOL1, &p1)?;
         let (g2, st_e2) = layer(ENCODE2, &g1)?;
-        let p2 = pool_forward_values(&f1, &g2, ps.scores[1], nb, half, fma)?;
+        let (p2, sm2) = pool_forward_values(&f1, &g2, ps.scores[1], nb, half, fma, true)?;
         let (f2, st_p2) = layer(POOL2, &p2)?;
         let (mut out, st_out) = layer(OUTPUT, &f2)?;
         let (short, st_short) = layer(SHORTCUT, x)?;
@@ -177,6 +178,7 @@ impl ResidualBlock {
             geometry,
             out: [f, g1, f1, g2, f2, Vec::new(), Vec::new()],
             pooled: [p1, p2],
+            softmax: [sm1, sm2],
             states: [st_in, st_e1, st_p1, st_e2, st_p2, st_out, st_short].map(Some),
         };
         Ok((out, saved))
@@ -222,6 +224,7 @@ impl ResidualBlock {
         };
         let [f, g1, f1, g2, f2, ..] = &saved.out;
         let [p1, p2] = &saved.pooled;
+        let [sm1, sm2] = std::mem::take(&mut saved.softmax);
         // The output and the shortcut, through the residual sum's ReLU.
         let d_f2 = layer(OUTPUT, f2, res, Some(s.slope), dout, true)?;
         let dx_short = layer(SHORTCUT, x, res, Some(s.slope), dout, want_dx)?;
@@ -242,6 +245,7 @@ impl ResidualBlock {
             p2,
             &d_p2.unwrap_or_default(),
             fma,
+            sm2,
         )?;
         let d_g1 = layer(ENCODE2, g1, g2, m[ENCODE2].slope, &pool2.dg, true)?;
         let d_p1 = layer(POOL1, p1, f1, m[POOL1].slope, &pool2.df, true)?;
@@ -254,6 +258,7 @@ impl ResidualBlock {
             p1,
             &d_p1.unwrap_or_default(),
             fma,
+            sm1,
         )?;
         // The first encoding feeds the first pooling and the second encoding.
         let mut d_g1 = d_g1.unwrap_or_default();

@@ -226,6 +226,7 @@ mod pool_forward {
         split: &Split,
         first: usize,
         out: &mut [f32],
+        mut kept: Option<(&mut [f32], &mut [f32])>,
     ) {
         let (c, cf, cg) = (w.c(), w.cf(), w.cg());
         let mut hood = Hood::new(c);
@@ -233,6 +234,10 @@ mod pool_forward {
             let i = first + r;
             Hood::ask(w, i + 1, sf, f, nb);
             hood.fill::<A, W>(w, i, sf, g, nb, &split.wt_g);
+            if let Some((e, total)) = kept.as_mut() {
+                e[r * K * c..(r + 1) * K * c].copy_from_slice(&hood.s);
+                total[r * c..(r + 1) * c].copy_from_slice(&hood.total[..c]);
+            }
             o.fill(0.0);
             let (of, og) = o.split_at_mut(cf);
             for (j, e) in hood.s.chunks_exact(c).enumerate() {
@@ -250,7 +255,7 @@ mod pool_forward {
             }
         }
     }
-    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, out: &mut [f32]));
+    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, out: &mut [f32], kept: Option<(&mut [f32], &mut [f32])>));
 }
 
 mod pool_backward {
@@ -277,6 +282,7 @@ mod pool_backward {
         da: &mut [f32],
         dg: &mut [f32],
         dw_g: &mut [f32],
+        kept: Option<(&[f32], &[f32])>,
     ) {
         let (c, cf, cg) = (w.c(), w.cf(), w.cg());
         let mut hood = Hood::new(c);
@@ -287,19 +293,24 @@ mod pool_backward {
             .enumerate()
         {
             let i = first + r;
-            Hood::ask(w, i + 1, sf, f, nb);
-            hood.fill::<A, W>(w, i, sf, g, nb, &split.wt_g);
+            let (weights, total) = match kept {
+                Some((e, t)) => (&e[r * K * c..(r + 1) * K * c], &t[r * c..(r + 1) * c]),
+                None => {
+                    Hood::ask(w, i + 1, sf, f, nb);
+                    hood.fill::<A, W>(w, i, sf, g, nb, &split.wt_g);
+                    (&hood.s[..], &hood.total[..c])
+                }
+            };
             let (p, d) = (&pooled[r * c..(r + 1) * c], &dout[r * c..(r + 1) * c]);
             let (pf, pg) = p.split_at(cf);
             let gp = &g[i * K * cg..(i + 1) * K * cg];
-            let pairs = hood
-                .s
+            let pairs = weights
                 .chunks_exact(c)
                 .zip(dsp.chunks_exact_mut(c))
                 .zip(dap.chunks_exact_mut(cf))
                 .zip(dgp.chunks_exact_mut(cg))
                 .zip(gp.chunks_exact(cg));
-            let (tf, tg) = hood.total[..c].split_at(cf);
+            let (tf, tg) = total.split_at(cf);
             let (d_f, d_g) = d.split_at(cf);
             for (j, ((((e, dsj), daj), dgj), xg)) in pairs.enumerate() {
                 let n = nb[i * K + j] as usize;
@@ -313,7 +324,7 @@ mod pool_backward {
             add_outer::<A>(dsp, c, gp, dw_g);
         }
     }
-    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, pooled: &[f32], dout: &[f32], ds: &mut [f32], da: &mut [f32], dg: &mut [f32], dw_g: &mut [f32]));
+    with_fma!(points, points_avx, <W: Widths>, (w: W, f: &[f32], g: &[f32], sf: &[f32], nb: &[u32], split: &Split, first: usize, pooled: &[f32], dout: &[f32], ds: &mut [f32], da: &mut [f32], dg: &mut [f32], dw_g: &mut [f32], kept: Option<(&[f32], &[f32])>));
 }
 
 /// One pair's gradients over `n` channels: `a = e / total`, the value's
@@ -401,8 +412,9 @@ mod pool_sources {
 /// pass over 92 MB at the first block of a step's two patches).
 static SCRATCH: std::sync::Mutex<Vec<Vec<f32>>> = std::sync::Mutex::new(Vec::new());
 
-/// Buffers kept: a backward pass uses two at a time.
-const SCRATCH_KEPT: usize = 2;
+/// Buffers kept: a backward pass uses two at a time, and each residual
+/// block's two poolings keep their softmax from the forward pass.
+const SCRATCH_KEPT: usize = 6;
 
 /// A buffer of `len` values from [`SCRATCH`] (the largest kept), its
 /// contents whatever they were.
@@ -473,29 +485,53 @@ pub(super) fn pool_forward_values(
     nb: &[u32],
     cf: usize,
     fma: Option<Fma>,
-) -> Result<Vec<f32>> {
+    keep_softmax: bool,
+) -> Result<(Vec<f32>, Option<Softmax>)> {
     let c = (w.len() as f64).sqrt() as usize;
     let n = nb.len() / K;
     check_widths(f, g, w, nb, c, cf)?;
     let split = Split::new(w, c, cf);
     let sf = rows_times(f, &split.wt_f, c, fma);
     let mut out = vec![0.0f32; n * c];
-    out.par_chunks_mut(CHUNK * c)
-        .enumerate()
-        .for_each(|(k, o)| {
-            at_widths!(split, |w| pool_forward::dispatch(
-                fma,
-                w,
-                f,
-                g,
-                &sf,
-                nb,
-                &split,
-                k * CHUNK,
-                o
-            ))
-        });
-    Ok(out)
+    let mut kept = keep_softmax.then(|| Softmax {
+        e: scratch(n * K * c),
+        total: vec![0.0; n * c],
+    });
+    let run = |k: usize, o: &mut [f32], kept: Option<(&mut [f32], &mut [f32])>| {
+        at_widths!(split, |w| pool_forward::dispatch(
+            fma,
+            w,
+            f,
+            g,
+            &sf,
+            nb,
+            &split,
+            k * CHUNK,
+            o,
+            kept
+        ))
+    };
+    match kept.as_mut() {
+        Some(Softmax { e, total }) => out
+            .par_chunks_mut(CHUNK * c)
+            .zip(e.par_chunks_mut(CHUNK * K * c))
+            .zip(total.par_chunks_mut(CHUNK * c))
+            .enumerate()
+            .for_each(|(k, ((o, e), t))| run(k, o, Some((e, t)))),
+        None => out
+            .par_chunks_mut(CHUNK * c)
+            .enumerate()
+            .for_each(|(k, o)| run(k, o, None)),
+    }
+    Ok((out, kept))
+}
+
+/// A forward pass's softmax, kept for its backward pass so that it need
+/// not score every pair again: each pair's unnormalised weights (`c` a
+/// pair) and each point's sums of them (`c` a point).
+pub(super) struct Softmax {
+    e: Vec<f32>,
+    total: Vec<f32>,
 }
 
 /// The values' shapes agree with `W (c, c)` split at `cf` and with the
@@ -543,12 +579,19 @@ pub(super) fn pool_backward_values(
     pooled: &[f32],
     dout: &[f32],
     fma: Option<Fma>,
+    softmax: Option<Softmax>,
 ) -> Result<PoolGrads> {
     let c = (w.len() as f64).sqrt() as usize;
     check_widths(f, g, w, nb, c, cf)?;
     let (n, n_src, cg) = (nb.len() / K, f.len() / cf, c - cf);
     if pooled.len() != n * c || dout.len() != n * c {
         bail!("attentive pooling: backward of {n} points from other shapes");
+    }
+    if softmax
+        .as_ref()
+        .is_some_and(|s| s.e.len() != n * K * c || s.total.len() != n * c)
+    {
+        bail!("attentive pooling: a kept softmax of another shape");
     }
     let split = Split::new(w, c, cf);
     let sf = rows_times(f, &split.wt_f, c, fma);
@@ -563,7 +606,14 @@ pub(super) fn pool_backward_values(
         .map(|(k, ((dsc, dac), dgc))| {
             let mut dw_g = vec![0.0f32; c * cg];
             let first = k * PART;
-            let span = first * c..(first + dgc.len() / (K * cg)) * c;
+            let points = dgc.len() / (K * cg);
+            let span = first * c..(first + points) * c;
+            let kept = softmax.as_ref().map(|s| {
+                (
+                    &s.e[first * K * c..(first + points) * K * c],
+                    &s.total[span.clone()],
+                )
+            });
             at_widths!(&split, |w| pool_backward::dispatch(
                 fma,
                 w,
@@ -579,6 +629,7 @@ pub(super) fn pool_backward_values(
                 dac,
                 dgc,
                 &mut dw_g,
+                kept,
             ));
             dw_g
         })
@@ -609,6 +660,9 @@ pub(super) fn pool_backward_values(
         .collect();
     keep(ds);
     keep(da);
+    if let Some(s) = softmax {
+        keep(s.e);
+    }
     let dw_f = sum_in_order(parts, c * cf);
     let dw: Vec<f32> = dw_f
         .chunks_exact(cf)
@@ -639,7 +693,7 @@ impl CustomOp3 for AttentivePool {
             values(s2, l2, "g")?,
             values(s3, l3, "W")?,
         );
-        let out = pool_forward_values(f, g, w, &self.neighbours, cf, self.fma)?;
+        let (out, _) = pool_forward_values(f, g, w, &self.neighbours, cf, self.fma, false)?;
         Ok((CpuStorage::F32(out), (n, c).into()))
     }
 
@@ -667,6 +721,7 @@ impl CustomOp3 for AttentivePool {
                                 pooled,
                                 dout,
                                 self.fma,
+                                None,
                             )
                         })
                     })
