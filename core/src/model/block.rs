@@ -20,8 +20,8 @@ use candle_core::{CpuStorage, CustomOp2, Layout, Result, Shape, Tensor, bail};
 use rayon::prelude::*;
 
 use super::Encoding;
+use super::geometry::geometry_values;
 use super::kernels::{Fma, leaky};
-use super::layers::geometry_values;
 use super::norm::{State, norm_backward, norm_forward};
 use super::ops::{CHUNK, tensor, values, with_values};
 use super::pool::{Softmax, pool_backward_values, pool_forward_values};

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 use candle_core::{CpuStorage, CustomOp3, Layout, Result, Shape, Tensor, bail};
 
-use super::norm::{State, norm_dy, normalise};
+use super::norm::{State, batch_stats, norm_dy, normalise};
 use super::ops::{tensor, values, with_values};
 use crate::product::product;
 
@@ -170,14 +170,7 @@ pub(super) fn up_norm(
     let out = skip
         .contiguous()?
         .apply_op3(&coarse.contiguous()?, &p, op)?;
-    let stats = state
-        .lock()
-        .expect("state lock")
-        .as_ref()
-        .map(|s| (s.mean.clone(), s.var.clone()));
-    let Some((mean, var)) = stats else {
-        bail!("up-sampling: no statistics");
-    };
+    let (mean, var) = batch_stats(&state)?;
     Ok((out, mean, var))
 }
 

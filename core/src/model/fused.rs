@@ -14,12 +14,12 @@ use candle_core::{Result, Var, bail};
 use gemm::Parallelism;
 use rayon::prelude::*;
 
+use super::geometry::pair_geometry;
 #[cfg(target_arch = "x86_64")]
 use super::kernels::Fused;
 use super::kernels::{
     Arith, Fma, Plain, exp_nonpositive, leaky_in_place, mat_acc, vec_mat, with_fma,
 };
-use super::layers::pair_geometry;
 use super::{BackboneConfig, Encoding};
 use crate::product::product_with;
 use crate::spatial::{K, Pyramid};

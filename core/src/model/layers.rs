@@ -10,6 +10,7 @@ use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bia
 use super::Encoding;
 use super::block::{BlockShape, MLPS, Mlp, residual_block};
 use super::decoder::up_norm;
+use super::geometry::geometry_values;
 use super::norm::linear_norm_leaky;
 use super::ops::leaky_relu;
 use super::pool::attentive_pool;
@@ -233,33 +234,6 @@ pub fn geometry(encoding: Encoding, xyz: &[[f32; 3]], neighbours: &[u32]) -> Res
     let width = encoding.channels();
     let g = geometry_values(encoding, xyz, neighbours);
     Tensor::from_vec(g, (neighbours.len(), width), &candle_core::Device::Cpu)
-}
-
-/// [`geometry`]'s values, row-major.
-pub(crate) fn geometry_values(
-    encoding: Encoding,
-    xyz: &[[f32; 3]],
-    neighbours: &[u32],
-) -> Vec<f32> {
-    let width = encoding.channels();
-    let mut g = vec![0.0; neighbours.len() * width];
-    for (row, (&j, out)) in neighbours.iter().zip(g.chunks_exact_mut(width)).enumerate() {
-        pair_geometry(encoding, xyz[row / K], xyz[j as usize], out);
-    }
-    g
-}
-
-/// One pair's raw geometry into `g` (its first `encoding.channels()`
-/// values), for [`geometry`] and the fused network alike.
-#[inline(always)]
-pub(crate) fn pair_geometry(encoding: Encoding, centre: [f32; 3], other: [f32; 3], g: &mut [f32]) {
-    let rel = [0, 1, 2].map(|a| centre[a] - other[a]);
-    g[0] = (rel[0] * rel[0] + rel[1] * rel[1] + rel[2] * rel[2]).sqrt();
-    g[1..4].copy_from_slice(&rel);
-    if encoding == Encoding::WithGlobal {
-        g[4..7].copy_from_slice(&centre);
-        g[7..10].copy_from_slice(&other);
-    }
 }
 
 /// Attentive pooling: scores from a linear layer, softmax over the

@@ -6,6 +6,7 @@
 mod block;
 mod decoder;
 pub mod fused;
+mod geometry;
 pub(crate) mod kernels;
 pub mod layers;
 mod norm;

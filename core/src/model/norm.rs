@@ -431,15 +431,18 @@ pub fn linear_norm_leaky(
     };
     let gb = Tensor::stack(&[gamma, beta], 0)?;
     let out = x.contiguous()?.apply_op3(&w.contiguous()?, &gb, op)?;
-    let stats = state
-        .lock()
-        .expect("state lock")
-        .as_ref()
-        .map(|s| (s.mean.clone(), s.var.clone()));
-    let Some((mean, var)) = stats else {
-        bail!("linear and batch norm: no statistics");
-    };
+    let (mean, var) = batch_stats(&state)?;
     Ok((out, mean, var))
+}
+
+/// The batch's mean and biased variance an op's forward pass left in
+/// `state`, for the running statistics.
+pub(super) fn batch_stats(state: &Mutex<Option<State>>) -> Result<(Vec<f32>, Vec<f32>)> {
+    let guard = state.lock().expect("state lock");
+    let Some(s) = guard.as_ref() else {
+        bail!("batch norm: no statistics");
+    };
+    Ok((s.mean.clone(), s.var.clone()))
 }
 
 #[cfg(test)]
