@@ -37,6 +37,12 @@ const POOL2: usize = 4;
 const OUTPUT: usize = 5;
 const SHORTCUT: usize = 6;
 
+/// Whether the block's `i`-th MLP runs on the pairs (an encoding: `n * K`
+/// rows, its pooling's scores after its weights) rather than the points.
+pub(super) fn on_pairs(i: usize) -> bool {
+    i == ENCODE1 || i == ENCODE2
+}
+
 /// One shared MLP of the block: `W (c, c_in)`, batch norm's `eps`, the
 /// leaky ReLU's slope (none for the output and the shortcut: theirs comes
 /// after the residual sum).
@@ -71,7 +77,7 @@ impl BlockShape {
         for (i, m) in self.mlps.iter().enumerate() {
             mlp[i] = (at, at + m.c * m.c_in, at + m.c * m.c_in + m.c);
             at += m.c * m.c_in + 2 * m.c;
-            if i == ENCODE1 || i == ENCODE2 {
+            if on_pairs(i) {
                 scores[(i == ENCODE2) as usize] = at;
                 at += self.pooled * self.pooled;
             }

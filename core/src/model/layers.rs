@@ -8,7 +8,7 @@ use candle_core::{D, DType, ModuleT, Result, Tensor, Var};
 use candle_nn::{BatchNorm, Linear, VarBuilder, batch_norm, linear, linear_no_bias};
 
 use super::Encoding;
-use super::block::{BlockShape, MLPS, Mlp, residual_block};
+use super::block::{BlockShape, MLPS, Mlp, on_pairs, residual_block};
 use super::decoder::up_norm;
 use super::geometry::geometry_values;
 use super::norm::linear_norm_leaky;
@@ -340,13 +340,14 @@ impl DilatedResidualBlock {
             return Ok(None);
         };
         let mut pieces = Vec::new();
+        let mut scores = [&self.pool1.score, &self.pool2.score].into_iter();
         for (i, (_, tensors)) in parts.iter().enumerate() {
             pieces.extend(tensors.iter().cloned());
             // pooling's scores after each encoding
-            if i == 1 {
-                pieces.push(self.pool1.score.weight().flatten_all()?);
-            } else if i == 3 {
-                pieces.push(self.pool2.score.weight().flatten_all()?);
+            if on_pairs(i)
+                && let Some(score) = scores.next()
+            {
+                pieces.push(score.weight().flatten_all()?);
             }
         }
         let shape = BlockShape {
@@ -359,8 +360,7 @@ impl DilatedResidualBlock {
         let (out, stats) = residual_block(x, &params, shape, xyz, neighbours)?;
         let n = x.dim(0)?;
         for (i, (mlp, (mean, var))) in mlps.iter().zip(&stats).enumerate() {
-            // the encodings run on the pairs
-            let rows = if i == 1 || i == 3 { n * K } else { n };
+            let rows = if on_pairs(i) { n * K } else { n };
             if let Some(norm) = &mlp.norm {
                 mlp.update_running(norm, mean, var, rows, momentum)?;
             }
